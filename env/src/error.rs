@@ -1,0 +1,91 @@
+//! The errors of `bottlegym-env`.
+
+/// Everything that can go wrong when configuring or driving an environment.
+///
+/// Each message names the offending field and what would have been accepted, so it can be shown
+/// to a user as it is.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EnvError {
+    /// An action component is NaN, infinite or outside its range.
+    #[error("invalid action: {field} = {value} is outside the accepted range {range}")]
+    InvalidAction {
+        /// The action component, e.g. `x_pih_m`.
+        field: String,
+        /// The value given.
+        value: f64,
+        /// The accepted range, e.g. `[-0.03, 0.03]`.
+        range: String,
+    },
+    /// The action has the wrong number of components.
+    #[error("invalid action: expected {expected} values [{fields}], got {got}")]
+    ActionShape {
+        /// How many components the action space has.
+        expected: usize,
+        /// How many were given.
+        got: usize,
+        /// The names of the components, in order.
+        fields: String,
+    },
+    /// `step` was called before `reset`, or after the episode ended.
+    #[error("step() called before reset() or after the episode ended: call reset() first")]
+    ResetNeeded,
+    /// A configuration value is out of its accepted range.
+    #[error("invalid configuration: {field} = {value}: {expected}")]
+    InvalidConfig {
+        /// The dotted path of the field, e.g. `scene.crate.clearance_m`.
+        field: String,
+        /// The value given, as text.
+        value: String,
+        /// What is accepted, e.g. `must be in (0, 0.02]`.
+        expected: String,
+    },
+    /// A configuration file or string could not be parsed (unknown or mistyped field).
+    #[error("could not parse configuration: {0}")]
+    ConfigParse(String),
+    /// The scene geometry could not be built (degenerate convex hull).
+    #[error("could not build the scene geometry: {0}")]
+    Geometry(String),
+}
+
+/// `Result` with [`EnvError`].
+pub type Result<T> = std::result::Result<T, EnvError>;
+
+/// Checks that `value` is finite and lies in `[lo, hi]`.
+pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(EnvError::InvalidConfig {
+            field: field.to_owned(),
+            value: value.to_string(),
+            expected: format!("must be a finite number in [{lo}, {hi}]"),
+        })
+    }
+}
+
+/// Checks that `value` is finite and lies in `(0, hi]`.
+pub(crate) fn check_positive(field: &str, value: f64, hi: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 && value <= hi {
+        Ok(())
+    } else {
+        Err(EnvError::InvalidConfig {
+            field: field.to_owned(),
+            value: value.to_string(),
+            expected: format!("must be a finite number in (0, {hi}]"),
+        })
+    }
+}
+
+/// A configuration error for a relation between fields.
+pub(crate) fn config_error(
+    field: &str,
+    value: impl ToString,
+    expected: impl Into<String>,
+) -> EnvError {
+    EnvError::InvalidConfig {
+        field: field.to_owned(),
+        value: value.to_string(),
+        expected: expected.into(),
+    }
+}

@@ -1,0 +1,37 @@
+//! # bottlegym-env
+//!
+//! A Care-O-Bot's two bottle actions from Thulesen & Krüger, *Simulation based behavior for a
+//! welfare robot*, as reset/step environments on rapier3d physics: Peg-in-Hole (insert a held
+//! deposit bottle into a crate cell) under the paper's perception noise.
+//!
+//! ```
+//! use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
+//! let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+//! let (_obs, _info) = env.reset(Some(0)).unwrap();
+//! let step = env.step(&[0.0035, 5f64.to_radians()]).unwrap();
+//! assert!(step.terminated || step.truncated);
+//! println!("success: {}, max force {:.1} N", step.info.outcome.success, step.info.outcome.max_force_n);
+//! ```
+
+#![forbid(unsafe_code)]
+
+pub mod bottle;
+pub mod deposit_crate;
+pub mod env_api;
+pub mod error;
+pub mod math;
+pub mod noise;
+pub mod peg_in_hole;
+pub mod rng;
+pub mod scene;
+pub mod scene_config;
+pub mod sim_world;
+pub mod spaces;
+pub mod trajectory;
+
+pub use env_api::{Env, Step};
+pub use error::{EnvError, Result};
+pub use noise::{FrameNoise, NoiseModel};
+pub use peg_in_hole::{PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome};
+pub use scene_config::SceneConfig;
+pub use spaces::BoxSpace;

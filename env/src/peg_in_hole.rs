@@ -1,0 +1,777 @@
+//! The Peg-in-Hole environment (paper §3.2, Figs. 5-7b): insert the held bottle into a crate cell.
+//!
+//! ## Description
+//!
+//! The gripper holds the bottle by its neck above the crate, where visual servoing left it. One
+//! step executes the whole parameterised action, planned from the **perceived** hole and bottle
+//! poses and executed in the **true** world:
+//!
+//! 1. *Initial position*: the bottle's bottom centre 0.05 m above the hole plane on the hole axis,
+//!    the bottle tilted by Φpih. (The transfer there is collision-free and not simulated.)
+//! 2. *First linear motion*: straight down the hole axis until the bottom centre is Xpih above
+//!    the hole plane (below it when Xpih < 0).
+//! 3. *Circular motion*: rotation back to upright **about the bottom centre** (the pivot), about
+//!    the hole's y axis.
+//! 4. *Second linear motion*: straight down until the bottom centre is `insertion_depth_m` below
+//!    the hole plane; then a short hold, and the evaluation.
+//!
+//! All motions are minimum-jerk; the crate is a free 2 kg body on the table, so contact can push it.
+//!
+//! ## Frames and signs
+//!
+//! | frame | origin | axes |
+//! |---|---|---|
+//! | hole (H, Fig. 7b) | centre of the target cell's opening, on the dividers' top plane | z up out of the hole, x along the crate's 6 columns, y along its 5 rows |
+//! | bottle (B) | centre of the bottle's bottom | z along the bottle's axis towards the crown |
+//! | gripper TCP (G) | on the bottle's axis at `scene.grasp.height_m` | parallel to B when grasped as planned |
+//!
+//! ```text
+//!          side view, looking along -y          Xpih: signed height of B's origin above the
+//!                 z (hole)                            hole plane, along H's z axis
+//!                 ^    / bottle axis          Φpih: rotation of B about H's y axis, right-hand
+//!                 |   /  (Φpih > 0 tilts the         rule: Φpih > 0 tilts the top towards +x
+//!                 |Φ /    top towards +x)
+//!                 | /
+//!   ______    Xpih|o  <- bottom centre (pivot of phase 3)
+//!  divider|_______|_______|divider   <- hole plane (z = 0)
+//!         |       |       |
+//!         |   hole axis   |   -> x
+//! ```
+//!
+//! ## Action space
+//!
+//! | index | name | unit | min | max |
+//! |---|---|---|---|---|
+//! | 0 | `x_pih_m` (Xpih) | m | -0.03 | 0.03 |
+//! | 1 | `phi_pih_rad` (Φpih) | rad | -π/4 | π/4 |
+//!
+//! ## Observation space
+//!
+//! The perceived hole pose in the gripper's TCP frame at the start of the episode (what the robot
+//! believes, never the truth): `[x, y, z]` in m then a rotation vector `[rx, ry, rz]` in rad.
+//! The gripper's start pose varies per episode (`start_pose`), so the observation does not give
+//! the perception error away.
+//!
+//! ## Reward
+//!
+//! `1` for a successful insertion, `0` otherwise, minus `force_penalty * F / F_cap` where `F` is
+//! the largest bottle-crate contact force of the episode capped at `F_cap = 150 N` (paper §3.4).
+//! `force_penalty` is 0 by default.
+//!
+//! ## Episode end
+//!
+//! Every step is terminal (`terminated`), except when the physics diverged: then `truncated`,
+//! reward 0 and `info.outcome.diverged`.
+//!
+//! ## Success
+//!
+//! In the crate's *final* hole frame (the crate may have been pushed): the bottom centre lies
+//! between `min_depth_m` and `max_depth_m` below the hole plane, within `max_lateral_m` of the hole
+//! axis, and the bottle's axis is within `max_tilt_deg` of the hole's. A bottle resting on an edge
+//! is not deep enough; one that went past the bottom bound or out of the cell fails too.
+//!
+//! ## Version history
+//!
+//! * v0: first version.
+
+use std::sync::Arc;
+
+use rand::Rng;
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::env_api::{Env, Step};
+use crate::error::{EnvError, Result, check_positive, check_range, config_error};
+use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between, to_pose};
+use crate::noise::{FrameNoise, NoiseModel};
+use crate::rng::{derive_seed, episode_rng};
+use crate::scene::{SceneAssets, add_bottle, add_crate, add_grasp, add_gripper, add_table};
+use crate::scene_config::SceneConfig;
+use crate::sim_world::SimWorld;
+use crate::spaces::BoxSpace;
+use crate::trajectory::Path;
+
+/// Bounds of Xpih in metres (paper §3.3).
+pub const X_PIH_RANGE_M: [f64; 2] = [-0.03, 0.03];
+/// Bounds of Φpih in radians (±45°, paper §3.3).
+pub const PHI_PIH_RANGE_RAD: [f64; 2] = [-std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_4];
+
+/// Everything that defines a Peg-in-Hole environment. Partial TOML is accepted; unknown fields are
+/// errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleConfig {
+    /// The scene.
+    pub scene: SceneConfig,
+    /// Perception noise.
+    pub noise: PegInHoleNoise,
+    /// Timing and geometry of the four phases.
+    pub motion: PegInHoleMotion,
+    /// What counts as an insertion.
+    pub success: PegInHoleSuccess,
+    /// Reward shaping.
+    pub reward: PegInHoleReward,
+    /// How far the gripper's start pose varies between episodes.
+    pub start_pose: StartPoseSpread,
+}
+
+impl PegInHoleConfig {
+    /// Parses a (partial) TOML document and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let cfg: Self = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        self.scene.validate()?;
+        self.noise.hole.validate("noise.hole")?;
+        self.noise.bottle.validate("noise.bottle")?;
+        let m = &self.motion;
+        check_range("motion.approach_height_m", m.approach_height_m, 0.0, 0.3)?;
+        check_range(
+            "motion.insertion_depth_m",
+            m.insertion_depth_m,
+            0.0,
+            self.scene.deposit_crate.divider_height_m,
+        )?;
+        check_positive("motion.speed_m_per_s", m.speed_m_per_s, 5.0)?;
+        check_positive(
+            "motion.angular_speed_deg_per_s",
+            m.angular_speed_deg_per_s,
+            1000.0,
+        )?;
+        check_range("motion.min_phase_s", m.min_phase_s, 0.0, 10.0)?;
+        check_range("motion.settle_s", m.settle_s, 0.0, 10.0)?;
+        let s = &self.success;
+        check_range("success.min_depth_m", s.min_depth_m, 0.0, 0.5)?;
+        if !(s.max_depth_m.is_finite() && s.max_depth_m > s.min_depth_m && s.max_depth_m <= 0.5) {
+            return Err(config_error(
+                "success.max_depth_m",
+                s.max_depth_m,
+                format!("must be in (success.min_depth_m = {}, 0.5]", s.min_depth_m),
+            ));
+        }
+        check_positive("success.max_lateral_m", s.max_lateral_m, 0.1)?;
+        check_positive("success.max_tilt_deg", s.max_tilt_deg, 90.0)?;
+        check_positive("reward.force_cap_n", self.reward.force_cap_n, 1e5)?;
+        check_range(
+            "reward.force_penalty",
+            self.reward.force_penalty,
+            0.0,
+            100.0,
+        )?;
+        check_range(
+            "start_pose.position_range_m",
+            self.start_pose.position_range_m,
+            0.0,
+            0.2,
+        )?;
+        check_range(
+            "start_pose.yaw_range_deg",
+            self.start_pose.yaw_range_deg,
+            0.0,
+            180.0,
+        )
+    }
+}
+
+/// Perception noise of the Peg-in-Hole action (paper §3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleNoise {
+    /// The noise model.
+    pub model: NoiseModel,
+    /// Error of the perceived crate-hole frame. SRC: 3.5 mm and 3°.
+    pub hole: FrameNoise,
+    /// Error of the perceived bottle-in-gripper frame. SRC: 1 mm and 0.5°.
+    pub bottle: FrameNoise,
+}
+
+impl Default for PegInHoleNoise {
+    fn default() -> Self {
+        Self {
+            model: NoiseModel::Paper,
+            hole: FrameNoise {
+                position_sigma_m: 0.0035,
+                rotation_sigma_deg: 3.0,
+            },
+            bottle: FrameNoise {
+                position_sigma_m: 0.001,
+                rotation_sigma_deg: 0.5,
+            },
+        }
+    }
+}
+
+impl PegInHoleNoise {
+    /// No perception error at all.
+    pub fn none() -> Self {
+        Self {
+            model: NoiseModel::None,
+            ..Self::default()
+        }
+    }
+}
+
+/// Geometry and timing of the four phases.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleMotion {
+    /// Height of the bottom centre above the hole plane in the initial position. SRC: 0.05 m.
+    pub approach_height_m: f64,
+    /// Depth of the bottom centre below the hole plane at the end of phase 4. EST.
+    pub insertion_depth_m: f64,
+    /// Average linear speed of the motions. EST: a careful robot arm.
+    pub speed_m_per_s: f64,
+    /// Average angular speed of the rotation. EST.
+    pub angular_speed_deg_per_s: f64,
+    /// Shortest phase duration.
+    pub min_phase_s: f64,
+    /// Hold after phase 4 before the evaluation, so the bottle and crate come to rest.
+    pub settle_s: f64,
+}
+
+impl Default for PegInHoleMotion {
+    fn default() -> Self {
+        Self {
+            approach_height_m: 0.05,
+            insertion_depth_m: 0.04,
+            speed_m_per_s: 0.1,
+            angular_speed_deg_per_s: 60.0,
+            min_phase_s: 0.05,
+            settle_s: 0.1,
+        }
+    }
+}
+
+/// The success thresholds, bounded on both sides.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleSuccess {
+    /// Least depth of the bottom centre below the hole plane: deep enough that releasing the
+    /// bottle drops it in.
+    pub min_depth_m: f64,
+    /// Greatest depth (the bottle slipped through the grasp or the crate tipped).
+    pub max_depth_m: f64,
+    /// Largest distance of the bottom centre from the hole axis.
+    pub max_lateral_m: f64,
+    /// Largest angle between the bottle's and the hole's axes.
+    pub max_tilt_deg: f64,
+}
+
+impl Default for PegInHoleSuccess {
+    fn default() -> Self {
+        Self {
+            min_depth_m: 0.02,
+            max_depth_m: 0.06,
+            max_lateral_m: 0.005,
+            max_tilt_deg: 5.0,
+        }
+    }
+}
+
+/// Reward shaping.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleReward {
+    /// The cap on the recorded contact force. SRC: 150 N (paper §3.4).
+    pub force_cap_n: f64,
+    /// Weight of the force penalty: reward = success - force_penalty * min(F, cap) / cap.
+    pub force_penalty: f64,
+}
+
+impl Default for PegInHoleReward {
+    fn default() -> Self {
+        Self {
+            force_cap_n: 150.0,
+            force_penalty: 0.0,
+        }
+    }
+}
+
+/// The spread of the gripper's start pose, drawn uniformly per episode around the pose where an
+/// upright bottle would hang `approach_height_m` above the nominal hole.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StartPoseSpread {
+    /// Half-width of the uniform offset along each world axis.
+    pub position_range_m: f64,
+    /// Half-width of the uniform rotation about the vertical.
+    pub yaw_range_deg: f64,
+}
+
+impl Default for StartPoseSpread {
+    fn default() -> Self {
+        Self {
+            position_range_m: 0.02,
+            yaw_range_deg: 5.0,
+        }
+    }
+}
+
+/// What the robot perceived, and the truth, for one episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PegInHolePerception {
+    /// Seed the episode's draws came from.
+    pub seed: u64,
+    /// The true hole frame in the world.
+    pub true_hole: PoseRecord,
+    /// The perceived hole frame in the world.
+    pub perceived_hole: PoseRecord,
+    /// The true bottle frame in the gripper's TCP frame.
+    pub true_bottle_in_gripper: PoseRecord,
+    /// The perceived bottle frame in the gripper's TCP frame.
+    pub perceived_bottle_in_gripper: PoseRecord,
+    /// The gripper's start pose in the world.
+    pub gripper_start: PoseRecord,
+}
+
+/// The physical result of one executed action.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PegInHoleOutcome {
+    /// The bottle ended in the hole (see the module docs).
+    pub success: bool,
+    /// Largest bottle-crate normal contact force over the episode, capped at `force_cap_n`.
+    pub max_force_n: f64,
+    /// The same without the cap.
+    pub max_force_uncapped_n: f64,
+    /// How far the crate moved.
+    pub crate_displacement_m: f64,
+    /// How far the crate turned.
+    pub crate_rotation_rad: f64,
+    /// The physics diverged (non-finite state or runaway speed); the episode was cut short.
+    pub diverged: bool,
+    /// Depth of the bottle's bottom centre below the final hole plane (negative: above it).
+    pub bottle_depth_m: f64,
+    /// Distance of the bottom centre from the final hole axis.
+    pub bottle_lateral_m: f64,
+    /// Angle between the bottle's axis and the final hole axis.
+    pub bottle_tilt_rad: f64,
+    /// Physics steps simulated.
+    pub steps: u32,
+}
+
+/// Everything [`PegInHole::step`] reports besides observation and reward.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PegInHoleInfo {
+    /// The executed action `[x_pih_m, phi_pih_rad]`.
+    pub action: [f64; 2],
+    /// Perceived and true poses.
+    pub perception: PegInHolePerception,
+    /// The physical outcome.
+    pub outcome: PegInHoleOutcome,
+}
+
+/// A recorded sample of an episode, for plots and physics tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceSample {
+    /// Time at the end of the step.
+    pub t_s: f64,
+    /// Bottle frame in the world.
+    pub bottle: Iso,
+    /// Crate frame in the world.
+    pub crate_pose: Iso,
+    /// Bottle-crate normal force during the step.
+    pub force_n: f64,
+}
+
+#[derive(Clone, Copy)]
+struct Handles {
+    crate_body: RigidBodyHandle,
+    bottle: RigidBodyHandle,
+    bottle_colliders: [ColliderHandle; 4],
+    gripper: RigidBodyHandle,
+}
+
+struct Episode {
+    perception: PegInHolePerception,
+    true_hole: Iso,
+    perceived_hole: Iso,
+    true_bottle: Iso,
+    perceived_bottle: Iso,
+    observation: Vec<f64>,
+}
+
+/// The Peg-in-Hole parameter environment: one step executes one whole insertion.
+pub struct PegInHole {
+    config: PegInHoleConfig,
+    assets: Arc<SceneAssets>,
+    template: SimWorld,
+    handles: Handles,
+    crate_rest: Iso,
+    pipeline: PhysicsPipeline,
+    action_space: BoxSpace,
+    observation_space: BoxSpace,
+    seed_base: u64,
+    next_index: u64,
+    episode: Option<Episode>,
+}
+
+impl PegInHole {
+    /// Builds the environment: validates `config`, builds the hulls and a template world with the
+    /// crate settled on the table.
+    pub fn new(config: PegInHoleConfig) -> Result<Self> {
+        config.validate()?;
+        let assets = SceneAssets::build(config.scene.clone())?;
+        let (template, handles) = build_template(&assets);
+        let crate_rest = from_pose(template.bodies[handles.crate_body].position());
+        Ok(Self {
+            config,
+            assets,
+            template,
+            handles,
+            crate_rest,
+            pipeline: PhysicsPipeline::new(),
+            action_space: BoxSpace {
+                names: vec!["x_pih_m", "phi_pih_rad"],
+                low: vec![X_PIH_RANGE_M[0], PHI_PIH_RANGE_RAD[0]],
+                high: vec![X_PIH_RANGE_M[1], PHI_PIH_RANGE_RAD[1]],
+            },
+            observation_space: BoxSpace {
+                names: vec![
+                    "hole_x_m",
+                    "hole_y_m",
+                    "hole_z_m",
+                    "hole_rx_rad",
+                    "hole_ry_rad",
+                    "hole_rz_rad",
+                ],
+                low: vec![
+                    -1.0,
+                    -1.0,
+                    -1.0,
+                    -std::f64::consts::PI,
+                    -std::f64::consts::PI,
+                    -std::f64::consts::PI,
+                ],
+                high: vec![
+                    1.0,
+                    1.0,
+                    1.0,
+                    std::f64::consts::PI,
+                    std::f64::consts::PI,
+                    std::f64::consts::PI,
+                ],
+            },
+            seed_base: 0,
+            next_index: 0,
+            episode: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PegInHoleConfig {
+        &self.config
+    }
+
+    /// The scene's geometry.
+    pub fn assets(&self) -> &SceneAssets {
+        &self.assets
+    }
+
+    /// The true hole frame in the world (the crate at rest on the table).
+    pub fn true_hole(&self) -> Iso {
+        self.crate_rest * self.assets.crate_geometry.hole_in_crate
+    }
+
+    /// The bottle frame in the gripper's TCP frame when grasped as designed.
+    pub fn nominal_bottle_in_gripper(&self) -> Iso {
+        Iso::translation(0.0, 0.0, -self.assets.config.grasp.height_m)
+    }
+
+    /// Runs the action `[x_pih_m, phi_pih_rad]` with the given perceived frames, outside the
+    /// reset/step cycle: a what-if tool for known perception errors. `perceived_hole` is in the
+    /// world, `perceived_bottle_in_gripper` in the TCP frame; the truth is [`PegInHole::true_hole`]
+    /// and [`PegInHole::nominal_bottle_in_gripper`]. Pass `trace` to record every step.
+    pub fn simulate(
+        &mut self,
+        action: &[f64],
+        perceived_hole: &Iso,
+        perceived_bottle_in_gripper: &Iso,
+        trace: Option<&mut Vec<TraceSample>>,
+    ) -> Result<PegInHoleOutcome> {
+        self.action_space.check(action)?;
+        let true_bottle = self.nominal_bottle_in_gripper();
+        Ok(self.execute(
+            action[0],
+            action[1],
+            perceived_hole,
+            perceived_bottle_in_gripper,
+            &true_bottle,
+            trace,
+        ))
+    }
+
+    fn execute(
+        &mut self,
+        x: f64,
+        phi: f64,
+        perceived_hole: &Iso,
+        perceived_bottle: &Iso,
+        true_bottle: &Iso,
+        mut trace: Option<&mut Vec<TraceSample>>,
+    ) -> PegInHoleOutcome {
+        let m = &self.config.motion;
+        let h = self.handles;
+        let dt = self.assets.config.physics.dt_s;
+        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
+        let bottle_at =
+            |z: f64, tilt: f64| Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
+        let (v, w, t_min) = (
+            m.speed_m_per_s,
+            m.angular_speed_deg_per_s.to_radians(),
+            m.min_phase_s,
+        );
+        // The bottle's planned path in the perceived hole frame.
+        let path = Path::starting_at(bottle_at(m.approach_height_m, phi))
+            .move_at(bottle_at(x, phi), v, w, t_min)
+            .move_at(bottle_at(x, 0.0), v, w, t_min)
+            .move_at(bottle_at(-m.insertion_depth_m, 0.0), v, w, t_min)
+            .hold(m.settle_s)
+            .build();
+        let bottle_to_tcp = perceived_bottle.inverse();
+        let gripper_at = |t: f64| perceived_hole * path.pose_at(t) * bottle_to_tcp;
+
+        let mut world = self.template.clone();
+        let g0 = gripper_at(0.0);
+        {
+            let gripper = &mut world.bodies[h.gripper];
+            gripper.set_position(to_pose(&g0), true);
+            gripper.set_next_kinematic_position(to_pose(&g0));
+            let bottle = &mut world.bodies[h.bottle];
+            bottle.set_position(to_pose(&(g0 * true_bottle)), true);
+            bottle.set_linvel(Vector::ZERO, true);
+            bottle.set_angvel(Vector::ZERO, true);
+        }
+
+        let steps = (path.duration_s() / dt).ceil() as u32;
+        let (mut max_force, mut diverged, mut done) = (0.0f64, false, 0u32);
+        for k in 0..steps {
+            let t = (k + 1) as f64 * dt;
+            world.bodies[h.gripper].set_next_kinematic_position(to_pose(&gripper_at(t)));
+            world.step(&mut self.pipeline);
+            done = k + 1;
+            let force: f64 = h
+                .bottle_colliders
+                .iter()
+                .map(|&c| world.normal_force_between(c, h.crate_body))
+                .sum();
+            if world.body_diverged(h.bottle, max_speed)
+                || world.body_diverged(h.crate_body, max_speed)
+                || !force.is_finite()
+            {
+                diverged = true;
+                break;
+            }
+            max_force = max_force.max(force);
+            if let Some(tr) = trace.as_deref_mut() {
+                tr.push(TraceSample {
+                    t_s: t,
+                    bottle: from_pose(world.bodies[h.bottle].position()),
+                    crate_pose: from_pose(world.bodies[h.crate_body].position()),
+                    force_n: force,
+                });
+            }
+        }
+        self.evaluate(&world, max_force, diverged, done)
+    }
+
+    fn evaluate(
+        &self,
+        world: &SimWorld,
+        max_force: f64,
+        diverged: bool,
+        steps: u32,
+    ) -> PegInHoleOutcome {
+        let h = self.handles;
+        let cap = self.config.reward.force_cap_n;
+        let crate_end = from_pose(world.bodies[h.crate_body].position());
+        let bottle_end = from_pose(world.bodies[h.bottle].position());
+        let finite = |x: f64| if x.is_finite() { x } else { f64::NAN };
+        if diverged || !bottle_end.translation.vector.iter().all(|c| c.is_finite()) {
+            return PegInHoleOutcome {
+                success: false,
+                max_force_n: max_force.min(cap),
+                max_force_uncapped_n: max_force,
+                crate_displacement_m: finite(
+                    (crate_end.translation.vector - self.crate_rest.translation.vector).norm(),
+                ),
+                crate_rotation_rad: finite(crate_end.rotation.angle_to(&self.crate_rest.rotation)),
+                diverged: true,
+                bottle_depth_m: f64::NAN,
+                bottle_lateral_m: f64::NAN,
+                bottle_tilt_rad: f64::NAN,
+                steps,
+            };
+        }
+        let hole_end = crate_end * self.assets.crate_geometry.hole_in_crate;
+        let rel = hole_end.inverse() * bottle_end;
+        let p = rel.translation.vector;
+        let depth = -p.z;
+        let lateral = p.xy().norm();
+        let tilt = tilt_between(&hole_end, &bottle_end);
+        let s = &self.config.success;
+        let success = depth >= s.min_depth_m
+            && depth <= s.max_depth_m
+            && lateral <= s.max_lateral_m
+            && tilt <= s.max_tilt_deg.to_radians();
+        PegInHoleOutcome {
+            success,
+            max_force_n: max_force.min(cap),
+            max_force_uncapped_n: max_force,
+            crate_displacement_m: (crate_end.translation.vector
+                - self.crate_rest.translation.vector)
+                .norm(),
+            crate_rotation_rad: crate_end.rotation.angle_to(&self.crate_rest.rotation),
+            diverged: false,
+            bottle_depth_m: depth,
+            bottle_lateral_m: lateral,
+            bottle_tilt_rad: tilt,
+            steps,
+        }
+    }
+
+    fn draw_episode(&self, seed: u64) -> Episode {
+        let mut rng = episode_rng(seed);
+        let n = &self.config.noise;
+        let true_hole = self.true_hole();
+        let perceived_hole = true_hole * n.hole.sample(n.model, &mut rng);
+        let true_bottle = self.nominal_bottle_in_gripper();
+        let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
+        let sp = &self.config.start_pose;
+        let mut uniform = |half: f64| {
+            if half > 0.0 {
+                rng.random_range(-half..=half)
+            } else {
+                0.0
+            }
+        };
+        let offset = Vec3::new(
+            uniform(sp.position_range_m),
+            uniform(sp.position_range_m),
+            uniform(sp.position_range_m),
+        );
+        let yaw = uniform(sp.yaw_range_deg.to_radians());
+        let above = self.config.motion.approach_height_m + self.assets.config.grasp.height_m;
+        let nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
+        let gripper_start = Iso::new(offset, Vec3::new(0.0, 0.0, yaw)) * nominal_start;
+        let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
+            .to_array()
+            .to_vec();
+        Episode {
+            perception: PegInHolePerception {
+                seed,
+                true_hole: PoseRecord::from(&true_hole),
+                perceived_hole: PoseRecord::from(&perceived_hole),
+                true_bottle_in_gripper: PoseRecord::from(&true_bottle),
+                perceived_bottle_in_gripper: PoseRecord::from(&perceived_bottle),
+                gripper_start: PoseRecord::from(&gripper_start),
+            },
+            true_hole,
+            perceived_hole,
+            true_bottle,
+            perceived_bottle,
+            observation,
+        }
+    }
+}
+
+impl Env for PegInHole {
+    type ResetInfo = PegInHolePerception;
+    type StepInfo = PegInHoleInfo;
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, PegInHolePerception)> {
+        if let Some(s) = seed {
+            self.seed_base = s;
+            self.next_index = 0;
+        }
+        let episode_seed = derive_seed(self.seed_base, self.next_index);
+        self.next_index += 1;
+        let ep = self.draw_episode(episode_seed);
+        let out = (ep.observation.clone(), ep.perception.clone());
+        self.episode = Some(ep);
+        Ok(out)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step<PegInHoleInfo>> {
+        self.action_space.check(action)?;
+        let ep = self.episode.take().ok_or(EnvError::ResetNeeded)?;
+        debug_assert_eq!(ep.true_hole, self.true_hole());
+        let outcome = self.execute(
+            action[0],
+            action[1],
+            &ep.perceived_hole,
+            &ep.perceived_bottle,
+            &ep.true_bottle,
+            None,
+        );
+        let r = &self.config.reward;
+        let reward = if outcome.diverged {
+            0.0
+        } else {
+            f64::from(u8::from(outcome.success))
+                - r.force_penalty * outcome.max_force_n / r.force_cap_n
+        };
+        Ok(Step {
+            observation: ep.observation,
+            reward,
+            terminated: !outcome.diverged,
+            truncated: outcome.diverged,
+            info: PegInHoleInfo {
+                action: [action[0], action[1]],
+                perception: ep.perception,
+                outcome,
+            },
+        })
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+}
+
+/// The template world: table, crate settled, gripper parked 1 m up with the bottle in
+/// its grasp.
+fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
+    let cfg = &assets.config;
+    let mut world = SimWorld::new(&cfg.physics);
+    add_table(&mut world, assets);
+    let (crate_body, _) = add_crate(&mut world, assets, &assets.nominal_crate_pose());
+    let park = Iso::translation(0.0, 0.0, 1.0);
+    let gripper = add_gripper(&mut world, &park);
+    let bottle_in_tcp = Iso::translation(0.0, 0.0, -cfg.grasp.height_m);
+    let (bottle, colliders) = add_bottle(&mut world, assets, &(park * bottle_in_tcp));
+    add_grasp(
+        &mut world,
+        gripper,
+        bottle,
+        &cfg.grasp,
+        &bottle_in_tcp.inverse(),
+    );
+    let bottle_colliders: [ColliderHandle; 4] = colliders
+        .try_into()
+        .expect("the bottle has four convex pieces");
+    // Let the crate find its rest on the table first, so that every episode starts from a crate at
+    // rest. The crate never sleeps: a body woken from sleep in rapier 0.36 falls freely for one
+    // step (0.1 mm) before its resting contacts return, which would show up as a crate
+    // displacement; staying awake costs 4 % per step.
+    let mut pipeline = PhysicsPipeline::new();
+    for _ in 0..(0.25 / cfg.physics.dt_s).ceil() as usize {
+        world.step(&mut pipeline);
+    }
+    (
+        world,
+        Handles {
+            crate_body,
+            bottle,
+            bottle_colliders,
+            gripper,
+        },
+    )
+}

@@ -1,0 +1,51 @@
+//! Seeds: every random draw of an episode comes from one generator seeded from the base seed and
+//! the episode's index, never from time or thread order.
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+
+/// The generator used for everything random in an episode (portable and reproducible).
+pub type EpisodeRng = Pcg64Mcg;
+
+/// The seed of sub-run `index` of a run seeded with `base` (splitmix64 of both), so that runs
+/// `0, 1, 2, ...` of one base get unrelated streams and no two (base, index) pairs collide in
+/// practice.
+pub fn derive_seed(base: u64, index: u64) -> u64 {
+    splitmix64(splitmix64(base) ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// The generator for one episode.
+pub fn episode_rng(seed: u64) -> EpisodeRng {
+    Pcg64Mcg::seed_from_u64(splitmix64(seed))
+}
+
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+
+    #[test]
+    fn derived_seeds_are_distinct_and_depend_on_both_inputs() {
+        let mut seen = HashSet::new();
+        for base in 0..50u64 {
+            for i in 0..200u64 {
+                assert!(
+                    seen.insert(derive_seed(base, i)),
+                    "collision at base {base} index {i}"
+                );
+            }
+        }
+        assert_ne!(derive_seed(0, 1), derive_seed(1, 0));
+        assert_eq!(
+            derive_seed(u64::MAX, u64::MAX),
+            derive_seed(u64::MAX, u64::MAX)
+        );
+    }
+}

@@ -1,0 +1,204 @@
+//! Building the scene's bodies into a [`SimWorld`]: table, crate, bottle, gripper and grasp.
+//!
+//! World frame: z up, the table top is the plane z = 0, the crate stands centred on the origin
+//! with its x axis along the world's.
+
+use std::sync::Arc;
+
+use rapier3d::prelude::*;
+
+use crate::bottle::BottleShapes;
+use crate::deposit_crate::CrateGeometry;
+use crate::error::Result;
+use crate::math::{Iso, to_pose};
+use crate::scene_config::{GraspConfig, SceneConfig};
+use crate::sim_world::SimWorld;
+
+/// The configuration with its geometry built (hulls computed once). Shared between the
+/// environments of a vector env through an `Arc`.
+pub struct SceneAssets {
+    /// The validated configuration.
+    pub config: SceneConfig,
+    /// The bottle's convex pieces and mass properties.
+    pub bottle: BottleShapes,
+    /// The crate's cuboids and hole frame.
+    pub crate_geometry: CrateGeometry,
+}
+
+impl SceneAssets {
+    /// Validates `config` and builds its geometry.
+    pub fn build(config: SceneConfig) -> Result<Arc<Self>> {
+        config.validate()?;
+        let bottle = BottleShapes::build(&config.bottle)?;
+        let crate_geometry = CrateGeometry::build(&config.deposit_crate, &config.bottle);
+        Ok(Arc::new(Self {
+            config,
+            bottle,
+            crate_geometry,
+        }))
+    }
+
+    /// The pose of the crate frame in the world when the crate stands at its nominal place.
+    pub fn nominal_crate_pose(&self) -> Iso {
+        Iso::identity()
+    }
+
+    /// The target hole frame in the world when the crate stands at its nominal place.
+    pub fn nominal_hole_pose(&self) -> Iso {
+        self.nominal_crate_pose() * self.crate_geometry.hole_in_crate
+    }
+}
+
+/// Adds the fixed table and returns its body.
+pub fn add_table(world: &mut SimWorld, assets: &SceneAssets) -> RigidBodyHandle {
+    let t = &assets.config.table;
+    let m = &assets.config.materials;
+    let body = world
+        .bodies
+        .insert(RigidBodyBuilder::fixed().translation(Vector::new(
+            0.0,
+            0.0,
+            -(t.thickness_m as f32) / 2.0,
+        )));
+    let collider = ColliderBuilder::cuboid(
+        t.size_m[0] as f32 / 2.0,
+        t.size_m[1] as f32 / 2.0,
+        t.thickness_m as f32 / 2.0,
+    )
+    .friction(m.table_friction as f32)
+    .restitution(m.restitution as f32);
+    world
+        .colliders
+        .insert_with_parent(collider, body, &mut world.bodies);
+    body
+}
+
+/// Adds the dynamic crate at `pose` and returns its body and colliders. Its mass is spread over
+/// its walls and dividers with uniform density, so its inertia follows its shape. It never sleeps
+/// (see the template world of the environments).
+pub fn add_crate(
+    world: &mut SimWorld,
+    assets: &SceneAssets,
+    pose: &Iso,
+) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+    let g = &assets.crate_geometry;
+    let cfg = &assets.config;
+    let density = cfg.deposit_crate.mass_kg / g.volume_m3();
+    let body = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(to_pose(pose))
+            .can_sleep(false),
+    );
+    let colliders = g
+        .parts
+        .iter()
+        .map(|part| {
+            let c = ColliderBuilder::new(part.shape.clone())
+                .position(to_pose(&part.pose))
+                .density(density as f32)
+                .friction(cfg.materials.plastic_friction as f32)
+                .restitution(cfg.materials.restitution as f32);
+            world
+                .colliders
+                .insert_with_parent(c, body, &mut world.bodies)
+        })
+        .collect();
+    (body, colliders)
+}
+
+/// Adds the dynamic bottle with its frame at `pose` and returns its body and colliders.
+pub fn add_bottle(
+    world: &mut SimWorld,
+    assets: &SceneAssets,
+    pose: &Iso,
+) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+    let cfg = &assets.config;
+    let body = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(to_pose(pose))
+            .additional_mass_properties(assets.bottle.mass_properties),
+    );
+    let colliders = assets
+        .bottle
+        .pieces
+        .iter()
+        .map(|shape| {
+            let c = ColliderBuilder::new(shape.clone())
+                .density(0.0)
+                .friction(cfg.materials.glass_friction as f32)
+                .restitution(cfg.materials.restitution as f32);
+            world
+                .colliders
+                .insert_with_parent(c, body, &mut world.bodies)
+        })
+        .collect();
+    (body, colliders)
+}
+
+/// Adds a kinematic (position-driven) gripper body at `pose`, with no collider.
+pub fn add_gripper(world: &mut SimWorld, pose: &Iso) -> RigidBodyHandle {
+    world
+        .bodies
+        .insert(RigidBodyBuilder::kinematic_position_based().pose(to_pose(pose)))
+}
+
+/// Joins `bottle` to `gripper` with the compliant grasp of `cfg` (see [`GraspConfig`]): the joint
+/// frame is the tool centre point on the gripper and `tcp_in_bottle` on the bottle.
+pub fn add_grasp(
+    world: &mut SimWorld,
+    gripper: RigidBodyHandle,
+    bottle: RigidBodyHandle,
+    cfg: &GraspConfig,
+    tcp_in_bottle: &Iso,
+) -> ImpulseJointHandle {
+    let mut b = GenericJointBuilder::new(JointAxesMask::empty())
+        .local_frame1(Pose::IDENTITY)
+        .local_frame2(to_pose(tcp_in_bottle))
+        .contacts_enabled(false);
+    for (axis, k, c, max) in [
+        (
+            JointAxis::LinX,
+            cfg.linear_stiffness_n_per_m,
+            cfg.linear_damping_ns_per_m,
+            cfg.max_force_n,
+        ),
+        (
+            JointAxis::LinY,
+            cfg.linear_stiffness_n_per_m,
+            cfg.linear_damping_ns_per_m,
+            cfg.max_force_n,
+        ),
+        (
+            JointAxis::LinZ,
+            cfg.linear_stiffness_n_per_m,
+            cfg.linear_damping_ns_per_m,
+            cfg.max_force_n,
+        ),
+        (
+            JointAxis::AngX,
+            cfg.angular_stiffness_nm_per_rad,
+            cfg.angular_damping_nms_per_rad,
+            cfg.max_torque_nm,
+        ),
+        (
+            JointAxis::AngY,
+            cfg.angular_stiffness_nm_per_rad,
+            cfg.angular_damping_nms_per_rad,
+            cfg.max_torque_nm,
+        ),
+        (
+            JointAxis::AngZ,
+            cfg.angular_stiffness_nm_per_rad,
+            cfg.angular_damping_nms_per_rad,
+            cfg.max_torque_nm,
+        ),
+    ] {
+        b = b
+            .motor_model(axis, MotorModel::ForceBased)
+            .set_motor(axis, 0.0, 0.0, k as f32, c as f32)
+            .motor_max_force(axis, max as f32);
+    }
+    world
+        .impulse_joints
+        .insert(gripper, bottle, b.build(), true)
+}

@@ -1,0 +1,143 @@
+//! The rapier world as one cloneable bundle, its solver settings and the force read-out.
+
+use rapier3d::prelude::*;
+
+use crate::math::Vec3;
+use crate::scene_config::PhysicsConfig;
+
+/// Every rapier set of one world, cloneable so that a reset is a copy of a template
+/// (5-9 µs) rather than a rebuild (0.4-0.5 ms, mostly convex hulls).
+#[derive(Clone)]
+pub struct SimWorld {
+    /// Solver settings.
+    pub params: IntegrationParameters,
+    /// Gravity.
+    pub gravity: Vector,
+    /// Sleeping and awake islands.
+    pub islands: IslandManager,
+    /// Broad phase.
+    pub broad_phase: BroadPhaseBvh,
+    /// Narrow phase, holding the contact pairs.
+    pub narrow_phase: NarrowPhase,
+    /// Bodies.
+    pub bodies: RigidBodySet,
+    /// Colliders.
+    pub colliders: ColliderSet,
+    /// Impulse joints.
+    pub impulse_joints: ImpulseJointSet,
+    /// Multibody joints (unused, required by the pipeline).
+    pub multibody_joints: MultibodyJointSet,
+    /// Soft bodies (unused, required by the pipeline).
+    pub soft_bodies: SoftBodySet,
+    /// Continuous collision detection.
+    pub ccd_solver: CCDSolver,
+}
+
+impl SimWorld {
+    /// An empty world with the solver settings of `cfg`.
+    pub fn new(cfg: &PhysicsConfig) -> Self {
+        Self {
+            params: integration_parameters(cfg),
+            gravity: Vector::new(0.0, 0.0, -(cfg.gravity_m_per_s2 as f32)),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd_solver: CCDSolver::new(),
+        }
+    }
+
+    /// Advances the world by one step of `params.dt`. The pipeline is workspace only: keep one per
+    /// thread and reuse it.
+    pub fn step(&mut self, pipeline: &mut PhysicsPipeline) {
+        pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd_solver,
+            &(),
+            &(),
+        );
+    }
+
+    /// Sum of the normal contact force magnitudes (N) between collider `on` and every collider
+    /// attached to `body` during the last step.
+    ///
+    /// Only the solver's contacts of each manifold are counted: the other manifold points keep
+    /// stale impulses from earlier steps, which `ContactPair::total_impulse` would add up (up to
+    /// 12 N of phantom force measured, physics reference §3.2).
+    pub fn normal_force_between(&self, on: ColliderHandle, body: RigidBodyHandle) -> f64 {
+        let mut impulse = 0.0f64;
+        for pair in self.narrow_phase.contact_pairs_with(on) {
+            let other = if pair.collider1 == on {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if self.colliders.get(other).and_then(|c| c.parent()) != Some(body) {
+                continue;
+            }
+            for m in pair.solver_manifolds() {
+                for sc in &m.data.solver_contacts {
+                    let idx = sc.contact_indices()[0] as usize;
+                    if let Some(pt) = m.points.get(idx) {
+                        impulse += pt.data.impulse as f64;
+                    }
+                }
+            }
+        }
+        impulse / self.params.dt as f64
+    }
+
+    /// Whether a body's state is no longer trustworthy: non-finite, or faster than `max_speed`.
+    pub fn body_diverged(&self, body: RigidBodyHandle, max_speed: f64) -> bool {
+        let Some(rb) = self.bodies.get(body) else {
+            return true;
+        };
+        let p = rb.position();
+        let finite = p.translation.is_finite() && p.rotation.is_finite();
+        let v = rb.linvel().length() as f64;
+        let w = rb.angvel().length() as f64;
+        // Angular speed is judged at 0.1 m lever arm (a bottle's half length).
+        !finite || !v.is_finite() || !w.is_finite() || v > max_speed || w * 0.1 > max_speed
+    }
+
+    /// The world-frame linear velocity of a body.
+    pub fn linvel(&self, body: RigidBodyHandle) -> Vec3 {
+        crate::math::from_vector(self.bodies[body].linvel())
+    }
+}
+
+/// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction.
+pub fn integration_parameters(cfg: &PhysicsConfig) -> IntegrationParameters {
+    let mut p = IntegrationParameters::default();
+    p.dt = cfg.dt_s as f32;
+    p.num_solver_iterations = cfg.substeps as usize;
+    p.contact_softness = SpringCoefficients::new(
+        cfg.contact_frequency_hz as f32,
+        cfg.contact_damping_ratio as f32,
+    );
+    p.static_contact_softness = SpringCoefficients::new(
+        cfg.static_contact_frequency_hz as f32,
+        cfg.contact_damping_ratio as f32,
+    );
+    p.normalized_prediction_distance = cfg.prediction_distance_m as f32;
+    // A recycled manifold keeps its normal while the bodies drift; where the bottle's rim crosses
+    // a divider's edge that frozen normal jams the insertion with hundreds of newtons. Recycle only
+    // within a drift far below the clearance.
+    p.contact_recycling = cfg.contact_recycle_distance_m > 0.0;
+    p.normalized_contact_recycle_distance = cfg.contact_recycle_distance_m as f32;
+    p.friction_model = FrictionModel::Simplified;
+    p
+}

@@ -1,0 +1,185 @@
+//! Planned motions: piecewise, minimum-jerk timed paths of a frame.
+//!
+//! Each segment moves a frame from one pose to another: the origin along a straight line and the
+//! orientation along the shortest rotation, both timed by the minimum-jerk profile
+//! s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, whose velocity and acceleration are zero at both ends, so the
+//! kinematic gripper never jerks the bottle. Rotating about the frame's own origin is a segment
+//! whose two poses share their translation.
+
+use crate::math::Iso;
+
+/// The minimum-jerk profile on `τ ∈ [0, 1]` (clamped outside).
+pub fn min_jerk(tau: f64) -> f64 {
+    let t = tau.clamp(0.0, 1.0);
+    t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+}
+
+/// One segment of a path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Pose at the start.
+    pub from: Iso,
+    /// Pose at the end.
+    pub to: Iso,
+    /// Duration in seconds (0 for a jump, which a path never contains between segments).
+    pub duration_s: f64,
+}
+
+/// A sequence of segments, each starting where the last ended.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Path {
+    /// The segments in order.
+    pub segments: Vec<Segment>,
+}
+
+impl Path {
+    /// A path standing still at `start`.
+    pub fn starting_at(start: Iso) -> PathBuilder {
+        PathBuilder {
+            path: Path::default(),
+            at: start,
+        }
+    }
+
+    /// Total duration in seconds.
+    pub fn duration_s(&self) -> f64 {
+        self.segments.iter().map(|s| s.duration_s).sum()
+    }
+
+    /// The pose at time `t` (clamped to the path's ends).
+    pub fn pose_at(&self, t: f64) -> Iso {
+        let mut t0 = 0.0;
+        for seg in &self.segments {
+            if t < t0 + seg.duration_s {
+                let s = min_jerk((t - t0) / seg.duration_s);
+                return interpolate(&seg.from, &seg.to, s);
+            }
+            t0 += seg.duration_s;
+        }
+        self.segments
+            .last()
+            .map(|s| s.to)
+            .unwrap_or_else(Iso::identity)
+    }
+
+    /// The index of the segment active at time `t`, or `len` once the path is over.
+    pub fn segment_at(&self, t: f64) -> usize {
+        let mut t0 = 0.0;
+        for (i, seg) in self.segments.iter().enumerate() {
+            if t < t0 + seg.duration_s {
+                return i;
+            }
+            t0 += seg.duration_s;
+        }
+        self.segments.len()
+    }
+}
+
+/// Builds a [`Path`] segment by segment.
+#[derive(Debug, Clone)]
+#[must_use = "a path builder does nothing until `build` is called"]
+pub struct PathBuilder {
+    path: Path,
+    at: Iso,
+}
+
+impl PathBuilder {
+    /// Moves to `to` in `duration_s` seconds.
+    pub fn move_to(mut self, to: Iso, duration_s: f64) -> Self {
+        self.path.segments.push(Segment {
+            from: self.at,
+            to,
+            duration_s,
+        });
+        self.at = to;
+        self
+    }
+
+    /// Moves to `to` taking as long as the slower of translation at `speed_m_per_s` and rotation at
+    /// `angular_speed_rad_per_s` (average speeds), and at least `min_s`.
+    pub fn move_at(
+        self,
+        to: Iso,
+        speed_m_per_s: f64,
+        angular_speed_rad_per_s: f64,
+        min_s: f64,
+    ) -> Self {
+        let d = (to.translation.vector - self.at.translation.vector).norm();
+        let a = self.at.rotation.angle_to(&to.rotation);
+        let t = (d / speed_m_per_s)
+            .max(a / angular_speed_rad_per_s)
+            .max(min_s);
+        self.move_to(to, t)
+    }
+
+    /// Holds the current pose for `duration_s`.
+    pub fn hold(self, duration_s: f64) -> Self {
+        let at = self.at;
+        self.move_to(at, duration_s)
+    }
+
+    /// The finished path.
+    pub fn build(self) -> Path {
+        self.path
+    }
+}
+
+fn interpolate(a: &Iso, b: &Iso, s: f64) -> Iso {
+    let t = a.translation.vector.lerp(&b.translation.vector, s);
+    let r = a
+        .rotation
+        .try_slerp(&b.rotation, s, 1e-12)
+        .unwrap_or(a.rotation);
+    Iso::from_parts(t.into(), r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn min_jerk_has_zero_velocity_and_acceleration_at_the_ends() {
+        let h = 1e-4;
+        for t in [0.0, 1.0] {
+            let v = (min_jerk(t + h) - min_jerk(t - h)) / (2.0 * h);
+            assert!(v.abs() < 1e-6, "velocity at {t}: {v}");
+        }
+        assert_relative_eq!(min_jerk(0.5), 0.5, epsilon = 1e-12);
+        // Peak velocity of the profile is 15/8 at the middle.
+        let v_mid = (min_jerk(0.5 + h) - min_jerk(0.5 - h)) / (2.0 * h);
+        assert_relative_eq!(v_mid, 1.875, epsilon = 1e-6);
+    }
+
+    #[test]
+    fn a_path_passes_through_its_waypoints_and_rotates_about_the_origin() {
+        let a = Iso::new(Vec3::new(0.0, 0.0, 0.05), Vec3::new(0.0, 0.5, 0.0));
+        let b = Iso::new(Vec3::new(0.0, 0.0, 0.01), Vec3::new(0.0, 0.5, 0.0));
+        let c = Iso::new(Vec3::new(0.0, 0.0, 0.01), Vec3::zeros());
+        let p = Path::starting_at(a).move_to(b, 0.4).move_to(c, 0.5).build();
+        assert_relative_eq!(p.duration_s(), 0.9, epsilon = 1e-12);
+        assert_relative_eq!(
+            p.pose_at(0.4).to_homogeneous(),
+            b.to_homogeneous(),
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            p.pose_at(10.0).to_homogeneous(),
+            c.to_homogeneous(),
+            epsilon = 1e-12
+        );
+        // During the rotation the origin stays put and the angle falls monotonically.
+        let mut last = 0.5;
+        for k in 1..10 {
+            let q = p.pose_at(0.4 + 0.05 * k as f64);
+            assert_relative_eq!(q.translation.vector, b.translation.vector, epsilon = 1e-12);
+            let angle = q.rotation.angle();
+            assert!(angle < last);
+            last = angle;
+        }
+        assert_eq!(p.segment_at(0.1), 0);
+        assert_eq!(p.segment_at(0.45), 1);
+        assert_eq!(p.segment_at(1.0), 2);
+    }
+}

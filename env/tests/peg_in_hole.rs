@@ -1,0 +1,258 @@
+//! Peg-in-Hole: insertion physics, determinism and bad input.
+
+use bottlegym_env::math::Iso;
+use bottlegym_env::peg_in_hole::{PegInHoleNoise, TraceSample};
+use bottlegym_env::{Env, EnvError, PegInHole, PegInHoleConfig};
+
+fn noiseless() -> PegInHole {
+    PegInHole::new(PegInHoleConfig {
+        noise: PegInHoleNoise::none(),
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+/// Runs the action with the perceived hole offset by `dx` along the hole's x axis.
+fn with_lateral_error(
+    env: &mut PegInHole,
+    action: [f64; 2],
+    dx: f64,
+) -> bottlegym_env::PegInHoleOutcome {
+    let perceived = env.true_hole() * Iso::translation(dx, 0.0, 0.0);
+    let bottle = env.nominal_bottle_in_gripper();
+    env.simulate(&action, &perceived, &bottle, None).unwrap()
+}
+
+#[test]
+fn an_aligned_insertion_succeeds_with_small_forces() {
+    let mut env = noiseless();
+    let (_obs, _) = env.reset(Some(0)).unwrap();
+    let step = env.step(&[0.0, 0.0]).unwrap();
+    let o = &step.info.outcome;
+    assert!(o.success, "{o:?}");
+    assert!(o.max_force_n < 3.0, "max force {} N", o.max_force_n);
+    assert!(!o.diverged && step.terminated && !step.truncated);
+    assert_eq!(step.reward, 1.0);
+    // The bottle went as deep as planned: 40 mm below the hole plane.
+    assert!(
+        (o.bottle_depth_m - 0.04).abs() < 1e-3,
+        "depth {}",
+        o.bottle_depth_m
+    );
+}
+
+#[test]
+fn a_five_millimetre_lateral_error_fails_or_pushes_hard() {
+    let mut env = noiseless();
+    let o = with_lateral_error(&mut env, [0.0, 0.0], 0.005);
+    assert!(!o.success || o.max_force_n > 20.0, "{o:?}");
+    // Pushing the crate is the real robot's sign of force (paper §4.4).
+    assert!(
+        o.crate_displacement_m > 1e-3,
+        "crate moved {} m",
+        o.crate_displacement_m
+    );
+}
+
+#[test]
+fn the_peak_force_grows_with_the_lateral_error() {
+    let mut env = noiseless();
+    let errors = [0.0, 0.002, 0.003, 0.004, 0.005, 0.007];
+    let forces: Vec<f64> = errors
+        .iter()
+        .map(|&dx| with_lateral_error(&mut env, [0.0, 0.0], dx).max_force_n)
+        .collect();
+    // Within the 2.5 mm clearance nothing touches; beyond it the force rises with the overlap.
+    assert!(forces[0] < 1.0 && forces[1] < 1.0, "{forces:?}");
+    for w in forces[2..].windows(2) {
+        assert!(
+            w[1] > w[0],
+            "force does not grow with the error: {forces:?}"
+        );
+    }
+    assert!(forces[2] > 1.0, "{forces:?}");
+}
+
+#[test]
+fn the_crate_rests_until_the_bottle_touches_it() {
+    let mut env = noiseless();
+    let hole = env.true_hole();
+    let bottle = env.nominal_bottle_in_gripper();
+    let mut trace: Vec<TraceSample> = Vec::new();
+    env.simulate(&[0.0, 0.0], &hole, &bottle, Some(&mut trace))
+        .unwrap();
+    let first = trace[0].crate_pose;
+    for s in &trace {
+        let drift = (s.crate_pose.translation.vector - first.translation.vector).norm();
+        assert!(drift < 1e-5, "crate drifted {drift} m at t = {}", s.t_s);
+    }
+}
+
+#[test]
+fn the_same_seed_gives_bit_identical_outcomes_across_runs_and_threads() {
+    let run = || {
+        let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+        let mut out = Vec::new();
+        env.reset(Some(42)).unwrap();
+        for k in 0..4 {
+            if k > 0 {
+                env.reset(None).unwrap();
+            }
+            let s = env.step(&[0.002 * k as f64, 0.1 * k as f64]).unwrap();
+            let o = s.info.outcome;
+            out.push((
+                s.observation,
+                o.max_force_n.to_bits(),
+                o.bottle_depth_m.to_bits(),
+                o.crate_displacement_m.to_bits(),
+                o.success,
+            ));
+        }
+        out
+    };
+    let a = run();
+    let b = run();
+    let c = std::thread::spawn(run).join().unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+}
+
+#[test]
+fn different_seeds_draw_different_noise() {
+    let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+    let (obs_a, info_a) = env.reset(Some(1)).unwrap();
+    let (obs_b, info_b) = env.reset(Some(2)).unwrap();
+    let (obs_c, info_c) = env.reset(None).unwrap();
+    assert_ne!(info_a.perceived_hole, info_b.perceived_hole);
+    assert_ne!(info_b.perceived_hole, info_c.perceived_hole);
+    assert_ne!(obs_a, obs_b);
+    assert_ne!(obs_b, obs_c);
+    // The truth is the same in every episode.
+    assert_eq!(info_a.true_hole, info_b.true_hole);
+    // Reseeding repeats the draw.
+    let (obs_a2, _) = env.reset(Some(1)).unwrap();
+    assert_eq!(obs_a, obs_a2);
+}
+
+#[test]
+fn the_observation_is_the_perceived_hole_in_the_gripper_frame() {
+    let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+    let (obs, info) = env.reset(Some(3)).unwrap();
+    let g = Iso::from(&info.gripper_start);
+    let h = Iso::from(&info.perceived_hole);
+    let expected = bottlegym_env::math::PoseRecord::from(&(g.inverse() * h)).to_array();
+    for (a, b) in obs.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-12, "{obs:?} vs {expected:?}");
+    }
+    assert!(env.observation_space().contains(&obs));
+}
+
+#[test]
+fn bad_actions_are_rejected_with_the_field_and_range() {
+    let mut env = noiseless();
+    assert_eq!(env.step(&[0.0, 0.0]).unwrap_err(), EnvError::ResetNeeded);
+    env.reset(Some(0)).unwrap();
+    for (action, field) in [
+        (vec![f64::NAN, 0.0], "x_pih_m"),
+        (vec![0.0, f64::INFINITY], "phi_pih_rad"),
+        (vec![0.031, 0.0], "x_pih_m"),
+        (vec![0.0, -0.8], "phi_pih_rad"),
+    ] {
+        let e = env.step(&action).unwrap_err();
+        assert!(matches!(e, EnvError::InvalidAction { .. }), "{e}");
+        let msg = e.to_string();
+        assert!(msg.contains(field) && msg.contains('['), "{msg}");
+    }
+    let e = env.step(&[0.0]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EnvError::ActionShape {
+                expected: 2,
+                got: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A rejected action leaves the episode running; after the step it is over.
+    env.step(&[0.0, 0.0]).unwrap();
+    assert_eq!(env.step(&[0.0, 0.0]).unwrap_err(), EnvError::ResetNeeded);
+}
+
+#[test]
+fn bad_configurations_name_the_field() {
+    for (toml, field) in [
+        (
+            "[scene.deposit_crate]\nclearance_m = -0.001",
+            "scene.deposit_crate.clearance_m",
+        ),
+        ("[scene.bottle]\nmass_kg = 0.0", "scene.bottle.mass_kg"),
+        ("[scene.physics]\ndt_s = 0.0", "scene.physics.dt_s"),
+        (
+            "[noise.hole]\nposition_sigma_m = -1.0\nrotation_sigma_deg = 3.0",
+            "noise.hole.position_sigma_m",
+        ),
+        (
+            "[success]\nmin_depth_m = 0.05\nmax_depth_m = 0.01",
+            "success.max_depth_m",
+        ),
+        ("[motion]\nspeed_m_per_s = nan", "motion.speed_m_per_s"),
+    ] {
+        let e = PegInHoleConfig::from_toml_str(toml).unwrap_err();
+        assert!(e.to_string().contains(field), "{toml}: {e}");
+    }
+    let e = PegInHoleConfig::from_toml_str("[noise]\nmodel = \"gaussian\"").unwrap_err();
+    assert!(matches!(e, EnvError::ConfigParse(_)), "{e}");
+    let e = PegInHoleConfig::from_toml_str("bogus = 1").unwrap_err();
+    assert!(e.to_string().contains("bogus"), "{e}");
+    let bad = PegInHoleConfig {
+        scene: bottlegym_env::SceneConfig {
+            physics: bottlegym_env::scene_config::PhysicsConfig {
+                substeps: 0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let e = PegInHole::new(bad)
+        .err()
+        .expect("substeps = 0 must be rejected");
+    assert!(e.to_string().contains("scene.physics.substeps"), "{e}");
+}
+
+#[test]
+fn divergence_ends_the_episode_with_a_flag_not_a_crash() {
+    // A divergence threshold below the arm's own speed makes every episode count as diverged:
+    // the plumbing must report it as truncation with a finite observation and zero reward.
+    let mut cfg = PegInHoleConfig {
+        noise: PegInHoleNoise::none(),
+        ..Default::default()
+    };
+    cfg.scene.physics.divergence_speed_m_per_s = 1e-4;
+    let mut env = PegInHole::new(cfg).unwrap();
+    env.reset(Some(0)).unwrap();
+    let s = env.step(&[0.0, 0.0]).unwrap();
+    assert!(s.info.outcome.diverged && s.truncated && !s.terminated);
+    assert!(!s.info.outcome.success);
+    assert_eq!(s.reward, 0.0);
+    assert!(s.observation.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_force_penalty_lowers_the_reward_of_a_forceful_success() {
+    let mut cfg = PegInHoleConfig::default();
+    cfg.reward.force_penalty = 1.0;
+    let mut env = PegInHole::new(cfg).unwrap();
+    let mut seen = false;
+    for seed in 0..20 {
+        env.reset(Some(seed)).unwrap();
+        let s = env.step(&[0.0, 0.0]).unwrap();
+        let o = &s.info.outcome;
+        let expected = f64::from(u8::from(o.success)) - o.max_force_n / 150.0;
+        assert!((s.reward - expected).abs() < 1e-12);
+        seen |= o.success && o.max_force_n > 1.0;
+    }
+    assert!(seen, "no forceful success among 20 noisy episodes");
+}
