@@ -1,1 +1,8 @@
-//! bottlegym-agents
+//! # bottlegym-agents
+//!
+//! Parameter sweeps, KDE estimators, the KDE grid-search agent and the `bottlegym` command line,
+//! on top of the environments of `bottlegym-env`.
+
+#![forbid(unsafe_code)]
+
+pub mod cli_table;

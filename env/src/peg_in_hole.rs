@@ -251,13 +251,16 @@ impl Default for PegInHoleMotion {
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleSuccess {
     /// Least depth of the bottom centre below the hole plane: deep enough that releasing the
-    /// bottle drops it in.
+    /// bottle drops it in (20 mm, a third of the cell's width).
     pub min_depth_m: f64,
-    /// Greatest depth (the bottle slipped through the grasp or the crate tipped).
+    /// Greatest depth: 20 mm past the planned 40 mm means the bottle slipped through the grasp.
     pub max_depth_m: f64,
-    /// Largest distance of the bottom centre from the hole axis.
+    /// Largest distance of the bottom centre from the hole axis (twice the 2.5 mm clearance: a
+    /// bottle beyond it is not in this cell).
     pub max_lateral_m: f64,
-    /// Largest angle between the bottle's and the hole's axes.
+    /// Largest angle between the bottle's and the hole's axes. The default, 8°, is just above what
+    /// the cell's walls let a bottle at the default depth lean (≈ 7°): a bottle really in the cell
+    /// passes however it leans against a wall, one caught on an edge fails on depth.
     pub max_tilt_deg: f64,
 }
 

@@ -139,7 +139,7 @@ impl BottleConfig {
         ];
         for pair in heights.windows(2) {
             let ((_, lo), (name, hi)) = (pair[0], pair[1]);
-            if !(hi > lo) {
+            if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
                 return Err(config_error(
                     &f(name),
                     hi,

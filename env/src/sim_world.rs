@@ -121,23 +121,24 @@ impl SimWorld {
 
 /// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction.
 pub fn integration_parameters(cfg: &PhysicsConfig) -> IntegrationParameters {
-    let mut p = IntegrationParameters::default();
-    p.dt = cfg.dt_s as f32;
-    p.num_solver_iterations = cfg.substeps as usize;
-    p.contact_softness = SpringCoefficients::new(
-        cfg.contact_frequency_hz as f32,
-        cfg.contact_damping_ratio as f32,
-    );
-    p.static_contact_softness = SpringCoefficients::new(
-        cfg.static_contact_frequency_hz as f32,
-        cfg.contact_damping_ratio as f32,
-    );
-    p.normalized_prediction_distance = cfg.prediction_distance_m as f32;
-    // A recycled manifold keeps its normal while the bodies drift; where the bottle's rim crosses
-    // a divider's edge that frozen normal jams the insertion with hundreds of newtons. Recycle only
-    // within a drift far below the clearance.
-    p.contact_recycling = cfg.contact_recycle_distance_m > 0.0;
-    p.normalized_contact_recycle_distance = cfg.contact_recycle_distance_m as f32;
-    p.friction_model = FrictionModel::Simplified;
-    p
+    IntegrationParameters {
+        dt: cfg.dt_s as f32,
+        num_solver_iterations: cfg.substeps as usize,
+        contact_softness: SpringCoefficients::new(
+            cfg.contact_frequency_hz as f32,
+            cfg.contact_damping_ratio as f32,
+        ),
+        static_contact_softness: SpringCoefficients::new(
+            cfg.static_contact_frequency_hz as f32,
+            cfg.contact_damping_ratio as f32,
+        ),
+        normalized_prediction_distance: cfg.prediction_distance_m as f32,
+        // A recycled manifold keeps its normal while the bodies drift; where the bottle's rim
+        // crosses a divider's edge that frozen normal jams the insertion with hundreds of newtons.
+        // Recycle only within a drift far below the clearance.
+        contact_recycling: cfg.contact_recycle_distance_m > 0.0,
+        normalized_contact_recycle_distance: cfg.contact_recycle_distance_m as f32,
+        friction_model: FrictionModel::Simplified,
+        ..IntegrationParameters::default()
+    }
 }

@@ -1,1 +1,142 @@
-fn main() {}
+//! The `bottlegym` command line: run single episodes and the paper's experiments.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use bottlegym_agents::cli_table::{demo_table, episode_report};
+use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
+use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig};
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Parser)]
+#[command(name = "bottlegym", version, about = "Deposit-bottle Pick-Up and Peg-in-Hole on rapier physics")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one episode of an action and print its outcome.
+    Episode {
+        #[command(subcommand)]
+        task: EpisodeTask,
+    },
+    /// Run the Peg-in-Hole action over a handful of parameter sets and print a table of outcomes.
+    Demo {
+        /// Episodes (noise draws) per parameter set.
+        #[arg(long, default_value_t = 10)]
+        repetitions: u64,
+        /// Base seed of the noise draws.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Perception noise model.
+        #[arg(long, value_enum, default_value_t = Noise::Paper)]
+        noise: Noise,
+        /// A TOML file overriding parts of the Peg-in-Hole configuration.
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+enum EpisodeTask {
+    /// Peg-in-Hole: insert the held bottle into a crate cell (paper §3.2).
+    Pih {
+        /// Xpih: height of the bottle's bottom centre above the hole plane after the first motion, in m, in [-0.03, 0.03].
+        #[arg(long, allow_negative_numbers = true)]
+        x: f64,
+        /// Φpih: initial tilt of the bottle about the hole's y axis, in degrees, in [-45, 45].
+        #[arg(long, allow_negative_numbers = true)]
+        phi_deg: f64,
+        /// Seed of the episode's noise draws.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Perception noise model.
+        #[arg(long, value_enum, default_value_t = Noise::Paper)]
+        noise: Noise,
+        /// A TOML file overriding parts of the Peg-in-Hole configuration.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Perception noise model, as typed on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+enum Noise {
+    /// One random axis per frame (paper §3.3).
+    Paper,
+    /// Gaussian along all three axes.
+    Isotropic,
+    /// Exact perception.
+    None,
+}
+
+impl From<Noise> for NoiseModel {
+    fn from(n: Noise) -> Self {
+        match n {
+            Noise::Paper => NoiseModel::Paper,
+            Noise::Isotropic => NoiseModel::Isotropic,
+            Noise::None => NoiseModel::None,
+        }
+    }
+}
+
+fn load_config(path: Option<&PathBuf>, noise: Noise) -> Result<PegInHoleConfig, String> {
+    let mut cfg = match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
+            PegInHoleConfig::from_toml_str(&text).map_err(|e| format!("in '{}': {e}", p.display()))?
+        }
+        None => PegInHoleConfig::default(),
+    };
+    cfg.noise.model = noise.into();
+    Ok(cfg)
+}
+
+fn check_flag(flag: &str, value: f64, [lo, hi]: [f64; 2], unit: &str) -> Result<(), String> {
+    if value.is_finite() && value >= lo - 1e-9 && value <= hi + 1e-9 {
+        Ok(())
+    } else {
+        Err(format!("{flag} = {value} is outside the accepted range [{lo}, {hi}] {unit}"))
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Episode { task: EpisodeTask::Pih { x, phi_deg, seed, noise, config, json } } => {
+            let cfg = load_config(config.as_ref(), noise)?;
+            let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
+            env.reset(Some(seed)).map_err(|e| e.to_string())?;
+            // Check in the units the user typed, and name their flags.
+            check_flag("--x", x, X_PIH_RANGE_M, "m")?;
+            check_flag("--phi-deg", phi_deg, PHI_PIH_RANGE_RAD.map(f64::to_degrees), "°")?;
+            let step = env.step(&[x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
+            if json {
+                println!("{}", episode_report::json(&step).map_err(|e| e.to_string())?);
+            } else {
+                print!("{}", episode_report::table(&step));
+            }
+            Ok(())
+        }
+        Command::Demo { repetitions, seed, noise, config } => {
+            let cfg = load_config(config.as_ref(), noise)?;
+            let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
+            print!("{table}");
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("Error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! One episode's outcome as a table for people or as JSON for programs.
+
+use bottlegym_env::Step;
+use bottlegym_env::peg_in_hole::PegInHoleInfo;
+use serde::Serialize;
+
+/// The JSON document of one Peg-in-Hole episode.
+#[derive(Serialize)]
+struct EpisodeJson<'a> {
+    task: &'static str,
+    x_pih_m: f64,
+    phi_pih_deg: f64,
+    seed: u64,
+    success: bool,
+    max_force_n: f64,
+    max_force_uncapped_n: f64,
+    crate_displacement_m: f64,
+    crate_rotation_deg: f64,
+    diverged: bool,
+    bottle_depth_m: f64,
+    bottle_lateral_m: f64,
+    bottle_tilt_deg: f64,
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    steps: u32,
+    perception: &'a bottlegym_env::peg_in_hole::PegInHolePerception,
+}
+
+/// One JSON object with the outcome, the action and the perception of the episode.
+pub fn json(step: &Step<PegInHoleInfo>) -> serde_json::Result<String> {
+    let i = &step.info;
+    let o = &i.outcome;
+    serde_json::to_string(&EpisodeJson {
+        task: "peg_in_hole",
+        x_pih_m: i.action[0],
+        phi_pih_deg: i.action[1].to_degrees(),
+        seed: i.perception.seed,
+        success: o.success,
+        max_force_n: o.max_force_n,
+        max_force_uncapped_n: o.max_force_uncapped_n,
+        crate_displacement_m: o.crate_displacement_m,
+        crate_rotation_deg: o.crate_rotation_rad.to_degrees(),
+        diverged: o.diverged,
+        bottle_depth_m: o.bottle_depth_m,
+        bottle_lateral_m: o.bottle_lateral_m,
+        bottle_tilt_deg: o.bottle_tilt_rad.to_degrees(),
+        reward: step.reward,
+        terminated: step.terminated,
+        truncated: step.truncated,
+        steps: o.steps,
+        perception: &i.perception,
+    })
+}
+
+/// A small aligned table for people.
+pub fn table(step: &Step<PegInHoleInfo>) -> String {
+    let i = &step.info;
+    let o = &i.outcome;
+    let rows = [
+        ("action", format!("Xpih = {:.4} m, Φpih = {:.1}°", i.action[0], i.action[1].to_degrees())),
+        ("success", o.success.to_string()),
+        ("max contact force", format!("{:.2} N", o.max_force_n)),
+        ("crate displacement", format!("{:.2} mm, {:.2}°", 1e3 * o.crate_displacement_m, o.crate_rotation_rad.to_degrees())),
+        ("bottle depth in hole", format!("{:.1} mm", 1e3 * o.bottle_depth_m)),
+        ("bottle offset / tilt", format!("{:.2} mm, {:.2}°", 1e3 * o.bottle_lateral_m, o.bottle_tilt_rad.to_degrees())),
+        ("diverged", o.diverged.to_string()),
+        ("reward", format!("{}", step.reward)),
+        ("physics steps", o.steps.to_string()),
+    ];
+    rows.iter().map(|(k, v)| format!("{k:>22}: {v}\n")).collect()
+}

@@ -1,0 +1,49 @@
+//! Peg-in-Hole episodes per second on one core over the paper's grid, with the cost breakdown.
+//!
+//! `cargo run --release -p bottlegym-benchmarks --bin pih_throughput [-- REPETITIONS]`
+
+use std::time::Instant;
+
+use bottlegym_env::rng::derive_seed;
+use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
+
+fn main() {
+    let reps: u64 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(1);
+    let mut env = PegInHole::new(PegInHoleConfig::default()).expect("default configuration");
+    // The paper's grid: Xpih every 5 mm in [-30, 30] mm, Φpih every 2° in [-45, 45]° (46 values).
+    let xs: Vec<f64> = (0..13).map(|i| -0.03 + 0.005 * i as f64).collect();
+    let phis: Vec<f64> = (0..46)
+        .map(|j| (-45.0 + 2.0 * j as f64).min(45.0).to_radians())
+        .collect();
+    let start = Instant::now();
+    let (mut episodes, mut steps, mut successes) = (0u64, 0u64, 0u64);
+    for &x in &xs {
+        for &phi in &phis {
+            for _ in 0..reps {
+                env.reset(Some(derive_seed(0, episodes))).unwrap();
+                let s = env.step(&[x, phi]).unwrap();
+                steps += u64::from(s.info.outcome.steps);
+                successes += u64::from(s.info.outcome.success);
+                episodes += 1;
+            }
+        }
+    }
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "episodes: {episodes} ({} sets x {reps}), successes {successes}",
+        xs.len() * phis.len()
+    );
+    println!("wall time: {secs:.2} s on one thread");
+    println!("episodes/s: {:.1}", episodes as f64 / secs);
+    println!(
+        "physics steps/episode: {:.0}",
+        steps as f64 / episodes as f64
+    );
+    println!(
+        "time/step (all costs included): {:.1} µs",
+        1e6 * secs / steps as f64
+    );
+}
