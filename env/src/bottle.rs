@@ -157,7 +157,7 @@ fn mass_properties(cfg: &BottleConfig) -> MassProperties {
     let com = Iso::translation(0.0, 0.0, cfg.com_height_m);
     MassProperties::new(
         to_pose(&com).translation,
-        m as f32,
+        m,
         to_vector(&Vec3::new(transverse, transverse, axial)),
     )
 }
@@ -199,11 +199,8 @@ mod tests {
             let r_max = section.iter().map(|p| p.r).fold(0.0, f64::max);
             let hull = shapes.pieces[piece].as_convex_polyhedron().unwrap();
             let vertex = hull.local_support_point(Vector::X).x as f64;
-            let side = hull.local_support_point(Vector::new(
-                half_angle.cos() as f32,
-                half_angle.sin() as f32,
-                0.0,
-            ));
+            let side =
+                hull.local_support_point(Vector::new(half_angle.cos(), half_angle.sin(), 0.0));
             let side = (side.x as f64) * half_angle.cos() + (side.y as f64) * half_angle.sin();
             assert!(
                 vertex > r_max && side < r_max,
@@ -212,8 +209,7 @@ mod tests {
             assert!(vertex - side < 0.0003, "piece {piece}: polygon too coarse");
         }
         // A divider-sized plate 0.15 mm off the body touches it from the inside only, with the
-        // contact query the solver uses. (parry's GJK misjudges distances between these hulls and
-        // millimetre-sized shapes or points by up to 2 mm, so the probe is a large plate.)
+        // distance query the solver's contact generation starts from.
         let plate = Cuboid::new(Vector::new(0.0015, 0.2, 0.06));
         let hull = shapes.pieces[0].as_convex_polyhedron().unwrap();
         for a in [0.0, half_angle, 1.0] {
@@ -222,7 +218,7 @@ mod tests {
                     + Vec3::new(0.0, 0.0, 0.06);
                 let pose = Pose::from_parts(
                     to_vector(&centre),
-                    rapier3d::math::Rotation::from_rotation_z(a as f32),
+                    rapier3d::math::Rotation::from_rotation_z(a),
                 );
                 let d = query::distance(&Pose::IDENTITY, hull, &pose, &plate)
                     .unwrap()

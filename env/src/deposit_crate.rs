@@ -49,7 +49,7 @@ impl CrateGeometry {
             parts.push(CratePart {
                 pose: Iso::translation(center.x, center.y, center.z),
                 half_extents: half,
-                shape: SharedShape::cuboid(half.x as f32, half.y as f32, half.z as f32),
+                shape: SharedShape::cuboid(half.x, half.y, half.z),
             })
         };
         push(

@@ -1,8 +1,13 @@
-//! Our own math types (nalgebra, `f64`) and the one place where they meet rapier's (glam, `f32`).
+//! Our own math types (nalgebra) and the one place where they meet rapier's (glam).
 //!
 //! Planning, noise and evaluation work in `f64` nalgebra isometries; rapier 0.36 speaks glam
-//! (`Pose`, `Vec3`, `Quat`) in `f32`. Every conversion between the two goes through the functions
-//! of this module, so a precision or convention change has exactly one home.
+//! (`Pose`, `DVec3`, `DQuat`). Every conversion between the two goes through the functions of this
+//! module, so a precision or convention change has exactly one home.
+//!
+//! The physics runs in `f64` (crate `rapier3d-f64`): in `f32`, parry 0.31's GJK misjudges the
+//! distance between a short, wide hull (the bottle's crown bead or cap) and a plate (a gripper
+//! finger or a divider) by up to 6 mm, which would make contacts appear and vanish at random; in
+//! `f64` the same queries are exact.
 
 use nalgebra as na;
 use rapier3d::math::{Pose, Vector};
@@ -15,28 +20,24 @@ pub type Vec3 = na::Vector3<f64>;
 /// A unit quaternion in `f64`.
 pub type Rot = na::UnitQuaternion<f64>;
 
-/// Converts our isometry into rapier's pose (rounding to `f32`).
+/// Converts our isometry into rapier's pose.
 pub fn to_pose(iso: &Iso) -> Pose {
-    let iso32: na::Isometry3<f32> = iso.cast::<f32>();
-    iso32.into()
+    (*iso).into()
 }
 
 /// Converts rapier's pose into our isometry.
 pub fn from_pose(pose: &Pose) -> Iso {
-    let iso32: na::Isometry3<f32> = (*pose).into();
-    iso32.cast::<f64>()
+    (*pose).into()
 }
 
-/// Converts our vector into rapier's (rounding to `f32`).
+/// Converts our vector into rapier's.
 pub fn to_vector(v: &Vec3) -> Vector {
-    let v32: na::Vector3<f32> = v.cast::<f32>();
-    v32.into()
+    (*v).into()
 }
 
 /// Converts rapier's vector into ours.
 pub fn from_vector(v: Vector) -> Vec3 {
-    let v32: na::Vector3<f32> = v.into();
-    v32.cast::<f64>()
+    v.into()
 }
 
 /// The angle (rad, in `[0, π]`) between the z axes of two frames: the tilt of one relative to the
@@ -92,7 +93,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     #[test]
-    fn pose_round_trip_keeps_f32_precision() {
+    fn pose_round_trip_is_exact_enough() {
         let iso = Iso::new(Vec3::new(0.1, -0.2, 0.3), Vec3::new(0.2, -0.1, 0.4));
         let back = from_pose(&to_pose(&iso));
         assert_relative_eq!(
@@ -104,7 +105,11 @@ mod tests {
         // The conversion must also agree with rapier's own transform of a point.
         let p = Vec3::new(0.01, 0.02, -0.03);
         let rapier_p = from_vector(to_pose(&iso) * to_vector(&p));
-        assert_relative_eq!(rapier_p, (iso * na::Point3::from(p)).coords, epsilon = 1e-6);
+        assert_relative_eq!(
+            rapier_p,
+            (iso * na::Point3::from(p)).coords,
+            epsilon = 1e-15
+        );
     }
 
     #[test]

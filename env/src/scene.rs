@@ -58,15 +58,12 @@ pub fn add_table(world: &mut SimWorld, assets: &SceneAssets) -> RigidBodyHandle 
         .insert(RigidBodyBuilder::fixed().translation(Vector::new(
             0.0,
             0.0,
-            -(t.thickness_m as f32) / 2.0,
+            -(t.thickness_m) / 2.0,
         )));
-    let collider = ColliderBuilder::cuboid(
-        t.size_m[0] as f32 / 2.0,
-        t.size_m[1] as f32 / 2.0,
-        t.thickness_m as f32 / 2.0,
-    )
-    .friction(m.table_friction as f32)
-    .restitution(m.restitution as f32);
+    let collider =
+        ColliderBuilder::cuboid(t.size_m[0] / 2.0, t.size_m[1] / 2.0, t.thickness_m / 2.0)
+            .friction(m.table_friction)
+            .restitution(m.restitution);
     world
         .colliders
         .insert_with_parent(collider, body, &mut world.bodies);
@@ -95,9 +92,9 @@ pub fn add_crate(
         .map(|part| {
             let c = ColliderBuilder::new(part.shape.clone())
                 .position(to_pose(&part.pose))
-                .density(density as f32)
-                .friction(cfg.materials.plastic_friction as f32)
-                .restitution(cfg.materials.restitution as f32);
+                .density(density)
+                .friction(cfg.materials.plastic_friction)
+                .restitution(cfg.materials.restitution);
             world
                 .colliders
                 .insert_with_parent(c, body, &mut world.bodies)
@@ -125,8 +122,8 @@ pub fn add_bottle(
         .map(|shape| {
             let c = ColliderBuilder::new(shape.clone())
                 .density(0.0)
-                .friction(cfg.materials.glass_friction as f32)
-                .restitution(cfg.materials.restitution as f32);
+                .friction(cfg.materials.glass_friction)
+                .restitution(cfg.materials.restitution);
             world
                 .colliders
                 .insert_with_parent(c, body, &mut world.bodies)
@@ -195,8 +192,8 @@ pub fn add_grasp(
     ] {
         b = b
             .motor_model(axis, MotorModel::ForceBased)
-            .set_motor(axis, 0.0, 0.0, k as f32, c as f32)
-            .motor_max_force(axis, max as f32);
+            .set_motor(axis, 0.0, 0.0, k, c)
+            .motor_max_force(axis, max);
     }
     world
         .impulse_joints

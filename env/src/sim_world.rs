@@ -38,7 +38,7 @@ impl SimWorld {
     pub fn new(cfg: &PhysicsConfig) -> Self {
         Self {
             params: integration_parameters(cfg),
-            gravity: Vector::new(0.0, 0.0, -(cfg.gravity_m_per_s2 as f32)),
+            gravity: Vector::new(0.0, 0.0, -(cfg.gravity_m_per_s2)),
             islands: IslandManager::new(),
             broad_phase: BroadPhaseBvh::new(),
             narrow_phase: NarrowPhase::new(),
@@ -122,22 +122,22 @@ impl SimWorld {
 /// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction.
 pub fn integration_parameters(cfg: &PhysicsConfig) -> IntegrationParameters {
     IntegrationParameters {
-        dt: cfg.dt_s as f32,
+        dt: cfg.dt_s,
         num_solver_iterations: cfg.substeps as usize,
         contact_softness: SpringCoefficients::new(
-            cfg.contact_frequency_hz as f32,
-            cfg.contact_damping_ratio as f32,
+            cfg.contact_frequency_hz,
+            cfg.contact_damping_ratio,
         ),
         static_contact_softness: SpringCoefficients::new(
-            cfg.static_contact_frequency_hz as f32,
-            cfg.contact_damping_ratio as f32,
+            cfg.static_contact_frequency_hz,
+            cfg.contact_damping_ratio,
         ),
-        normalized_prediction_distance: cfg.prediction_distance_m as f32,
+        normalized_prediction_distance: cfg.prediction_distance_m,
         // A recycled manifold keeps its normal while the bodies drift; where the bottle's rim
         // crosses a divider's edge that frozen normal jams the insertion with hundreds of newtons.
         // Recycle only within a drift far below the clearance.
         contact_recycling: cfg.contact_recycle_distance_m > 0.0,
-        normalized_contact_recycle_distance: cfg.contact_recycle_distance_m as f32,
+        normalized_contact_recycle_distance: cfg.contact_recycle_distance_m,
         friction_model: FrictionModel::Simplified,
         ..IntegrationParameters::default()
     }

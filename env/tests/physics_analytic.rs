@@ -63,7 +63,7 @@ fn slide_distance(angle: f64, mu: f64) -> f64 {
         .bodies
         .insert(RigidBodyBuilder::fixed().pose(to_pose(&tilt)));
     world.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(1.0, 0.5, 0.02).friction(mu as f32),
+        ColliderBuilder::cuboid(1.0, 0.5, 0.02).friction(mu),
         plate,
         &mut world.bodies,
     );
@@ -74,7 +74,7 @@ fn slide_distance(angle: f64, mu: f64) -> f64 {
     world.colliders.insert_with_parent(
         ColliderBuilder::cuboid(0.05, 0.05, 0.05)
             .density(1000.0)
-            .friction(mu as f32),
+            .friction(mu),
         cube,
         &mut world.bodies,
     );
