@@ -6,3 +6,4 @@
 #![forbid(unsafe_code)]
 
 pub mod cli_table;
+pub mod kde;

@@ -198,10 +198,10 @@ mod tests {
         for (piece, section) in shapes.sections.iter().enumerate() {
             let r_max = section.iter().map(|p| p.r).fold(0.0, f64::max);
             let hull = shapes.pieces[piece].as_convex_polyhedron().unwrap();
-            let vertex = hull.local_support_point(Vector::X).x as f64;
+            let vertex = hull.local_support_point(Vector::X).x;
             let side =
                 hull.local_support_point(Vector::new(half_angle.cos(), half_angle.sin(), 0.0));
-            let side = (side.x as f64) * half_angle.cos() + (side.y as f64) * half_angle.sin();
+            let side = side.x * half_angle.cos() + side.y * half_angle.sin();
             assert!(
                 vertex > r_max && side < r_max,
                 "piece {piece}: vertex {vertex} side {side} radius {r_max}"
@@ -229,11 +229,15 @@ mod tests {
     }
 
     #[test]
-    fn neck_is_thin_where_the_gripper_holds_it() {
+    fn neck_is_thin_where_the_gripper_holds_it_and_the_bead_overhangs_it() {
         let cfg = BottleConfig::default();
         let shapes = BottleShapes::build(&cfg).unwrap();
         let d = 2.0 * shapes.radius_at(0.19);
-        assert!((0.026..=0.028).contains(&d), "neck diameter {d}");
+        assert!((0.025..=0.028).contains(&d), "neck diameter {d}");
+        // The ledge a neck fork carries the bottle by: the bead overhangs the neck under it.
+        let ledge = shapes.radius_at(cfg.finish_bottom_m + 0.003)
+            - shapes.radius_at(cfg.finish_bottom_m - 0.001);
+        assert!(ledge > 0.001, "ledge {ledge}");
         assert!((2.0 * shapes.radius_at(0.05) - 0.061).abs() < 1e-9);
     }
 }

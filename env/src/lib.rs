@@ -27,6 +27,7 @@ pub mod scene;
 pub mod scene_config;
 pub mod sim_world;
 pub mod spaces;
+pub mod start_pose;
 pub mod trajectory;
 
 pub use env_api::{Env, Step};

@@ -76,19 +76,19 @@
 
 use std::sync::Arc;
 
-use rand::Rng;
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::env_api::{Env, Step};
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
-use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between, to_pose};
+use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::noise::{FrameNoise, NoiseModel};
 use crate::rng::{derive_seed, episode_rng};
 use crate::scene::{SceneAssets, add_bottle, add_crate, add_grasp, add_gripper, add_table};
 use crate::scene_config::SceneConfig;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
+use crate::start_pose::StartPoseSpread;
 use crate::trajectory::Path;
 
 /// Bounds of Xpih in metres (paper §3.3).
@@ -111,7 +111,8 @@ pub struct PegInHoleConfig {
     pub success: PegInHoleSuccess,
     /// Reward shaping.
     pub reward: PegInHoleReward,
-    /// How far the gripper's start pose varies between episodes.
+    /// How far the gripper's start pose varies between episodes, around the pose where an
+    /// upright bottle would hang `approach_height_m` above the nominal hole.
     pub start_pose: StartPoseSpread,
 }
 
@@ -162,18 +163,7 @@ impl PegInHoleConfig {
             0.0,
             100.0,
         )?;
-        check_range(
-            "start_pose.position_range_m",
-            self.start_pose.position_range_m,
-            0.0,
-            0.2,
-        )?;
-        check_range(
-            "start_pose.yaw_range_deg",
-            self.start_pose.yaw_range_deg,
-            0.0,
-            180.0,
-        )
+        self.start_pose.validate("start_pose")
     }
 }
 
@@ -290,26 +280,6 @@ impl Default for PegInHoleReward {
         Self {
             force_cap_n: 150.0,
             force_penalty: 0.0,
-        }
-    }
-}
-
-/// The spread of the gripper's start pose, drawn uniformly per episode around the pose where an
-/// upright bottle would hang `approach_height_m` above the nominal hole.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct StartPoseSpread {
-    /// Half-width of the uniform offset along each world axis.
-    pub position_range_m: f64,
-    /// Half-width of the uniform rotation about the vertical.
-    pub yaw_range_deg: f64,
-}
-
-impl Default for StartPoseSpread {
-    fn default() -> Self {
-        Self {
-            position_range_m: 0.02,
-            yaw_range_deg: 5.0,
         }
     }
 }
@@ -539,45 +509,37 @@ impl PegInHole {
 
         let mut world = self.template.clone();
         let g0 = gripper_at(0.0);
-        {
-            let gripper = &mut world.bodies[h.gripper];
-            gripper.set_position(to_pose(&g0), true);
-            gripper.set_next_kinematic_position(to_pose(&g0));
-            let bottle = &mut world.bodies[h.bottle];
-            bottle.set_position(to_pose(&(g0 * true_bottle)), true);
-            bottle.set_linvel(Vector::ZERO, true);
-            bottle.set_angvel(Vector::ZERO, true);
-        }
+        world.place_kinematic(h.gripper, &g0);
+        world.place_at_rest(h.bottle, &(g0 * true_bottle));
 
         let steps = (path.duration_s() / dt).ceil() as u32;
-        let (mut max_force, mut diverged, mut done) = (0.0f64, false, 0u32);
-        for k in 0..steps {
-            let t = (k + 1) as f64 * dt;
-            world.bodies[h.gripper].set_next_kinematic_position(to_pose(&gripper_at(t)));
-            world.step(&mut self.pipeline);
-            done = k + 1;
-            let force: f64 = h
-                .bottle_colliders
-                .iter()
-                .map(|&c| world.normal_force_between(c, h.crate_body))
-                .sum();
-            if world.body_diverged(h.bottle, max_speed)
-                || world.body_diverged(h.crate_body, max_speed)
-                || !force.is_finite()
-            {
-                diverged = true;
-                break;
-            }
-            max_force = max_force.max(force);
-            if let Some(tr) = trace.as_deref_mut() {
-                tr.push(TraceSample {
-                    t_s: t,
-                    bottle: from_pose(world.bodies[h.bottle].position()),
-                    crate_pose: from_pose(world.bodies[h.crate_body].position()),
-                    force_n: force,
-                });
-            }
-        }
+        let mut max_force = 0.0f64;
+        let run = world.drive(
+            &mut self.pipeline,
+            h.gripper,
+            steps,
+            gripper_at,
+            &[h.bottle, h.crate_body],
+            max_speed,
+            |w, t| {
+                let force: f64 = h
+                    .bottle_colliders
+                    .iter()
+                    .map(|&c| w.normal_force_between(c, h.crate_body))
+                    .sum();
+                max_force = max_force.max(force);
+                if let Some(tr) = trace.as_deref_mut() {
+                    tr.push(TraceSample {
+                        t_s: t,
+                        bottle: from_pose(w.bodies[h.bottle].position()),
+                        crate_pose: from_pose(w.bodies[h.crate_body].position()),
+                        force_n: force,
+                    });
+                }
+                force.is_finite()
+            },
+        );
+        let (done, diverged) = (run.steps, run.diverged);
         self.evaluate(&world, max_force, diverged, done)
     }
 
@@ -643,23 +605,9 @@ impl PegInHole {
         let perceived_hole = true_hole * n.hole.sample(n.model, &mut rng);
         let true_bottle = self.nominal_bottle_in_gripper();
         let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
-        let sp = &self.config.start_pose;
-        let mut uniform = |half: f64| {
-            if half > 0.0 {
-                rng.random_range(-half..=half)
-            } else {
-                0.0
-            }
-        };
-        let offset = Vec3::new(
-            uniform(sp.position_range_m),
-            uniform(sp.position_range_m),
-            uniform(sp.position_range_m),
-        );
-        let yaw = uniform(sp.yaw_range_deg.to_radians());
         let above = self.config.motion.approach_height_m + self.assets.config.grasp.height_m;
         let nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
-        let gripper_start = Iso::new(offset, Vec3::new(0.0, 0.0, yaw)) * nominal_start;
+        let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
             .to_array()
             .to_vec();

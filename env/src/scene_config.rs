@@ -31,8 +31,10 @@ pub struct SceneConfig {
     pub table: TableConfig,
     /// Friction and restitution per material.
     pub materials: MaterialConfig,
-    /// How the gripper holds the bottle.
+    /// How the gripper holds the bottle in Peg-in-Hole.
     pub grasp: GraspConfig,
+    /// The neck fork that picks the bottle up in Pick-Up.
+    pub fork: ForkConfig,
     /// Time step and solver settings.
     pub physics: PhysicsConfig,
 }
@@ -53,6 +55,7 @@ impl SceneConfig {
         self.table.validate("scene.table", &self.deposit_crate)?;
         self.materials.validate("scene.materials")?;
         self.grasp.validate("scene.grasp", &self.bottle)?;
+        self.fork.validate("scene.fork", &self.bottle)?;
         self.physics.validate("scene.physics")
     }
 }
@@ -75,11 +78,12 @@ pub struct BottleConfig {
     pub shoulder_top_m: f64,
     /// Neck radius at the shoulder. EST: neck widening to ~30 mm at the shoulder root.
     pub neck_root_radius_m: f64,
-    /// Neck radius just below the crown finish. EST: neck 26-28 mm.
+    /// Neck radius just below the crown finish. EST: a 22-24 mm neck under a 26 mm finish leaves
+    /// the 2-3 mm ledge that a neck fork carries the bottle by (reference §2.5).
     pub neck_top_radius_m: f64,
     /// Height where the crown finish (bead) starts. EST.
     pub finish_bottom_m: f64,
-    /// Radius of the crown finish bead. SRC: 26 mm crown finish family (EN "26 H 180"); EST 27.5 mm.
+    /// Radius of the crown finish bead. SRC: 26 mm crown finish family (EN "26 H 180"); EST 27 mm.
     pub finish_radius_m: f64,
     /// Height where the crown cap starts. EST: finish ~10-12 mm tall.
     pub cap_bottom_m: f64,
@@ -104,9 +108,9 @@ impl Default for BottleConfig {
             body_height_m: 0.118,
             shoulder_top_m: 0.158,
             neck_root_radius_m: 0.0146,
-            neck_top_radius_m: 0.0130,
+            neck_top_radius_m: 0.0120,
             finish_bottom_m: 0.206,
-            finish_radius_m: 0.01375,
+            finish_radius_m: 0.0135,
             cap_bottom_m: 0.218,
             cap_radius_m: 0.0145,
             height_m: 0.226,
@@ -442,6 +446,65 @@ impl GraspConfig {
         )?;
         check_positive(&f("max_force_n"), self.max_force_n, 1e4)?;
         check_positive(&f("max_torque_nm"), self.max_torque_nm, 1e3)
+    }
+}
+
+/// The Pick-Up gripper: a rigid neck fork on the kinematic arm (TCP frame: origin at the back of
+/// the slot between the prongs, at mid-thickness; x from the bottle towards the gripper, z up).
+///
+/// Why a fork: the paper's Pick-Up never closes the gripper. The neck is put between the fingers,
+/// the gripper rises and tilts, and "the bottle will slide backwards in-between the gripper's
+/// fingers" (§3.2); the real failure was the bottle slipping through the fingers while lifting
+/// (§4.2). A fork whose slot is narrower than the crown bead and wider than the neck under it
+/// carries the bottle by that ledge, lets it slide along the slot and through the tips, pushes it
+/// when it meets the wider neck or the shoulder, and misses it above the crown: every outcome of
+/// the paper arises from contact, with no joint to tune. Closing jaws would add force-limited
+/// prismatic joints and a squeeze the paper's action has no step for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ForkConfig {
+    /// Width of the slot between the prongs. EST: between the 24 mm neck under the bead and the
+    /// 27 mm bead.
+    pub gap_m: f64,
+    /// Length of the prongs from the back of the slot. EST: short enough that the neck is outside
+    /// the slot in the initial position (0.05 m from the neck axis).
+    pub prong_length_m: f64,
+    /// Width of each prong. EST.
+    pub prong_width_m: f64,
+    /// Thickness of the prongs. EST.
+    pub prong_thickness_m: f64,
+    /// Depth of the palm behind the slot. EST.
+    pub palm_depth_m: f64,
+    /// Height of the palm, centred on the prongs. EST.
+    pub palm_height_m: f64,
+    /// Friction coefficient of the fork. EST: a polished metal or POM fork (glass-metal 0.5).
+    pub friction: f64,
+}
+
+impl Default for ForkConfig {
+    fn default() -> Self {
+        Self {
+            gap_m: 0.025,
+            prong_length_m: 0.032,
+            prong_width_m: 0.010,
+            prong_thickness_m: 0.003,
+            palm_depth_m: 0.010,
+            palm_height_m: 0.020,
+            friction: 0.3,
+        }
+    }
+}
+
+impl ForkConfig {
+    fn validate(&self, path: &str, bottle: &BottleConfig) -> Result<()> {
+        let f = |name: &str| format!("{path}.{name}");
+        check_positive(&f("gap_m"), self.gap_m, 2.0 * bottle.body_radius_m)?;
+        check_positive(&f("prong_length_m"), self.prong_length_m, 0.2)?;
+        check_positive(&f("prong_width_m"), self.prong_width_m, 0.1)?;
+        check_positive(&f("prong_thickness_m"), self.prong_thickness_m, 0.05)?;
+        check_positive(&f("palm_depth_m"), self.palm_depth_m, 0.1)?;
+        check_positive(&f("palm_height_m"), self.palm_height_m, 0.2)?;
+        check_range(&f("friction"), self.friction, 0.0, 2.0)
     }
 }
 

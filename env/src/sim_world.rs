@@ -92,12 +92,12 @@ impl SimWorld {
                 for sc in &m.data.solver_contacts {
                     let idx = sc.contact_indices()[0] as usize;
                     if let Some(pt) = m.points.get(idx) {
-                        impulse += pt.data.impulse as f64;
+                        impulse += pt.data.impulse;
                     }
                 }
             }
         }
-        impulse / self.params.dt as f64
+        impulse / self.params.dt
     }
 
     /// Whether a body's state is no longer trustworthy: non-finite, or faster than `max_speed`.
@@ -107,16 +107,74 @@ impl SimWorld {
         };
         let p = rb.position();
         let finite = p.translation.is_finite() && p.rotation.is_finite();
-        let v = rb.linvel().length() as f64;
-        let w = rb.angvel().length() as f64;
+        let v = rb.linvel().length();
+        let w = rb.angvel().length();
         // Angular speed is judged at 0.1 m lever arm (a bottle's half length).
         !finite || !v.is_finite() || !w.is_finite() || v > max_speed || w * 0.1 > max_speed
+    }
+
+    /// Drives the kinematic body `gripper` along `pose_at(t)` for `steps` steps of `params.dt`
+    /// (each step is given the pose at its end, so rapier sees the path's velocity), calling
+    /// `observe(world, t)` after every step. Stops early when one of `watch` diverges (see
+    /// [`SimWorld::body_diverged`]) or when `observe` reports a non-finite reading by returning
+    /// `false`.
+    pub fn drive(
+        &mut self,
+        pipeline: &mut PhysicsPipeline,
+        gripper: RigidBodyHandle,
+        steps: u32,
+        pose_at: impl Fn(f64) -> crate::math::Iso,
+        watch: &[RigidBodyHandle],
+        max_speed: f64,
+        mut observe: impl FnMut(&SimWorld, f64) -> bool,
+    ) -> Drive {
+        let dt = self.params.dt;
+        for k in 0..steps {
+            let t = (k + 1) as f64 * dt;
+            self.bodies[gripper].set_next_kinematic_position(crate::math::to_pose(&pose_at(t)));
+            self.step(pipeline);
+            let healthy = observe(self, t);
+            if !healthy || watch.iter().any(|&b| self.body_diverged(b, max_speed)) {
+                return Drive {
+                    steps: k + 1,
+                    diverged: true,
+                };
+            }
+        }
+        Drive {
+            steps,
+            diverged: false,
+        }
+    }
+
+    /// Places a kinematic body at `pose` before the first step, with no velocity implied.
+    pub fn place_kinematic(&mut self, body: RigidBodyHandle, pose: &crate::math::Iso) {
+        let rb = &mut self.bodies[body];
+        rb.set_position(crate::math::to_pose(pose), true);
+        rb.set_next_kinematic_position(crate::math::to_pose(pose));
+    }
+
+    /// Places a dynamic body at `pose`, at rest.
+    pub fn place_at_rest(&mut self, body: RigidBodyHandle, pose: &crate::math::Iso) {
+        let rb = &mut self.bodies[body];
+        rb.set_position(crate::math::to_pose(pose), true);
+        rb.set_linvel(Vector::ZERO, true);
+        rb.set_angvel(Vector::ZERO, true);
     }
 
     /// The world-frame linear velocity of a body.
     pub fn linvel(&self, body: RigidBodyHandle) -> Vec3 {
         crate::math::from_vector(self.bodies[body].linvel())
     }
+}
+
+/// How a [`SimWorld::drive`] ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Drive {
+    /// Steps simulated.
+    pub steps: u32,
+    /// The run stopped because the physics diverged.
+    pub diverged: bool,
 }
 
 /// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction.

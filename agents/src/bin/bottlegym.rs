@@ -9,7 +9,11 @@ use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
-#[command(name = "bottlegym", version, about = "Deposit-bottle Pick-Up and Peg-in-Hole on rapier physics")]
+#[command(
+    name = "bottlegym",
+    version,
+    about = "Deposit-bottle Pick-Up and Peg-in-Hole on rapier physics"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -88,8 +92,10 @@ impl From<Noise> for NoiseModel {
 fn load_config(path: Option<&PathBuf>, noise: Noise) -> Result<PegInHoleConfig, String> {
     let mut cfg = match path {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
-            PegInHoleConfig::from_toml_str(&text).map_err(|e| format!("in '{}': {e}", p.display()))?
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
+            PegInHoleConfig::from_toml_str(&text)
+                .map_err(|e| format!("in '{}': {e}", p.display()))?
         }
         None => PegInHoleConfig::default(),
     };
@@ -101,28 +107,55 @@ fn check_flag(flag: &str, value: f64, [lo, hi]: [f64; 2], unit: &str) -> Result<
     if value.is_finite() && value >= lo - 1e-9 && value <= hi + 1e-9 {
         Ok(())
     } else {
-        Err(format!("{flag} = {value} is outside the accepted range [{lo}, {hi}] {unit}"))
+        Err(format!(
+            "{flag} = {value} is outside the accepted range [{lo}, {hi}] {unit}"
+        ))
     }
 }
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Episode { task: EpisodeTask::Pih { x, phi_deg, seed, noise, config, json } } => {
+        Command::Episode {
+            task:
+                EpisodeTask::Pih {
+                    x,
+                    phi_deg,
+                    seed,
+                    noise,
+                    config,
+                    json,
+                },
+        } => {
             let cfg = load_config(config.as_ref(), noise)?;
             let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
             check_flag("--x", x, X_PIH_RANGE_M, "m")?;
-            check_flag("--phi-deg", phi_deg, PHI_PIH_RANGE_RAD.map(f64::to_degrees), "°")?;
-            let step = env.step(&[x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
+            check_flag(
+                "--phi-deg",
+                phi_deg,
+                PHI_PIH_RANGE_RAD.map(f64::to_degrees),
+                "°",
+            )?;
+            let step = env
+                .step(&[x, phi_deg.to_radians()])
+                .map_err(|e| e.to_string())?;
             if json {
-                println!("{}", episode_report::json(&step).map_err(|e| e.to_string())?);
+                println!(
+                    "{}",
+                    episode_report::json(&step).map_err(|e| e.to_string())?
+                );
             } else {
                 print!("{}", episode_report::table(&step));
             }
             Ok(())
         }
-        Command::Demo { repetitions, seed, noise, config } => {
+        Command::Demo {
+            repetitions,
+            seed,
+            noise,
+            config,
+        } => {
             let cfg = load_config(config.as_ref(), noise)?;
             let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
             print!("{table}");

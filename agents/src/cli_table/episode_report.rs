@@ -58,15 +58,41 @@ pub fn table(step: &Step<PegInHoleInfo>) -> String {
     let i = &step.info;
     let o = &i.outcome;
     let rows = [
-        ("action", format!("Xpih = {:.4} m, Φpih = {:.1}°", i.action[0], i.action[1].to_degrees())),
+        (
+            "action",
+            format!(
+                "Xpih = {:.4} m, Φpih = {:.1}°",
+                i.action[0],
+                i.action[1].to_degrees()
+            ),
+        ),
         ("success", o.success.to_string()),
         ("max contact force", format!("{:.2} N", o.max_force_n)),
-        ("crate displacement", format!("{:.2} mm, {:.2}°", 1e3 * o.crate_displacement_m, o.crate_rotation_rad.to_degrees())),
-        ("bottle depth in hole", format!("{:.1} mm", 1e3 * o.bottle_depth_m)),
-        ("bottle offset / tilt", format!("{:.2} mm, {:.2}°", 1e3 * o.bottle_lateral_m, o.bottle_tilt_rad.to_degrees())),
+        (
+            "crate displacement",
+            format!(
+                "{:.2} mm, {:.2}°",
+                1e3 * o.crate_displacement_m,
+                o.crate_rotation_rad.to_degrees()
+            ),
+        ),
+        (
+            "bottle depth in hole",
+            format!("{:.1} mm", 1e3 * o.bottle_depth_m),
+        ),
+        (
+            "bottle offset / tilt",
+            format!(
+                "{:.2} mm, {:.2}°",
+                1e3 * o.bottle_lateral_m,
+                o.bottle_tilt_rad.to_degrees()
+            ),
+        ),
         ("diverged", o.diverged.to_string()),
         ("reward", format!("{}", step.reward)),
         ("physics steps", o.steps.to_string()),
     ];
-    rows.iter().map(|(k, v)| format!("{k:>22}: {v}\n")).collect()
+    rows.iter()
+        .map(|(k, v)| format!("{k:>22}: {v}\n"))
+        .collect()
 }
