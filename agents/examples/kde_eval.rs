@@ -27,8 +27,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use bottlegym_agents::kde::{
-    KdeError, Lattice, ProductGaussianKde, WeightedKde2dOptions, kde2d, kde2d_weighted,
-    lattice_density,
+    KdeError, Lattice, ProductGaussianKde, WeightedKde2dOptions, kde2d, kde2d_weighted, lattice_density,
 };
 use serde::Deserialize;
 use serde_json::{Value, json};
@@ -108,10 +107,7 @@ fn run(request: Request) -> Result<Value, KdeError> {
             min_xy,
             max_xy,
             options,
-        } => serde_json::to_value(kde2d_weighted(
-            &data, &weights, n, min_xy, max_xy, &options,
-        )?)
-        .unwrap_or(Value::Null),
+        } => serde_json::to_value(kde2d_weighted(&data, &weights, n, min_xy, max_xy, &options)?).unwrap_or(Value::Null),
     })
 }
 

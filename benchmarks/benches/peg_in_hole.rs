@@ -51,11 +51,7 @@ fn benches(c: &mut Criterion) {
 
     let (world, mut pipeline) = world_in_contact();
     group.bench_function("physics step, bottle against a divider", |b| {
-        b.iter_batched_ref(
-            || world.clone(),
-            |w| w.step(&mut pipeline),
-            BatchSize::SmallInput,
-        )
+        b.iter_batched_ref(|| world.clone(), |w| w.step(&mut pipeline), BatchSize::SmallInput)
     });
     group.bench_function("reset by cloning the world", |b| b.iter(|| world.clone()));
     group.finish();

@@ -45,9 +45,8 @@ impl BottleShapes {
             .map(|(i, sec)| {
                 // The body stands on its bottom ring: make that ring a square (see `lathe`).
                 let pts = lathe(sec, cfg.segments, i == 0);
-                SharedShape::convex_hull(&pts).ok_or_else(|| {
-                    EnvError::Geometry(format!("the convex hull of bottle piece {i} is degenerate"))
-                })
+                SharedShape::convex_hull(&pts)
+                    .ok_or_else(|| EnvError::Geometry(format!("the convex hull of bottle piece {i} is degenerate")))
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(Self {
@@ -64,8 +63,7 @@ impl BottleShapes {
             .filter_map(|sec| {
                 sec.windows(2).find_map(|w| {
                     let (a, b) = (w[0], w[1]);
-                    (z >= a.z && z <= b.z && b.z > a.z)
-                        .then(|| a.r + (b.r - a.r) * (z - a.z) / (b.z - a.z))
+                    (z >= a.z && z <= b.z && b.z > a.z).then(|| a.r + (b.r - a.r) * (z - a.z) / (b.z - a.z))
                 })
             })
             .fold(0.0, f64::max)
@@ -103,10 +101,7 @@ pub fn profile_sections(cfg: &BottleConfig) -> Vec<Vec<ProfilePoint>> {
         p(cfg.finish_bottom_m + chamfer, cfg.finish_radius_m),
         p(cfg.cap_bottom_m, cfg.finish_radius_m),
     ];
-    let cap = vec![
-        p(cfg.cap_bottom_m, cfg.cap_radius_m),
-        p(cfg.height_m, cfg.cap_radius_m),
-    ];
+    let cap = vec![p(cfg.cap_bottom_m, cfg.cap_radius_m), p(cfg.height_m, cfg.cap_radius_m)];
     vec![body, neck, bead, cap]
 }
 
@@ -119,11 +114,7 @@ pub fn profile_sections(cfg: &BottleConfig) -> Vec<Vec<ProfilePoint>> {
 /// `ConvexPolyhedron::local_support_feature`), so a 32-gon bottom touching the table gets a
 /// manifold on a sliver of its rim and the standing bottle rocks over; a square bottom face gets
 /// its four corners, and the heel above it is unchanged.
-fn lathe(
-    section: &[ProfilePoint],
-    segments: u32,
-    square_base: bool,
-) -> Vec<rapier3d::math::Vector> {
+fn lathe(section: &[ProfilePoint], segments: u32, square_base: bool) -> Vec<rapier3d::math::Vector> {
     let mut pts = Vec::with_capacity(section.len() * segments as usize);
     for (i, sp) in section.iter().enumerate() {
         let (sides, phase) = if square_base && i == 0 {
@@ -171,15 +162,9 @@ mod tests {
         let cfg = BottleConfig::default();
         for sec in profile_sections(&cfg) {
             // A revolved section is convex when r(z) is concave: slopes never increase.
-            let slopes: Vec<f64> = sec
-                .windows(2)
-                .map(|w| (w[1].r - w[0].r) / (w[1].z - w[0].z))
-                .collect();
+            let slopes: Vec<f64> = sec.windows(2).map(|w| (w[1].r - w[0].r) / (w[1].z - w[0].z)).collect();
             for s in slopes.windows(2) {
-                assert!(
-                    s[1] <= s[0] + 1e-12,
-                    "non-convex section: slopes {slopes:?}"
-                );
+                assert!(s[1] <= s[0] + 1e-12, "non-convex section: slopes {slopes:?}");
             }
         }
     }
@@ -199,8 +184,7 @@ mod tests {
             let r_max = section.iter().map(|p| p.r).fold(0.0, f64::max);
             let hull = shapes.pieces[piece].as_convex_polyhedron().unwrap();
             let vertex = hull.local_support_point(Vector::X).x;
-            let side =
-                hull.local_support_point(Vector::new(half_angle.cos(), half_angle.sin(), 0.0));
+            let side = hull.local_support_point(Vector::new(half_angle.cos(), half_angle.sin(), 0.0));
             let side = side.x * half_angle.cos() + side.y * half_angle.sin();
             assert!(
                 vertex > r_max && side < r_max,
@@ -214,15 +198,10 @@ mod tests {
         let hull = shapes.pieces[0].as_convex_polyhedron().unwrap();
         for a in [0.0, half_angle, 1.0] {
             for (gap, touching) in [(0.00015, false), (-0.00015, true)] {
-                let centre = Vec3::new(a.cos(), a.sin(), 0.0) * (cfg.body_radius_m + gap + 0.0015)
-                    + Vec3::new(0.0, 0.0, 0.06);
-                let pose = Pose::from_parts(
-                    to_vector(&centre),
-                    rapier3d::math::Rotation::from_rotation_z(a),
-                );
-                let d = query::distance(&Pose::IDENTITY, hull, &pose, &plate)
-                    .unwrap()
-                    .distance;
+                let centre =
+                    Vec3::new(a.cos(), a.sin(), 0.0) * (cfg.body_radius_m + gap + 0.0015) + Vec3::new(0.0, 0.0, 0.06);
+                let pose = Pose::from_parts(to_vector(&centre), rapier3d::math::Rotation::from_rotation_z(a));
+                let d = query::distance(&Pose::IDENTITY, hull, &pose, &plate).unwrap().distance;
                 assert_eq!(d <= 0.0, touching, "angle {a} gap {gap}: distance {d}");
             }
         }
@@ -235,8 +214,7 @@ mod tests {
         let d = 2.0 * shapes.radius_at(0.19);
         assert!((0.025..=0.028).contains(&d), "neck diameter {d}");
         // The ledge a neck fork carries the bottle by: the bead overhangs the neck under it.
-        let ledge = shapes.radius_at(cfg.finish_bottom_m + 0.003)
-            - shapes.radius_at(cfg.finish_bottom_m - 0.001);
+        let ledge = shapes.radius_at(cfg.finish_bottom_m + 0.003) - shapes.radius_at(cfg.finish_bottom_m - 0.001);
         assert!(ledge > 0.001, "ledge {ledge}");
         assert!((2.0 * shapes.radius_at(0.05) - 0.061).abs() < 1e-9);
     }

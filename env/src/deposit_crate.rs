@@ -52,10 +52,7 @@ impl CrateGeometry {
                 shape: SharedShape::cuboid(half.x, half.y, half.z),
             })
         };
-        push(
-            Vec3::new(0.0, 0.0, f / 2.0),
-            Vec3::new(ox / 2.0, oy / 2.0, f / 2.0),
-        );
+        push(Vec3::new(0.0, 0.0, f / 2.0), Vec3::new(ox / 2.0, oy / 2.0, f / 2.0));
         for s in [-1.0, 1.0] {
             push(
                 Vec3::new(s * (lx + tw) / 2.0, 0.0, f + hw / 2.0),
@@ -69,17 +66,11 @@ impl CrateGeometry {
         // Dividers between columns (normal along x), then between rows (normal along y).
         for i in 1..cfg.columns {
             let x = -lx / 2.0 + i as f64 * (w + t) - t / 2.0;
-            push(
-                Vec3::new(x, 0.0, f + hd / 2.0),
-                Vec3::new(t / 2.0, ly / 2.0, hd / 2.0),
-            );
+            push(Vec3::new(x, 0.0, f + hd / 2.0), Vec3::new(t / 2.0, ly / 2.0, hd / 2.0));
         }
         for j in 1..cfg.rows {
             let y = -ly / 2.0 + j as f64 * (w + t) - t / 2.0;
-            push(
-                Vec3::new(0.0, y, f + hd / 2.0),
-                Vec3::new(lx / 2.0, t / 2.0, hd / 2.0),
-            );
+            push(Vec3::new(0.0, y, f + hd / 2.0), Vec3::new(lx / 2.0, t / 2.0, hd / 2.0));
         }
 
         let [c, r] = cfg.target_cell;
@@ -135,11 +126,7 @@ mod tests {
                             nearest = nearest.min(d);
                         }
                     }
-                    assert_relative_eq!(
-                        nearest,
-                        bottle.body_radius_m + cfg.clearance_m,
-                        epsilon = 1e-12
-                    );
+                    assert_relative_eq!(nearest, bottle.body_radius_m + cfg.clearance_m, epsilon = 1e-12);
                 }
             }
         }

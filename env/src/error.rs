@@ -78,11 +78,7 @@ pub(crate) fn check_positive(field: &str, value: f64, hi: f64) -> Result<()> {
 }
 
 /// A configuration error for a relation between fields.
-pub(crate) fn config_error(
-    field: &str,
-    value: impl ToString,
-    expected: impl Into<String>,
-) -> EnvError {
+pub(crate) fn config_error(field: &str, value: impl ToString, expected: impl Into<String>) -> EnvError {
     EnvError::InvalidConfig {
         field: field.to_owned(),
         value: value.to_string(),

@@ -1,8 +1,9 @@
 //! # bottlegym-env
 //!
 //! A Care-O-Bot's two bottle actions from Thulesen & Krüger, *Simulation based behavior for a
-//! welfare robot*, as reset/step environments on rapier3d physics: Peg-in-Hole (insert a held
-//! deposit bottle into a crate cell) under the paper's perception noise.
+//! welfare robot*, as reset/step environments on rapier3d physics under the paper's perception
+//! noise: [`PickUp`] (lift a standing deposit bottle by its neck) and [`PegInHole`] (insert the held
+//! bottle into a crate cell).
 //!
 //! ```
 //! use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
@@ -22,6 +23,7 @@ pub mod error;
 pub mod math;
 pub mod noise;
 pub mod peg_in_hole;
+pub mod pick_up;
 pub mod rng;
 pub mod scene;
 pub mod scene_config;
@@ -34,5 +36,6 @@ pub use env_api::{Env, Step};
 pub use error::{EnvError, Result};
 pub use noise::{FrameNoise, NoiseModel};
 pub use peg_in_hole::{PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome};
+pub use pick_up::{FailureCause, PickUp, PickUpConfig, PickUpInfo, PickUpOutcome};
 pub use scene_config::SceneConfig;
 pub use spaces::BoxSpace;

@@ -80,10 +80,7 @@ impl From<&Iso> for PoseRecord {
 
 impl From<&PoseRecord> for Iso {
     fn from(p: &PoseRecord) -> Self {
-        Iso::new(
-            Vec3::from(p.translation_m),
-            Vec3::from(p.rotation_vector_rad),
-        )
+        Iso::new(Vec3::from(p.translation_m), Vec3::from(p.rotation_vector_rad))
     }
 }
 
@@ -96,20 +93,12 @@ mod tests {
     fn pose_round_trip_is_exact_enough() {
         let iso = Iso::new(Vec3::new(0.1, -0.2, 0.3), Vec3::new(0.2, -0.1, 0.4));
         let back = from_pose(&to_pose(&iso));
-        assert_relative_eq!(
-            back.translation.vector,
-            iso.translation.vector,
-            epsilon = 1e-7
-        );
+        assert_relative_eq!(back.translation.vector, iso.translation.vector, epsilon = 1e-7);
         assert!(back.rotation.angle_to(&iso.rotation) < 1e-6);
         // The conversion must also agree with rapier's own transform of a point.
         let p = Vec3::new(0.01, 0.02, -0.03);
         let rapier_p = from_vector(to_pose(&iso) * to_vector(&p));
-        assert_relative_eq!(
-            rapier_p,
-            (iso * na::Point3::from(p)).coords,
-            epsilon = 1e-15
-        );
+        assert_relative_eq!(rapier_p, (iso * na::Point3::from(p)).coords, epsilon = 1e-15);
     }
 
     #[test]

@@ -55,12 +55,7 @@ pub struct FrameNoise {
 impl FrameNoise {
     /// Checks both deviations.
     pub fn validate(&self, path: &str) -> Result<()> {
-        crate::error::check_range(
-            &format!("{path}.position_sigma_m"),
-            self.position_sigma_m,
-            0.0,
-            0.1,
-        )?;
+        crate::error::check_range(&format!("{path}.position_sigma_m"), self.position_sigma_m, 0.0, 0.1)?;
         crate::error::check_range(
             &format!("{path}.rotation_sigma_deg"),
             self.rotation_sigma_deg,
@@ -121,10 +116,7 @@ mod tests {
             axis_counts[nonzero[0]] += 1;
             sum_sq += t.norm_squared();
             let r = e.rotation.scaled_axis();
-            assert!(
-                (0..3).filter(|&i| r[i] != 0.0).count() == 1,
-                "rotation {r:?}"
-            );
+            assert!((0..3).filter(|&i| r[i] != 0.0).count() == 1, "rotation {r:?}");
         }
         let sigma = (sum_sq / n as f64).sqrt();
         assert!((sigma - 0.0035).abs() < 0.0035 * 0.03, "sigma {sigma}");
@@ -146,10 +138,7 @@ mod tests {
         let n = 20_000;
         let mut sum_sq = Vec3::zeros();
         for _ in 0..n {
-            let t = noise
-                .sample(NoiseModel::Isotropic, &mut rng)
-                .translation
-                .vector;
+            let t = noise.sample(NoiseModel::Isotropic, &mut rng).translation.vector;
             sum_sq += t.component_mul(&t);
         }
         for i in 0..3 {

@@ -138,11 +138,7 @@ impl PegInHoleConfig {
             self.scene.deposit_crate.divider_height_m,
         )?;
         check_positive("motion.speed_m_per_s", m.speed_m_per_s, 5.0)?;
-        check_positive(
-            "motion.angular_speed_deg_per_s",
-            m.angular_speed_deg_per_s,
-            1000.0,
-        )?;
+        check_positive("motion.angular_speed_deg_per_s", m.angular_speed_deg_per_s, 1000.0)?;
         check_range("motion.min_phase_s", m.min_phase_s, 0.0, 10.0)?;
         check_range("motion.settle_s", m.settle_s, 0.0, 10.0)?;
         let s = &self.success;
@@ -157,12 +153,7 @@ impl PegInHoleConfig {
         check_positive("success.max_lateral_m", s.max_lateral_m, 0.1)?;
         check_positive("success.max_tilt_deg", s.max_tilt_deg, 90.0)?;
         check_positive("reward.force_cap_n", self.reward.force_cap_n, 1e5)?;
-        check_range(
-            "reward.force_penalty",
-            self.reward.force_penalty,
-            0.0,
-            100.0,
-        )?;
+        check_range("reward.force_penalty", self.reward.force_penalty, 0.0, 100.0)?;
         self.start_pose.validate("start_pose")
     }
 }
@@ -490,13 +481,8 @@ impl PegInHole {
         let h = self.handles;
         let dt = self.assets.config.physics.dt_s;
         let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
-        let bottle_at =
-            |z: f64, tilt: f64| Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
-        let (v, w, t_min) = (
-            m.speed_m_per_s,
-            m.angular_speed_deg_per_s.to_radians(),
-            m.min_phase_s,
-        );
+        let bottle_at = |z: f64, tilt: f64| Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
+        let (v, w, t_min) = (m.speed_m_per_s, m.angular_speed_deg_per_s.to_radians(), m.min_phase_s);
         // The bottle's planned path in the perceived hole frame.
         let path = Path::starting_at(bottle_at(m.approach_height_m, phi))
             .move_at(bottle_at(x, phi), v, w, t_min)
@@ -543,13 +529,7 @@ impl PegInHole {
         self.evaluate(&world, max_force, diverged, done)
     }
 
-    fn evaluate(
-        &self,
-        world: &SimWorld,
-        max_force: f64,
-        diverged: bool,
-        steps: u32,
-    ) -> PegInHoleOutcome {
+    fn evaluate(&self, world: &SimWorld, max_force: f64, diverged: bool, steps: u32) -> PegInHoleOutcome {
         let h = self.handles;
         let cap = self.config.reward.force_cap_n;
         let crate_end = from_pose(world.bodies[h.crate_body].position());
@@ -586,9 +566,7 @@ impl PegInHole {
             success,
             max_force_n: max_force.min(cap),
             max_force_uncapped_n: max_force,
-            crate_displacement_m: (crate_end.translation.vector
-                - self.crate_rest.translation.vector)
-                .norm(),
+            crate_displacement_m: (crate_end.translation.vector - self.crate_rest.translation.vector).norm(),
             crate_rotation_rad: crate_end.rotation.angle_to(&self.crate_rest.rotation),
             diverged: false,
             bottle_depth_m: depth,
@@ -662,8 +640,7 @@ impl Env for PegInHole {
         let reward = if outcome.diverged {
             0.0
         } else {
-            f64::from(u8::from(outcome.success))
-                - r.force_penalty * outcome.max_force_n / r.force_cap_n
+            f64::from(u8::from(outcome.success)) - r.force_penalty * outcome.max_force_n / r.force_cap_n
         };
         Ok(Step {
             observation: ep.observation,
@@ -698,16 +675,8 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
     let gripper = add_gripper(&mut world, &park);
     let bottle_in_tcp = Iso::translation(0.0, 0.0, -cfg.grasp.height_m);
     let (bottle, colliders) = add_bottle(&mut world, assets, &(park * bottle_in_tcp));
-    add_grasp(
-        &mut world,
-        gripper,
-        bottle,
-        &cfg.grasp,
-        &bottle_in_tcp.inverse(),
-    );
-    let bottle_colliders: [ColliderHandle; 4] = colliders
-        .try_into()
-        .expect("the bottle has four convex pieces");
+    add_grasp(&mut world, gripper, bottle, &cfg.grasp, &bottle_in_tcp.inverse());
+    let bottle_colliders: [ColliderHandle; 4] = colliders.try_into().expect("the bottle has four convex pieces");
     // Let the crate find its rest on the table first, so that every episode starts from a crate at
     // rest. The crate never sleeps: a body woken from sleep in rapier 0.36 falls freely for one
     // step (0.1 mm) before its resting contacts return, which would show up as a crate

@@ -36,16 +36,10 @@ mod tests {
         let mut seen = HashSet::new();
         for base in 0..50u64 {
             for i in 0..200u64 {
-                assert!(
-                    seen.insert(derive_seed(base, i)),
-                    "collision at base {base} index {i}"
-                );
+                assert!(seen.insert(derive_seed(base, i)), "collision at base {base} index {i}");
             }
         }
         assert_ne!(derive_seed(0, 1), derive_seed(1, 0));
-        assert_eq!(
-            derive_seed(u64::MAX, u64::MAX),
-            derive_seed(u64::MAX, u64::MAX)
-        );
+        assert_eq!(derive_seed(u64::MAX, u64::MAX), derive_seed(u64::MAX, u64::MAX));
     }
 }

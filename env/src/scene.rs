@@ -53,39 +53,27 @@ impl SceneAssets {
 pub fn add_table(world: &mut SimWorld, assets: &SceneAssets) -> RigidBodyHandle {
     let t = &assets.config.table;
     let m = &assets.config.materials;
-    let body = world
-        .bodies
-        .insert(RigidBodyBuilder::fixed().translation(Vector::new(
-            0.0,
-            0.0,
-            -(t.thickness_m) / 2.0,
-        )));
-    let collider =
-        ColliderBuilder::cuboid(t.size_m[0] / 2.0, t.size_m[1] / 2.0, t.thickness_m / 2.0)
-            .friction(m.table_friction)
-            .restitution(m.restitution);
-    world
-        .colliders
-        .insert_with_parent(collider, body, &mut world.bodies);
+    let body =
+        world
+            .bodies
+            .insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -(t.thickness_m) / 2.0)));
+    let collider = ColliderBuilder::cuboid(t.size_m[0] / 2.0, t.size_m[1] / 2.0, t.thickness_m / 2.0)
+        .friction(m.table_friction)
+        .restitution(m.restitution);
+    world.colliders.insert_with_parent(collider, body, &mut world.bodies);
     body
 }
 
 /// Adds the dynamic crate at `pose` and returns its body and colliders. Its mass is spread over
 /// its walls and dividers with uniform density, so its inertia follows its shape. It never sleeps
 /// (see the template world of the environments).
-pub fn add_crate(
-    world: &mut SimWorld,
-    assets: &SceneAssets,
-    pose: &Iso,
-) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+pub fn add_crate(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (RigidBodyHandle, Vec<ColliderHandle>) {
     let g = &assets.crate_geometry;
     let cfg = &assets.config;
     let density = cfg.deposit_crate.mass_kg / g.volume_m3();
-    let body = world.bodies.insert(
-        RigidBodyBuilder::dynamic()
-            .pose(to_pose(pose))
-            .can_sleep(false),
-    );
+    let body = world
+        .bodies
+        .insert(RigidBodyBuilder::dynamic().pose(to_pose(pose)).can_sleep(false));
     let colliders = g
         .parts
         .iter()
@@ -95,25 +83,21 @@ pub fn add_crate(
                 .density(density)
                 .friction(cfg.materials.plastic_friction)
                 .restitution(cfg.materials.restitution);
-            world
-                .colliders
-                .insert_with_parent(c, body, &mut world.bodies)
+            world.colliders.insert_with_parent(c, body, &mut world.bodies)
         })
         .collect();
     (body, colliders)
 }
 
-/// Adds the dynamic bottle with its frame at `pose` and returns its body and colliders.
-pub fn add_bottle(
-    world: &mut SimWorld,
-    assets: &SceneAssets,
-    pose: &Iso,
-) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+/// Adds the dynamic bottle with its frame at `pose` and returns its body and colliders. It never
+/// sleeps (a woken body falls freely for one step in rapier 0.36: a standing bottle would jump).
+pub fn add_bottle(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (RigidBodyHandle, Vec<ColliderHandle>) {
     let cfg = &assets.config;
     let body = world.bodies.insert(
         RigidBodyBuilder::dynamic()
             .pose(to_pose(pose))
-            .additional_mass_properties(assets.bottle.mass_properties),
+            .additional_mass_properties(assets.bottle.mass_properties)
+            .can_sleep(false),
     );
     let colliders = assets
         .bottle
@@ -124,9 +108,7 @@ pub fn add_bottle(
                 .density(0.0)
                 .friction(cfg.materials.glass_friction)
                 .restitution(cfg.materials.restitution);
-            world
-                .colliders
-                .insert_with_parent(c, body, &mut world.bodies)
+            world.colliders.insert_with_parent(c, body, &mut world.bodies)
         })
         .collect();
     (body, colliders)
@@ -137,6 +119,43 @@ pub fn add_gripper(world: &mut SimWorld, pose: &Iso) -> RigidBodyHandle {
     world
         .bodies
         .insert(RigidBodyBuilder::kinematic_position_based().pose(to_pose(pose)))
+}
+
+/// Adds the kinematic neck fork of `ForkConfig` (palm and two prongs) at `pose` (its TCP frame)
+/// and returns its body and colliders.
+pub fn add_fork(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+    let f = &assets.config.fork;
+    let body = add_gripper(world, pose);
+    let prong_y = f.gap_m / 2.0 + f.prong_width_m / 2.0;
+    let parts = [
+        (
+            Iso::translation(-f.prong_length_m / 2.0, prong_y, 0.0),
+            [f.prong_length_m / 2.0, f.prong_width_m / 2.0, f.prong_thickness_m / 2.0],
+        ),
+        (
+            Iso::translation(-f.prong_length_m / 2.0, -prong_y, 0.0),
+            [f.prong_length_m / 2.0, f.prong_width_m / 2.0, f.prong_thickness_m / 2.0],
+        ),
+        (
+            Iso::translation(f.palm_depth_m / 2.0, 0.0, 0.0),
+            [
+                f.palm_depth_m / 2.0,
+                f.gap_m / 2.0 + f.prong_width_m,
+                f.palm_height_m / 2.0,
+            ],
+        ),
+    ];
+    let colliders = parts
+        .iter()
+        .map(|(at, [hx, hy, hz])| {
+            let c = ColliderBuilder::cuboid(*hx, *hy, *hz)
+                .position(to_pose(at))
+                .friction(f.friction)
+                .restitution(assets.config.materials.restitution);
+            world.colliders.insert_with_parent(c, body, &mut world.bodies)
+        })
+        .collect();
+    (body, colliders)
 }
 
 /// Joins `bottle` to `gripper` with the compliant grasp of `cfg` (see [`GraspConfig`]): the joint
@@ -195,7 +214,5 @@ pub fn add_grasp(
             .set_motor(axis, 0.0, 0.0, k, c)
             .motor_max_force(axis, max);
     }
-    world
-        .impulse_joints
-        .insert(gripper, bottle, b.build(), true)
+    world.impulse_joints.insert(gripper, bottle, b.build(), true)
 }

@@ -50,8 +50,7 @@ impl SceneConfig {
     /// Checks every field against its accepted range and the relations between fields.
     pub fn validate(&self) -> Result<()> {
         self.bottle.validate("scene.bottle")?;
-        self.deposit_crate
-            .validate("scene.deposit_crate", &self.bottle)?;
+        self.deposit_crate.validate("scene.deposit_crate", &self.bottle)?;
         self.table.validate("scene.table", &self.deposit_crate)?;
         self.materials.validate("scene.materials")?;
         self.grasp.validate("scene.grasp", &self.bottle)?;
@@ -127,12 +126,7 @@ impl BottleConfig {
         check_positive(&f("body_radius_m"), self.body_radius_m, 0.1)?;
         check_positive(&f("height_m"), self.height_m, 0.5)?;
         check_positive(&f("mass_kg"), self.mass_kg, 5.0)?;
-        check_range(
-            &f("heel_radius_m"),
-            self.heel_radius_m,
-            0.0,
-            self.body_radius_m * 0.5,
-        )?;
+        check_range(&f("heel_radius_m"), self.heel_radius_m, 0.0, self.body_radius_m * 0.5)?;
         let heights = [
             ("heel_radius_m", self.heel_radius_m),
             ("body_height_m", self.body_height_m),
@@ -229,11 +223,7 @@ impl CrateConfig {
             ));
         }
         if !(1..=20).contains(&self.rows) {
-            return Err(config_error(
-                &f("rows"),
-                self.rows,
-                "must be an integer in [1, 20]",
-            ));
+            return Err(config_error(&f("rows"), self.rows, "must be an integer in [1, 20]"));
         }
         check_positive(&f("clearance_m"), self.clearance_m, 0.02)?;
         check_positive(&f("divider_thickness_m"), self.divider_thickness_m, 0.05)?;
@@ -242,10 +232,7 @@ impl CrateConfig {
         check_positive(&f("wall_thickness_m"), self.wall_thickness_m, 0.05)?;
         check_positive(&f("mass_kg"), self.mass_kg, 100.0)?;
         let min_wall = self.floor_thickness_m + self.divider_height_m;
-        if !(self.wall_height_m.is_finite()
-            && self.wall_height_m >= min_wall
-            && self.wall_height_m <= 1.0)
-        {
+        if !(self.wall_height_m.is_finite() && self.wall_height_m >= min_wall && self.wall_height_m <= 1.0) {
             return Err(config_error(
                 &f("wall_height_m"),
                 self.wall_height_m,
@@ -409,10 +396,7 @@ impl Default for GraspConfig {
 impl GraspConfig {
     fn validate(&self, path: &str, bottle: &BottleConfig) -> Result<()> {
         let f = |name: &str| format!("{path}.{name}");
-        if !(self.height_m.is_finite()
-            && self.height_m > bottle.shoulder_top_m
-            && self.height_m < bottle.height_m)
-        {
+        if !(self.height_m.is_finite() && self.height_m > bottle.shoulder_top_m && self.height_m < bottle.height_m) {
             return Err(config_error(
                 &f("height_m"),
                 self.height_m,
@@ -422,17 +406,8 @@ impl GraspConfig {
                 ),
             ));
         }
-        check_positive(
-            &f("linear_stiffness_n_per_m"),
-            self.linear_stiffness_n_per_m,
-            1e7,
-        )?;
-        check_range(
-            &f("linear_damping_ns_per_m"),
-            self.linear_damping_ns_per_m,
-            0.0,
-            1e5,
-        )?;
+        check_positive(&f("linear_stiffness_n_per_m"), self.linear_stiffness_n_per_m, 1e7)?;
+        check_range(&f("linear_damping_ns_per_m"), self.linear_damping_ns_per_m, 0.0, 1e5)?;
         check_positive(
             &f("angular_stiffness_nm_per_rad"),
             self.angular_stiffness_nm_per_rad,
@@ -561,33 +536,16 @@ impl PhysicsConfig {
             ));
         }
         check_positive(&f("contact_frequency_hz"), self.contact_frequency_hz, 1e5)?;
-        check_positive(
-            &f("static_contact_frequency_hz"),
-            self.static_contact_frequency_hz,
-            1e5,
-        )?;
-        check_positive(
-            &f("contact_damping_ratio"),
-            self.contact_damping_ratio,
-            100.0,
-        )?;
-        check_range(
-            &f("prediction_distance_m"),
-            self.prediction_distance_m,
-            0.0,
-            0.1,
-        )?;
+        check_positive(&f("static_contact_frequency_hz"), self.static_contact_frequency_hz, 1e5)?;
+        check_positive(&f("contact_damping_ratio"), self.contact_damping_ratio, 100.0)?;
+        check_range(&f("prediction_distance_m"), self.prediction_distance_m, 0.0, 0.1)?;
         check_range(
             &f("contact_recycle_distance_m"),
             self.contact_recycle_distance_m,
             0.0,
             0.1,
         )?;
-        check_positive(
-            &f("divergence_speed_m_per_s"),
-            self.divergence_speed_m_per_s,
-            1e4,
-        )?;
+        check_positive(&f("divergence_speed_m_per_s"), self.divergence_speed_m_per_s, 1e4)?;
         check_range(&f("gravity_m_per_s2"), self.gravity_m_per_s2, 0.0, 100.0)
     }
 }
@@ -617,16 +575,12 @@ mod tests {
             "{err}"
         );
         let err = SceneConfig::from_toml_str("[deposit_crate]\nclearance_m = 0.0\n").unwrap_err();
-        assert!(
-            err.to_string().contains("scene.deposit_crate.clearance_m"),
-            "{err}"
-        );
+        assert!(err.to_string().contains("scene.deposit_crate.clearance_m"), "{err}");
         let err = SceneConfig::from_toml_str("[bottle]\nmass_kg = -1.0\n").unwrap_err();
         assert!(err.to_string().contains("scene.bottle.mass_kg"), "{err}");
         let err = SceneConfig::from_toml_str("[physics]\ndt_s = 1.0\n").unwrap_err();
         assert!(err.to_string().contains("scene.physics.dt_s"), "{err}");
-        let err =
-            SceneConfig::from_toml_str("[deposit_crate]\ntarget_cell = [6, 0]\n").unwrap_err();
+        let err = SceneConfig::from_toml_str("[deposit_crate]\ntarget_cell = [6, 0]\n").unwrap_err();
         assert!(err.to_string().contains("target_cell"), "{err}");
     }
 }

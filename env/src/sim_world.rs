@@ -141,10 +141,7 @@ impl SimWorld {
                 };
             }
         }
-        Drive {
-            steps,
-            diverged: false,
-        }
+        Drive { steps, diverged: false }
     }
 
     /// Places a kinematic body at `pose` before the first step, with no velocity implied.
@@ -182,14 +179,8 @@ pub fn integration_parameters(cfg: &PhysicsConfig) -> IntegrationParameters {
     IntegrationParameters {
         dt: cfg.dt_s,
         num_solver_iterations: cfg.substeps as usize,
-        contact_softness: SpringCoefficients::new(
-            cfg.contact_frequency_hz,
-            cfg.contact_damping_ratio,
-        ),
-        static_contact_softness: SpringCoefficients::new(
-            cfg.static_contact_frequency_hz,
-            cfg.contact_damping_ratio,
-        ),
+        contact_softness: SpringCoefficients::new(cfg.contact_frequency_hz, cfg.contact_damping_ratio),
+        static_contact_softness: SpringCoefficients::new(cfg.static_contact_frequency_hz, cfg.contact_damping_ratio),
         normalized_prediction_distance: cfg.prediction_distance_m,
         // A recycled manifold keeps its normal while the bodies drift; where the bottle's rim
         // crosses a divider's edge that frozen normal jams the insertion with hundreds of newtons.

@@ -32,18 +32,8 @@ impl Default for StartPoseSpread {
 impl StartPoseSpread {
     /// Checks both half-widths.
     pub fn validate(&self, path: &str) -> Result<()> {
-        check_range(
-            &format!("{path}.position_range_m"),
-            self.position_range_m,
-            0.0,
-            0.2,
-        )?;
-        check_range(
-            &format!("{path}.yaw_range_deg"),
-            self.yaw_range_deg,
-            0.0,
-            180.0,
-        )
+        check_range(&format!("{path}.position_range_m"), self.position_range_m, 0.0, 0.2)?;
+        check_range(&format!("{path}.yaw_range_deg"), self.yaw_range_deg, 0.0, 180.0)
     }
 
     /// Draws a start pose around `nominal` (offset in the world frame, yaw about the world's

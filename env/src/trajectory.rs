@@ -4,9 +4,10 @@
 //! orientation along the shortest rotation, both timed by the minimum-jerk profile
 //! s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, whose velocity and acceleration are zero at both ends, so the
 //! kinematic gripper never jerks the bottle. Rotating about the frame's own origin is a segment
-//! whose two poses share their translation.
+//! whose two poses share their translation. A pivot segment turns the frame about an axis through
+//! a fixed point while lifting it, along a circular arc.
 
-use crate::math::Iso;
+use crate::math::{Iso, Rot, Vec3};
 
 /// The minimum-jerk profile on `τ ∈ [0, 1]` (clamped outside).
 pub fn min_jerk(tau: f64) -> f64 {
@@ -21,8 +22,33 @@ pub struct Segment {
     pub from: Iso,
     /// Pose at the end.
     pub to: Iso,
-    /// Duration in seconds (0 for a jump, which a path never contains between segments).
+    /// Duration in seconds.
     pub duration_s: f64,
+    /// `Some` for a rotation about a fixed point, `None` for straight-line interpolation.
+    pub pivot: Option<Pivot>,
+}
+
+/// A rotation by `angle_rad` about `axis` through `point` (world frame), while the whole
+/// frame is lifted by `lift`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pivot {
+    /// A point on the rotation axis.
+    pub point: Vec3,
+    /// The rotation axis (unit length).
+    pub axis: Vec3,
+    /// The rotation angle, right-hand rule about `axis`.
+    pub angle_rad: f64,
+    /// The translation added over the segment.
+    pub lift: Vec3,
+}
+
+impl Pivot {
+    fn apply(&self, from: &Iso, s: f64) -> Iso {
+        let r = Rot::from_scaled_axis(self.axis * (self.angle_rad * s));
+        let about = Iso::from_parts((self.point + self.lift * s).into(), r)
+            * Iso::translation(-self.point.x, -self.point.y, -self.point.z);
+        about * from
+    }
 }
 
 /// A sequence of segments, each starting where the last ended.
@@ -52,14 +78,14 @@ impl Path {
         for seg in &self.segments {
             if t < t0 + seg.duration_s {
                 let s = min_jerk((t - t0) / seg.duration_s);
-                return interpolate(&seg.from, &seg.to, s);
+                return match &seg.pivot {
+                    Some(p) => p.apply(&seg.from, s),
+                    None => interpolate(&seg.from, &seg.to, s),
+                };
             }
             t0 += seg.duration_s;
         }
-        self.segments
-            .last()
-            .map(|s| s.to)
-            .unwrap_or_else(Iso::identity)
+        self.segments.last().map(|s| s.to).unwrap_or_else(Iso::identity)
     }
 
     /// The index of the segment active at time `t`, or `len` once the path is over.
@@ -90,25 +116,41 @@ impl PathBuilder {
             from: self.at,
             to,
             duration_s,
+            pivot: None,
         });
         self.at = to;
         self
     }
 
+    /// Turns about `pivot` while lifting, taking as long as the slower of the lift at
+    /// `speed_m_per_s` and the turn at `angular_speed_rad_per_s` (average speeds), and at least
+    /// `min_s`.
+    pub fn pivot_at(mut self, pivot: Pivot, speed_m_per_s: f64, angular_speed_rad_per_s: f64, min_s: f64) -> Self {
+        let t = (pivot.lift.norm() / speed_m_per_s)
+            .max(pivot.angle_rad.abs() / angular_speed_rad_per_s)
+            .max(min_s);
+        let to = pivot.apply(&self.at, 1.0);
+        self.path.segments.push(Segment {
+            from: self.at,
+            to,
+            duration_s: t,
+            pivot: Some(pivot),
+        });
+        self.at = to;
+        self
+    }
+
+    /// The pose the path has reached so far.
+    pub fn current(&self) -> Iso {
+        self.at
+    }
+
     /// Moves to `to` taking as long as the slower of translation at `speed_m_per_s` and rotation at
     /// `angular_speed_rad_per_s` (average speeds), and at least `min_s`.
-    pub fn move_at(
-        self,
-        to: Iso,
-        speed_m_per_s: f64,
-        angular_speed_rad_per_s: f64,
-        min_s: f64,
-    ) -> Self {
+    pub fn move_at(self, to: Iso, speed_m_per_s: f64, angular_speed_rad_per_s: f64, min_s: f64) -> Self {
         let d = (to.translation.vector - self.at.translation.vector).norm();
         let a = self.at.rotation.angle_to(&to.rotation);
-        let t = (d / speed_m_per_s)
-            .max(a / angular_speed_rad_per_s)
-            .max(min_s);
+        let t = (d / speed_m_per_s).max(a / angular_speed_rad_per_s).max(min_s);
         self.move_to(to, t)
     }
 
@@ -126,10 +168,7 @@ impl PathBuilder {
 
 fn interpolate(a: &Iso, b: &Iso, s: f64) -> Iso {
     let t = a.translation.vector.lerp(&b.translation.vector, s);
-    let r = a
-        .rotation
-        .try_slerp(&b.rotation, s, 1e-12)
-        .unwrap_or(a.rotation);
+    let r = a.rotation.try_slerp(&b.rotation, s, 1e-12).unwrap_or(a.rotation);
     Iso::from_parts(t.into(), r)
 }
 
@@ -159,16 +198,8 @@ mod tests {
         let c = Iso::new(Vec3::new(0.0, 0.0, 0.01), Vec3::zeros());
         let p = Path::starting_at(a).move_to(b, 0.4).move_to(c, 0.5).build();
         assert_relative_eq!(p.duration_s(), 0.9, epsilon = 1e-12);
-        assert_relative_eq!(
-            p.pose_at(0.4).to_homogeneous(),
-            b.to_homogeneous(),
-            epsilon = 1e-12
-        );
-        assert_relative_eq!(
-            p.pose_at(10.0).to_homogeneous(),
-            c.to_homogeneous(),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(p.pose_at(0.4).to_homogeneous(), b.to_homogeneous(), epsilon = 1e-12);
+        assert_relative_eq!(p.pose_at(10.0).to_homogeneous(), c.to_homogeneous(), epsilon = 1e-12);
         // During the rotation the origin stays put and the angle falls monotonically.
         let mut last = 0.5;
         for k in 1..10 {
@@ -181,5 +212,32 @@ mod tests {
         assert_eq!(p.segment_at(0.1), 0);
         assert_eq!(p.segment_at(0.45), 1);
         assert_eq!(p.segment_at(1.0), 2);
+    }
+
+    #[test]
+    fn a_pivot_moves_on_a_circle_about_its_point() {
+        let start = Iso::translation(0.05, 0.0, 0.0);
+        let pivot = Pivot {
+            point: Vec3::zeros(),
+            axis: Vec3::y(),
+            angle_rad: 0.5,
+            lift: Vec3::new(0.0, 0.0, 0.2),
+        };
+        let p = Path::starting_at(start).pivot_at(pivot, 0.2, 1.0, 0.0).build();
+        assert_relative_eq!(p.duration_s(), 1.0, epsilon = 1e-12);
+        for k in 0..=10 {
+            let q = p.pose_at(0.1 * k as f64);
+            let s = min_jerk(0.1 * k as f64);
+            // Distance to the lifted pivot stays 5 cm; the frame turns with the arc.
+            let lifted = Vec3::new(0.0, 0.0, 0.2 * s);
+            assert_relative_eq!((q.translation.vector - lifted).norm(), 0.05, epsilon = 1e-12);
+            assert_relative_eq!(q.rotation.angle(), 0.5 * s, epsilon = 1e-12);
+        }
+        let end = p.pose_at(1.0);
+        assert_relative_eq!(
+            end.translation.vector,
+            Vec3::new(0.05 * 0.5f64.cos(), 0.0, 0.2 - 0.05 * 0.5f64.sin()),
+            epsilon = 1e-12
+        );
     }
 }

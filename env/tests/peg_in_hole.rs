@@ -13,11 +13,7 @@ fn noiseless() -> PegInHole {
 }
 
 /// Runs the action with the perceived hole offset by `dx` along the hole's x axis.
-fn with_lateral_error(
-    env: &mut PegInHole,
-    action: [f64; 2],
-    dx: f64,
-) -> bottlegym_env::PegInHoleOutcome {
+fn with_lateral_error(env: &mut PegInHole, action: [f64; 2], dx: f64) -> bottlegym_env::PegInHoleOutcome {
     let perceived = env.true_hole() * Iso::translation(dx, 0.0, 0.0);
     let bottle = env.nominal_bottle_in_gripper();
     env.simulate(&action, &perceived, &bottle, None).unwrap()
@@ -34,11 +30,7 @@ fn an_aligned_insertion_succeeds_with_small_forces() {
     assert!(!o.diverged && step.terminated && !step.truncated);
     assert_eq!(step.reward, 1.0);
     // The bottle went as deep as planned: 40 mm below the hole plane.
-    assert!(
-        (o.bottle_depth_m - 0.04).abs() < 1e-3,
-        "depth {}",
-        o.bottle_depth_m
-    );
+    assert!((o.bottle_depth_m - 0.04).abs() < 1e-3, "depth {}", o.bottle_depth_m);
 }
 
 #[test]
@@ -65,10 +57,7 @@ fn the_peak_force_grows_with_the_lateral_error() {
     // Within the 2.5 mm clearance nothing touches; beyond it the force rises with the overlap.
     assert!(forces[0] < 1.0 && forces[1] < 1.0, "{forces:?}");
     for w in forces[2..].windows(2) {
-        assert!(
-            w[1] > w[0],
-            "force does not grow with the error: {forces:?}"
-        );
+        assert!(w[1] > w[0], "force does not grow with the error: {forces:?}");
     }
     assert!(forces[2] > 1.0, "{forces:?}");
 }
@@ -79,8 +68,7 @@ fn the_crate_rests_until_the_bottle_touches_it() {
     let hole = env.true_hole();
     let bottle = env.nominal_bottle_in_gripper();
     let mut trace: Vec<TraceSample> = Vec::new();
-    env.simulate(&[0.0, 0.0], &hole, &bottle, Some(&mut trace))
-        .unwrap();
+    env.simulate(&[0.0, 0.0], &hole, &bottle, Some(&mut trace)).unwrap();
     let first = trace[0].crate_pose;
     for s in &trace {
         let drift = (s.crate_pose.translation.vector - first.translation.vector).norm();
@@ -216,9 +204,7 @@ fn bad_configurations_name_the_field() {
         },
         ..Default::default()
     };
-    let e = PegInHole::new(bad)
-        .err()
-        .expect("substeps = 0 must be rejected");
+    let e = PegInHole::new(bad).err().expect("substeps = 0 must be rejected");
     assert!(e.to_string().contains("scene.physics.substeps"), "{e}");
 }
 

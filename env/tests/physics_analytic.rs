@@ -59,22 +59,16 @@ fn slide_distance(angle: f64, mu: f64) -> f64 {
     let assets = assets();
     let mut world = SimWorld::new(&assets.config.physics);
     let tilt = Iso::new(Vec3::zeros(), Vec3::new(0.0, angle, 0.0));
-    let plate = world
-        .bodies
-        .insert(RigidBodyBuilder::fixed().pose(to_pose(&tilt)));
+    let plate = world.bodies.insert(RigidBodyBuilder::fixed().pose(to_pose(&tilt)));
     world.colliders.insert_with_parent(
         ColliderBuilder::cuboid(1.0, 0.5, 0.02).friction(mu),
         plate,
         &mut world.bodies,
     );
     let start = tilt * Iso::translation(0.0, 0.0, 0.02 + 0.05);
-    let cube = world
-        .bodies
-        .insert(RigidBodyBuilder::dynamic().pose(to_pose(&start)));
+    let cube = world.bodies.insert(RigidBodyBuilder::dynamic().pose(to_pose(&start)));
     world.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(0.05, 0.05, 0.05)
-            .density(1000.0)
-            .friction(mu),
+        ColliderBuilder::cuboid(0.05, 0.05, 0.05).density(1000.0).friction(mu),
         cube,
         &mut world.bodies,
     );
@@ -92,10 +86,7 @@ fn a_body_on_an_incline_slides_above_the_friction_angle_and_holds_below() {
         let critical = f64::atan(mu);
         let below = slide_distance(critical - 3f64.to_radians(), mu);
         let above = slide_distance(critical + 3f64.to_radians(), mu);
-        assert!(
-            below < 1e-3,
-            "mu {mu}: slid {below} m below the friction angle"
-        );
+        assert!(below < 1e-3, "mu {mu}: slid {below} m below the friction angle");
         // Sliding with a = g (sin θ - μ cos θ) covers a t²/2 in t = 1 s.
         let theta = critical + 3f64.to_radians();
         let expected = 9.81 * (theta.sin() - mu * theta.cos()) / 2.0;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use bottlegym_agents::cli_table::{demo_table, episode_report};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
-use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig};
+use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
@@ -66,6 +66,30 @@ enum EpisodeTask {
         #[arg(long)]
         json: bool,
     },
+    /// Pick-Up: lift a standing bottle by its neck with the fork (paper §3.2).
+    PickUp {
+        /// Hpu: height of the TCP above the neck plane, in m, in [-0.02, 0.02].
+        #[arg(long, allow_negative_numbers = true)]
+        h: f64,
+        /// Xpu: motion of the TCP towards the bottle along its x axis, in m, in [-0.06, 0].
+        #[arg(long, allow_negative_numbers = true)]
+        x: f64,
+        /// Φpu: pitch of the gripper during the lift, in degrees, in [-45, 45] (> 0 lowers the tips).
+        #[arg(long, allow_negative_numbers = true)]
+        phi_deg: f64,
+        /// Seed of the episode's noise draws.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Perception noise model.
+        #[arg(long, value_enum, default_value_t = Noise::Paper)]
+        noise: Noise,
+        /// A TOML file overriding parts of the Pick-Up configuration.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Perception noise model, as typed on the command line.
@@ -89,16 +113,24 @@ impl From<Noise> for NoiseModel {
     }
 }
 
+/// Reads a (partial) TOML configuration with `parse`, or `None` when no file was given.
+fn read_config<T>(
+    path: Option<&PathBuf>,
+    parse: impl Fn(&str) -> bottlegym_env::Result<T>,
+) -> Result<Option<T>, String> {
+    let Some(p) = path else { return Ok(None) };
+    let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
+    parse(&text).map(Some).map_err(|e| format!("in '{}': {e}", p.display()))
+}
+
 fn load_config(path: Option<&PathBuf>, noise: Noise) -> Result<PegInHoleConfig, String> {
-    let mut cfg = match path {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
-            PegInHoleConfig::from_toml_str(&text)
-                .map_err(|e| format!("in '{}': {e}", p.display()))?
-        }
-        None => PegInHoleConfig::default(),
-    };
+    let mut cfg = read_config(path, PegInHoleConfig::from_toml_str)?.unwrap_or_default();
+    cfg.noise.model = noise.into();
+    Ok(cfg)
+}
+
+fn load_pick_up_config(path: Option<&PathBuf>, noise: Noise) -> Result<PickUpConfig, String> {
+    let mut cfg = read_config(path, PickUpConfig::from_toml_str)?.unwrap_or_default();
     cfg.noise.model = noise.into();
     Ok(cfg)
 }
@@ -131,22 +163,42 @@ fn run(cli: Cli) -> Result<(), String> {
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
             check_flag("--x", x, X_PIH_RANGE_M, "m")?;
-            check_flag(
-                "--phi-deg",
-                phi_deg,
-                PHI_PIH_RANGE_RAD.map(f64::to_degrees),
-                "°",
-            )?;
-            let step = env
-                .step(&[x, phi_deg.to_radians()])
-                .map_err(|e| e.to_string())?;
+            check_flag("--phi-deg", phi_deg, PHI_PIH_RANGE_RAD.map(f64::to_degrees), "°")?;
+            let step = env.step(&[x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
             if json {
                 println!(
                     "{}",
-                    episode_report::json(&step).map_err(|e| e.to_string())?
+                    episode_report::peg_in_hole_json(&step).map_err(|e| e.to_string())?
                 );
             } else {
-                print!("{}", episode_report::table(&step));
+                print!("{}", episode_report::peg_in_hole_table(&step));
+            }
+            Ok(())
+        }
+        Command::Episode {
+            task:
+                EpisodeTask::PickUp {
+                    h,
+                    x,
+                    phi_deg,
+                    seed,
+                    noise,
+                    config,
+                    json,
+                },
+        } => {
+            let cfg = load_pick_up_config(config.as_ref(), noise)?;
+            let b = cfg.action_bounds;
+            check_flag("--h", h, b.h_pu_m, "m")?;
+            check_flag("--x", x, b.x_pu_m, "m")?;
+            check_flag("--phi-deg", phi_deg, b.phi_pu_deg, "°")?;
+            let mut env = PickUp::new(cfg).map_err(|e| e.to_string())?;
+            env.reset(Some(seed)).map_err(|e| e.to_string())?;
+            let step = env.step(&[h, x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
+            if json {
+                println!("{}", episode_report::pick_up_json(&step).map_err(|e| e.to_string())?);
+            } else {
+                print!("{}", episode_report::pick_up_table(&step));
             }
             Ok(())
         }

@@ -29,9 +29,7 @@ pub fn demo_table(cfg: PegInHoleConfig, repetitions: u64, seed: u64) -> Result<S
         repetitions,
         env.config().noise.model
     ));
-    out.push_str(
-        "| Xpih [m] | Φpih [°] | success | mean max force [N] | mean crate displacement [mm] |\n",
-    );
+    out.push_str("| Xpih [m] | Φpih [°] | success | mean max force [N] | mean crate displacement [mm] |\n");
     out.push_str("|---:|---:|---:|---:|---:|\n");
     for (set, &(x, phi_deg)) in DEMO_SETS.iter().enumerate() {
         let mut outcomes: Vec<PegInHoleOutcome> = Vec::new();

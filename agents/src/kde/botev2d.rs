@@ -73,8 +73,7 @@ impl Kde2d {
     /// `Σ density · (range_x/n) · (range_y/n)`: 1 to rounding when every point lies in the box,
     /// otherwise the share of points inside.
     pub fn integral(&self) -> f64 {
-        let cell = (self.max_xy[0] - self.min_xy[0]) * (self.max_xy[1] - self.min_xy[1])
-            / (self.n * self.n) as f64;
+        let cell = (self.max_xy[0] - self.min_xy[0]) * (self.max_xy[1] - self.min_xy[1]) / (self.n * self.n) as f64;
         self.density.iter().sum::<f64>() * cell
     }
 
@@ -266,9 +265,7 @@ pub(crate) fn from_histogram(
         let tau = plugin.tau(t);
         t - (t - tau) / tau
     };
-    let t_star = zeroin(g, 0.0, T_MAX, 4.0 * f64::EPSILON).map_err(|e| KdeError::NoRoot {
-        reason: e.to_string(),
-    })?;
+    let t_star = zeroin(g, 0.0, T_MAX, 4.0 * f64::EPSILON).map_err(|e| KdeError::NoRoot { reason: e.to_string() })?;
     let [p20, p02, p11] = plugin.order2(t_star);
     let common = 4.0 * PI * sample_size * (p11 + (p20 * p02).sqrt());
     let t_x = (p02.powf(0.75) / (common * p20.powf(0.75))).powf(1.0 / 3.0);
@@ -279,11 +276,7 @@ pub(crate) fn from_histogram(
         });
     }
 
-    let decay = |t: f64| -> Vec<f64> {
-        (0..n)
-            .map(|k| (-PI * PI * (k * k) as f64 * t / 2.0).exp())
-            .collect()
-    };
+    let decay = |t: f64| -> Vec<f64> { (0..n).map(|k| (-PI * PI * (k * k) as f64 * t / 2.0).exp()).collect() };
     let (ex, ey) = (decay(t_x), decay(t_y));
     let mut a_t = a;
     for r in 0..n {
@@ -346,16 +339,8 @@ impl<'a> PlugIn<'a> {
             .enumerate()
             .map(|(k, k2)| (-PI * PI * k2 * t).exp() * if k == 0 { 1.0 } else { 0.5 })
             .collect();
-        let wx: Vec<f64> = w
-            .iter()
-            .zip(&self.k2)
-            .map(|(w, k2)| w * k2.powi(sx))
-            .collect();
-        let wy: Vec<f64> = w
-            .iter()
-            .zip(&self.k2)
-            .map(|(w, k2)| w * k2.powi(sy))
-            .collect();
+        let wx: Vec<f64> = w.iter().zip(&self.k2).map(|(w, k2)| w * k2.powi(sx)).collect();
+        let wy: Vec<f64> = w.iter().zip(&self.k2).map(|(w, k2)| w * k2.powi(sy)).collect();
         // Σ_c (Σ_r wx_r a2[r, c]) wy_c, with the row sums as axpys so that they vectorise.
         let mut columns = vec![0.0; n];
         for (row, wr) in self.a2.chunks_exact(n).zip(&wx) {
@@ -386,9 +371,7 @@ impl<'a> PlugIn<'a> {
                     let c = (1.0 + 0.5f64.powi(s + 1)) / 3.0;
                     // -2·c·K(sx)·K(sy)/(N·S) > 0 in exact arithmetic (psi of order s+1 has sign
                     // (−1)^(s+1) term by term); abs() as kde_diffusion does, for rounding only.
-                    let arg = (2.0 * c * kernel_moment(sx) * kernel_moment(sy)
-                        / (self.sample_size * sum))
-                        .abs();
+                    let arg = (2.0 * c * kernel_moment(sx) * kernel_moment(sy) / (self.sample_size * sum)).abs();
                     self.psi(sx, sy, arg.powf(1.0 / (2 + s) as f64))
                 })
                 .collect();

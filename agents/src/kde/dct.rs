@@ -100,9 +100,7 @@ mod tests {
     }
 
     fn sample(n: usize) -> Vec<f64> {
-        (0..n * n)
-            .map(|i| ((i * 7919) % 101) as f64 / 101.0 - 0.3)
-            .collect()
+        (0..n * n).map(|i| ((i * 7919) % 101) as f64 / 101.0 - 0.3).collect()
     }
 
     #[test]

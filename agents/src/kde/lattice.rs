@@ -69,11 +69,7 @@ impl Lattice {
                 expected: "every axis needs at least 1 point".to_owned(),
             });
         }
-        Ok(Self {
-            origin,
-            step,
-            shape,
-        })
+        Ok(Self { origin, step, shape })
     }
 
     /// A lattice from one `(min, max, step)` per axis, both ends included, as Matlab's
@@ -136,11 +132,7 @@ impl Lattice {
 
     /// The coordinates along axis `axis` (empty when there is no such axis).
     pub fn axis(&self, axis: usize) -> Vec<f64> {
-        match (
-            self.origin.get(axis),
-            self.step.get(axis),
-            self.shape.get(axis),
-        ) {
+        match (self.origin.get(axis), self.step.get(axis), self.shape.get(axis)) {
             (Some(&o), Some(&s), Some(&n)) => (0..n).map(|k| o + k as f64 * s).collect(),
             _ => Vec::new(),
         }
@@ -273,10 +265,7 @@ pub fn lattice_density(lattice: &Lattice, weights: &[f64], bandwidth: &[f64]) ->
                 for b in 0..n {
                     let c = kernel[a.abs_diff(b)];
                     let src = block + b * inner;
-                    for (dst, s) in scratch[out..out + inner]
-                        .iter_mut()
-                        .zip(&field[src..src + inner])
-                    {
+                    for (dst, s) in scratch[out..out + inner].iter_mut().zip(&field[src..src + inner]) {
                         *dst += c * s;
                     }
                 }

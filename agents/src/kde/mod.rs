@@ -29,9 +29,7 @@ pub use botev2d::{Kde2d, MAX_GRID, default_limits, kde2d};
 pub use error::{KdeError, Result};
 pub use lattice::{Lattice, lattice_density};
 pub use product_gaussian::ProductGaussianKde;
-pub use weighted2d::{
-    COLLAPSE_RATIO, EffectiveN, Kde2dWeighting, WeightedKde2d, WeightedKde2dOptions, kde2d_weighted,
-};
+pub use weighted2d::{COLLAPSE_RATIO, EffectiveN, Kde2dWeighting, WeightedKde2d, WeightedKde2dOptions, kde2d_weighted};
 
 mod botev2d;
 mod dct;

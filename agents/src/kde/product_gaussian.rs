@@ -47,12 +47,7 @@ impl ProductGaussianKde {
     /// Errors when `data` is empty or not a multiple of `dim` long, a coordinate is not finite,
     /// a bandwidth is not finite and positive, a weight is negative or not finite, or all weights
     /// are zero.
-    pub fn new(
-        data: &[f64],
-        dim: usize,
-        weights: Option<&[f64]>,
-        bandwidth: &[f64],
-    ) -> Result<Self> {
+    pub fn new(data: &[f64], dim: usize, weights: Option<&[f64]>, bandwidth: &[f64]) -> Result<Self> {
         if dim == 0 {
             return Err(KdeError::InvalidArgument {
                 field: "dim",
@@ -105,11 +100,7 @@ impl ProductGaussianKde {
     /// Builds the estimate from one slice per point (see [`new`](Self::new)).
     ///
     /// Errors also when the rows do not all have the same length.
-    pub fn from_rows<R: AsRef<[f64]>>(
-        rows: &[R],
-        weights: Option<&[f64]>,
-        bandwidth: &[f64],
-    ) -> Result<Self> {
+    pub fn from_rows<R: AsRef<[f64]>>(rows: &[R], weights: Option<&[f64]>, bandwidth: &[f64]) -> Result<Self> {
         let first = rows.first().ok_or(KdeError::EmptyData { field: "data" })?;
         let dim = first.as_ref().len();
         let mut flat = Vec::with_capacity(rows.len() * dim);

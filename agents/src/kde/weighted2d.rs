@@ -155,15 +155,10 @@ pub fn kde2d_weighted(
                     expected: "must be at least 1".to_owned(),
                 });
             }
-            let counts: Vec<f64> = weights
-                .iter()
-                .map(|w| (w * f64::from(trials)).round())
-                .collect();
+            let counts: Vec<f64> = weights.iter().map(|w| (w * f64::from(trials)).round()).collect();
             let total: f64 = counts.iter().sum();
             if total <= 0.0 {
-                return Err(KdeError::ZeroTotalWeight {
-                    count: weights.len(),
-                });
+                return Err(KdeError::ZeroTotalWeight { count: weights.len() });
             }
             (counts.iter().map(|c| c / total).collect(), total)
         }

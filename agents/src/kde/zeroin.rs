@@ -48,12 +48,7 @@ const MAX_ITERATIONS: usize = 2000;
 /// A root of `f` in `[ax, bx]`, to within `4 eps |x| + tol`.
 ///
 /// `f(ax)` and `f(bx)` must differ in sign (or one be zero).
-pub(crate) fn zeroin(
-    mut f: impl FnMut(f64) -> f64,
-    ax: f64,
-    bx: f64,
-    tol: f64,
-) -> Result<f64, ZeroinFailure> {
+pub(crate) fn zeroin(mut f: impl FnMut(f64) -> f64, ax: f64, bx: f64, tol: f64) -> Result<f64, ZeroinFailure> {
     let mut eval = |t: f64| {
         let v = f(t);
         if v.is_finite() {

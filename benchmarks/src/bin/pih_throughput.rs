@@ -8,10 +8,7 @@ use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
 
 fn main() {
-    let reps: u64 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(1);
+    let reps: u64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(1);
     let mut env = PegInHole::new(PegInHoleConfig::default()).expect("default configuration");
     // The paper's grid: Xpih every 5 mm in [-30, 30] mm, Φpih every 2° in [-45, 45]° (46 values).
     let xs: Vec<f64> = (0..13).map(|i| -0.03 + 0.005 * i as f64).collect();
@@ -38,12 +35,6 @@ fn main() {
     );
     println!("wall time: {secs:.2} s on one thread");
     println!("episodes/s: {:.1}", episodes as f64 / secs);
-    println!(
-        "physics steps/episode: {:.0}",
-        steps as f64 / episodes as f64
-    );
-    println!(
-        "time/step (all costs included): {:.1} µs",
-        1e6 * secs / steps as f64
-    );
+    println!("physics steps/episode: {:.0}", steps as f64 / episodes as f64);
+    println!("time/step (all costs included): {:.1} µs", 1e6 * secs / steps as f64);
 }

@@ -11,11 +11,7 @@ fn density_integrates_to_one_over_the_box() {
     let data = normal_sample(500, 1);
     for n in [32, 256] {
         let kde = kde2d(&data, n, [-6.0, -5.5], [5.0, 6.5]).unwrap();
-        assert!(
-            (kde.integral() - 1.0).abs() < 1e-12,
-            "n = {n}: {}",
-            kde.integral()
-        );
+        assert!((kde.integral() - 1.0).abs() < 1e-12, "n = {n}: {}", kde.integral());
         assert_eq!(kde.density.len(), n * n);
     }
 }
@@ -28,11 +24,7 @@ fn points_outside_the_box_are_dropped_but_counted() {
     data.push([f64::NAN, 0.0]);
     let kde = kde2d(&data, 64, [-5.0, -5.0], [5.0, 5.0]).unwrap();
     let expected = inside as f64 / data.len() as f64;
-    assert!(
-        (kde.integral() - expected).abs() < 1e-12,
-        "{}",
-        kde.integral()
-    );
+    assert!((kde.integral() - expected).abs() < 1e-12, "{}", kde.integral());
     assert_eq!(kde.sample_size, data.len() as f64);
 }
 
@@ -51,10 +43,7 @@ fn large_standard_normal_sample_recovers_the_normal_density() {
     // The AMISE-optimal σ for N(0, I) in 2-D is N^(-1/6) ≈ 0.19.
     let reference = (data.len() as f64).powf(-1.0 / 6.0);
     for b in kde.bandwidth {
-        assert!(
-            (b / reference - 1.0).abs() < 0.3,
-            "bandwidth {b} vs {reference}"
-        );
+        assert!((b / reference - 1.0).abs() < 0.3, "bandwidth {b} vs {reference}");
     }
     let (ix, iy) = kde.argmax();
     assert!(kde.x_mesh[ix].abs() < 0.4 && kde.y_mesh[iy].abs() < 0.4);
@@ -68,11 +57,7 @@ fn rows_follow_x() {
         .map(|[a, b]| [3.0 * a + 1.0, b])
         .collect();
     let kde = kde2d(&data, 128, [-12.0, -5.0], [14.0, 5.0]).unwrap();
-    assert!(
-        kde.bandwidth[0] > 2.0 * kde.bandwidth[1],
-        "{:?}",
-        kde.bandwidth
-    );
+    assert!(kde.bandwidth[0] > 2.0 * kde.bandwidth[1], "{:?}", kde.bandwidth);
     let mut mean_x = 0.0;
     let mut total = 0.0;
     for ix in 0..kde.n {
@@ -100,10 +85,7 @@ fn swapping_the_columns_transposes_the_result() {
     for ix in 0..64 {
         for iy in 0..64 {
             let (u, v) = (a.at(ix, iy).unwrap(), b.at(iy, ix).unwrap());
-            assert!(
-                (u - v).abs() <= 1e-12 * a.density[0].abs().max(1e-3),
-                "{u} {v}"
-            );
+            assert!((u - v).abs() <= 1e-12 * a.density[0].abs().max(1e-3), "{u} {v}");
         }
     }
 }
@@ -115,13 +97,7 @@ fn scaling_the_data_scales_bandwidth_and_density() {
     let c = [0.01, 0.7];
     let scaled: Vec<[f64; 2]> = data.iter().map(|p| [c[0] * p[0], c[1] * p[1]]).collect();
     let a = kde2d(&data, 64, [-4.1, -3.9], [4.3, 4.2]).unwrap();
-    let b = kde2d(
-        &scaled,
-        64,
-        [-4.1 * c[0], -3.9 * c[1]],
-        [4.3 * c[0], 4.2 * c[1]],
-    )
-    .unwrap();
+    let b = kde2d(&scaled, 64, [-4.1 * c[0], -3.9 * c[1]], [4.3 * c[0], 4.2 * c[1]]).unwrap();
     assert!((a.t_star / b.t_star - 1.0).abs() < 1e-9);
     for ((bb, ba), c) in b.bandwidth.iter().zip(a.bandwidth).zip(c) {
         assert!((bb / (ba * c) - 1.0).abs() < 1e-9);
@@ -188,16 +164,10 @@ fn degenerate_data_is_an_error_not_a_panic() {
 fn bad_arguments_are_errors() {
     let data = normal_sample(50, 8);
     let ok = ([-4.0, -4.0], [4.0, 4.0]);
-    assert_eq!(
-        kde2d(&[], 64, ok.0, ok.1),
-        Err(KdeError::EmptyData { field: "data" })
-    );
+    assert_eq!(kde2d(&[], 64, ok.0, ok.1), Err(KdeError::EmptyData { field: "data" }));
     for n in [0, 1, MAX_GRID + 1] {
         let err = kde2d(&data, n, ok.0, ok.1).unwrap_err();
-        assert!(
-            matches!(err, KdeError::InvalidArgument { field: "n", .. }),
-            "{err}"
-        );
+        assert!(matches!(err, KdeError::InvalidArgument { field: "n", .. }), "{err}");
     }
     assert!(kde2d(&data, 64, [1.0, -4.0], [1.0, 4.0]).is_err());
     assert!(kde2d(&data, 64, [-4.0, f64::NAN], [4.0, 4.0]).is_err());

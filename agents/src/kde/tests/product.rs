@@ -7,11 +7,7 @@ fn pick_up_lattice() -> Lattice {
     Lattice::from_ranges(&[
         (-0.02, 0.02, 0.0025),
         (-0.06, 0.0, 0.0025),
-        (
-            (-45f64).to_radians(),
-            45f64.to_radians(),
-            2.5f64.to_radians(),
-        ),
+        ((-45f64).to_radians(), 45f64.to_radians(), 2.5f64.to_radians()),
     ])
     .unwrap()
 }
@@ -67,9 +63,7 @@ fn matches_the_mvksdensity_formula_written_out() {
     let mut rng = Rng::new(7);
     let (n, d) = (40, 3);
     let data: Vec<f64> = (0..n * d).map(|_| rng.uniform() - 0.5).collect();
-    let weights: Vec<f64> = (0..n)
-        .map(|i| if i % 5 == 0 { 0.0 } else { rng.uniform() })
-        .collect();
+    let weights: Vec<f64> = (0..n).map(|i| if i % 5 == 0 { 0.0 } else { rng.uniform() }).collect();
     let h = [0.1, 0.3, 0.05];
     let kde = ProductGaussianKde::new(&data, d, Some(&weights), &h).unwrap();
     let total: f64 = weights.iter().sum();
@@ -84,10 +78,7 @@ fn matches_the_mvksdensity_formula_written_out() {
             })
             .sum();
         let f = kde.evaluate(&p).unwrap();
-        assert!(
-            (f - expected).abs() <= 1e-13 * expected,
-            "{f} vs {expected}"
-        );
+        assert!((f - expected).abs() <= 1e-13 * expected, "{f} vs {expected}");
     }
     assert_eq!(kde.active_points(), n - n.div_ceil(5));
 }
@@ -103,22 +94,14 @@ fn weights_are_normalised() {
     for x in [-1.0, 0.3, 1.7, 4.0] {
         let (fa, fb) = (a.evaluate(&[x]).unwrap(), b.evaluate(&[x]).unwrap());
         assert!((fa - fb).abs() <= 1e-15 * fa);
-        let (fu, fo) = (
-            uniform.evaluate(&[x]).unwrap(),
-            ones.evaluate(&[x]).unwrap(),
-        );
+        let (fu, fo) = (uniform.evaluate(&[x]).unwrap(), ones.evaluate(&[x]).unwrap());
         assert!((fu - fo).abs() <= 1e-15 * fu);
     }
 }
 
 #[test]
 fn lattice_fast_path_equals_the_exact_formula() {
-    let lattice = Lattice::new(
-        vec![-0.02, -0.06, -0.7],
-        vec![0.0025, 0.0025, 0.05],
-        vec![6, 7, 5],
-    )
-    .unwrap();
+    let lattice = Lattice::new(vec![-0.02, -0.06, -0.7], vec![0.0025, 0.0025, 0.05], vec![6, 7, 5]).unwrap();
     let w = bump_weights(&lattice);
     for h in [[0.0025, 0.0025, 0.05], [0.001, 0.01, 0.2]] {
         let fast = lattice_density(&lattice, &w, &h).unwrap();
@@ -250,10 +233,7 @@ fn bad_inputs_are_errors() {
     );
     assert!(matches!(
         ProductGaussianKde::new(&data, 2, Some(&[1.0]), &h),
-        Err(KdeError::LengthMismatch {
-            field: "weights",
-            ..
-        })
+        Err(KdeError::LengthMismatch { field: "weights", .. })
     ));
     assert!(matches!(
         ProductGaussianKde::new(&[0.0, f64::NAN], 2, None, &h),

@@ -1,7 +1,5 @@
 use super::Rng;
-use crate::kde::{
-    EffectiveN, Kde2dWeighting, KdeError, Lattice, WeightedKde2dOptions, kde2d, kde2d_weighted,
-};
+use crate::kde::{EffectiveN, Kde2dWeighting, KdeError, Lattice, WeightedKde2dOptions, kde2d, kde2d_weighted};
 
 /// An 11 × 11 lattice with steps (0.4, 2) and a success bump peaking at the point (0.4, −2), as
 /// in the KDE reference's collapse study; the box is one step beyond the lattice.
@@ -142,8 +140,7 @@ fn peg_in_hole_lattice_kish_stays_smooth_where_replicates_collapse() {
     // The paper's PiH lattice (13 × 46, radians inside) with a narrow success region like
     // Fig. 9a, success rates in fifths as from 5 repetitions.
     let deg = f64::to_radians;
-    let lattice =
-        Lattice::from_ranges(&[(-0.03, 0.03, 0.005), (deg(-45.0), deg(45.0), deg(2.0))]).unwrap();
+    let lattice = Lattice::from_ranges(&[(-0.03, 0.03, 0.005), (deg(-45.0), deg(45.0), deg(2.0))]).unwrap();
     let points: Vec<[f64; 2]> = (0..lattice.len())
         .map(|i| {
             let p = lattice.point(i);
@@ -153,8 +150,7 @@ fn peg_in_hole_lattice_kish_stays_smooth_where_replicates_collapse() {
     let success: Vec<f64> = points
         .iter()
         .map(|p| {
-            let s =
-                1.0 - ((p[0] - 0.0035) / 0.012).powi(2) - ((p[1] - deg(5.0)) / deg(25.0)).powi(2);
+            let s = 1.0 - ((p[0] - 0.0035) / 0.012).powi(2) - ((p[1] - deg(5.0)) / deg(25.0)).powi(2);
             (s.max(0.0) * 5.0).round() / 5.0
         })
         .collect();
@@ -193,17 +189,11 @@ fn bad_weights_and_options_are_errors() {
     let dflt = WeightedKde2dOptions::default();
     assert!(matches!(
         run(&success[1..], dflt),
-        Err(KdeError::LengthMismatch {
-            field: "weights",
-            ..
-        })
+        Err(KdeError::LengthMismatch { field: "weights", .. })
     ));
     let mut neg = success.clone();
     neg[3] = -0.1;
-    assert!(matches!(
-        run(&neg, dflt),
-        Err(KdeError::InvalidWeight { index: 3, .. })
-    ));
+    assert!(matches!(run(&neg, dflt), Err(KdeError::InvalidWeight { index: 3, .. })));
     assert!(matches!(
         run(&vec![0.0; points.len()], dflt),
         Err(KdeError::ZeroTotalWeight { count: 121 })
@@ -214,10 +204,7 @@ fn bad_weights_and_options_are_errors() {
     };
     assert!(matches!(
         run(&success, replicate(0)),
-        Err(KdeError::InvalidArgument {
-            field: "trials",
-            ..
-        })
+        Err(KdeError::InvalidArgument { field: "trials", .. })
     ));
     // Weights that all round to zero replicates.
     assert!(matches!(

@@ -1,0 +1,179 @@
+//! Pick-Up: grasp outcomes from the physics, the resting bottle, determinism and bad input.
+
+use bottlegym_env::math::Iso;
+use bottlegym_env::pick_up::{PickUpNoise, PickUpTraceSample};
+use bottlegym_env::{Env, EnvError, FailureCause, PickUp, PickUpConfig, PickUpOutcome};
+
+/// A noiseless environment whose Hpu bounds are widened to ±6 cm, so that the fork can be put on
+/// the shoulder or above the crown.
+fn noiseless() -> PickUp {
+    let mut cfg = PickUpConfig {
+        noise: PickUpNoise::none(),
+        ..Default::default()
+    };
+    cfg.action_bounds.h_pu_m = [-0.06, 0.06];
+    PickUp::new(cfg).unwrap()
+}
+
+fn run(env: &mut PickUp, h: f64, x: f64, phi_deg: f64) -> PickUpOutcome {
+    let bottle = env.true_bottle();
+    env.simulate(&[h, x, phi_deg.to_radians()], &bottle, &Iso::identity(), None)
+        .unwrap()
+}
+
+#[test]
+fn a_central_grasp_succeeds_with_a_high_score() {
+    // Neck just in front of the palm, fork 2.5 mm above the neck plane, tips raised 5°.
+    let mut env = noiseless();
+    let o = run(&mut env, 0.0025, -0.036, -5.0);
+    assert!(o.success && o.failure == FailureCause::None, "{o:?}");
+    assert!(o.grasp_score > 0.8, "grasp score {}", o.grasp_score);
+    assert!(
+        o.bottle_lift_m > 0.28,
+        "lifted only {} m of the planned 0.3 m",
+        o.bottle_lift_m
+    );
+}
+
+#[test]
+fn a_gripper_that_never_reaches_the_neck_misses() {
+    let mut env = noiseless();
+    let o = run(&mut env, 0.0025, 0.0, 0.0);
+    assert_eq!(o.failure, FailureCause::Missed, "{o:?}");
+    assert_eq!(o.grasp_score, 0.0);
+    assert!(
+        o.bottle_displacement_m < 1e-4,
+        "the bottle moved {} m",
+        o.bottle_displacement_m
+    );
+}
+
+#[test]
+fn a_fork_on_the_shoulder_tips_the_bottle_and_one_above_the_crown_misses_it() {
+    let mut env = noiseless();
+    let low = run(&mut env, -0.045, -0.0275, 0.0);
+    assert!(
+        matches!(low.failure, FailureCause::Tipped | FailureCause::PushedAway),
+        "{low:?}"
+    );
+    let high = run(&mut env, 0.03, -0.0275, 0.0);
+    assert_eq!(high.failure, FailureCause::Missed, "{high:?}");
+}
+
+#[test]
+fn tilting_the_tips_down_lets_the_bottle_slip_through() {
+    let mut env = noiseless();
+    let o = run(&mut env, 0.0025, -0.0275, 40.0);
+    assert_eq!(o.failure, FailureCause::Slipped, "{o:?}");
+    assert!(o.max_lift_m > 0.05, "it was never lifted: {o:?}");
+}
+
+#[test]
+fn a_large_overshoot_pushes_the_bottle() {
+    let mut env = noiseless();
+    let gentle = run(&mut env, 0.0, -0.036, 0.0);
+    let overshoot = run(&mut env, 0.0, -0.06, 0.0);
+    // The palm reaches 10 mm past the neck axis: it shoves the bottle along the table.
+    assert!(overshoot.bottle_displacement_m > 0.02, "{overshoot:?}");
+    assert!(
+        overshoot.bottle_displacement_m > 2.0 * gentle.bottle_displacement_m,
+        "{gentle:?} vs {overshoot:?}"
+    );
+}
+
+#[test]
+fn the_bottle_rests_on_the_table_before_the_gripper_arrives() {
+    let mut env = noiseless();
+    let rest = env.true_bottle();
+    // Settling in the template moved it by far less than 0.1 mm from where it was put.
+    assert!(
+        rest.translation.vector.norm() < 1e-4,
+        "settled at {:?}",
+        rest.translation.vector
+    );
+    let mut trace: Vec<PickUpTraceSample> = Vec::new();
+    env.simulate(&[0.0025, 0.0, 0.0], &rest, &Iso::identity(), Some(&mut trace))
+        .unwrap();
+    for s in &trace {
+        let drift = (s.bottle.translation.vector - rest.translation.vector).norm();
+        assert!(drift < 1e-4, "the bottle drifted {drift} m at t = {}", s.t_s);
+    }
+}
+
+#[test]
+fn the_same_seed_gives_bit_identical_outcomes_across_runs_and_threads() {
+    let run = || {
+        let mut env = PickUp::new(PickUpConfig::default()).unwrap();
+        env.reset(Some(7)).unwrap();
+        let mut out = Vec::new();
+        for k in 0..3 {
+            if k > 0 {
+                env.reset(None).unwrap();
+            }
+            let s = env.step(&[0.0025, -0.0275 - 0.003 * k as f64, -0.13]).unwrap();
+            let o = s.info.outcome;
+            out.push((
+                s.observation,
+                o.grasp_score.to_bits(),
+                o.bottle_lift_m.to_bits(),
+                o.failure,
+            ));
+        }
+        out
+    };
+    let a = run();
+    assert_eq!(a, run());
+    assert_eq!(a, std::thread::spawn(run).join().unwrap());
+}
+
+#[test]
+fn different_seeds_draw_different_noise_on_positions_only() {
+    let mut env = PickUp::new(PickUpConfig::default()).unwrap();
+    let (obs_a, a) = env.reset(Some(1)).unwrap();
+    let (obs_b, b) = env.reset(Some(2)).unwrap();
+    assert_ne!(a.perceived_bottle, b.perceived_bottle);
+    assert_ne!(a.gripper_error, b.gripper_error);
+    assert_ne!(obs_a, obs_b);
+    // Rotations are not perturbed (paper §3.3).
+    assert_eq!(
+        a.perceived_bottle.rotation_vector_rad,
+        a.true_bottle.rotation_vector_rad
+    );
+    assert_eq!(a.gripper_error.rotation_vector_rad, [0.0; 3]);
+}
+
+#[test]
+fn bad_actions_and_configurations_are_rejected_with_the_field() {
+    let mut env = PickUp::new(PickUpConfig::default()).unwrap();
+    assert_eq!(env.step(&[0.0, -0.03, 0.0]).unwrap_err(), EnvError::ResetNeeded);
+    env.reset(Some(0)).unwrap();
+    for (action, field) in [
+        (vec![0.03, -0.03, 0.0], "h_pu_m"),
+        (vec![0.0, 0.01, 0.0], "x_pu_m"),
+        (vec![0.0, -0.03, f64::NAN], "phi_pu_rad"),
+        (vec![f64::NEG_INFINITY, -0.03, 0.0], "h_pu_m"),
+    ] {
+        let e = env.step(&action).unwrap_err().to_string();
+        assert!(e.contains(field), "{action:?}: {e}");
+    }
+    assert!(matches!(
+        env.step(&[0.0, 0.0]),
+        Err(EnvError::ActionShape {
+            expected: 3,
+            got: 2,
+            ..
+        })
+    ));
+    for (toml, field) in [
+        ("[motion]\nneck_plane_height_m = 0.1", "motion.neck_plane_height_m"),
+        ("[scene.fork]\ngap_m = 0.0", "scene.fork.gap_m"),
+        ("[action_bounds]\nx_pu_m = [0.0, -0.06]", "action_bounds.x_pu_m"),
+        (
+            "[noise.bottle]\nposition_sigma_m = -0.002\nrotation_sigma_deg = 0.0",
+            "noise.bottle.position_sigma_m",
+        ),
+    ] {
+        let e = PickUpConfig::from_toml_str(toml).unwrap_err().to_string();
+        assert!(e.contains(field), "{toml}: {e}");
+    }
+}
