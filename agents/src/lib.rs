@@ -6,4 +6,8 @@
 #![forbid(unsafe_code)]
 
 pub mod cli_table;
+pub mod figures;
 pub mod kde;
+pub mod kde_agent;
+pub mod reproduce;
+pub mod sweep;

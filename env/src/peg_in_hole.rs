@@ -12,8 +12,9 @@
 //!    the hole plane (below it when Xpih < 0).
 //! 3. *Circular motion*: rotation back to upright **about the bottom centre** (the pivot), about
 //!    the hole's y axis.
-//! 4. *Second linear motion*: straight down until the bottom centre is `insertion_depth_m` below
-//!    the hole plane; then a short hold, and the evaluation.
+//! 4. *Second linear motion*: straight down by a fixed stroke, `insertion_stroke_m` (the robot then
+//!    drops the bottle if its bottom is inside the hole, §3.2), so that the bottom centre ends
+//!    `insertion_stroke_m − Xpih` below the hole plane; then a short hold, and the evaluation.
 //!
 //! All motions are minimum-jerk; the crate is a free 2 kg body on the table, so contact can push it.
 //!
@@ -132,8 +133,8 @@ impl PegInHoleConfig {
         let m = &self.motion;
         check_range("motion.approach_height_m", m.approach_height_m, 0.0, 0.3)?;
         check_range(
-            "motion.insertion_depth_m",
-            m.insertion_depth_m,
+            "motion.insertion_stroke_m",
+            m.insertion_stroke_m,
             0.0,
             self.scene.deposit_crate.divider_height_m,
         )?;
@@ -202,8 +203,11 @@ impl PegInHoleNoise {
 pub struct PegInHoleMotion {
     /// Height of the bottom centre above the hole plane in the initial position. SRC: 0.05 m.
     pub approach_height_m: f64,
-    /// Depth of the bottom centre below the hole plane at the end of phase 4. EST.
-    pub insertion_depth_m: f64,
+    /// Length of the second linear motion (phase 4), straight down from where the rotation ended.
+    /// EST: the paper gives no length; a fixed stroke means a bottle that starts its descent too
+    /// high does not get into the hole before the robot lets go, which bounds Xpih from above as in
+    /// the paper's success map.
+    pub insertion_stroke_m: f64,
     /// Average linear speed of the motions. EST: a careful robot arm.
     pub speed_m_per_s: f64,
     /// Average angular speed of the rotation. EST.
@@ -218,7 +222,7 @@ impl Default for PegInHoleMotion {
     fn default() -> Self {
         Self {
             approach_height_m: 0.05,
-            insertion_depth_m: 0.04,
+            insertion_stroke_m: 0.025,
             speed_m_per_s: 0.1,
             angular_speed_deg_per_s: 60.0,
             min_phase_s: 0.05,
@@ -234,7 +238,7 @@ pub struct PegInHoleSuccess {
     /// Least depth of the bottom centre below the hole plane: deep enough that releasing the
     /// bottle drops it in (20 mm, a third of the cell's width).
     pub min_depth_m: f64,
-    /// Greatest depth: 20 mm past the planned 40 mm means the bottle slipped through the grasp.
+    /// Greatest depth: beyond the deepest planned end (55 mm) the bottle slipped through the grasp.
     pub max_depth_m: f64,
     /// Largest distance of the bottom centre from the hole axis (twice the 2.5 mm clearance: a
     /// bottle beyond it is not in this cell).
@@ -248,10 +252,10 @@ pub struct PegInHoleSuccess {
 impl Default for PegInHoleSuccess {
     fn default() -> Self {
         Self {
-            min_depth_m: 0.02,
-            max_depth_m: 0.06,
+            min_depth_m: 0.015,
+            max_depth_m: 0.065,
             max_lateral_m: 0.005,
-            max_tilt_deg: 5.0,
+            max_tilt_deg: 8.0,
         }
     }
 }
@@ -487,7 +491,7 @@ impl PegInHole {
         let path = Path::starting_at(bottle_at(m.approach_height_m, phi))
             .move_at(bottle_at(x, phi), v, w, t_min)
             .move_at(bottle_at(x, 0.0), v, w, t_min)
-            .move_at(bottle_at(-m.insertion_depth_m, 0.0), v, w, t_min)
+            .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min)
             .hold(m.settle_s)
             .build();
         let bottle_to_tcp = perceived_bottle.inverse();

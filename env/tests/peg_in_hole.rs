@@ -29,8 +29,13 @@ fn an_aligned_insertion_succeeds_with_small_forces() {
     assert!(o.max_force_n < 3.0, "max force {} N", o.max_force_n);
     assert!(!o.diverged && step.terminated && !step.truncated);
     assert_eq!(step.reward, 1.0);
-    // The bottle went as deep as planned: 40 mm below the hole plane.
-    assert!((o.bottle_depth_m - 0.04).abs() < 1e-3, "depth {}", o.bottle_depth_m);
+    // The bottle went as deep as planned: one stroke below the hole plane.
+    let stroke = env.config().motion.insertion_stroke_m;
+    assert!(
+        (o.bottle_depth_m - stroke).abs() < 1e-3,
+        "depth {} for a {stroke} m stroke",
+        o.bottle_depth_m
+    );
 }
 
 #[test]

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bottlegym_agents::cli_table::{demo_table, episode_report};
+use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
 use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -25,6 +26,31 @@ enum Command {
     Episode {
         #[command(subcommand)]
         task: EpisodeTask,
+    },
+    /// Reproduce the paper: both sweeps, both KDEs, the robot's parameter sets, figures and reports.
+    Reproduce {
+        /// `quick` (coarser Pick-Up lattice, 3 repetitions: minutes) or `full` (the paper's lattices).
+        #[arg(long, value_enum, default_value_t = ScaleArg::Quick)]
+        scale: ScaleArg,
+        /// Output directory for the sweep CSVs, figures, report.md and report.json. A sweep killed
+        /// part-way resumes when started again with the same arguments.
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+        /// Worker threads (0: one per core). Results do not depend on it.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Base seed of every episode.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// TOML file overriding parts of the Pick-Up configuration.
+        #[arg(long)]
+        pick_up_config: Option<PathBuf>,
+        /// TOML file overriding parts of the Peg-in-Hole configuration.
+        #[arg(long)]
+        peg_in_hole_config: Option<PathBuf>,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Run the Peg-in-Hole action over a handful of parameter sets and print a table of outcomes.
     Demo {
@@ -90,6 +116,15 @@ enum EpisodeTask {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Scale of a reproduction, as typed on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+enum ScaleArg {
+    /// Coarser Pick-Up lattice, 3 repetitions per set.
+    Quick,
+    /// The paper's lattices and repetitions.
+    Full,
 }
 
 /// Perception noise model, as typed on the command line.
@@ -200,6 +235,54 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 print!("{}", episode_report::pick_up_table(&step));
             }
+            Ok(())
+        }
+        Command::Reproduce {
+            scale,
+            out,
+            threads,
+            seed,
+            pick_up_config,
+            peg_in_hole_config,
+            quiet,
+        } => {
+            let opts = ReproduceOptions {
+                scale: match scale {
+                    ScaleArg::Quick => Scale::Quick,
+                    ScaleArg::Full => Scale::Full,
+                },
+                out: out.clone(),
+                threads,
+                seed,
+                progress: !quiet,
+                pick_up: read_config(pick_up_config.as_ref(), PickUpConfig::from_toml_str)?.unwrap_or_default(),
+                peg_in_hole: read_config(peg_in_hole_config.as_ref(), PegInHoleConfig::from_toml_str)?
+                    .unwrap_or_default(),
+            };
+            let r = reproduce(&opts).map_err(|e| e.to_string())?;
+            let pu = &r.pick_up.optimum;
+            let pih = &r.peg_in_hole.optimum;
+            println!(
+                "{} episodes in {:.1} s on {} threads",
+                r.episodes, r.wall_time_s, r.threads
+            );
+            println!(
+                "Pick-Up optimum [Xpu, Hpu, Φpu] = [{:.4} m, {:.4} m, {:.1}°] (paper [-0.0275 m, 0.0025 m, -7.5°])",
+                pu.x_pu_m, pu.h_pu_m, pu.phi_pu_deg
+            );
+            println!(
+                "Peg-in-Hole optimum [Xpih, Φpih] = [{:.4} m, {:.1}°] (paper [0.0035 m, 5°])",
+                pih.x_pih_m, pih.phi_pih_deg
+            );
+            for set in &r.real_robot_sets {
+                println!(
+                    "  {} {}: simulated success {:.0} %",
+                    set.task,
+                    set.params,
+                    100.0 * set.simulated_success
+                );
+            }
+            println!("report: {}", out.join("report.md").display());
             Ok(())
         }
         Command::Demo {

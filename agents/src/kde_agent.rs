@@ -1,0 +1,181 @@
+//! The paper's KDE grid-search agent: smooth the swept success (and force) maps with kernel
+//! density estimation and take the maximum (§4.1, §4.3).
+//!
+//! - **Pick-Up** (§4.1): Matlab `mvksdensity` over the lattice `[Hpu, Xpu, Φpu]` with a product
+//!   Gaussian kernel whose per-axis bandwidth is the lattice step, weights `w = S · Ḡ`, i.e. the
+//!   mean grasp score over all repetitions of a set (G is 0 for a failed episode, so this is the
+//!   success rate times the mean score of the successes). The optimum is the lattice point of
+//!   largest density; ties go to the first point in Matlab's column-major order.
+//! - **Peg-in-Hole** (§4.3): Botev's diffusion KDE (`kde2d`) on the lattice `[Xpih, Φpih]`, once
+//!   weighted by the success rate S and once by the force score `1 − min(F̄, 150 N)/150 N` (F̄ the
+//!   mean per-episode peak force of a set, so low force scores high), both on the same box and
+//!   256 × 256 mesh; kde2d takes no weights, so each is the weighted histogram with Kish's
+//!   effective sample size (`kde::kde2d_weighted`). The two surfaces are multiplied; the optimum is
+//!   the mesh node of largest product (it need not be a lattice point, like the paper's
+//!   0.0035 m) within the swept box, and the secondary peaks are the other local maxima there above
+//!   10 % of it.
+
+use serde::Serialize;
+
+use crate::kde::{Kde2d, KdeError, Lattice, WeightedKde2dOptions, kde2d_weighted, lattice_density};
+use crate::sweep::SetSummary;
+
+/// The Pick-Up KDE and its optimum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PickUpKde {
+    /// The density at every lattice point (lattice order).
+    pub density: Vec<f64>,
+    /// The weights used, per lattice point.
+    pub weights: Vec<f64>,
+    /// Index of the optimum in the lattice.
+    pub optimum_index: usize,
+    /// The optimum `[h_pu_m, x_pu_m, phi_pu_rad]`.
+    pub optimum: [f64; 3],
+}
+
+/// Runs the Pick-Up KDE over a finished sweep (`summaries` in lattice order, one per point).
+pub fn pick_up_kde(lattice: &Lattice, summaries: &[SetSummary]) -> Result<PickUpKde, KdeError> {
+    check_complete(lattice, summaries)?;
+    let weights: Vec<f64> = summaries.iter().map(|s| s.mean_grasp_score.max(0.0)).collect();
+    let density = lattice_density(lattice, &weights, lattice.step())?;
+    let optimum_index = lattice.argmax(&density)?;
+    let p = lattice.point(optimum_index);
+    Ok(PickUpKde {
+        density,
+        weights,
+        optimum_index,
+        optimum: [p[0], p[1], p[2]],
+    })
+}
+
+/// One peak of the Peg-in-Hole product surface.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Peak {
+    /// Xpih in metres.
+    pub x_pih_m: f64,
+    /// Φpih in radians.
+    pub phi_pih_rad: f64,
+    /// The product surface there, relative to its maximum.
+    pub relative_height: f64,
+}
+
+/// The Peg-in-Hole KDEs, their product and its peaks.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PegInHoleKde {
+    /// The success-weighted density.
+    pub success: Kde2d,
+    /// The force-score-weighted density.
+    pub force: Kde2d,
+    /// Success density times force density, on the same mesh (`[ix * n + iy]`).
+    pub product: Vec<f64>,
+    /// The global maximum of the product.
+    pub optimum: Peak,
+    /// The other local maxima above 10 % of the global one, highest first.
+    pub peaks: Vec<Peak>,
+    /// Warnings, e.g. a bandwidth that collapsed below half a lattice step.
+    pub warnings: Vec<String>,
+}
+
+/// Mesh size of the Peg-in-Hole KDEs.
+pub const PIH_MESH: usize = 256;
+
+/// Runs the Peg-in-Hole KDEs over a finished sweep (`summaries` in lattice order).
+pub fn peg_in_hole_kde(
+    lattice: &Lattice,
+    summaries: &[SetSummary],
+    force_cap_n: f64,
+) -> Result<PegInHoleKde, KdeError> {
+    check_complete(lattice, summaries)?;
+    let points: Vec<[f64; 2]> = (0..lattice.len())
+        .map(|i| lattice.point(i))
+        .map(|p| [p[0], p[1]])
+        .collect();
+    let w_success: Vec<f64> = summaries.iter().map(|s| s.success_rate).collect();
+    let w_force: Vec<f64> = summaries
+        .iter()
+        .map(|s| 1.0 - s.mean_max_force_n.clamp(0.0, force_cap_n) / force_cap_n)
+        .collect();
+    let step = [lattice.step()[0], lattice.step()[1]];
+    let lo = [lattice.origin()[0], lattice.origin()[1]];
+    let hi = [0, 1].map(|a| lo[a] + step[a] * (lattice.shape()[a] - 1) as f64);
+    // An asymmetric margin keeps the lattice off the histogram's bin edges (a point exactly on an
+    // edge would fall into one bin or the other with the last bit of rounding).
+    let min_xy = [0, 1].map(|a| lo[a] - 0.55 * step[a]);
+    let max_xy = [0, 1].map(|a| hi[a] + 0.45 * step[a]);
+    let options = WeightedKde2dOptions {
+        lattice_step: Some(step),
+        ..Default::default()
+    };
+    let success = kde2d_weighted(&points, &w_success, PIH_MESH, min_xy, max_xy, &options)?;
+    let force = kde2d_weighted(&points, &w_force, PIH_MESH, min_xy, max_xy, &options)?;
+    let mut warnings = Vec::new();
+    for (name, k) in [("success", &success), ("force", &force)] {
+        if k.collapsed {
+            warnings.push(format!(
+                "the {name} KDE's bandwidth {:?} collapsed below half a lattice step ({:?} steps): the surface is spiky",
+                k.kde.bandwidth, k.bandwidth_in_steps
+            ));
+        }
+    }
+    let (success, force) = (success.kde, force.kde);
+    let product: Vec<f64> = success.density.iter().zip(&force.density).map(|(a, b)| a * b).collect();
+    let n = success.n;
+    let mut peaks: Vec<(usize, usize, f64)> = Vec::new();
+    // Peaks are searched inside the swept box only: the mesh's margin is extrapolation.
+    let inside = |ix: usize, iy: usize| {
+        (lo[0] - 1e-12..=hi[0] + 1e-12).contains(&success.x_mesh[ix])
+            && (lo[1] - 1e-12..=hi[1] + 1e-12).contains(&success.y_mesh[iy])
+    };
+    let max = (0..n * n)
+        .filter(|&k| inside(k / n, k % n))
+        .map(|k| product[k])
+        .fold(f64::MIN, f64::max);
+    for ix in 0..n {
+        for iy in 0..n {
+            let v = product[ix * n + iy];
+            if v < 0.1 * max || !inside(ix, iy) {
+                continue;
+            }
+            let is_max = (ix.saturating_sub(1)..=(ix + 1).min(n - 1))
+                .flat_map(|jx| (iy.saturating_sub(1)..=(iy + 1).min(n - 1)).map(move |jy| (jx, jy)))
+                .filter(|&(jx, jy)| (jx, jy) != (ix, iy))
+                .all(|(jx, jy)| {
+                    let u = product[jx * n + jy];
+                    // Strictly above the earlier neighbours, at least the later ones: one node per plateau.
+                    if (jx, jy) < (ix, iy) { v > u } else { v >= u }
+                });
+            if is_max {
+                peaks.push((ix, iy, v));
+            }
+        }
+    }
+    peaks.sort_by(|a, b| b.2.total_cmp(&a.2).then((a.0, a.1).cmp(&(b.0, b.1))));
+    let to_peak = |&(ix, iy, v): &(usize, usize, f64)| Peak {
+        x_pih_m: success.x_mesh[ix],
+        phi_pih_rad: success.y_mesh[iy],
+        relative_height: v / max,
+    };
+    let optimum = peaks.first().map(to_peak).ok_or(KdeError::EmptyData {
+        field: "product surface",
+    })?;
+    let peaks = peaks.iter().skip(1).map(to_peak).collect();
+    Ok(PegInHoleKde {
+        success,
+        force,
+        product,
+        optimum,
+        peaks,
+        warnings,
+    })
+}
+
+fn check_complete(lattice: &Lattice, summaries: &[SetSummary]) -> Result<(), KdeError> {
+    if summaries.len() != lattice.len() || summaries.iter().enumerate().any(|(i, s)| s.index != i) {
+        return Err(KdeError::LengthMismatch {
+            field: "summaries",
+            expected: lattice.len(),
+            got: summaries.len(),
+        });
+    }
+    Ok(())
+}

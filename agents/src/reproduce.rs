@@ -1,0 +1,720 @@
+//! The paper's experiment end to end: both sweeps, both KDEs, the parameter sets tried on the real
+//! robot, figures, `report.json` and `report.md`.
+//!
+//! | scale | Pick-Up lattice | reps | Peg-in-Hole lattice | reps | episodes |
+//! |---|---|---|---|---|---|
+//! | `quick` | Hpu, Xpu every 5 mm, Φpu every 5° (9 x 13 x 19) | 3 | Xpih every 5 mm, Φpih every 2° (13 x 46) | 3 | 8,463 + robot sets |
+//! | `full` | Hpu, Xpu every 2.5 mm, Φpu every 2.5° (17 x 25 x 37, §3.3) | 10 | the same 13 x 46 | 5 | 160,240 + robot sets |
+//!
+//! The paper counts 2,925 Peg-in-Hole simulations, 585 sets x 5, i.e. 45 angle values; the closed
+//! range [-45°, 45°] in 2° steps has 46. We sweep the 46 (both ends included); the lattice is an
+//! argument of the sweep, so other choices are one line away. The KDE bandwidths are the steps
+//! of the lattice swept, as in the paper.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use bottlegym_env::rng::derive_seed;
+use bottlegym_env::{PegInHoleConfig, PickUpConfig};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::figures::{Heatmap, Mark, draw_panels};
+use crate::kde::Lattice;
+use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
+use crate::sweep::{PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+
+/// How much of the paper's experiment to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Coarser Pick-Up lattice, 3 repetitions: a few minutes on 2 cores.
+    Quick,
+    /// The paper's lattices and repetitions.
+    Full,
+}
+
+/// Arguments of [`reproduce`].
+#[derive(Debug, Clone)]
+pub struct ReproduceOptions {
+    /// Scale of the run.
+    pub scale: Scale,
+    /// Output directory (sweep CSVs, figures, reports).
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// Base seed.
+    pub seed: u64,
+    /// Progress bars on stderr.
+    pub progress: bool,
+    /// Pick-Up configuration.
+    pub pick_up: PickUpConfig,
+    /// Peg-in-Hole configuration.
+    pub peg_in_hole: PegInHoleConfig,
+}
+
+/// The Pick-Up optimum as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PickUpParams {
+    /// Xpu in metres.
+    pub x_pu_m: f64,
+    /// Hpu in metres.
+    pub h_pu_m: f64,
+    /// Φpu in degrees.
+    pub phi_pu_deg: f64,
+}
+
+/// A Peg-in-Hole parameter set as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PegInHoleParams {
+    /// Xpih in metres.
+    pub x_pih_m: f64,
+    /// Φpih in degrees.
+    pub phi_pih_deg: f64,
+}
+
+/// The Pick-Up part of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct PickUpReport {
+    /// Lattice axes `[h_pu_m, x_pu_m, phi_pu_rad]`: `(min, max, step)`.
+    pub lattice: Vec<(f64, f64, f64)>,
+    /// Repetitions per set.
+    pub repetitions: u32,
+    /// The KDE optimum.
+    pub optimum: PickUpParams,
+    /// The paper's optimum (§4.1).
+    pub paper_optimum: PickUpParams,
+    /// Whether each coordinate is within one lattice step of the paper's: `[x, h, phi]`.
+    pub within_one_step: [bool; 3],
+    /// Success rate of the sweep at the optimum's lattice point.
+    pub sweep_success_at_optimum: f64,
+    /// Mean grasp score of the sweep at the optimum's lattice point.
+    pub sweep_grasp_score_at_optimum: f64,
+    /// Episodes swept.
+    pub episodes: u64,
+    /// Failure causes over the whole sweep.
+    pub causes: [u64; 6],
+}
+
+/// The Peg-in-Hole part of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct PegInHoleReport {
+    /// Lattice axes `[x_pih_m, phi_pih_rad]`: `(min, max, step)`.
+    pub lattice: Vec<(f64, f64, f64)>,
+    /// Repetitions per set.
+    pub repetitions: u32,
+    /// The optimum of the product surface.
+    pub optimum: PegInHoleParams,
+    /// The other peaks, highest first.
+    pub peaks: Vec<PegInHoleParams>,
+    /// Heights of those peaks relative to the optimum.
+    pub peak_heights: Vec<f64>,
+    /// The paper's optimum and second peak (§4.3).
+    pub paper_optimum: PegInHoleParams,
+    /// The paper's second peak.
+    pub paper_second_peak: PegInHoleParams,
+    /// Whether each coordinate of the optimum is within one lattice step of the paper's: `[x, phi]`.
+    pub within_one_step: [bool; 2],
+    /// KDE bandwidths `[x m, phi rad]` of the success and the force surfaces.
+    pub bandwidths: [[f64; 2]; 2],
+    /// Warnings of the KDEs.
+    pub warnings: Vec<String>,
+    /// Episodes swept.
+    pub episodes: u64,
+}
+
+/// The simulated success at a parameter set the paper tried on the robot.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotSet {
+    /// `pick_up` or `peg_in_hole`.
+    pub task: &'static str,
+    /// What the paper says about it.
+    pub paper: &'static str,
+    /// The paper's real success rate, where it gives one.
+    pub paper_real_success: Option<f64>,
+    /// The parameters (SI, angles in degrees in the names).
+    pub params: serde_json::Value,
+    /// Episodes simulated at exactly these parameters.
+    pub episodes: u32,
+    /// Simulated success rate.
+    pub simulated_success: f64,
+    /// Mean peak contact force (Peg-in-Hole) or mean grasp score (Pick-Up).
+    pub mean_force_n_or_grasp_score: f64,
+}
+
+/// `report.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Scale of the run.
+    pub scale: Scale,
+    /// Base seed.
+    pub seed: u64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Episodes simulated in all.
+    pub episodes: u64,
+    /// Wall time of the whole run.
+    pub wall_time_s: f64,
+    /// Pick-Up.
+    pub pick_up: PickUpReport,
+    /// Peg-in-Hole.
+    pub peg_in_hole: PegInHoleReport,
+    /// The parameter sets tried on the robot (§4.2, §4.4).
+    pub real_robot_sets: Vec<RobotSet>,
+    /// Figures written, relative to the output directory.
+    pub figures: Vec<String>,
+}
+
+/// Errors of a reproduction run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReproduceError {
+    /// A sweep failed.
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
+    /// A KDE failed.
+    #[error("KDE: {0}")]
+    Kde(#[from] crate::kde::KdeError),
+    /// A figure could not be drawn.
+    #[error("figure: {0}")]
+    Figure(#[from] crate::figures::FigureError),
+    /// An environment failed.
+    #[error(transparent)]
+    Env(#[from] bottlegym_env::EnvError),
+    /// Writing a report failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// The lattices and repetitions of a scale: `(pick-up lattice, reps, peg-in-hole lattice, reps)`.
+pub fn lattices(scale: Scale) -> (Lattice, u32, Lattice, u32) {
+    let deg = f64::to_radians;
+    let (pu_step, pu_phi_step, pu_reps, pih_reps) = match scale {
+        Scale::Quick => (0.005, 5.0, 3, 3),
+        Scale::Full => (0.0025, 2.5, 10, 5),
+    };
+    let pu = Lattice::from_ranges(&[
+        (-0.02, 0.02, pu_step),
+        (-0.06, 0.0, pu_step),
+        (deg(-45.0), deg(45.0), deg(pu_phi_step)),
+    ])
+    .expect("static lattice");
+    let pih = Lattice::from_ranges(&[(-0.03, 0.03, 0.005), (deg(-45.0), deg(45.0), deg(2.0))]).expect("static lattice");
+    (pu, pu_reps, pih, pih_reps)
+}
+
+fn ranges(l: &Lattice) -> Vec<(f64, f64, f64)> {
+    (0..l.dim())
+        .map(|a| {
+            (
+                l.origin()[a],
+                l.origin()[a] + l.step()[a] * (l.shape()[a] - 1) as f64,
+                l.step()[a],
+            )
+        })
+        .collect()
+}
+
+/// Runs the whole reproduction and writes its outputs into `opts.out`.
+pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
+    let start = Instant::now();
+    let out = &opts.out;
+    std::fs::create_dir_all(out).map_err(|source| ReproduceError::Io {
+        path: out.clone(),
+        source,
+    })?;
+    let (pu_lattice, pu_reps, pih_lattice, pih_reps) = lattices(opts.scale);
+    let threads = if opts.threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        opts.threads
+    };
+    let spec = |reps, seed| SweepSpec {
+        repetitions: reps,
+        base_seed: seed,
+        threads,
+        progress: opts.progress,
+        stop_after: None,
+    };
+
+    let pu_task = PickUpTask {
+        config: opts.pick_up.clone(),
+    };
+    let pu_sweep = run_sweep(
+        &pu_task,
+        &pu_lattice,
+        &spec(pu_reps, derive_seed(opts.seed, 1)),
+        Some(&out.join("pick_up_sweep.csv")),
+    )?;
+    let pih_task = PegInHoleTask {
+        config: opts.peg_in_hole.clone(),
+    };
+    let pih_sweep = run_sweep(
+        &pih_task,
+        &pih_lattice,
+        &spec(pih_reps, derive_seed(opts.seed, 2)),
+        Some(&out.join("peg_in_hole_sweep.csv")),
+    )?;
+
+    let pu_kde = pick_up_kde(&pu_lattice, &pu_sweep)?;
+    let pih_kde = peg_in_hole_kde(&pih_lattice, &pih_sweep, opts.peg_in_hole.reward.force_cap_n)?;
+
+    let robot_episodes = match opts.scale {
+        Scale::Quick => 50,
+        Scale::Full => 200,
+    };
+    let real_robot_sets = robot_sets(&pu_task, &pih_task, robot_episodes, derive_seed(opts.seed, 3), threads)?;
+    let figures = draw_figures(out, &pu_lattice, &pu_sweep, &pu_kde, &pih_lattice, &pih_sweep, &pih_kde)?;
+
+    let pu_report = pick_up_report(&pu_lattice, pu_reps, &pu_sweep, &pu_kde);
+    let pih_report = peg_in_hole_report(&pih_lattice, pih_reps, &pih_kde);
+    let episodes =
+        pu_report.episodes + pih_report.episodes + real_robot_sets.iter().map(|s| u64::from(s.episodes)).sum::<u64>();
+    let report = Report {
+        scale: opts.scale,
+        seed: opts.seed,
+        threads,
+        episodes,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        pick_up: pu_report,
+        peg_in_hole: pih_report,
+        real_robot_sets,
+        figures,
+    };
+    let json = serde_json::to_string_pretty(&report).expect("the report serialises");
+    write(&out.join("report.json"), &(json + "\n"))?;
+    write(&out.join("report.md"), &markdown(&report))?;
+    Ok(report)
+}
+
+fn write(path: &Path, text: &str) -> Result<(), ReproduceError> {
+    std::fs::write(path, text).map_err(|source| ReproduceError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &PickUpKde) -> PickUpReport {
+    let [h, x, phi] = kde.optimum;
+    let paper = PickUpParams {
+        x_pu_m: -0.0275,
+        h_pu_m: 0.0025,
+        phi_pu_deg: -7.5,
+    };
+    let step = lattice.step();
+    let at = &sweep[kde.optimum_index];
+    let mut causes = [0u64; 6];
+    for s in sweep {
+        for (c, n) in causes.iter_mut().zip(s.causes) {
+            *c += u64::from(n);
+        }
+    }
+    PickUpReport {
+        lattice: ranges(lattice),
+        repetitions: reps,
+        optimum: PickUpParams {
+            x_pu_m: x,
+            h_pu_m: h,
+            phi_pu_deg: phi.to_degrees(),
+        },
+        paper_optimum: paper,
+        within_one_step: [
+            (x - paper.x_pu_m).abs() <= step[1] + 1e-9,
+            (h - paper.h_pu_m).abs() <= step[0] + 1e-9,
+            (phi.to_degrees() - paper.phi_pu_deg).abs() <= step[2].to_degrees() + 1e-9,
+        ],
+        sweep_success_at_optimum: at.success_rate,
+        sweep_grasp_score_at_optimum: at.mean_grasp_score,
+        episodes: sweep.iter().map(|s| u64::from(s.episodes)).sum(),
+        causes,
+    }
+}
+
+fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> PegInHoleReport {
+    let p = |x: f64, phi: f64| PegInHoleParams {
+        x_pih_m: x,
+        phi_pih_deg: phi.to_degrees(),
+    };
+    let paper = PegInHoleParams {
+        x_pih_m: 0.0035,
+        phi_pih_deg: 5.0,
+    };
+    let step = lattice.step();
+    let o = kde.optimum;
+    PegInHoleReport {
+        lattice: ranges(lattice),
+        repetitions: reps,
+        optimum: p(o.x_pih_m, o.phi_pih_rad),
+        peaks: kde.peaks.iter().take(5).map(|k| p(k.x_pih_m, k.phi_pih_rad)).collect(),
+        peak_heights: kde.peaks.iter().take(5).map(|k| k.relative_height).collect(),
+        paper_optimum: paper,
+        paper_second_peak: PegInHoleParams {
+            x_pih_m: -0.01,
+            phi_pih_deg: -30.0,
+        },
+        within_one_step: [
+            (o.x_pih_m - paper.x_pih_m).abs() <= step[0] + 1e-9,
+            (o.phi_pih_rad.to_degrees() - paper.phi_pih_deg).abs() <= step[1].to_degrees() + 1e-9,
+        ],
+        bandwidths: [kde.success.bandwidth, kde.force.bandwidth],
+        warnings: kde.warnings.clone(),
+        episodes: lattice.len() as u64 * u64::from(reps),
+    }
+}
+
+/// Runs `episodes` episodes at each parameter set the paper tried on the robot.
+fn robot_sets(
+    pu: &PickUpTask,
+    pih: &PegInHoleTask,
+    episodes: u32,
+    seed: u64,
+    threads: usize,
+) -> Result<Vec<RobotSet>, ReproduceError> {
+    let deg = f64::to_radians;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| crate::sweep::SweepError::Threads {
+            threads,
+            reason: e.to_string(),
+        })?;
+    let mut sets = Vec::new();
+    let pu_params = [0.0025, -0.0275, deg(-7.5)];
+    let (s, g) = rate_at(&pool, pu, &pu_params, episodes, derive_seed(seed, 0), |r| r.grasp_score)?;
+    sets.push(RobotSet {
+        task: "pick_up",
+        paper: "the simulated optimum; 90 % on the robot, the failure a slip while lifting (§4.2)",
+        paper_real_success: Some(0.9),
+        params: serde_json::json!({"x_pu_m": -0.0275, "h_pu_m": 0.0025, "phi_pu_deg": -7.5}),
+        episodes,
+        simulated_success: s,
+        mean_force_n_or_grasp_score: g,
+    });
+    for (k, (x, phi, paper, real)) in [
+        (
+            0.0035,
+            5.0,
+            "the simulated optimum; 100 % on the robot (§4.4)",
+            Some(1.0),
+        ),
+        (-0.01, -30.0, "the second peak; 70 % on the robot (§4.4)", Some(0.7)),
+        (-0.0025, -15.0, "good results on the robot (§4.4)", None),
+        (0.005, 25.0, "good results on the robot (§4.4)", None),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let params = [x, deg(phi)];
+        let (s, f) = rate_at(&pool, pih, &params, episodes, derive_seed(seed, k as u64 + 1), |r| {
+            r.max_force_n
+        })?;
+        sets.push(RobotSet {
+            task: "peg_in_hole",
+            paper,
+            paper_real_success: real,
+            params: serde_json::json!({"x_pih_m": x, "phi_pih_deg": phi}),
+            episodes,
+            simulated_success: s,
+            mean_force_n_or_grasp_score: f,
+        });
+    }
+    Ok(sets)
+}
+
+/// Success rate and mean `metric` of `episodes` episodes at `params`, episode `e` seeded with
+/// `derive_seed(seed, e)`.
+fn rate_at<T: SweepTask>(
+    pool: &rayon::ThreadPool,
+    task: &T,
+    params: &[f64],
+    episodes: u32,
+    seed: u64,
+    metric: impl Fn(&crate::sweep::EpisodeRecord) -> f64 + Sync,
+) -> bottlegym_env::Result<(f64, f64)> {
+    let records = pool.install(|| {
+        (0..u64::from(episodes))
+            .into_par_iter()
+            .map_init(
+                || task.make_env(),
+                |env, e| task.run_episode(env.as_mut().map_err(|e| e.clone())?, params, derive_seed(seed, e)),
+            )
+            .collect::<bottlegym_env::Result<Vec<_>>>()
+    })?;
+    let n = records.len().max(1) as f64;
+    Ok((
+        records.iter().filter(|r| r.success).count() as f64 / n,
+        records.iter().map(&metric).sum::<f64>() / n,
+    ))
+}
+
+/// Values of one lattice slice at fixed axis-1 (Xpu) index, laid out `[ih * n_phi + iphi]`.
+fn pick_up_slice(lattice: &Lattice, values: &[f64], ix: usize) -> Vec<f64> {
+    let [nh, _, nphi] = [lattice.shape()[0], lattice.shape()[1], lattice.shape()[2]];
+    let mut out = Vec::with_capacity(nh * nphi);
+    for ih in 0..nh {
+        for ip in 0..nphi {
+            out.push(values[lattice.flat_index(&[ih, ix, ip]).expect("in range")]);
+        }
+    }
+    out
+}
+
+fn draw_figures(
+    out: &Path,
+    pu_lattice: &Lattice,
+    pu_sweep: &[SetSummary],
+    pu_kde: &PickUpKde,
+    pih_lattice: &Lattice,
+    pih_sweep: &[SetSummary],
+    pih_kde: &PegInHoleKde,
+) -> Result<Vec<String>, ReproduceError> {
+    let mut written = Vec::new();
+    let hs_mm: Vec<f64> = pu_lattice.axis(0).iter().map(|h| 1e3 * h).collect();
+    let phis_deg: Vec<f64> = pu_lattice.axis(2).iter().map(|p| p.to_degrees()).collect();
+    let xs = pu_lattice.axis(1);
+    let slices: Vec<usize> = [0.0, -0.0275, -0.0475, -0.06]
+        .iter()
+        .map(|target| {
+            (0..xs.len())
+                .min_by(|&a, &b| (xs[a] - target).abs().total_cmp(&(xs[b] - target).abs()))
+                .unwrap_or(0)
+        })
+        .collect();
+    let success: Vec<f64> = pu_sweep.iter().map(|s| s.success_rate).collect();
+    let max_density = pu_kde
+        .density
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let density: Vec<f64> = pu_kde.density.iter().map(|d| d / max_density).collect();
+    let titles: Vec<String> = slices.iter().map(|&i| format!("Xpu = {:.4} m", xs[i])).collect();
+    let opt = pu_kde.optimum;
+    let marks: Vec<Vec<Mark>> = slices
+        .iter()
+        .map(|&i| {
+            if (xs[i] - opt[1]).abs() < 1e-12 {
+                vec![Mark {
+                    x: 1e3 * opt[0],
+                    y: opt[2].to_degrees(),
+                    label: "optimum",
+                }]
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    for (name, values, label, file) in [
+        (
+            "Pick-Up success rate before KDE (Fig. 8)",
+            &success,
+            "success rate",
+            "fig08_pick_up_success.png",
+        ),
+        (
+            "Pick-Up KDE of S·G, normalised (Fig. 10)",
+            &density,
+            "density / max",
+            "fig10_pick_up_kde.png",
+        ),
+    ] {
+        let data: Vec<Vec<f64>> = slices.iter().map(|&i| pick_up_slice(pu_lattice, values, i)).collect();
+        let panels: Vec<Heatmap> = slices
+            .iter()
+            .enumerate()
+            .map(|(k, _)| Heatmap {
+                title: &titles[k],
+                x_label: "Hpu [mm]",
+                y_label: "Φpu [°]",
+                xs: &hs_mm,
+                ys: &phis_deg,
+                values: &data[k],
+                value_label: label,
+                range: Some((0.0, 1.0)),
+                marks: &marks[k],
+            })
+            .collect();
+        draw_panels(&out.join(file), name, &panels, 2)?;
+        written.push(file.to_owned());
+    }
+
+    let xs_mm: Vec<f64> = pih_lattice.axis(0).iter().map(|x| 1e3 * x).collect();
+    let pih_phis: Vec<f64> = pih_lattice.axis(1).iter().map(|p| p.to_degrees()).collect();
+    let s_map: Vec<f64> = pih_sweep.iter().map(|s| s.success_rate).collect();
+    let f_map: Vec<f64> = pih_sweep.iter().map(|s| s.mean_max_force_n).collect();
+    let mesh_x: Vec<f64> = pih_kde.success.x_mesh.iter().map(|x| 1e3 * x).collect();
+    let mesh_y: Vec<f64> = pih_kde.success.y_mesh.iter().map(|p| p.to_degrees()).collect();
+    let norm = |v: &[f64]| {
+        let m = v.iter().cloned().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        v.iter().map(|d| d / m).collect::<Vec<f64>>()
+    };
+    let (ks, kf, kp) = (
+        norm(&pih_kde.success.density),
+        norm(&pih_kde.force.density),
+        norm(&pih_kde.product),
+    );
+    const PEAK_LABELS: [&str; 3] = ["peak 2", "peak 3", "peak 4"];
+    let mut peak_marks = vec![Mark {
+        x: 1e3 * pih_kde.optimum.x_pih_m,
+        y: pih_kde.optimum.phi_pih_rad.to_degrees(),
+        label: "optimum",
+    }];
+    peak_marks.extend(pih_kde.peaks.iter().zip(PEAK_LABELS).map(|(p, label)| Mark {
+        x: 1e3 * p.x_pih_m,
+        y: p.phi_pih_rad.to_degrees(),
+        label,
+    }));
+    let panel = |title, xs, ys, values, label, range, marks| Heatmap {
+        title,
+        x_label: "Xpih [mm]",
+        y_label: "Φpih [°]",
+        xs,
+        ys,
+        values,
+        value_label: label,
+        range,
+        marks,
+    };
+    let none: &[Mark] = &[];
+    let maps = [
+        panel(
+            "success rate (Fig. 9a)",
+            &xs_mm[..],
+            &pih_phis[..],
+            &s_map[..],
+            "success rate",
+            Some((0.0, 1.0)),
+            none,
+        ),
+        panel(
+            "mean peak force (Fig. 9b)",
+            &xs_mm,
+            &pih_phis,
+            &f_map,
+            "force [N]",
+            Some((0.0, 150.0)),
+            none,
+        ),
+    ];
+    draw_panels(
+        &out.join("fig09_peg_in_hole_maps.png"),
+        "Peg-in-Hole before KDE (Fig. 9)",
+        &maps,
+        2,
+    )?;
+    written.push("fig09_peg_in_hole_maps.png".into());
+    let kdes = [
+        panel(
+            "success KDE (Fig. 11a)",
+            &mesh_x[..],
+            &mesh_y[..],
+            &ks[..],
+            "density / max",
+            Some((0.0, 1.0)),
+            none,
+        ),
+        panel(
+            "force-score KDE (Fig. 11b)",
+            &mesh_x,
+            &mesh_y,
+            &kf,
+            "density / max",
+            Some((0.0, 1.0)),
+            none,
+        ),
+        panel(
+            "product (Fig. 11c)",
+            &mesh_x,
+            &mesh_y,
+            &kp,
+            "product / max",
+            Some((0.0, 1.0)),
+            &peak_marks,
+        ),
+    ];
+    draw_panels(
+        &out.join("fig11_peg_in_hole_kde.png"),
+        "Peg-in-Hole after KDE (Fig. 11)",
+        &kdes,
+        3,
+    )?;
+    written.push("fig11_peg_in_hole_kde.png".into());
+    Ok(written)
+}
+
+fn markdown(r: &Report) -> String {
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    let pu = &r.pick_up;
+    let pih = &r.peg_in_hole;
+    let mut s = String::new();
+    s.push_str("# bottlegym reproduction of Thulesen & Krüger\n\n");
+    s.push_str(&format!(
+        "Scale `{:?}`, seed {}, {} threads, {} episodes in {:.1} s.\n\n",
+        r.scale, r.seed, r.threads, r.episodes, r.wall_time_s
+    ));
+    s.push_str("## Optima\n\n| | ours | paper | within one lattice step |\n|---|---|---|---|\n");
+    s.push_str(&format!(
+        "| Pick-Up [Xpu, Hpu, Φpu] | [{:.4} m, {:.4} m, {:.1}°] | [{:.4} m, {:.4} m, {:.1}°] | {} / {} / {} |\n",
+        pu.optimum.x_pu_m,
+        pu.optimum.h_pu_m,
+        pu.optimum.phi_pu_deg,
+        pu.paper_optimum.x_pu_m,
+        pu.paper_optimum.h_pu_m,
+        pu.paper_optimum.phi_pu_deg,
+        yes(pu.within_one_step[0]),
+        yes(pu.within_one_step[1]),
+        yes(pu.within_one_step[2])
+    ));
+    s.push_str(&format!(
+        "| Peg-in-Hole [Xpih, Φpih] | [{:.4} m, {:.1}°] | [{:.4} m, {:.1}°] | {} / {} |\n",
+        pih.optimum.x_pih_m,
+        pih.optimum.phi_pih_deg,
+        pih.paper_optimum.x_pih_m,
+        pih.paper_optimum.phi_pih_deg,
+        yes(pih.within_one_step[0]),
+        yes(pih.within_one_step[1])
+    ));
+    let peaks: Vec<String> = pih
+        .peaks
+        .iter()
+        .zip(&pih.peak_heights)
+        .map(|(p, h)| format!("[{:.4} m, {:.1}°] ({:.0} %)", p.x_pih_m, p.phi_pih_deg, 100.0 * h))
+        .collect();
+    s.push_str(&format!(
+        "\nPeg-in-Hole secondary peaks (height relative to the optimum): {}. The paper's second peak: [-0.01 m, -30°].\n",
+        if peaks.is_empty() { "none".to_owned() } else { peaks.join(", ") }
+    ));
+    s.push_str(&format!(
+        "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep (none, missed, tipped, pushed away, slipped, diverged): {:?}.\n",
+        100.0 * pu.sweep_success_at_optimum,
+        pu.sweep_grasp_score_at_optimum,
+        pu.causes
+    ));
+    for w in &pih.warnings {
+        s.push_str(&format!("\n**Warning:** {w}\n"));
+    }
+    s.push_str("\n## The parameter sets tried on the robot\n\n| task | parameters | paper | real success | simulated success | episodes | mean force [N] / grasp score |\n|---|---|---|---|---|---|---|\n");
+    for set in &r.real_robot_sets {
+        s.push_str(&format!(
+            "| {} | `{}` | {} | {} | {:.0} % | {} | {:.2} |\n",
+            set.task,
+            set.params,
+            set.paper,
+            set.paper_real_success
+                .map_or("—".to_owned(), |v| format!("{:.0} %", 100.0 * v)),
+            100.0 * set.simulated_success,
+            set.episodes,
+            set.mean_force_n_or_grasp_score
+        ));
+    }
+    s.push_str("\n## Figures\n\n");
+    for f in &r.figures {
+        s.push_str(&format!("![{f}]({f})\n\n"));
+    }
+    s
+}
