@@ -17,7 +17,7 @@
 
 use serde::Serialize;
 
-use crate::kde::{Kde2d, KdeError, Lattice, WeightedKde2dOptions, kde2d_weighted, lattice_density};
+use crate::kde::{Kde2d, KdeError, Lattice, ProductGaussianKde, WeightedKde2dOptions, kde2d_weighted, lattice_density};
 use crate::sweep::SetSummary;
 
 /// The Pick-Up KDE and its optimum.
@@ -106,18 +106,31 @@ pub fn peg_in_hole_kde(
         lattice_step: Some(step),
         ..Default::default()
     };
-    let success = kde2d_weighted(&points, &w_success, PIH_MESH, min_xy, max_xy, &options)?;
-    let force = kde2d_weighted(&points, &w_force, PIH_MESH, min_xy, max_xy, &options)?;
     let mut warnings = Vec::new();
-    for (name, k) in [("success", &success), ("force", &force)] {
-        if k.collapsed {
-            warnings.push(format!(
-                "the {name} KDE's bandwidth {:?} collapsed below half a lattice step ({:?} steps): the surface is spiky",
-                k.kde.bandwidth, k.bandwidth_in_steps
-            ));
+    let mut estimate = |name: &str, weights: &[f64]| -> Result<Kde2d, KdeError> {
+        match kde2d_weighted(&points, weights, PIH_MESH, min_xy, max_xy, &options) {
+            Ok(k) => {
+                if k.collapsed {
+                    warnings.push(format!(
+                        "the {name} KDE's bandwidth {:?} collapsed below half a lattice step ({:?} steps): the surface is spiky",
+                        k.kde.bandwidth, k.bandwidth_in_steps
+                    ));
+                }
+                Ok(k.kde)
+            }
+            // A nearly uniform weight field (e.g. forces low everywhere) has no plug-in bandwidth:
+            // smooth it with a fixed one-step Gaussian instead and say so.
+            Err(KdeError::NoRoot { reason }) => {
+                warnings.push(format!(
+                    "the {name} KDE has no diffusion bandwidth ({reason}); smoothed with a Gaussian of one lattice step instead"
+                ));
+                fixed_bandwidth(&points, weights, step, min_xy, max_xy)
+            }
+            Err(e) => Err(e),
         }
-    }
-    let (success, force) = (success.kde, force.kde);
+    };
+    let success = estimate("success", &w_success)?;
+    let force = estimate("force", &w_force)?;
     let product: Vec<f64> = success.density.iter().zip(&force.density).map(|(a, b)| a * b).collect();
     let n = success.n;
     let mut peaks: Vec<(usize, usize, f64)> = Vec::new();
@@ -166,6 +179,42 @@ pub fn peg_in_hole_kde(
         optimum,
         peaks,
         warnings,
+    })
+}
+
+/// A product-Gaussian KDE with the lattice step as bandwidth, on kde2d's mesh, normalised like it.
+fn fixed_bandwidth(
+    points: &[[f64; 2]],
+    weights: &[f64],
+    step: [f64; 2],
+    min_xy: [f64; 2],
+    max_xy: [f64; 2],
+) -> Result<Kde2d, KdeError> {
+    let rows: Vec<[f64; 2]> = points.to_vec();
+    let kde = ProductGaussianKde::from_rows(&rows, Some(weights), &step)?;
+    let n = PIH_MESH;
+    let mesh = |a: usize| {
+        (0..n)
+            .map(|k| min_xy[a] + k as f64 * (max_xy[a] - min_xy[a]) / (n - 1) as f64)
+            .collect::<Vec<f64>>()
+    };
+    let (x_mesh, y_mesh) = (mesh(0), mesh(1));
+    let nodes: Vec<f64> = x_mesh
+        .iter()
+        .flat_map(|&x| y_mesh.iter().flat_map(move |&y| [x, y]))
+        .collect();
+    let density = kde.evaluate_many(&nodes)?;
+    Ok(Kde2d {
+        bandwidth: step,
+        t_star: f64::NAN,
+        diffusion_time: [f64::NAN; 2],
+        n,
+        density,
+        x_mesh,
+        y_mesh,
+        min_xy,
+        max_xy,
+        sample_size: points.len() as f64,
     })
 }
 

@@ -5,6 +5,7 @@
 //! |---|---|---|---|---|---|
 //! | `quick` | Hpu, Xpu every 5 mm, Φpu every 5° (9 x 13 x 19) | 3 | Xpih every 5 mm, Φpih every 2° (13 x 46) | 3 | 8,463 + robot sets |
 //! | `full` | Hpu, Xpu every 2.5 mm, Φpu every 2.5° (17 x 25 x 37, §3.3) | 10 | the same 13 x 46 | 5 | 160,240 + robot sets |
+//! | `smoke` | 5 x 5 x 7 | 1 | 7 x 10 | 1 | 245 + robot sets (for tests) |
 //!
 //! The paper counts 2,925 Peg-in-Hole simulations, 585 sets x 5, i.e. 45 angle values; the closed
 //! range [-45°, 45°] in 2° steps has 46. We sweep the 46 (both ends included); the lattice is an
@@ -32,6 +33,8 @@ pub enum Scale {
     Quick,
     /// The paper's lattices and repetitions.
     Full,
+    /// A few hundred episodes on a very coarse lattice: checks that the pipeline runs, for tests.
+    Smoke,
 }
 
 /// Arguments of [`reproduce`].
@@ -197,7 +200,19 @@ pub fn lattices(scale: Scale) -> (Lattice, u32, Lattice, u32) {
     let (pu_step, pu_phi_step, pu_reps, pih_reps) = match scale {
         Scale::Quick => (0.005, 5.0, 3, 3),
         Scale::Full => (0.0025, 2.5, 10, 5),
+        Scale::Smoke => (0.01, 15.0, 1, 1),
     };
+    if scale == Scale::Smoke {
+        let pu = Lattice::from_ranges(&[
+            (-0.02, 0.02, 0.01),
+            (-0.06, 0.0, 0.015),
+            (deg(-45.0), deg(45.0), deg(15.0)),
+        ])
+        .expect("static lattice");
+        let pih =
+            Lattice::from_ranges(&[(-0.03, 0.03, 0.01), (deg(-45.0), deg(45.0), deg(10.0))]).expect("static lattice");
+        return (pu, pu_reps, pih, pih_reps);
+    }
     let pu = Lattice::from_ranges(&[
         (-0.02, 0.02, pu_step),
         (-0.06, 0.0, pu_step),
@@ -267,6 +282,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let robot_episodes = match opts.scale {
         Scale::Quick => 50,
         Scale::Full => 200,
+        Scale::Smoke => 4,
     };
     let real_robot_sets = robot_sets(&pu_task, &pih_task, robot_episodes, derive_seed(opts.seed, 3), threads)?;
     let figures = draw_figures(out, &pu_lattice, &pu_sweep, &pu_kde, &pih_lattice, &pih_sweep, &pih_kde)?;

@@ -29,7 +29,8 @@ enum Command {
     },
     /// Reproduce the paper: both sweeps, both KDEs, the robot's parameter sets, figures and reports.
     Reproduce {
-        /// `quick` (coarser Pick-Up lattice, 3 repetitions: minutes) or `full` (the paper's lattices).
+        /// `quick` (coarser Pick-Up lattice, 3 repetitions: about a minute), `full` (the paper's
+        /// lattices and repetitions) or `smoke` (a check that everything runs).
         #[arg(long, value_enum, default_value_t = ScaleArg::Quick)]
         scale: ScaleArg,
         /// Output directory for the sweep CSVs, figures, report.md and report.json. A sweep killed
@@ -125,6 +126,8 @@ enum ScaleArg {
     Quick,
     /// The paper's lattices and repetitions.
     Full,
+    /// A very coarse lattice with one repetition: checks that the pipeline runs.
+    Smoke,
 }
 
 /// Perception noise model, as typed on the command line.
@@ -250,6 +253,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 scale: match scale {
                     ScaleArg::Quick => Scale::Quick,
                     ScaleArg::Full => Scale::Full,
+                    ScaleArg::Smoke => Scale::Smoke,
                 },
                 out: out.clone(),
                 threads,

@@ -1,0 +1,47 @@
+//! The reproduction pipeline end to end at the smoke scale.
+
+use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+
+#[test]
+fn the_smoke_reproduction_writes_every_report_field_and_figure() {
+    let out = std::env::temp_dir().join(format!("bottlegym-reproduce-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = ReproduceOptions {
+        scale: Scale::Smoke,
+        out: out.clone(),
+        threads: 2,
+        seed: 5,
+        progress: false,
+        pick_up: Default::default(),
+        peg_in_hole: Default::default(),
+    };
+    let report = reproduce(&opts).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    for key in ["x_pu_m", "h_pu_m", "phi_pu_deg"] {
+        assert!(json["pick_up"]["optimum"][key].is_number(), "pick_up.optimum.{key}");
+    }
+    for key in ["x_pih_m", "phi_pih_deg"] {
+        assert!(json["peg_in_hole"]["optimum"][key].is_number(), "peg_in_hole.optimum.{key}");
+    }
+    assert!(json["peg_in_hole"]["peaks"].is_array());
+    assert!(json["episodes"].as_u64().unwrap() >= 245);
+    assert!(json["wall_time_s"].as_f64().unwrap() > 0.0);
+    let sets = json["real_robot_sets"].as_array().unwrap();
+    assert_eq!(sets.len(), 5);
+    assert!(sets.iter().all(|s| (0.0..=1.0).contains(&s["simulated_success"].as_f64().unwrap())));
+    // The optimum lies on the swept lattice (Pick-Up) or inside its box (Peg-in-Hole).
+    let pu = &report.pick_up.optimum;
+    assert!((-0.06..=0.0).contains(&pu.x_pu_m) && (-0.02..=0.02).contains(&pu.h_pu_m));
+    assert!((-0.03..=0.03).contains(&report.peg_in_hole.optimum.x_pih_m));
+    for f in &report.figures {
+        let bytes = std::fs::read(out.join(f)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{f}");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("paper") && md.contains("fig11_peg_in_hole_kde.png"));
+    // Running again over the finished sweeps reuses them and reaches the same optima.
+    let again = reproduce(&opts).unwrap();
+    assert_eq!(again.pick_up.optimum, report.pick_up.optimum);
+    assert_eq!(again.peg_in_hole.optimum, report.peg_in_hole.optimum);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -1,0 +1,169 @@
+//! The sweep engine: thread-count independence, resuming, and the KDE agent on known surfaces.
+
+use std::path::PathBuf;
+
+use bottlegym_agents::kde::Lattice;
+use bottlegym_agents::kde_agent::{peg_in_hole_kde, pick_up_kde};
+use bottlegym_agents::sweep::{PegInHoleTask, SetSummary, SweepError, SweepSpec, read_results, run_sweep};
+use bottlegym_env::PegInHoleConfig;
+
+fn lattice() -> Lattice {
+    // 3 x 3 Peg-in-Hole sets around the upright insertion.
+    Lattice::from_ranges(&[(-0.01, 0.01, 0.01), (-0.3, 0.3, 0.3)]).unwrap()
+}
+
+fn spec(threads: usize, stop_after: Option<usize>) -> SweepSpec {
+    SweepSpec {
+        repetitions: 2,
+        base_seed: 11,
+        threads,
+        progress: false,
+        stop_after,
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bottlegym-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join("sweep.csv")
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let task = PegInHoleTask {
+        config: PegInHoleConfig::default(),
+    };
+    let (a, b) = (tmp("t1"), tmp("t2"));
+    let one = run_sweep(&task, &lattice(), &spec(1, None), Some(&a)).unwrap();
+    let two = run_sweep(&task, &lattice(), &spec(2, None), Some(&b)).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert_eq!(read_results(&a, 2).unwrap(), one);
+    // Rows are in set order with the parameters in CSV units (degrees for the angle).
+    assert_eq!(
+        one.iter().map(|s| s.index).collect::<Vec<_>>(),
+        (0..9).collect::<Vec<_>>()
+    );
+    assert!((one[0].params[1] - (-0.3f64).to_degrees()).abs() < 1e-12);
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_bytes() {
+    let task = PegInHoleTask {
+        config: PegInHoleConfig::default(),
+    };
+    let whole = tmp("whole");
+    run_sweep(&task, &lattice(), &spec(2, None), Some(&whole)).unwrap();
+
+    let parts = tmp("parts");
+    let first = run_sweep(&task, &lattice(), &spec(2, Some(4)), Some(&parts)).unwrap();
+    assert_eq!(first.len(), 4);
+    // A half-written record, as a kill during a write leaves it.
+    use std::io::Write;
+    let mut f = std::fs::OpenOptions::new().append(true).open(&parts).unwrap();
+    write!(f, "7,0.01,17.1887,2,0.5").unwrap();
+    drop(f);
+    let second = run_sweep(&task, &lattice(), &spec(1, Some(2)), Some(&parts)).unwrap();
+    assert_eq!(second.len(), 6);
+    run_sweep(&task, &lattice(), &spec(2, None), Some(&parts)).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&whole).unwrap(),
+        std::fs::read_to_string(&parts).unwrap()
+    );
+}
+
+#[test]
+fn resuming_with_other_arguments_is_refused() {
+    let task = PegInHoleTask {
+        config: PegInHoleConfig::default(),
+    };
+    let path = tmp("mismatch");
+    run_sweep(&task, &lattice(), &spec(2, Some(1)), Some(&path)).unwrap();
+    let other = SweepSpec {
+        base_seed: 12,
+        ..spec(2, None)
+    };
+    let e = run_sweep(&task, &lattice(), &other, Some(&path)).unwrap_err();
+    assert!(matches!(e, SweepError::Mismatch { .. }), "{e}");
+    assert!(e.to_string().contains("other arguments"), "{e}");
+    let e = run_sweep(
+        &task,
+        &lattice(),
+        &SweepSpec {
+            repetitions: 0,
+            ..spec(1, None)
+        },
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("repetitions"), "{e}");
+}
+
+fn summary(index: usize, params: Vec<f64>, success: f64, grasp: f64, force: f64) -> SetSummary {
+    SetSummary {
+        index,
+        params,
+        episodes: 10,
+        success_rate: success,
+        mean_grasp_score: grasp,
+        mean_max_force_n: force,
+        mean_crate_displacement_m: 0.0,
+        causes: [0; 6],
+    }
+}
+
+#[test]
+fn the_pick_up_agent_finds_the_peak_of_a_known_surface() {
+    let lattice = Lattice::from_ranges(&[(-0.02, 0.02, 0.005), (-0.06, 0.0, 0.005), (-0.8, 0.8, 0.1)]).unwrap();
+    let peak = [0.005, -0.03, -0.2];
+    let sets: Vec<SetSummary> = (0..lattice.len())
+        .map(|i| {
+            let p = lattice.point(i);
+            let d2 = (0..3)
+                .map(|a| ((p[a] - peak[a]) / (3.0 * lattice.step()[a])).powi(2))
+                .sum::<f64>();
+            summary(i, p, 1.0, (-d2).exp(), 0.0)
+        })
+        .collect();
+    let kde = pick_up_kde(&lattice, &sets).unwrap();
+    for a in 0..3 {
+        assert!(
+            (kde.optimum[a] - peak[a]).abs() < 1e-9,
+            "axis {a}: {:?} vs {peak:?}",
+            kde.optimum
+        );
+    }
+    assert!(pick_up_kde(&lattice, &sets[1..]).is_err());
+}
+
+#[test]
+fn the_peg_in_hole_agent_prefers_success_with_low_force() {
+    let lattice = Lattice::from_ranges(&[(-0.03, 0.03, 0.005), (-0.8, 0.8, 0.04)]).unwrap();
+    // Two equally successful bumps; the one at +10 mm needs 120 N, the one at -15 mm none.
+    let bump = |p: &[f64], c: [f64; 2]| (-((p[0] - c[0]) / 0.008).powi(2) - ((p[1] - c[1]) / 0.25).powi(2)).exp();
+    let sets: Vec<SetSummary> = (0..lattice.len())
+        .map(|i| {
+            let p = lattice.point(i);
+            let (a, b) = (bump(&p, [0.01, 0.3]), bump(&p, [-0.015, -0.3]));
+            summary(i, p, (a + b).min(1.0), 0.0, 120.0 * a)
+        })
+        .collect();
+    let kde = peg_in_hole_kde(&lattice, &sets, 150.0).unwrap();
+    assert!((kde.optimum.x_pih_m - -0.015).abs() < 0.005, "{:?}", kde.optimum);
+    assert!((kde.optimum.phi_pih_rad - -0.3).abs() < 0.1, "{:?}", kde.optimum);
+    // This force field is too uniform for a plug-in bandwidth: the agent says it fell back.
+    assert!(
+        kde.warnings
+            .iter()
+            .any(|w| w.contains("force KDE has no diffusion bandwidth")),
+        "{:?}",
+        kde.warnings
+    );
+    // The forceful bump remains as a lower secondary peak.
+    let second = kde.peaks.first().expect("a second peak");
+    assert!(
+        (second.x_pih_m - 0.01).abs() < 0.006 && second.relative_height < 1.0,
+        "{second:?}"
+    );
+}
