@@ -132,12 +132,14 @@ impl PegInHoleConfig {
         self.noise.bottle.validate("noise.bottle")?;
         let m = &self.motion;
         check_range("motion.approach_height_m", m.approach_height_m, 0.0, 0.3)?;
-        check_range(
-            "motion.insertion_stroke_m",
-            m.insertion_stroke_m,
-            0.0,
-            self.scene.deposit_crate.divider_height_m,
-        )?;
+        let divider = self.scene.deposit_crate.divider_height_m;
+        if !(m.insertion_stroke_m.is_finite() && (0.0..=divider).contains(&m.insertion_stroke_m)) {
+            return Err(config_error(
+                "motion.insertion_stroke_m",
+                m.insertion_stroke_m,
+                format!("must be in [0, scene.deposit_crate.divider_height_m = {divider}]"),
+            ));
+        }
         check_positive("motion.speed_m_per_s", m.speed_m_per_s, 5.0)?;
         check_positive("motion.angular_speed_deg_per_s", m.angular_speed_deg_per_s, 1000.0)?;
         check_range("motion.min_phase_s", m.min_phase_s, 0.0, 10.0)?;
