@@ -7,10 +7,20 @@ use std::time::Duration;
 
 fn reproduce(out: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_bottlegym"));
-    c.args(["reproduce", "--scale", "smoke", "--threads", "2", "--seed", "3", "--quiet", "--out"])
-        .arg(out)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null());
+    c.args([
+        "reproduce",
+        "--scale",
+        "smoke",
+        "--threads",
+        "2",
+        "--seed",
+        "3",
+        "--quiet",
+        "--out",
+    ])
+    .arg(out)
+    .stdout(Stdio::null())
+    .stderr(Stdio::null());
     c
 }
 

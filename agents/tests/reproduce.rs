@@ -16,19 +16,26 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
         peg_in_hole: Default::default(),
     };
     let report = reproduce(&opts).unwrap();
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     for key in ["x_pu_m", "h_pu_m", "phi_pu_deg"] {
         assert!(json["pick_up"]["optimum"][key].is_number(), "pick_up.optimum.{key}");
     }
     for key in ["x_pih_m", "phi_pih_deg"] {
-        assert!(json["peg_in_hole"]["optimum"][key].is_number(), "peg_in_hole.optimum.{key}");
+        assert!(
+            json["peg_in_hole"]["optimum"][key].is_number(),
+            "peg_in_hole.optimum.{key}"
+        );
     }
     assert!(json["peg_in_hole"]["peaks"].is_array());
     assert!(json["episodes"].as_u64().unwrap() >= 245);
     assert!(json["wall_time_s"].as_f64().unwrap() > 0.0);
     let sets = json["real_robot_sets"].as_array().unwrap();
     assert_eq!(sets.len(), 5);
-    assert!(sets.iter().all(|s| (0.0..=1.0).contains(&s["simulated_success"].as_f64().unwrap())));
+    assert!(
+        sets.iter()
+            .all(|s| (0.0..=1.0).contains(&s["simulated_success"].as_f64().unwrap()))
+    );
     // The optimum lies on the swept lattice (Pick-Up) or inside its box (Peg-in-Hole).
     let pu = &report.pick_up.optimum;
     assert!((-0.06..=0.0).contains(&pu.x_pu_m) && (-0.02..=0.02).contains(&pu.h_pu_m));

@@ -18,7 +18,10 @@ fn pick_up() -> &'static Mutex<PickUp> {
 
 /// Cases per property: 256, or `PROPTEST_CASES`.
 fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(256)
 }
 
 /// Any f64, with the awkward ones (NaN, infinities, huge, tiny, signed zero) well represented.
