@@ -1,25 +1,56 @@
 #!/usr/bin/env bash
 # Runs every test of bottlegym, installing what the tests need first: formatting, lints, the Rust
-# test suites (unit, integration, doc tests), the benches' compilation and the Python tests.
+# test suites (unit, integration, doc tests), the benches' compilation, the Python package (built
+# from bindings/ with maturin), its stub check and the Python tests.
 # This is the README's test command; .ci/run runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== installing test requirements (PyPI)"
-python3 -m pip install --quiet --disable-pip-version-check -r tests/requirements.txt
+started=$SECONDS
+step_started=$SECONDS
+in_step=false
+# Prints how long the previous step took, then the name of the next one.
+step() {
+    if $in_step; then
+        echo "   ($((SECONDS - step_started)) s)"
+    fi
+    in_step=true
+    step_started=$SECONDS
+    echo "== $*"
+}
 
-echo "== cargo fmt"
+pip_install() {
+    python3 -m pip install --quiet --disable-pip-version-check --no-warn-conflicts "$@"
+}
+
+step "installing test requirements (PyPI)"
+pip_install -r tests/requirements.txt
+step "installing torch (CPU use, without the optional CUDA extras) and stable-baselines3 (PyPI)"
+# --no-deps: torch's metadata pulls triton, cusolver and more that a CPU run never loads; the
+# file lists what torch does load, tests/requirements.txt the pure-Python dependencies.
+pip_install --no-deps -r tests/python/requirements-torch.txt
+
+step "cargo fmt"
 cargo fmt --all -- --check
-echo "== cargo clippy"
+step "cargo clippy"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
-echo "== cargo test"
+step "cargo test"
 cargo test --quiet
-echo "== benches compile"
+step "benches compile"
 cargo bench --quiet --no-run -p bottlegym-benchmarks
 
-echo "== pytest"
+step "pip install ./bindings (maturin, release build)"
+pip_install ./bindings
+step "mypy.stubtest bottlegym._bottlegym"
+# From a temporary folder, so that mypy's cache stays out of the work tree.
+stubtest_dir=$(mktemp -d)
+(cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym)
+rm -rf "$stubtest_dir"
+
+step "pytest"
 set +e
-python3 -m pytest tests -q
+# The stubs were checked just above; tests/python/test_stubs.py would run the same check again.
+BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then
@@ -27,4 +58,5 @@ if [ "$rc" -eq 5 ]; then
     echo "pytest collected no tests"
     rc=0
 fi
+echo "   ($((SECONDS - step_started)) s; $((SECONDS - started)) s in all)"
 exit "$rc"

@@ -1,8 +1,66 @@
 //! Python bindings of bottlegym: the native module `bottlegym._bottlegym`.
 //!
-//! The logic lives in `bottlegym-env` and `bottlegym-agents`; this crate only converts.
+//! The logic lives in `bottlegym-env`; this crate only converts (numpy arrays, configuration
+//! dicts, info records), threads (a vector environment steps its sub-environments on rayon's
+//! threads with the GIL released) and maps errors to Python exceptions. The gymnasium classes
+//! are Python, in `python/bottlegym/`.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`errors`] | the exception classes and the Rust → Python error mapping |
+//! | [`conv`] | numpy in and out, normalized ↔ physical actions |
+//! | [`config`] | configuration layers (dicts, TOML strings) merged into one TOML document |
+//! | [`info`] | info records and their dict / vector-info conversion |
+//! | [`envs`] | the environments behind one object-safe interface, one file per environment |
+//! | [`env`] | `NativeEnv` |
+//! | [`vector`] | `NativeVectorEnv` |
+
+pub mod config;
+pub mod conv;
+pub mod env;
+pub mod envs;
+pub mod errors;
+pub mod info;
+pub mod vector;
 
 use pyo3::prelude::*;
+
+/// The seed of sub-environment `index` of a vector environment reset with base seed `base`
+/// (splitmix64 of both; the same function seeds the episodes of one environment).
+#[pyfunction]
+fn derive_seed(base: u64, index: u64) -> u64 {
+    bottlegym_env::rng::derive_seed(base, index)
+}
+
+/// The names of the native environments, e.g. `PegInHole`.
+#[pyfunction]
+fn env_names() -> Vec<&'static str> {
+    envs::ENVS.iter().map(|k| k.name).collect()
+}
+
+/// For the tests: panics with `message` inside the boundary that guards every call into an
+/// environment (on a rayon thread with the GIL released when `threaded`), which must turn the
+/// panic into `InternalError` and leave the interpreter running.
+#[pyfunction]
+#[pyo3(signature = (message, threaded = false))]
+fn _check_panic_guard(py: Python<'_>, message: String, threaded: bool) -> PyResult<()> {
+    use rayon::prelude::*;
+    let panic = |m: &str| -> Result<(), bottlegym_env::EnvError> { panic!("{m}") };
+    let result = if threaded {
+        py.detach(|| {
+            (0..2)
+                .into_par_iter()
+                .map(|_| errors::guarded(|| panic(&message)))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .next()
+                .expect("two results")
+        })
+    } else {
+        errors::guarded(|| panic(&message))
+    };
+    result.map_err(|f| f.into_pyerr(py, ""))
+}
 
 /// The native module behind the `bottlegym` Python package.
 #[pymodule]
@@ -10,4 +68,20 @@ mod _bottlegym {
     #[allow(non_upper_case_globals)]
     #[pymodule_export]
     const __version__: &str = env!("CARGO_PKG_VERSION");
+
+    #[pymodule_export]
+    use super::{_check_panic_guard, derive_seed, env_names};
+
+    #[pymodule_export]
+    use crate::env::NativeEnv;
+
+    #[pymodule_export]
+    use crate::vector::NativeVectorEnv;
+
+    use pyo3::prelude::*;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        crate::errors::register(m)
+    }
 }

@@ -42,9 +42,9 @@ impl std::str::FromStr for NoiseModel {
     }
 }
 
-/// The spread of the error on one perceived frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The spread of the error on one perceived frame. A partial table keeps the other deviation at 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
 pub struct FrameNoise {
     /// Standard deviation of the positional error, in metres.
     pub position_sigma_m: f64,

@@ -1,0 +1,48 @@
+"""bottlegym: a service robot's bottle actions as gymnasium environments, simulated in Rust.
+
+A Care-O-Bot picks a deposit bottle up by its neck and inserts it into a crate cell, after
+Thulesen & Krüger, *Simulation based behavior for a welfare robot*. Each environment executes one
+whole parameterised action per step on rapier3d physics with the paper's perception noise.
+``import bottlegym`` registers:
+
+* ``bottlegym/PegInHole-v0`` (``PegInHoleEnv``, ``PegInHoleVectorEnv``),
+* ``bottlegym/PickUp-v0`` (``PickUpEnv``, ``PickUpVectorEnv``),
+
+each with an ``entry_point`` for ``gymnasium.make`` and a native ``vector_entry_point`` for
+``gymnasium.make_vec``. ``bottlegym.sb3`` adapts the vector environments to stable-baselines3.
+"""
+
+from bottlegym._bottlegym import (
+    BottlegymError,
+    ConfigError,
+    InternalError,
+    InvalidAction,
+    InvalidActionType,
+    ResetNeeded,
+    __version__,
+    derive_seed,
+)
+from bottlegym.envs import BottlegymEnv, PegInHoleEnv, PickUpEnv
+from bottlegym.registration import ENV_IDS, register_envs
+from bottlegym.vector import BottlegymVectorEnv, PegInHoleVectorEnv, PickUpVectorEnv
+
+__all__ = [
+    "ENV_IDS",
+    "BottlegymEnv",
+    "BottlegymError",
+    "BottlegymVectorEnv",
+    "ConfigError",
+    "InternalError",
+    "InvalidAction",
+    "InvalidActionType",
+    "PegInHoleEnv",
+    "PegInHoleVectorEnv",
+    "PickUpEnv",
+    "PickUpVectorEnv",
+    "ResetNeeded",
+    "__version__",
+    "derive_seed",
+    "register_envs",
+]
+
+register_envs()

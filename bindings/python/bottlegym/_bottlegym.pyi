@@ -1,0 +1,164 @@
+"""The native module of bottlegym (Rust, pyo3): environments, vector environments, exceptions.
+
+Use the gymnasium classes of ``bottlegym.envs`` and ``bottlegym.vector``; this module is what they
+drive. Actions are normalized (each component in [-1, 1], mapped linearly onto the physical
+range ``[action_low, action_high]``); observations are ``float32``.
+"""
+
+from collections.abc import Mapping, Sequence
+from typing import Any, final
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "BottlegymError",
+    "ConfigError",
+    "InternalError",
+    "InvalidAction",
+    "InvalidActionType",
+    "NativeEnv",
+    "NativeVectorEnv",
+    "ResetNeeded",
+    "__version__",
+    "_check_panic_guard",
+    "derive_seed",
+    "env_names",
+]
+
+__version__: str
+
+#: A configuration layer: a partial configuration as a nested dict or a TOML string.
+_Layer = Mapping[str, Any] | str | None
+
+class BottlegymError(Exception):
+    """Base class of every exception raised by bottlegym."""
+
+class InvalidAction(BottlegymError, ValueError):
+    """The action has the wrong shape, or a value that is NaN, infinite or outside [-1, 1]."""
+
+class InvalidActionType(BottlegymError, TypeError):
+    """The action is not an array of floating-point numbers."""
+
+class ConfigError(BottlegymError, ValueError):
+    """A configuration override, noise setting or reset option is invalid."""
+
+class ResetNeeded(BottlegymError, RuntimeError):
+    """step() was called before reset(), or after the episode ended."""
+
+class InternalError(BottlegymError, RuntimeError):
+    """A bug inside bottlegym (a Rust panic, caught before it could reach the interpreter)."""
+
+def derive_seed(base: int, index: int) -> int:
+    """The seed of sub-environment ``index`` of a vector environment reset with seed ``base``."""
+
+def env_names() -> list[str]:
+    """The names of the native environments, e.g. ``PegInHole``."""
+
+def _check_panic_guard(message: str, threaded: bool = False) -> None:
+    """For the tests: panics inside the guard of every environment call (raises InternalError)."""
+
+@final
+class NativeEnv:
+    """One native environment (wrapped by ``bottlegym.envs``)."""
+
+    def __new__(cls, name: str, config: Sequence[_Layer] | None = None) -> NativeEnv:
+        """Builds environment ``name`` from configuration layers (later ones override)."""
+    @property
+    def name(self) -> str:
+        """The environment's name."""
+    @property
+    def config_toml(self) -> str:
+        """The whole configuration in force, as TOML."""
+    @property
+    def action_names(self) -> list[str]:
+        """The names of the action's components, with units."""
+    @property
+    def action_low(self) -> NDArray[np.float64]:
+        """The physical lower bounds of the action (SI units)."""
+    @property
+    def action_high(self) -> NDArray[np.float64]:
+        """The physical upper bounds of the action (SI units)."""
+    @property
+    def observation_names(self) -> list[str]:
+        """The names of the observation's components, with units."""
+    @property
+    def observation_low(self) -> NDArray[np.float64]:
+        """The observation's lower bounds."""
+    @property
+    def observation_high(self) -> NDArray[np.float64]:
+        """The observation's upper bounds."""
+    def reset(
+        self, seed: int | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Starts an episode (``seed`` reseeds, ``None`` continues the seed)."""
+    def step(
+        self, action: NDArray[np.floating[Any]]
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Executes a normalized action."""
+    def to_physical(self, action: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
+        """The physical action a normalized action maps to."""
+    def to_normalized(self, physical: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
+        """The normalized action of a physical one."""
+
+@final
+class NativeVectorEnv:
+    """N native environments stepped on Rust threads (wrapped by ``bottlegym.vector``)."""
+
+    def __new__(
+        cls,
+        name: str,
+        num_envs: int,
+        config: Sequence[_Layer] | None = None,
+        num_threads: int | None = None,
+    ) -> NativeVectorEnv:
+        """Builds ``num_envs`` copies of environment ``name``."""
+    @property
+    def name(self) -> str:
+        """The environments' name."""
+    @property
+    def num_envs(self) -> int:
+        """The number of sub-environments."""
+    @property
+    def num_threads(self) -> int:
+        """The number of threads the sub-environments are stepped on."""
+    @property
+    def config_toml(self) -> str:
+        """The whole configuration in force, as TOML."""
+    @property
+    def action_names(self) -> list[str]:
+        """The names of the action's components, with units."""
+    @property
+    def action_low(self) -> NDArray[np.float64]:
+        """The physical lower bounds of one sub-environment's action."""
+    @property
+    def action_high(self) -> NDArray[np.float64]:
+        """The physical upper bounds of one sub-environment's action."""
+    @property
+    def observation_names(self) -> list[str]:
+        """The names of the observation's components, with units."""
+    @property
+    def observation_low(self) -> NDArray[np.float64]:
+        """One sub-environment's observation lower bounds."""
+    @property
+    def observation_high(self) -> NDArray[np.float64]:
+        """One sub-environment's observation upper bounds."""
+    def reset(
+        self,
+        seed: int | Sequence[int | None] | None = None,
+        mask: NDArray[np.bool_] | None = None,
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Resets the sub-environments in ``mask`` (all without one)."""
+    def step(
+        self,
+        actions: NDArray[np.floating[Any]],
+        reset_mask: NDArray[np.bool_] | None = None,
+        reset_done: bool = False,
+    ) -> tuple[
+        NDArray[np.float32],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        NDArray[np.bool_],
+        dict[str, Any],
+    ]:
+        """Steps every sub-environment (resetting those in ``reset_mask`` instead)."""

@@ -1,0 +1,146 @@
+"""Keyword arguments, reset options and seeds shared by every bottlegym environment.
+
+The noise and configuration keywords of the environments (and the same keys in ``reset``'s
+``options``) become *configuration layers*: partial configurations that the native module merges
+in order and hands to the Rust environment's own validation. Nothing is validated here beyond the
+Python types; the ranges, the field names and the noise models are the Rust environment's to check.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bottlegym._bottlegym import ConfigError, InvalidActionType
+
+#: The keys accepted in ``options`` by ``reset`` (the vector environments also take
+#: ``reset_mask``).
+RESET_OPTIONS = ("config", "noise_model", "noise")
+
+#: A configuration override: a (partial, nested) dict or a TOML document.
+ConfigLike = Mapping[str, Any] | str
+
+_U64 = 2**64
+
+
+def config_layers(
+    config: ConfigLike | None,
+    noise_model: str | None,
+    noise: Mapping[str, Any] | None,
+) -> list[Mapping[str, Any] | str]:
+    """The configuration layers of the environment keywords, in the order they apply.
+
+    Args:
+        config: a partial configuration, as a nested dict or a TOML string.
+        noise_model: ``"paper"``, ``"isotropic"`` or ``"none"``; overrides ``config``.
+        noise: partial ``noise`` table (the noise levels, e.g. ``{"hole": {"position_sigma_m":
+            0.002}}``); overrides ``config``.
+
+    Returns:
+        The layers, later ones overriding earlier ones.
+
+    Raises:
+        ConfigError: an argument has the wrong type.
+    """
+    layers: list[Mapping[str, Any] | str] = []
+    if config is not None:
+        if isinstance(config, str):
+            layers.append(config)
+        elif isinstance(config, Mapping):
+            layers.append(copy.deepcopy(dict(config)))
+        else:
+            raise ConfigError(
+                f"config must be a dict or a TOML string, got {type(config).__name__}"
+            )
+    noise_layer: dict[str, Any] = {}
+    if noise is not None:
+        if not isinstance(noise, Mapping):
+            raise ConfigError(
+                "noise must be a dict of noise settings (e.g. {'hole': {'position_sigma_m': "
+                f"0.002}}), got {type(noise).__name__}"
+            )
+        noise_layer.update(copy.deepcopy(dict(noise)))
+    if noise_model is not None:
+        if not isinstance(noise_model, str):
+            raise ConfigError(
+                "noise_model must be a string ('paper', 'isotropic' or 'none'), got "
+                f"{type(noise_model).__name__}"
+            )
+        noise_layer["model"] = noise_model
+    if noise_layer:
+        layers.append({"noise": noise_layer})
+    return layers
+
+
+def option_layers(
+    options: Mapping[str, Any] | None, extra: Sequence[str] = ()
+) -> list[Mapping[str, Any] | str] | None:
+    """The configuration layers of ``reset``'s options, or ``None`` without options.
+
+    Args:
+        options: the options given to ``reset``.
+        extra: further keys the caller handles itself (they are accepted and ignored here).
+
+    Returns:
+        The layers of ``config``, ``noise_model`` and ``noise``, or ``None`` if ``options`` is
+        ``None``.
+
+    Raises:
+        ConfigError: ``options`` is not a dict or has an unknown key.
+    """
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise ConfigError(f"options must be a dict, got {type(options).__name__}")
+    accepted = (*RESET_OPTIONS, *extra)
+    unknown = [key for key in options if key not in accepted]
+    if unknown:
+        raise ConfigError(
+            f"unknown reset option(s) {', '.join(map(repr, unknown))}: "
+            f"the accepted options are {', '.join(accepted)}"
+        )
+    return config_layers(
+        options.get("config"), options.get("noise_model"), options.get("noise")
+    )
+
+
+def check_seed(seed: int) -> int:
+    """``seed`` as a Rust ``u64``.
+
+    Raises:
+        ConfigError: ``seed`` is not an integer in ``[0, 2**64)``.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise ConfigError(f"seed must be an int, got {type(seed).__name__}")
+    if not 0 <= int(seed) < _U64:
+        raise ConfigError(f"seed must be in [0, 2**64), got {seed}")
+    return int(seed)
+
+
+def draw_seed(rng: np.random.Generator) -> int:
+    """A Rust seed drawn from ``rng`` (the environment's ``np_random``)."""
+    return int(rng.integers(0, _U64, dtype=np.uint64))
+
+
+def as_action_array(action: Any) -> NDArray[Any]:
+    """``action`` as a numpy array for the native module, which checks dtype and shape.
+
+    numpy arrays pass through unchanged (an integer array is rejected there, as by
+    ``gymnasium.spaces.Box.contains``); other sequences of numbers, such as lists, are converted
+    to ``float64``.
+    """
+    if isinstance(action, np.ndarray):
+        return action
+    try:
+        array = np.asarray(action)
+    except (TypeError, ValueError) as err:
+        raise InvalidActionType(
+            f"action must be a numpy array or a sequence of numbers: {err}"
+        ) from err
+    if array.dtype.kind in "iu":
+        array = array.astype(np.float64)
+    return array

@@ -1,0 +1,342 @@
+"""The gymnasium environments: thin classes over the Rust environments of ``bottlegym._bottlegym``.
+
+Every environment executes one whole parameterised action per step, so every episode is one step
+long. Actions are normalized: each component in ``[-1, 1]`` maps linearly onto the paper's range
+of that parameter (``-1`` to the lower bound, ``1`` to the upper one); the physical values that
+were executed are in ``info["params"]`` (SI units: metres and radians).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from bottlegym._bottlegym import ConfigError, NativeEnv
+from bottlegym._options import (
+    ConfigLike,
+    as_action_array,
+    check_seed,
+    config_layers,
+    draw_seed,
+    option_layers,
+)
+
+__all__ = ["BottlegymEnv", "PegInHoleEnv", "PickUpEnv"]
+
+
+def check_render_mode(render_mode: str | None) -> None:
+    """Rejects any render mode: the environments have none (``metadata["render_modes"] == []``).
+
+    Raises:
+        ConfigError: ``render_mode`` is not ``None``.
+    """
+    if render_mode is not None:
+        raise ConfigError(
+            f"render_mode={render_mode!r}: bottlegym environments cannot render "
+            "(metadata['render_modes'] is empty)"
+        )
+
+
+class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+    """The gymnasium interface shared by every bottlegym environment.
+
+    Subclasses only name their native environment (``native_name``) and document it.
+
+    Args:
+        config: configuration overrides, a partial nested dict (``{"noise": {"model": "none"}}``)
+            or a TOML string, validated by the Rust environment's ``from_toml_str``: unknown
+            fields, wrong types and values out of range raise ``ConfigError`` naming the field.
+        noise_model: the perception noise model, ``"paper"`` (default), ``"isotropic"`` or
+            ``"none"``; overrides ``config``.
+        noise: noise levels as a partial ``noise`` table, e.g. ``{"hole": {"position_sigma_m":
+            0.002, "rotation_sigma_deg": 1.0}}``; overrides ``config``.
+        render_mode: must be ``None``: nothing renders.
+
+    Raises:
+        ConfigError: an invalid override, noise setting or render mode.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
+
+    #: The name of the Rust environment (``bottlegym._bottlegym.env_names()``).
+    native_name: ClassVar[str]
+
+    def __init__(
+        self,
+        *,
+        config: ConfigLike | None = None,
+        noise_model: str | None = None,
+        noise: Mapping[str, Any] | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        check_render_mode(render_mode)
+        self.render_mode = None
+        self._base_layers = config_layers(config, noise_model, noise)
+        self._option_layers: list[Mapping[str, Any] | str] = []
+        self._native = NativeEnv(self.native_name, self._base_layers)
+        self._native_seeded = False
+        n = len(self._native.action_names)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
+        self.observation_space = spaces.Box(
+            self._native.observation_low.astype(np.float32),
+            self._native.observation_high.astype(np.float32),
+            dtype=np.float32,
+        )
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Starts an episode.
+
+        Args:
+            seed: reseeds the environment (``np_random`` and the Rust episode stream). Without it,
+                the next episode of the current seed; the first reset of an environment never
+                seeded draws its Rust seed from ``np_random``, so unseeded runs differ.
+            options: ``config``, ``noise_model`` and ``noise``, as the constructor's keywords,
+                applied on top of the constructor's configuration from this episode on, until a
+                reset with other options (``options={}`` returns to the constructor's
+                configuration). A reset whose options change the configuration rebuilds the
+                environment and starts a new seed stream (from ``seed`` or ``np_random``).
+
+        Returns:
+            The observation and the reset info (``seed`` of the episode, true and perceived
+            poses as ``[x, y, z, rx, ry, rz]`` in m and rad).
+
+        Raises:
+            ConfigError: an unknown option, an invalid override or a seed outside
+                ``[0, 2**64)``.
+        """
+        super().reset(seed=seed)
+        layers = option_layers(options)
+        if layers is not None and layers != self._option_layers:
+            self._native = NativeEnv(self.native_name, self._base_layers + layers)
+            self._option_layers = layers
+            self._native_seeded = False
+        if seed is not None:
+            rust_seed: int | None = check_seed(seed)
+        elif not self._native_seeded:
+            rust_seed = draw_seed(self.np_random)
+        else:
+            rust_seed = None
+        observation, info = self._native.reset(rust_seed)
+        self._native_seeded = True
+        return observation, info
+
+    def step(
+        self, action: NDArray[np.floating[Any]]
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Executes one whole action; the episode ends with it.
+
+        Args:
+            action: the normalized action, a float32 or float64 array of shape ``(n,)`` with
+                every component in ``[-1, 1]`` (lists of numbers are accepted too).
+
+        Returns:
+            ``(observation, reward, terminated, truncated, info)``; ``info["params"]`` holds
+            the physical action executed.
+
+        Raises:
+            InvalidAction: wrong shape, NaN, infinite or out-of-range component.
+            InvalidActionType: not a floating-point array.
+            ResetNeeded: no running episode.
+        """
+        return self._native.step(as_action_array(action))
+
+    def to_physical(self, action: Any) -> NDArray[np.float64]:
+        """The physical action (SI units) that a normalized action maps to."""
+        return self._native.to_physical(as_action_array(action))
+
+    def to_normalized(self, physical: Any) -> NDArray[np.float64]:
+        """The normalized action of a physical one (SI units, inside the action's ranges)."""
+        return self._native.to_normalized(as_action_array(physical))
+
+    @property
+    def action_names(self) -> list[str]:
+        """The physical parameters behind the action's components, with units (``x_pih_m``)."""
+        return self._native.action_names
+
+    @property
+    def action_low(self) -> NDArray[np.float64]:
+        """The physical value of each component at normalized -1 (SI units)."""
+        return self._native.action_low
+
+    @property
+    def action_high(self) -> NDArray[np.float64]:
+        """The physical value of each component at normalized 1 (SI units)."""
+        return self._native.action_high
+
+    @property
+    def observation_names(self) -> list[str]:
+        """The observation's components, with units."""
+        return self._native.observation_names
+
+    @property
+    def config_toml(self) -> str:
+        """The whole configuration in force, as TOML (defaults included)."""
+        return self._native.config_toml
+
+
+class PegInHoleEnv(BottlegymEnv):
+    """Peg-in-Hole: insert the bottle held by its neck into a cell of a deposit crate.
+
+    ## Description
+
+    The gripper holds the bottle above the crate, where visual servoing left it. One step
+    executes the whole action of the paper's §3.2, planned from the **perceived** hole and
+    bottle poses and executed in the **true** world: the bottle's bottom centre starts 0.05 m
+    above the hole plane on the hole axis, tilted by Φpih; moves straight down the hole axis
+    until it is Xpih above the hole plane; rotates back upright about the bottom centre; and
+    moves straight down by a fixed stroke (``motion.insertion_stroke_m``, 25 mm: the robot then
+    lets go), so that the bottom centre ends 25 mm − Xpih below the hole plane. The crate is a
+    free 2 kg body, so contact pushes it. The physics is rapier3d, in Rust.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``, mapped linearly onto the paper's ranges (§3.3):
+
+    | Num | Action | Physical parameter | Min (at -1) | Max (at 1) |
+    |-----|--------|--------------------|-------------|------------|
+    | 0 | Xpih: height of the bottom centre above the hole plane after phase 2 | ``x_pih_m`` | -0.03 m | 0.03 m |
+    | 1 | Φpih: tilt about the hole's y axis (+ tilts the top towards +x) | ``phi_pih_rad`` | -π/4 rad | π/4 rad |
+
+    ## Observation Space
+
+    ``Box(float32, (6,))``: the perceived hole pose in the gripper's TCP frame at the start of
+    the episode (what the robot believes, never the truth). The gripper's start pose varies by
+    ±2 cm and ±5° of yaw per episode, so the observation does not give the perception error
+    away.
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 0-2 | ``hole_x_m``, ``hole_y_m``, ``hole_z_m`` | -1 | 1 | m |
+    | 3-5 | ``hole_rx_rad``, ``hole_ry_rad``, ``hole_rz_rad`` (rotation vector) | -π | π | rad |
+
+    ## Rewards
+
+    1 for a successful insertion, 0 otherwise, minus ``reward.force_penalty · min(F, 150 N) /
+    150 N`` with F the largest bottle-crate contact force (the penalty is 0 by default). A
+    diverged physics run gives 0.
+
+    ## Success
+
+    In the crate's final hole frame, the bottle's bottom centre is 20-60 mm below the hole plane,
+    within 5 mm of the hole axis, and the bottle's axis within ``success.max_tilt_deg`` of the
+    hole's.
+
+    ## Starting State
+
+    The perceived hole and bottle-in-gripper frames are drawn from the perception noise of the
+    paper's §3.3 (``noise.model = "paper"``: an offset along one random axis, N(0, 3.5 mm) for
+    the hole and N(0, 1 mm) for the bottle, and a rotation about one random axis, N(0, 3°) and
+    N(0, 0.5°)); ``isotropic`` perturbs all axes, ``none`` is exact.
+
+    ## Episode End
+
+    Every step terminates the episode. A physics run that diverged truncates it instead
+    (``info["diverged"]``).
+
+    ## Info
+
+    ``params`` (the physical action, ``[x_pih_m, phi_pih_rad]``), ``success``, ``max_force_n``
+    (capped at 150 N) and ``max_force_uncapped_n``, ``crate_displacement_m``,
+    ``crate_rotation_rad``, ``diverged``, ``bottle_depth_m``, ``bottle_lateral_m``,
+    ``bottle_tilt_rad``, ``physics_steps``, the episode's ``seed``, and the poses
+    ``true_hole``, ``perceived_hole`` (world frame), ``true_bottle_in_gripper``,
+    ``perceived_bottle_in_gripper`` (TCP frame) and ``gripper_start`` (world), each
+    ``[x, y, z, rx, ry, rz]`` in m and rad. ``reset`` reports the seed and the poses.
+
+    ## Arguments
+
+    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``), e.g.
+
+    >>> import gymnasium as gym
+    >>> import bottlegym
+    >>> env = gym.make("bottlegym/PegInHole-v0", noise_model="none")
+    >>> obs, info = env.reset(seed=1)
+    >>> obs, reward, terminated, truncated, info = env.step(env.unwrapped.to_normalized([0.0035, 0.0873]))
+    >>> bool(terminated), info["params"].round(4).tolist()
+    (True, [0.0035, 0.0873])
+
+    ## Version History
+
+    * v0: first version.
+    """
+
+    native_name: ClassVar[str] = "PegInHole"
+
+
+class PickUpEnv(BottlegymEnv):
+    """Pick-Up: lift a standing deposit bottle by its neck with a neck fork.
+
+    ## Description
+
+    A bottle stands on the table; the gripper is a rigid fork whose slot is wider than the neck
+    and narrower than the crown bead. One step executes the whole action of the paper's §3.2,
+    planned from the **perceived** bottle pose and executed by a gripper whose true TCP is off by
+    its own error: the TCP starts 0.05 m horizontally from the neck axis, Hpu above the neck
+    plane; moves by Xpu towards the bottle (the neck enters the slot); rises 0.2 m on a circle
+    about the neck while pitching to Φpu; and rises another 0.1 m.
+
+    ## Action Space
+
+    ``Box(-1, 1, (3,), float32)``, mapped linearly onto the paper's ranges (§3.3; configurable
+    in ``action_bounds``):
+
+    | Num | Action | Physical parameter | Min (at -1) | Max (at 1) |
+    |-----|--------|--------------------|-------------|------------|
+    | 0 | Hpu: height of the TCP above the neck plane | ``h_pu_m`` | -0.02 m | 0.02 m |
+    | 1 | Xpu: approach along the TCP's x axis (≤ 0: towards the bottle) | ``x_pu_m`` | -0.06 m | 0 m |
+    | 2 | Φpu: pitch of the fork (+ tips it down) | ``phi_pu_rad`` | -π/4 rad | π/4 rad |
+
+    ## Observation Space
+
+    ``Box(float32, (6,))``: the perceived bottle pose in the gripper's TCP frame at the start of
+    the episode, ``bottle_x_m``, ``bottle_y_m``, ``bottle_z_m`` (m) and a rotation vector
+    ``bottle_rx_rad``, ``bottle_ry_rad``, ``bottle_rz_rad`` (rad). The start pose varies per
+    episode.
+
+    ## Rewards
+
+    1 when the bottle is in the gripper at the end, else 0; with ``reward.use_grasp_score`` the
+    grasp score instead.
+
+    ## Success and grasp score
+
+    Success: the bottle's lowest point ends at least ``outcome.min_lift_m`` above the table. The
+    grasp score G in [0, 1] is 0 for a failure, otherwise ``max(0, 1 - d / prong_length) ·
+    max(0, 1 - θ / 45°)`` with d the distance of the bottle's axis from the ideal one (against
+    the palm) and θ the bottle's tilt in the TCP frame.
+
+    ## Starting State
+
+    The perceived bottle pose and the gripper's own error are drawn from the perception noise
+    (``noise.model``: ``paper`` by default, ``isotropic`` or ``none``; 2 mm on each by default).
+
+    ## Episode End
+
+    Every step terminates the episode; a diverged physics run truncates it.
+
+    ## Info
+
+    ``params`` (``[h_pu_m, x_pu_m, phi_pu_rad]``), ``success``, ``grasp_score``,
+    ``failure_cause`` (``none``, ``missed``, ``tipped``, ``pushed_away``, ``slipped`` or
+    ``diverged``), ``diverged``, ``bottle_lift_m``, ``max_lift_m``, ``bottle_tilt_rad``,
+    ``bottle_displacement_m``, ``physics_steps``, the episode's ``seed``, and the poses
+    ``true_bottle``, ``perceived_bottle`` (world), ``gripper_error`` (true TCP in the commanded
+    TCP's frame) and ``gripper_start`` (world), each ``[x, y, z, rx, ry, rz]`` in m and rad.
+
+    ## Arguments
+
+    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``).
+
+    ## Version History
+
+    * v0: first version.
+    """
+
+    native_name: ClassVar[str] = "PickUp"

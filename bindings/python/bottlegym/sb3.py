@@ -1,0 +1,259 @@
+"""A stable-baselines3 ``VecEnv`` over the native vector environments (needs stable-baselines3).
+
+stable-baselines3 resets a finished sub-environment within the step that ended it and expects
+one info dict per sub-environment, with the last observation under ``"terminal_observation"``.
+``Sb3VecEnv`` runs a ``BottlegymVectorEnv`` in ``SAME_STEP`` autoreset mode and builds those
+dicts; the stepping itself stays one native call over all sub-environments.
+
+>>> from stable_baselines3 import PPO
+>>> from bottlegym.sb3 import make_sb3_vec_env
+>>> venv = make_sb3_vec_env("bottlegym/PegInHole-v0", n_envs=4, seed=0)
+>>> model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, seed=0).learn(64)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from numpy.typing import NDArray
+from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import (
+    VecEnvIndices,
+    VecEnvObs,
+    VecEnvStepReturn,
+)
+
+from bottlegym._bottlegym import ConfigError, derive_seed
+from bottlegym.vector import BottlegymVectorEnv
+
+__all__ = ["Sb3VecEnv", "evaluate", "make_sb3_vec_env"]
+
+#: Step-info keys copied into each sub-environment's SB3 info dict (besides ``is_success``).
+INFO_KEYS = ("success", "max_force_n", "crate_displacement_m", "grasp_score", "failure_cause")
+
+
+class Sb3VecEnv(VecEnv):
+    """stable-baselines3's ``VecEnv`` interface over a native bottlegym vector environment.
+
+    Each step's info dicts carry ``terminal_observation`` and ``TimeLimit.truncated`` for the
+    sub-environments whose episode ended (SB3's convention), ``is_success`` (for SB3's success
+    rate logging) and the step-info keys of ``INFO_KEYS`` that the environment reports.
+
+    Args:
+        env: the vector environment; its ``autoreset_mode`` must be ``SAME_STEP``, as in SB3.
+
+    Raises:
+        ConfigError: ``env`` is not a bottlegym vector environment in ``SAME_STEP`` mode.
+    """
+
+    def __init__(self, env: BottlegymVectorEnv) -> None:
+        if not isinstance(env, BottlegymVectorEnv):
+            raise ConfigError(
+                f"Sb3VecEnv needs a bottlegym vector environment, got {type(env).__name__}"
+            )
+        if env.autoreset_mode is not AutoresetMode.SAME_STEP:
+            raise ConfigError(
+                "Sb3VecEnv needs autoreset_mode=AutoresetMode.SAME_STEP (SB3 resets within "
+                f"the step), got {env.autoreset_mode}"
+            )
+        self.env = env
+        self._actions: NDArray[Any] | None = None
+        self._seed: int | None = None
+        super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """Seeds the next ``reset``: sub-environment ``i`` gets ``derive_seed(seed, i)``.
+
+        Returns:
+            The sub-environments' seeds.
+        """
+        if seed is None:
+            seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+        self._seed = seed
+        return [derive_seed(seed, i) for i in range(self.num_envs)]
+
+    def reset(self) -> VecEnvObs:
+        """Resets every sub-environment, with the seed and options set before, if any."""
+        options = self._options[0] if self._options and self._options[0] else None
+        observations, _ = self.env.reset(seed=self._seed, options=options)
+        self._seed = None
+        self._reset_seeds()
+        self._reset_options()
+        return observations
+
+    def step_async(self, actions: np.ndarray) -> None:
+        """Stores the actions of the next ``step_wait``."""
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        """Steps every sub-environment with the stored actions (one native call)."""
+        if self._actions is None:
+            raise ConfigError("step_wait() without step_async()")
+        observations, rewards, terminated, truncated, info = self.env.step(
+            np.asarray(self._actions, dtype=np.float32)
+        )
+        self._actions = None
+        dones = np.logical_or(terminated, truncated)
+        step_info: dict[str, Any] = info.get("final_info", info)
+        final_obs = info.get("final_obs")
+        keys = [k for k in INFO_KEYS if k in step_info]
+        infos: list[dict[str, Any]] = []
+        for i in range(self.num_envs):
+            entry: dict[str, Any] = {}
+            if dones[i]:
+                entry["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                if final_obs is not None:
+                    entry["terminal_observation"] = final_obs[i]
+            for key in keys:
+                if step_info[f"_{key}"][i]:
+                    entry[key] = step_info[key][i]
+            if "success" in entry:
+                entry["is_success"] = bool(entry["success"])
+            infos.append(entry)
+        return observations, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        """Closes the vector environment."""
+        self.env.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """The vector environment's attribute ``attr_name``, once per selected sub-environment."""
+        value = getattr(self.env, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Sets an attribute of the vector environment (shared by every sub-environment)."""
+        setattr(self.env, attr_name, value)
+
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
+        """Calls a method of the vector environment once, repeated per selected index."""
+        result = getattr(self.env, method_name)(*method_args, **method_kwargs)
+        return [result for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(
+        self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None
+    ) -> list[bool]:
+        """``False`` for every sub-environment: native sub-environments have no wrappers."""
+        return [False for _ in self._get_indices(indices)]
+
+    def _get_indices(self, indices: VecEnvIndices) -> Iterable[int]:
+        if indices is None:
+            return range(self.num_envs)
+        if isinstance(indices, int):
+            return [indices]
+        return indices
+
+
+def make_sb3_vec_env(
+    env_id: str,
+    n_envs: int = 1,
+    seed: int | None = None,
+    *,
+    wrapper: Callable[[VecEnv], VecEnv] | None = None,
+    **kwargs: Any,
+) -> VecEnv:
+    """A stable-baselines3 ``VecEnv`` of ``n_envs`` native sub-environments of ``env_id``.
+
+    Args:
+        env_id: a bottlegym id, e.g. ``"bottlegym/PegInHole-v0"``.
+        n_envs: the number of sub-environments.
+        seed: the base seed of the first ``reset`` (sub-environment ``i`` gets
+            ``derive_seed(seed, i)``); ``None`` for a random one.
+        wrapper: applied to the ``Sb3VecEnv``, e.g. ``stable_baselines3.common.vec_env.VecMonitor``.
+        **kwargs: the environment's keywords (``config``, ``noise_model``, ``noise``,
+            ``num_threads``).
+
+    Returns:
+        The SB3 vector environment.
+    """
+    env = gym.make_vec(
+        env_id,
+        num_envs=n_envs,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        **kwargs,
+    )
+    venv: VecEnv = Sb3VecEnv(env.unwrapped)  # type: ignore[arg-type]
+    if seed is not None:
+        venv.seed(seed)
+    return wrapper(venv) if wrapper is not None else venv
+
+
+class Predictor(Protocol):
+    """Anything with stable-baselines3's ``predict``: a trained model or its policy."""
+
+    def predict(
+        self, observation: np.ndarray, deterministic: bool = ...
+    ) -> tuple[np.ndarray, Any]:
+        """The actions for a batch of observations."""
+        ...
+
+
+def evaluate(
+    policy: Predictor | None,
+    env_id: str,
+    n_episodes: int = 100,
+    seed: int = 0,
+    *,
+    deterministic: bool = True,
+    n_envs: int = 50,
+    **kwargs: Any,
+) -> dict[str, float]:
+    """Success rate and mean return of ``policy`` over ``n_episodes`` fresh seeded episodes.
+
+    Args:
+        policy: a model with SB3's ``predict``, or ``None`` for uniformly random actions (the
+            baseline), drawn from a generator seeded with ``seed``.
+        env_id: a bottlegym id.
+        n_episodes: the number of episodes (the first ones to end, by step then
+            sub-environment).
+        seed: the base seed of the evaluation episodes (use one the training never saw).
+        deterministic: passed to ``predict``.
+        n_envs: sub-environments stepped together.
+        **kwargs: the environment's keywords (``config``, ``noise_model``, ``noise``).
+
+    Returns:
+        ``{"success_rate", "mean_return", "episodes"}``.
+    """
+    env = gym.make_vec(
+        env_id,
+        num_envs=n_envs,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        **kwargs,
+    )
+    rng = np.random.default_rng(seed)
+    observations, _ = env.reset(seed=seed)
+    returns = np.zeros(n_envs)
+    successes: list[bool] = []
+    episode_returns: list[float] = []
+    while len(episode_returns) < n_episodes:
+        if policy is None:
+            actions = rng.uniform(-1, 1, size=env.action_space.shape).astype(np.float32)
+        else:
+            actions, _ = policy.predict(observations, deterministic=deterministic)
+        observations, rewards, terminated, truncated, info = env.step(actions)
+        returns += rewards
+        done = np.logical_or(terminated, truncated)
+        if done.any():
+            final = info["final_info"]
+            successes.extend(np.asarray(final["success"])[done & final["_success"]].tolist())
+            episode_returns.extend(returns[done].tolist())
+            returns[done] = 0.0
+    env.close()
+    successes, episode_returns = successes[:n_episodes], episode_returns[:n_episodes]
+    return {
+        "success_rate": float(np.mean(successes)) if successes else 0.0,
+        "mean_return": float(np.mean(episode_returns)),
+        "episodes": float(len(episode_returns)),
+    }

@@ -1,0 +1,270 @@
+"""Native vector environments: N Rust environments stepped on Rust threads with the GIL released.
+
+``gymnasium.make_vec("bottlegym/PegInHole-v0", num_envs=8)`` builds one. Every call steps all
+sub-environments in one native call and returns whole numpy arrays; the Python code here only
+decides, with masks, which sub-environments reset (the autoreset mode). Sub-environment ``i`` of
+a reset with seed ``s`` is seeded with ``bottlegym.derive_seed(s, i)``: stepped with the same
+actions, it gives exactly what a single environment reset with that seed gives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from bottlegym._bottlegym import ConfigError, NativeVectorEnv
+from bottlegym._options import (
+    ConfigLike,
+    as_action_array,
+    check_seed,
+    config_layers,
+    draw_seed,
+    option_layers,
+)
+from bottlegym.envs import check_render_mode
+
+__all__ = ["BottlegymVectorEnv", "PegInHoleVectorEnv", "PickUpVectorEnv"]
+
+
+def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
+    try:
+        return mode if isinstance(mode, AutoresetMode) else AutoresetMode(mode)
+    except ValueError:
+        accepted = ", ".join(m.value for m in AutoresetMode)
+        raise ConfigError(
+            f"autoreset_mode={mode!r}: expected an AutoresetMode or one of {accepted}"
+        ) from None
+
+
+class BottlegymVectorEnv(
+    VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]
+):
+    """The native vector environment shared by every bottlegym environment.
+
+    Observations are ``float32`` arrays of shape ``(num_envs, obs_dim)``; actions are
+    normalized, ``(num_envs, act_dim)`` in ``[-1, 1]``; rewards, terminations and truncations
+    are arrays of shape ``(num_envs,)``; infos use gymnasium's vector layout (``info[key]`` an
+    array over the sub-environments, ``info["_" + key]`` the mask of those that report it).
+
+    Args:
+        num_envs: the number of sub-environments.
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default: a sub-environment whose episode
+            ended is reset by the next ``step``, which ignores its action and reports reward 0),
+            ``SAME_STEP`` (reset within the step that ended it; the last observation and info
+            are in ``info["final_obs"]`` and ``info["final_info"]``) or ``DISABLED`` (reset them
+            yourself with ``reset(options={"reset_mask": mask})``).
+        num_threads: threads to step on; ``None`` uses one per core (rayon's global pool).
+        config: configuration overrides, as for the single environments.
+        noise_model: the perception noise model, as for the single environments.
+        noise: the noise levels, as for the single environments.
+        render_mode: must be ``None``.
+
+    Raises:
+        ConfigError: an invalid argument.
+    """
+
+    #: The name of the Rust environment (``bottlegym._bottlegym.env_names()``).
+    native_name: ClassVar[str]
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        num_threads: int | None = None,
+        config: ConfigLike | None = None,
+        noise_model: str | None = None,
+        noise: Mapping[str, Any] | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        check_render_mode(render_mode)
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or num_envs < 1
+        ):
+            raise ConfigError(f"num_envs must be a positive int, got {num_envs!r}")
+        if num_threads is not None and (
+            isinstance(num_threads, bool)
+            or not isinstance(num_threads, (int, np.integer))
+            or num_threads < 1
+        ):
+            raise ConfigError(
+                f"num_threads must be None or a positive int, got {num_threads!r}"
+            )
+        self.autoreset_mode = _autoreset_mode(autoreset_mode)
+        self.metadata = {"render_modes": [], "autoreset_mode": self.autoreset_mode}
+        self.render_mode = None
+        self.num_envs = int(num_envs)
+        self._num_threads = None if num_threads is None else int(num_threads)
+        self._base_layers = config_layers(config, noise_model, noise)
+        self._option_layers: list[Mapping[str, Any] | str] = []
+        self._native = NativeVectorEnv(
+            self.native_name, self.num_envs, self._base_layers, self._num_threads
+        )
+        self._native_seeded = False
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        n = len(self._native.action_names)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
+        self.single_observation_space = spaces.Box(
+            self._native.observation_low.astype(np.float32),
+            self._native.observation_high.astype(np.float32),
+            dtype=np.float32,
+        )
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(
+            self.single_observation_space, self.num_envs
+        )
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Resets all sub-environments, or those in ``options["reset_mask"]``.
+
+        Args:
+            seed: ``None`` continues each sub-environment's seed (the first reset of an
+                environment never seeded draws a base seed from ``np_random``); an int ``s``
+                reseeds ``np_random`` and sub-environment ``i`` with ``derive_seed(s, i)``; a
+                list gives one seed (or ``None``) per sub-environment.
+            options: ``reset_mask`` (a bool array of shape ``(num_envs,)``: reset only those),
+                and ``config``, ``noise_model``, ``noise`` as for the single environments
+                (they rebuild every sub-environment, so they cannot be combined with
+                ``reset_mask``).
+
+        Returns:
+            The observations (``(num_envs, obs_dim)``, those not reset unchanged) and the reset
+            infos.
+
+        Raises:
+            ConfigError: an unknown option, an invalid override or seed, or a mask of the
+                wrong shape.
+        """
+        reset_mask = None if options is None else options.get("reset_mask")
+        layers = option_layers(options, extra=("reset_mask",))
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seed = check_seed(int(seed))
+            super().reset(seed=seed)
+        if layers is not None and layers != self._option_layers:
+            if reset_mask is not None:
+                raise ConfigError(
+                    "options config, noise_model and noise rebuild every sub-environment and "
+                    "cannot be combined with reset_mask"
+                )
+            self._native = NativeVectorEnv(
+                self.native_name,
+                self.num_envs,
+                self._base_layers + layers,
+                self._num_threads,
+            )
+            self._option_layers = layers
+            self._native_seeded = False
+        if seed is None and not self._native_seeded:
+            seed = draw_seed(self.np_random)
+        native_seed = list(seed) if isinstance(seed, (list, tuple)) else seed
+        observations, info = self._native.reset(native_seed, reset_mask)
+        if reset_mask is None:
+            self._autoreset[:] = False
+            self._native_seeded = True
+        else:
+            self._autoreset[np.asarray(reset_mask, dtype=np.bool_)] = False
+        return observations, info
+
+    def step(
+        self, actions: NDArray[np.floating[Any]]
+    ) -> tuple[
+        NDArray[np.float32],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        NDArray[np.bool_],
+        dict[str, Any],
+    ]:
+        """Steps every sub-environment with its row of ``actions``, autoresetting as configured.
+
+        Args:
+            actions: normalized actions, float32 or float64 of shape ``(num_envs, act_dim)``,
+                every component in ``[-1, 1]``.
+
+        Returns:
+            ``(observations, rewards, terminations, truncations, infos)``.
+
+        Raises:
+            InvalidAction: wrong shape, NaN, infinite or out-of-range component (the message
+                names the sub-environment and component).
+            InvalidActionType: not a floating-point array.
+            ResetNeeded: a sub-environment has no running episode (``DISABLED`` mode, or no
+                ``reset`` yet).
+        """
+        actions = as_action_array(actions)
+        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
+            mask = self._autoreset if self._autoreset.any() else None
+            result = self._native.step(actions, mask)
+            self._autoreset = np.logical_or(result[2], result[3])
+        elif self.autoreset_mode is AutoresetMode.SAME_STEP:
+            result = self._native.step(actions, None, True)
+        else:
+            result = self._native.step(actions)
+        return result
+
+    @property
+    def action_names(self) -> list[str]:
+        """The physical parameters behind the action's components, with units."""
+        return self._native.action_names
+
+    @property
+    def action_low(self) -> NDArray[np.float64]:
+        """The physical value of each component at normalized -1 (SI units)."""
+        return self._native.action_low
+
+    @property
+    def action_high(self) -> NDArray[np.float64]:
+        """The physical value of each component at normalized 1 (SI units)."""
+        return self._native.action_high
+
+    @property
+    def num_threads(self) -> int:
+        """The number of threads the sub-environments are stepped on."""
+        return self._native.num_threads
+
+    @property
+    def config_toml(self) -> str:
+        """The whole configuration in force, as TOML (the same for every sub-environment)."""
+        return self._native.config_toml
+
+
+class PegInHoleVectorEnv(BottlegymVectorEnv):
+    """Native vector environment of ``PegInHoleEnv`` (``bottlegym/PegInHole-v0``).
+
+    See ``PegInHoleEnv`` for the task, spaces, reward and info keys, and ``BottlegymVectorEnv``
+    for the arguments and the autoreset modes.
+
+    >>> import gymnasium as gym
+    >>> import bottlegym
+    >>> envs = gym.make_vec("bottlegym/PegInHole-v0", num_envs=4)
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs.shape, obs.dtype.name
+    ((4, 6), 'float32')
+    >>> obs, rewards, terminated, truncated, info = envs.step(envs.action_space.sample())
+    >>> bool(terminated.all()), info["success"].shape
+    (True, (4,))
+    """
+
+    native_name: ClassVar[str] = "PegInHole"
+
+
+class PickUpVectorEnv(BottlegymVectorEnv):
+    """Native vector environment of ``PickUpEnv`` (``bottlegym/PickUp-v0``).
+
+    See ``PickUpEnv`` for the task, spaces, reward and info keys, and ``BottlegymVectorEnv``
+    for the arguments and the autoreset modes.
+    """
+
+    native_name: ClassVar[str] = "PickUp"

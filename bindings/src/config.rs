@@ -1,0 +1,164 @@
+//! Configuration overrides from Python: nested dicts or TOML strings, merged as TOML tables.
+//!
+//! An environment is built from a list of *layers*, each a (partial) configuration: a mapping
+//! (`{"noise": {"model": "none"}}`) or a TOML document (`"[noise]\nmodel = 'none'"`). Later layers
+//! override earlier ones key by key, tables merge recursively (over the environment's complete
+//! default configuration, so that a partial table keeps the defaults of the fields it leaves
+//! out), and the merged table is handed as
+//! TOML to the environment's own `from_toml_str`, so that unknown fields, wrong types and ranges are
+//! checked by the environment, in one place, with its messages.
+
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyMapping, PyString, PyTuple};
+use toml::{Table, Value};
+
+use crate::conv::type_name;
+use crate::errors::{config_error, raise};
+
+/// Merges the configuration layers (`None`, mappings and TOML strings; later ones win) over
+/// `base` (a complete configuration) into one TOML document.
+pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    let mut merged: Table = base.parse().map_err(|e| {
+        raise(
+            crate::errors::internal_error(py),
+            format!("the default configuration is not valid TOML: {e}"),
+        )
+    })?;
+    let Some(layers) = layers else {
+        return Ok(base.to_owned());
+    };
+    let items: Vec<Bound<'_, PyAny>> = if layers.is_instance_of::<PyList>() || layers.is_instance_of::<PyTuple>() {
+        layers.try_iter()?.collect::<PyResult<_>>()?
+    } else {
+        return Err(raise(
+            config_error(py),
+            format!(
+                "configuration layers must be a list of dicts or TOML strings, got {}",
+                type_name(layers)
+            ),
+        ));
+    };
+    for layer in &items {
+        if layer.is_none() {
+            continue;
+        }
+        let table = if let Ok(text) = layer.cast::<PyString>() {
+            let text = text.to_cow()?;
+            text.parse::<Table>()
+                .map_err(|e| raise(config_error(py), format!("could not parse the configuration TOML: {e}")))?
+        } else if let Ok(mapping) = layer.cast::<PyMapping>() {
+            mapping_to_table(mapping, "")?
+        } else {
+            return Err(raise(
+                config_error(py),
+                format!("config must be a dict or a TOML string, got {}", type_name(layer)),
+            ));
+        };
+        merge_into(&mut merged, table);
+    }
+    toml::to_string(&merged).map_err(|e| {
+        raise(
+            config_error(py),
+            format!("could not write the configuration as TOML: {e}"),
+        )
+    })
+}
+
+/// `b` over `a`: tables merge key by key, anything else is replaced.
+fn merge_into(a: &mut Table, b: Table) {
+    for (key, value) in b {
+        match (a.get_mut(&key), value) {
+            (Some(Value::Table(old)), Value::Table(new)) => merge_into(old, new),
+            (_, value) => {
+                a.insert(key, value);
+            }
+        }
+    }
+}
+
+fn mapping_to_table(mapping: &Bound<'_, PyMapping>, path: &str) -> PyResult<Table> {
+    let py = mapping.py();
+    let mut table = Table::new();
+    for item in mapping.items()?.iter() {
+        let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+        let key = key.cast::<PyString>().map_err(|_| {
+            raise(
+                config_error(py),
+                format!(
+                    "config keys must be strings, got {} {} at {}",
+                    type_name(&key),
+                    key.repr().map(|r| r.to_string()).unwrap_or_default(),
+                    if path.is_empty() { "the top level" } else { path }
+                ),
+            )
+        })?;
+        let key = key.to_cow()?.into_owned();
+        let child = if path.is_empty() {
+            key.clone()
+        } else {
+            format!("{path}.{key}")
+        };
+        table.insert(key, to_value(&value, &child)?);
+    }
+    Ok(table)
+}
+
+fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    let py = obj.py();
+    let unsupported = || {
+        raise(
+            config_error(py),
+            format!(
+                "config field {path}: a value of type {} is not a configuration value (use a \
+                 bool, int, float, str, list or dict; leave a field out to keep its default)",
+                type_name(obj)
+            ),
+        )
+    };
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Boolean(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        let v: i64 = obj.extract().map_err(|_| {
+            raise(
+                config_error(py),
+                format!("config field {path}: integer {obj} does not fit in 64 bits"),
+            )
+        })?;
+        return Ok(Value::Integer(v));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Value::Float(obj.extract()?));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.to_cow()?.into_owned()));
+    }
+    if let Ok(mapping) = obj.cast::<PyMapping>() {
+        return Ok(Value::Table(mapping_to_table(mapping, path)?));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let mut values = Vec::new();
+        for (i, item) in obj.try_iter()?.enumerate() {
+            values.push(to_value(&item?, &format!("{path}[{i}]"))?);
+        }
+        return Ok(Value::Array(values));
+    }
+    if obj.is_none() {
+        return Err(unsupported());
+    }
+    // numpy scalars: numpy.bool_, integers (via __index__) and floats (via __float__).
+    if let Ok(v) = obj.extract::<bool>() {
+        return Ok(Value::Boolean(v));
+    }
+    if obj.hasattr("__index__")?
+        && let Ok(v) = obj.extract::<i64>()
+    {
+        return Ok(Value::Integer(v));
+    }
+    if obj.hasattr("__float__")?
+        && let Ok(v) = obj.extract::<f64>()
+    {
+        return Ok(Value::Float(v));
+    }
+    Err(unsupported())
+}

@@ -1,0 +1,171 @@
+//! `NativeEnv`: one Rust environment, driven from Python with the GIL released.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::config::merge_layers;
+use crate::conv::{float_array, observation_f32, to_normalized, to_physical, vector};
+use crate::envs::{DynEnv, EnvKind, kind};
+use crate::errors::{Failure, config_error, guarded, raise};
+use crate::info::to_dict;
+
+/// Builds environment `name` from configuration layers, with the GIL released.
+pub fn build_env(
+    py: Python<'_>,
+    name: &str,
+    layers: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(EnvKind, Box<dyn DynEnv>)> {
+    let kind = kind(name).ok_or_else(|| unknown_env(py, name))?;
+    let defaults = (kind.default_toml)().map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
+    let toml = merge_layers(py, &defaults, layers)?;
+    let env = py
+        .detach(|| guarded(|| (kind.build)(&toml)))
+        .map_err(|f| f.into_pyerr(py, ""))?;
+    Ok((kind, env))
+}
+
+/// The error for an environment name the bindings do not know.
+pub fn unknown_env(py: Python<'_>, name: &str) -> PyErr {
+    let known: Vec<&str> = crate::envs::ENVS.iter().map(|k| k.name).collect();
+    raise(
+        config_error(py),
+        format!(
+            "unknown environment {name:?}: the native environments are {}",
+            known.join(", ")
+        ),
+    )
+}
+
+/// `(observation, reward, terminated, truncated, info)`.
+type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>);
+
+/// One native environment. The Python classes in `bottlegym.envs` wrap it in the gymnasium API;
+/// use those.
+///
+/// Actions are normalized: each component in [-1, 1], mapped linearly onto the physical range of
+/// the component (`action_low`, `action_high`, SI units).
+#[pyclass(module = "bottlegym._bottlegym")]
+pub struct NativeEnv {
+    name: String,
+    inner: Box<dyn DynEnv>,
+}
+
+#[pymethods]
+impl NativeEnv {
+    /// Builds environment `name` (see `env_names()`) from configuration layers: dicts or TOML
+    /// strings, later ones overriding earlier ones, validated by the environment.
+    #[new]
+    #[pyo3(signature = (name, config = None))]
+    fn new(py: Python<'_>, name: &str, config: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let (kind, inner) = build_env(py, name, config)?;
+        Ok(Self {
+            name: kind.name.to_owned(),
+            inner,
+        })
+    }
+
+    /// The environment's name, e.g. `PegInHole`.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The whole configuration in force, as TOML.
+    #[getter]
+    fn config_toml(&self, py: Python<'_>) -> PyResult<String> {
+        self.inner.config_toml().map_err(|e| Failure::Env(e).into_pyerr(py, ""))
+    }
+
+    /// The names of the action's components, with their units, e.g. `x_pih_m`.
+    #[getter]
+    fn action_names(&self) -> Vec<&'static str> {
+        self.inner.action_space().names.clone()
+    }
+
+    /// The physical lower bounds of the action (SI units); normalized -1 maps here.
+    #[getter]
+    fn action_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.action_space().low.clone())
+    }
+
+    /// The physical upper bounds of the action (SI units); normalized 1 maps here.
+    #[getter]
+    fn action_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.action_space().high.clone())
+    }
+
+    /// The names of the observation's components, with their units.
+    #[getter]
+    fn observation_names(&self) -> Vec<&'static str> {
+        self.inner.observation_space().names.clone()
+    }
+
+    /// The observation's lower bounds.
+    #[getter]
+    fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.observation_space().low.clone())
+    }
+
+    /// The observation's upper bounds.
+    #[getter]
+    fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.observation_space().high.clone())
+    }
+
+    /// Starts an episode: `seed` reseeds the environment, `None` moves on to the next episode of
+    /// the current seed. Returns the observation (`float32`) and the reset info.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+        let inner = &mut self.inner;
+        let (observation, info) = py
+            .detach(|| guarded(|| inner.reset(seed)))
+            .map_err(|f| f.into_pyerr(py, ""))?;
+        Ok((observation_f32(py, &observation), to_dict(py, &info)?))
+    }
+
+    /// Executes a normalized action (a float32 or float64 array of the action's shape). Returns
+    /// `(observation, reward, terminated, truncated, info)`.
+    fn step<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<StepTuple<'py>> {
+        let physical = self.physical(py, action)?;
+        let inner = &mut self.inner;
+        let out = py
+            .detach(|| guarded(|| inner.step(&physical)))
+            .map_err(|f| f.into_pyerr(py, ""))?;
+        Ok((
+            observation_f32(py, &out.observation),
+            out.reward,
+            out.terminated,
+            out.truncated,
+            to_dict(py, &out.info)?,
+        ))
+    }
+
+    /// The physical action (SI units, `float64`) that a normalized action maps to.
+    fn to_physical<'py>(&self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vector(py, self.physical(py, action)?))
+    }
+
+    /// The normalized action (`float64`, each component in [-1, 1]) of a physical one.
+    fn to_normalized<'py>(&self, py: Python<'py>, physical: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let space = self.inner.action_space();
+        let values = float_array(physical, &[space.dim()], "physical action", &space.names)?;
+        Ok(vector(py, to_normalized(py, space, &values)?))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("NativeEnv({:?})", self.name)
+    }
+}
+
+impl NativeEnv {
+    fn physical(&self, py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let space = self.inner.action_space();
+        let normalized = float_array(action, &[space.dim()], "action", &space.names)?;
+        to_physical(py, space, &normalized, |i| format!("action[{i}]"))
+    }
+}

@@ -1,0 +1,126 @@
+//! The environments the bindings know, behind one object-safe interface.
+//!
+//! Adding an environment takes three things: a `BindableEnv` impl (its name and how it is built
+//! from TOML), `ToInfo` impls for its reset and step infos (one file here, like
+//! `peg_in_hole.rs`), and a line in [`ENVS`]. Everything else (single and vector environments,
+//! conversion, threading, errors) is shared.
+
+mod peg_in_hole;
+mod pick_up;
+
+use bottlegym_env::{BoxSpace, Env, EnvError};
+
+use crate::info::{Info, ToInfo};
+
+/// What the bindings need of an environment beyond the [`Env`] trait.
+pub trait BindableEnv: Env<ResetInfo: ToInfo, StepInfo: ToInfo> + Send + Sync + Sized + 'static {
+    /// Builds the environment from a (partial) TOML configuration, validated by the environment.
+    fn from_toml(text: &str) -> Result<Self, EnvError>;
+    /// The whole configuration in force, as TOML.
+    fn config_toml(&self) -> Result<String, EnvError>;
+    /// The complete default configuration, as TOML.
+    fn default_config_toml() -> Result<String, EnvError>;
+}
+
+/// What one step produced, with the info flattened.
+#[derive(Debug, Clone)]
+pub struct StepOut {
+    /// The observation after the step.
+    pub observation: Vec<f64>,
+    /// The reward.
+    pub reward: f64,
+    /// The episode ended in a terminal state.
+    pub terminated: bool,
+    /// The episode was cut short.
+    pub truncated: bool,
+    /// The step info.
+    pub info: Info,
+}
+
+/// An environment of any kind, as the Python classes drive it.
+pub trait DynEnv: Send + Sync {
+    /// [`Env::reset`] with the info flattened.
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Info), EnvError>;
+    /// [`Env::step`] with a physical action and the info flattened.
+    fn step(&mut self, action: &[f64]) -> Result<StepOut, EnvError>;
+    /// The physical action space.
+    fn action_space(&self) -> &BoxSpace;
+    /// The observation space.
+    fn observation_space(&self) -> &BoxSpace;
+    /// The configuration in force, as TOML.
+    fn config_toml(&self) -> Result<String, EnvError>;
+}
+
+impl<E: BindableEnv> DynEnv for E {
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Info), EnvError> {
+        let (observation, info) = Env::reset(self, seed)?;
+        Ok((observation, info.to_info()))
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<StepOut, EnvError> {
+        let step = Env::step(self, action)?;
+        Ok(StepOut {
+            observation: step.observation,
+            reward: step.reward,
+            terminated: step.terminated,
+            truncated: step.truncated,
+            info: step.info.to_info(),
+        })
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        Env::action_space(self)
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        Env::observation_space(self)
+    }
+
+    fn config_toml(&self) -> Result<String, EnvError> {
+        BindableEnv::config_toml(self)
+    }
+}
+
+/// How the bindings build one kind of environment.
+#[derive(Clone, Copy)]
+pub struct EnvKind {
+    /// The name the Python classes use, e.g. `PegInHole`.
+    pub name: &'static str,
+    /// Builds the environment from a complete or partial TOML configuration.
+    pub build: fn(&str) -> Result<Box<dyn DynEnv>, EnvError>,
+    /// The complete default configuration as TOML: the base that overrides are merged into, so
+    /// that a partial table (`{"noise": {"hole": {"position_sigma_m": 0.002}}}`) keeps the
+    /// defaults of its other fields.
+    pub default_toml: fn() -> Result<String, EnvError>,
+}
+
+impl EnvKind {
+    const fn of<E: BindableEnv>(name: &'static str) -> Self {
+        Self {
+            name,
+            build: build::<E>,
+            default_toml: E::default_config_toml,
+        }
+    }
+}
+
+/// Builds environment `E` behind the object-safe interface.
+fn build<E: BindableEnv>(toml: &str) -> Result<Box<dyn DynEnv>, EnvError> {
+    Ok(Box::new(E::from_toml(toml)?))
+}
+
+/// Every environment the bindings can build.
+pub const ENVS: &[EnvKind] = &[
+    EnvKind::of::<bottlegym_env::PegInHole>("PegInHole"),
+    EnvKind::of::<bottlegym_env::PickUp>("PickUp"),
+];
+
+/// Environment kind `name`, if there is one.
+pub fn kind(name: &str) -> Option<EnvKind> {
+    ENVS.iter().find(|k| k.name == name).copied()
+}
+
+/// Serialises a configuration as TOML, for [`BindableEnv::config_toml`].
+fn to_toml<T: serde::Serialize>(config: &T) -> Result<String, EnvError> {
+    toml::to_string(config).map_err(|e| EnvError::ConfigParse(e.to_string()))
+}

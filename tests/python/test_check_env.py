@@ -1,0 +1,31 @@
+"""gymnasium's and stable-baselines3's environment checkers over every registered id."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+
+def test_gymnasium_check_env_passes_without_warnings(env_id: str) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make(env_id).unwrapped, skip_render_check=False)
+
+
+def test_sb3_check_env_passes_without_warnings(env_id: str) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+
+
+def test_made_env_steps_through_the_passive_checker_without_warnings(env_id: str) -> None:
+    env = gym.make(env_id)  # OrderEnforcing(PassiveEnvChecker(env))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env.reset(seed=0)
+        env.action_space.seed(0)
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+    assert terminated or truncated

@@ -1,0 +1,35 @@
+"""The examples in examples/, each run in its reduced mode (``--quick``) as a subprocess."""
+
+from __future__ import annotations
+
+import pathlib
+import re
+import subprocess
+import sys
+
+import pytest
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
+
+#: The last line every training example prints.
+LAST_LINE = re.compile(r"^trained success rate (\d\.\d\d) vs random (\d\.\d\d) over (\d+) episodes$")
+
+
+@pytest.mark.parametrize("script", ["train_ppo.py", "train_sac.py"])
+def test_example_runs_in_reduced_mode(script: str, tmp_path: pathlib.Path) -> None:
+    model = tmp_path / "model.zip"
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), "--quick", "--save", str(model)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    last = result.stdout.strip().splitlines()[-1]
+    match = LAST_LINE.match(last)
+    assert match, last
+    trained, random, episodes = float(match[1]), float(match[2]), int(match[3])
+    assert episodes == 100 and 0.0 <= random <= 1.0 and 0.0 <= trained <= 1.0
+    assert model.exists()

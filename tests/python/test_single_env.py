@@ -1,0 +1,192 @@
+"""The single environments: spaces, the action mapping, infos, seeding and options."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import bottlegym
+from helpers import ACT_DIM, OBS_DIM, random_actions
+
+#: The paper's parameter ranges (§3.3), SI units: the physical ends of normalized -1 and 1.
+PAPER_RANGES = {
+    "bottlegym/PegInHole-v0": (
+        ["x_pih_m", "phi_pih_rad"],
+        [-0.03, -math.pi / 4],
+        [0.03, math.pi / 4],
+    ),
+    "bottlegym/PickUp-v0": (
+        ["h_pu_m", "x_pu_m", "phi_pu_rad"],
+        [-0.02, -0.06, -math.pi / 4],
+        [0.02, 0.0, math.pi / 4],
+    ),
+}
+
+#: Info keys every step must report besides the poses.
+STEP_KEYS = {
+    "bottlegym/PegInHole-v0": {"params", "success", "max_force_n", "crate_displacement_m", "diverged", "seed"},
+    "bottlegym/PickUp-v0": {"params", "success", "grasp_score", "failure_cause", "diverged", "seed"},
+}
+
+#: The true and perceived poses every reset and step reports.
+POSE_KEYS = {
+    "bottlegym/PegInHole-v0": {
+        "true_hole",
+        "perceived_hole",
+        "true_bottle_in_gripper",
+        "perceived_bottle_in_gripper",
+        "gripper_start",
+    },
+    "bottlegym/PickUp-v0": {"true_bottle", "perceived_bottle", "gripper_error", "gripper_start"},
+}
+
+
+def test_spaces_are_normalized_float32_boxes(env_id: str, env: bottlegym.BottlegymEnv) -> None:
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, shape=(ACT_DIM[env_id],), dtype=np.float32)
+    assert isinstance(env.observation_space, gym.spaces.Box)
+    assert env.observation_space.dtype == np.float32
+    assert env.observation_space.shape == (OBS_DIM,)
+    obs, _ = env.reset(seed=3)
+    assert obs.dtype == np.float32 and obs in env.observation_space
+    obs, *_ = env.step(env.action_space.sample())
+    assert obs in env.observation_space
+
+
+def test_actions_map_linearly_onto_the_paper_ranges(env_id: str, env: bottlegym.BottlegymEnv) -> None:
+    names, low, high = PAPER_RANGES[env_id]
+    assert env.action_names == names
+    np.testing.assert_allclose(env.action_low, low, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(env.action_high, high, rtol=0, atol=1e-15)
+    dim = len(names)
+    # The ends map exactly onto the bounds, the centre onto the midpoint.
+    np.testing.assert_array_equal(env.to_physical(-np.ones(dim, np.float32)), env.action_low)
+    np.testing.assert_array_equal(env.to_physical(np.ones(dim, np.float32)), env.action_high)
+    for a in random_actions(20, dim, seed=1):
+        expected = env.action_low + (a.astype(np.float64) + 1) / 2 * (env.action_high - env.action_low)
+        np.testing.assert_allclose(env.to_physical(a), expected, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(env.to_normalized(env.to_physical(a)), a, rtol=0, atol=1e-12)
+
+
+def test_info_params_are_the_executed_physical_action(env: bottlegym.BottlegymEnv) -> None:
+    env.reset(seed=0)
+    a = env.action_space.sample()
+    _, _, _, _, info = env.step(a)
+    np.testing.assert_array_equal(info["params"], env.to_physical(a))
+    assert info["params"].dtype == np.float64
+
+
+def test_infos_carry_outcome_and_poses(env_id: str, env: bottlegym.BottlegymEnv) -> None:
+    _, reset_info = env.reset(seed=0)
+    assert set(reset_info) == {"seed"} | POSE_KEYS[env_id]
+    _, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert STEP_KEYS[env_id] | POSE_KEYS[env_id] <= set(info)
+    for key in POSE_KEYS[env_id]:
+        assert info[key].shape == (6,) and info[key].dtype == np.float64, key
+        np.testing.assert_array_equal(info[key], reset_info[key])
+    assert isinstance(info["success"], bool)
+    assert terminated != truncated, "every step ends the episode, one way"
+    if env_id == "bottlegym/PegInHole-v0":
+        assert 0 <= info["max_force_n"] <= 150.0
+        assert info["crate_displacement_m"] >= 0
+    else:
+        assert 0 <= info["grasp_score"] <= 1
+        assert info["failure_cause"] in {"none", "missed", "tipped", "pushed_away", "slipped", "diverged"}
+        assert (info["failure_cause"] == "none") == info["success"]
+    assert reward == pytest.approx(float(info["success"])) or info.get("diverged")
+
+
+def test_the_paper_optimum_inserts_without_noise() -> None:
+    env = bottlegym.PegInHoleEnv(noise_model="none")
+    env.reset(seed=1)
+    _, reward, terminated, _, info = env.step(env.to_normalized([0.0035, math.radians(5)]))
+    assert terminated and info["success"] and reward == 1.0
+    np.testing.assert_allclose(info["params"], [0.0035, math.radians(5)], rtol=0, atol=1e-15)
+
+
+def test_reset_seed_is_the_rust_seed(env: bottlegym.BottlegymEnv) -> None:
+    """reset(seed=s) seeds the Rust environment with s: its episode k has seed derive_seed(s, k),
+    as in the `bottlegym episode --seed s` command line."""
+    _, info = env.reset(seed=7)
+    assert info["seed"] == bottlegym.derive_seed(7, 0)
+    env.step(env.action_space.sample())
+    _, info = env.reset()
+    assert info["seed"] == bottlegym.derive_seed(7, 1)
+
+
+def test_noise_model_none_makes_perception_exact(env_id: str) -> None:
+    env = gym.make(env_id, noise_model="none").unwrapped
+    _, info = env.reset(seed=5)
+    perceived_key = None
+    for key in POSE_KEYS[env_id]:
+        if key.startswith("perceived_"):
+            perceived_key = key
+            true_key = "true_" + key.removeprefix("perceived_")
+            np.testing.assert_allclose(info[perceived_key], info[true_key], rtol=0, atol=1e-12)
+    assert perceived_key is not None
+
+
+def test_noise_levels_and_config_overrides_reach_the_configuration() -> None:
+    env = bottlegym.PegInHoleEnv(
+        config={"reward": {"force_penalty": 0.5}},
+        noise={"hole": {"position_sigma_m": 0.002}},
+        noise_model="isotropic",
+    )
+    toml = env.config_toml
+    assert 'model = "isotropic"' in toml
+    assert "position_sigma_m = 0.002" in toml
+    assert "rotation_sigma_deg = 3.0" in toml, "a partial noise table keeps the other defaults"
+    assert "force_penalty = 0.5" in toml
+    same = bottlegym.PegInHoleEnv(
+        config='[reward]\nforce_penalty = 0.5\n[noise]\nmodel = "isotropic"\n[noise.hole]\nposition_sigma_m = 0.002\n'
+    )
+    assert same.config_toml == toml, "a TOML string and a dict configure alike"
+
+
+def test_noise_keywords_override_config() -> None:
+    env = bottlegym.PegInHoleEnv(config={"noise": {"model": "isotropic"}}, noise_model="none")
+    assert 'model = "none"' in env.config_toml
+
+
+def test_reset_options_reconfigure_until_other_options(env_id: str) -> None:
+    env = gym.make(env_id).unwrapped
+    assert 'model = "paper"' in env.config_toml
+    env.reset(seed=0, options={"noise_model": "none"})
+    assert 'model = "none"' in env.config_toml
+    env.reset()  # no options: the configuration stays
+    assert 'model = "none"' in env.config_toml
+    env.reset(options={})  # empty options: back to the constructor's configuration
+    assert 'model = "paper"' in env.config_toml
+
+
+def test_reset_options_with_a_seed_are_reproducible() -> None:
+    a = bottlegym.PegInHoleEnv()
+    b = bottlegym.PegInHoleEnv()
+    options = {"noise": {"hole": {"position_sigma_m": 0.001}}}
+    obs_a, info_a = a.reset(seed=11, options=options)
+    obs_b, info_b = b.reset(seed=11, options=options)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    assert info_a["seed"] == info_b["seed"] == bottlegym.derive_seed(11, 0)
+
+
+def test_every_step_terminates_and_needs_a_reset(env: bottlegym.BottlegymEnv) -> None:
+    env.reset(seed=0)
+    _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+    assert terminated or truncated
+    with pytest.raises(bottlegym.ResetNeeded, match="reset"):
+        env.step(env.action_space.sample())
+
+
+def test_lists_and_float64_arrays_are_accepted_as_actions(env_id: str, env: bottlegym.BottlegymEnv) -> None:
+    dim = ACT_DIM[env_id]
+    env.reset(seed=0)
+    _, _, _, _, info_list = env.step([0.0] * dim)
+    env.reset(seed=0)
+    _, _, _, _, info_f64 = env.step(np.zeros(dim, np.float64))
+    env.reset(seed=0)
+    _, _, _, _, info_int_list = env.step([0] * dim)
+    for info in (info_f64, info_int_list):
+        np.testing.assert_array_equal(info["params"], info_list["params"])
+        assert info["success"] == info_list["success"]
