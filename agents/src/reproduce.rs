@@ -711,6 +711,15 @@ fn markdown(r: &Report) -> String {
         pu.sweep_grasp_score_at_optimum,
         pu.causes
     ));
+    let met = pu.within_one_step.iter().all(|&b| b) && pih.within_one_step.iter().all(|&b| b);
+    s.push_str(if met {
+        "\n**Finding:** both optima are within one lattice step of the paper's in every coordinate.\n"
+    } else {
+        "\n**Finding:** the reproduction target (every coordinate of both optima within one lattice step of the \
+         paper's) is not met by this scene; the table shows the closest result. The README's \"What it finds\" \
+         section gives the physical reasons (a Peg-in-Hole that is forgiving once the rim clears the hole plane; a \
+         fork that lifts reliably from deep in the slot). It is a finding, not tuned away.\n"
+    });
     for w in &pih.warnings {
         s.push_str(&format!("\n**Warning:** {w}\n"));
     }
