@@ -84,7 +84,7 @@ use crate::env_api::{Env, Step};
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 use crate::math::{Iso, PoseRecord, Rot, Vec3, from_pose, tilt_between};
 use crate::noise::{FrameNoise, NoiseModel};
-use crate::rng::{derive_seed, episode_rng};
+use crate::rng::{EpisodeSeeds, episode_rng};
 use crate::scene::{SceneAssets, add_bottle, add_fork, add_table};
 use crate::scene_config::SceneConfig;
 use crate::sim_world::SimWorld;
@@ -423,8 +423,7 @@ pub struct PickUp {
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
-    seed_base: u64,
-    next_index: u64,
+    seeds: EpisodeSeeds,
     episode: Option<Episode>,
 }
 
@@ -462,8 +461,7 @@ impl PickUp {
             handles,
             bottle_rest,
             pipeline: PhysicsPipeline::new(),
-            seed_base: 0,
-            next_index: 0,
+            seeds: EpisodeSeeds::default(),
             episode: None,
         })
     }
@@ -666,12 +664,7 @@ impl Env for PickUp {
     type StepInfo = PickUpInfo;
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, PickUpPerception)> {
-        if let Some(s) = seed {
-            self.seed_base = s;
-            self.next_index = 0;
-        }
-        let episode_seed = derive_seed(self.seed_base, self.next_index);
-        self.next_index += 1;
+        let episode_seed = self.seeds.next(seed);
         let ep = self.draw_episode(episode_seed);
         let out = (ep.observation.clone(), ep.perception.clone());
         self.episode = Some(ep);

@@ -19,6 +19,27 @@ pub fn episode_rng(seed: u64) -> EpisodeRng {
     Pcg64Mcg::seed_from_u64(splitmix64(seed))
 }
 
+/// The episode seeds of an environment with gymnasium's reset semantics: `next(Some(s))` reseeds
+/// (episode 0 of base `s`), `next(None)` moves on to the next episode of the current base. The base
+/// is 0 until the first seed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EpisodeSeeds {
+    base: u64,
+    next_index: u64,
+}
+
+impl EpisodeSeeds {
+    /// The seed of the episode a `reset(seed)` starts.
+    pub fn next(&mut self, seed: Option<u64>) -> u64 {
+        if let Some(s) = seed {
+            *self = Self { base: s, next_index: 0 };
+        }
+        let episode_seed = derive_seed(self.base, self.next_index);
+        self.next_index += 1;
+        episode_seed
+    }
+}
+
 fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
