@@ -680,10 +680,7 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
     // rest. The crate never sleeps: a body woken from sleep in rapier 0.36 falls freely for one
     // step (0.1 mm) before its resting contacts return, which would show up as a crate
     // displacement; staying awake costs 4 % per step.
-    let mut pipeline = PhysicsPipeline::new();
-    for _ in 0..(0.25 / cfg.physics.dt_s).ceil() as usize {
-        world.step(&mut pipeline);
-    }
+    world.settle(0.25);
     (
         world,
         Handles {

@@ -722,9 +722,6 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
     add_table(&mut world, assets);
     let (bottle, _) = add_bottle(&mut world, assets, &Iso::identity());
     let (gripper, _) = add_fork(&mut world, assets, &Iso::translation(0.0, 0.0, 1.0));
-    let mut pipeline = PhysicsPipeline::new();
-    for _ in 0..(0.25 / cfg.physics.dt_s).ceil() as usize {
-        world.step(&mut pipeline);
-    }
+    world.settle(0.25);
     (world, Handles { bottle, gripper })
 }

@@ -144,6 +144,15 @@ impl SimWorld {
         Drive { steps, diverged: false }
     }
 
+    /// Steps the world for `seconds` (rounded up to whole steps) with a fresh pipeline, so that a
+    /// template world starts its episodes from bodies at rest.
+    pub fn settle(&mut self, seconds: f64) {
+        let mut pipeline = PhysicsPipeline::new();
+        for _ in 0..(seconds / self.params.dt).ceil() as usize {
+            self.step(&mut pipeline);
+        }
+    }
+
     /// Places a kinematic body at `pose` before the first step, with no velocity implied.
     pub fn place_kinematic(&mut self, body: RigidBodyHandle, pose: &crate::math::Iso) {
         let rb = &mut self.bodies[body];
