@@ -6,8 +6,10 @@
 #![forbid(unsafe_code)]
 
 pub mod cli_table;
+pub mod evaluate;
 pub mod figures;
 pub mod kde;
 pub mod kde_agent;
 pub mod reproduce;
 pub mod sweep;
+pub mod task;

@@ -227,7 +227,7 @@ pub struct SetSummary {
 }
 
 impl SetSummary {
-    fn from_records(index: usize, params: Vec<f64>, records: &[EpisodeRecord]) -> Self {
+    pub(crate) fn from_records(index: usize, params: Vec<f64>, records: &[EpisodeRecord]) -> Self {
         let n = records.len() as f64;
         let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| records.iter().map(f).sum::<f64>() / n;
         let mut causes = [0u32; 6];

@@ -193,15 +193,16 @@ impl From<EnvError> for Failure {
 
 /// Runs `f`, turning a panic into [`Failure::Panic`] so that it never unwinds into Python.
 pub fn guarded<T>(f: impl FnOnce() -> Result<T, EnvError>) -> Result<T, Failure> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(result) => result.map_err(Failure::Env),
-        Err(payload) => {
-            let message = payload
-                .downcast_ref::<&str>()
-                .map(|s| (*s).to_owned())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic payload".to_owned());
-            Err(Failure::Panic(message))
-        }
-    }
+    catch_panic(f).map_err(Failure::Panic)?.map_err(Failure::Env)
+}
+
+/// Runs `f`, returning a panic's message instead of unwinding.
+pub fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic payload".to_owned())
+    })
 }

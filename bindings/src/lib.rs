@@ -7,6 +7,7 @@
 //!
 //! | module | what it holds |
 //! |---|---|
+//! | [`agents`] | sweeps, the KDE grid search and evaluations (`bottlegym-agents`) |
 //! | [`errors`] | the exception classes and the Rust → Python error mapping |
 //! | [`conv`] | numpy in and out, normalized ↔ physical actions |
 //! | [`config`] | configuration layers (dicts, TOML strings) merged into one TOML document |
@@ -15,6 +16,7 @@
 //! | [`env`] | `NativeEnv` |
 //! | [`vector`] | `NativeVectorEnv` |
 
+pub mod agents;
 pub mod config;
 pub mod conv;
 pub mod env;
@@ -71,6 +73,9 @@ mod _bottlegym {
 
     #[pymodule_export]
     use super::{_check_panic_guard, derive_seed, env_names};
+
+    #[pymodule_export]
+    use crate::agents::{evaluate, grid_search, task_names, task_parameter_names};
 
     #[pymodule_export]
     use crate::env::NativeEnv;

@@ -33,3 +33,28 @@ def test_example_runs_in_reduced_mode(script: str, tmp_path: pathlib.Path) -> No
     trained, random, episodes = float(match[1]), float(match[2]), int(match[3])
     assert episodes == 100 and 0.0 <= random <= 1.0 and 0.0 <= trained <= 1.0
     assert model.exists()
+
+
+#: The last line of examples/compare_with_kde.py.
+COMPARE_LINE = re.compile(
+    r"^kde success rate (\d\.\d\d) vs ppo (\d\.\d\d) vs random (\d\.\d\d) over (\d+) episodes$"
+)
+
+
+def test_compare_with_kde_runs_in_reduced_mode(tmp_path: pathlib.Path) -> None:
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / "compare_with_kde.py"), "--quick"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    assert lines[0].startswith("KDE grid search: 70 episodes"), lines[0]
+    match = COMPARE_LINE.match(lines[-1])
+    assert match, lines[-1]
+    assert int(match[4]) == 50
+    # The smoke grid's KDE optimum inserts reliably; random actions often miss.
+    assert float(match[1]) >= 0.9 and float(match[1]) > float(match[3])

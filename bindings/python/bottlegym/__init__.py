@@ -9,7 +9,8 @@ whole parameterised action per step on rapier3d physics with the paper's percept
 * ``bottlegym/PickUp-v0`` (``PickUpEnv``, ``PickUpVectorEnv``),
 
 each with an ``entry_point`` for ``gymnasium.make`` and a native ``vector_entry_point`` for
-``gymnasium.make_vec``. ``bottlegym.sb3`` adapts the vector environments to stable-baselines3.
+``gymnasium.make_vec``. ``bottlegym.sb3`` adapts the vector environments to stable-baselines3;
+``bottlegym.agents`` runs the paper's KDE grid search, sweeps and held-out evaluations.
 """
 
 from bottlegym._bottlegym import (
@@ -22,6 +23,7 @@ from bottlegym._bottlegym import (
     __version__,
     derive_seed,
 )
+from bottlegym import agents
 from bottlegym.envs import BottlegymEnv, PegInHoleEnv, PickUpEnv
 from bottlegym.registration import ENV_IDS, register_envs
 from bottlegym.vector import BottlegymVectorEnv, PegInHoleVectorEnv, PickUpVectorEnv

@@ -24,6 +24,10 @@ __all__ = [
     "_check_panic_guard",
     "derive_seed",
     "env_names",
+    "evaluate",
+    "grid_search",
+    "task_names",
+    "task_parameter_names",
 ]
 
 __version__: str
@@ -54,6 +58,35 @@ def derive_seed(base: int, index: int) -> int:
 
 def env_names() -> list[str]:
     """The names of the native environments, e.g. ``PegInHole``."""
+
+def task_names() -> list[str]:
+    """The task names of the agents, e.g. ``peg_in_hole``."""
+
+def task_parameter_names(task: str) -> list[str]:
+    """The parameter names of ``task``, SI units, in the order sweeps and evaluations use."""
+
+def grid_search(
+    task: str,
+    grid: str | Mapping[str, tuple[float, float, float]],
+    repetitions: int | None = None,
+    seed: int = 0,
+    config: Sequence[_Layer] | None = None,
+    threads: int = 0,
+    results_path: str | None = None,
+    progress: bool = False,
+    kde: bool = True,
+) -> dict[str, Any]:
+    """Sweeps ``task`` over ``grid`` and, with ``kde``, runs the paper's KDE; a dict of arrays."""
+
+def evaluate(
+    task: str,
+    params: NDArray[np.float64],
+    episodes: int,
+    seed: int = 0,
+    config: Sequence[_Layer] | None = None,
+    threads: int = 0,
+) -> dict[str, Any]:
+    """Runs each row of ``params`` on the same ``episodes`` seeds; a dict of arrays."""
 
 def _check_panic_guard(message: str, threaded: bool = False) -> None:
     """For the tests: panics inside the guard of every environment call (raises InternalError)."""

@@ -30,7 +30,7 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 from bottlegym._bottlegym import ConfigError, derive_seed
 from bottlegym.vector import BottlegymVectorEnv
 
-__all__ = ["Sb3VecEnv", "evaluate", "make_sb3_vec_env"]
+__all__ = ["FixedAction", "Sb3VecEnv", "evaluate", "make_sb3_vec_env"]
 
 #: Step-info keys copied into each sub-environment's SB3 info dict (besides ``is_success``).
 INFO_KEYS = ("success", "max_force_n", "crate_displacement_m", "grasp_score", "failure_cause")
@@ -197,6 +197,24 @@ class Predictor(Protocol):
     ) -> tuple[np.ndarray, Any]:
         """The actions for a batch of observations."""
         ...
+
+
+class FixedAction:
+    """A ``Predictor`` that answers every observation with one action: a fixed parameter set,
+    such as the KDE agent's optimum, evaluated on the same episodes as a trained policy.
+
+    Args:
+        action: the normalized action (``env.to_normalized(physical)``).
+    """
+
+    def __init__(self, action: Any) -> None:
+        self.action = np.asarray(action, dtype=np.float32)
+
+    def predict(
+        self, observation: np.ndarray, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        """``action`` once per row of ``observation``."""
+        return np.tile(self.action, (len(observation), 1)), None
 
 
 def evaluate(

@@ -1,0 +1,156 @@
+//! Either environment as a sweep task, chosen by name at run time.
+//!
+//! The command line and the Python bindings name a task (`pick_up`, `peg_in_hole`) and hand over
+//! its configuration as TOML; [`AnyTask`] builds the task and runs sweeps, evaluations and the
+//! KDE grid search on it without the caller matching on the task kind.
+
+use std::path::Path;
+
+use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig};
+use serde::Serialize;
+
+use crate::evaluate::evaluate;
+use crate::kde::{KdeError, Lattice};
+use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
+use crate::reproduce::{Scale, lattices};
+use crate::sweep::{self, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+
+/// A task, chosen at run time.
+pub enum AnyTask {
+    /// Pick-Up, lattice axes `[h_pu_m, x_pu_m, phi_pu_rad]`.
+    PickUp(PickUpTask),
+    /// Peg-in-Hole, lattice axes `[x_pih_m, phi_pih_rad]`.
+    PegInHole(PegInHoleTask),
+}
+
+/// The KDE of either task.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum AnyKde {
+    /// Pick-Up's product-Gaussian KDE on the lattice.
+    PickUp(PickUpKde),
+    /// Peg-in-Hole's two diffusion KDEs and their product.
+    PegInHole(Box<PegInHoleKde>),
+}
+
+impl AnyKde {
+    /// The optimum, SI units, in lattice-axis order.
+    pub fn optimum(&self) -> Vec<f64> {
+        match self {
+            Self::PickUp(k) => k.optimum.to_vec(),
+            Self::PegInHole(k) => vec![k.optimum.x_pih_m, k.optimum.phi_pih_rad],
+        }
+    }
+}
+
+impl AnyTask {
+    /// The task names [`from_toml`](Self::from_toml) accepts.
+    pub const NAMES: [&'static str; 2] = ["pick_up", "peg_in_hole"];
+
+    /// Builds task `name` from its (partial) configuration TOML, validated by the environment.
+    ///
+    /// # Errors
+    /// [`EnvError::InvalidConfig`] for an unknown name (listing the known ones), the
+    /// configuration's own errors otherwise.
+    pub fn from_toml(name: &str, toml: &str) -> Result<Self, EnvError> {
+        match name {
+            "pick_up" => Ok(Self::PickUp(PickUpTask {
+                config: PickUpConfig::from_toml_str(toml)?,
+            })),
+            "peg_in_hole" => Ok(Self::PegInHole(PegInHoleTask {
+                config: PegInHoleConfig::from_toml_str(toml)?,
+            })),
+            _ => Err(EnvError::InvalidConfig {
+                field: "task".into(),
+                value: format!("{name:?}"),
+                expected: format!("one of {}", Self::NAMES.join(", ")),
+            }),
+        }
+    }
+
+    /// `pick_up` or `peg_in_hole`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::PickUp(t) => t.name(),
+            Self::PegInHole(t) => t.name(),
+        }
+    }
+
+    /// The parameter names in lattice-axis order, SI units (`phi_pu_rad`, not the CSV's degrees).
+    pub fn parameter_names(&self) -> &'static [&'static str] {
+        match self {
+            Self::PickUp(_) => &["h_pu_m", "x_pu_m", "phi_pu_rad"],
+            Self::PegInHole(_) => &["x_pih_m", "phi_pih_rad"],
+        }
+    }
+
+    /// The lattice and repetitions per set the reproduction uses at `scale` (`Full` is the
+    /// paper's).
+    pub fn lattice(&self, scale: Scale) -> (Lattice, u32) {
+        let (pu, pu_reps, pih, pih_reps) = lattices(scale);
+        match self {
+            Self::PickUp(_) => (pu, pu_reps),
+            Self::PegInHole(_) => (pih, pih_reps),
+        }
+    }
+
+    /// [`run_sweep`] on this task.
+    pub fn sweep(&self, lattice: &Lattice, spec: &SweepSpec, csv: Option<&Path>) -> sweep::Result<Vec<SetSummary>> {
+        match self {
+            Self::PickUp(t) => run_sweep(t, lattice, spec, csv),
+            Self::PegInHole(t) => run_sweep(t, lattice, spec, csv),
+        }
+    }
+
+    /// [`evaluate`] on this task.
+    pub fn evaluate(
+        &self,
+        params: &[Vec<f64>],
+        episodes: u32,
+        base_seed: u64,
+        threads: usize,
+    ) -> sweep::Result<Vec<SetSummary>> {
+        match self {
+            Self::PickUp(t) => evaluate(t, params, episodes, base_seed, threads),
+            Self::PegInHole(t) => evaluate(t, params, episodes, base_seed, threads),
+        }
+    }
+
+    /// The paper's KDE of this task over a finished sweep (`summaries` in lattice order).
+    pub fn kde(&self, lattice: &Lattice, summaries: &[SetSummary]) -> Result<AnyKde, KdeError> {
+        match self {
+            Self::PickUp(_) => pick_up_kde(lattice, summaries).map(AnyKde::PickUp),
+            Self::PegInHole(t) => {
+                peg_in_hole_kde(lattice, summaries, t.config.reward.force_cap_n).map(|k| AnyKde::PegInHole(Box::new(k)))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_an_unknown_name_lists_the_known_ones() {
+        for name in AnyTask::NAMES {
+            assert_eq!(AnyTask::from_toml(name, "").unwrap().name(), name);
+        }
+        let err = AnyTask::from_toml("pickup", "").err().unwrap().to_string();
+        assert!(err.contains("task") && err.contains("pick_up, peg_in_hole"), "{err}");
+    }
+
+    #[test]
+    fn parameter_names_are_the_action_space_names() {
+        use bottlegym_env::{Env, PegInHole, PickUp};
+        let pu = PickUp::new(Default::default()).unwrap();
+        let pih = PegInHole::new(Default::default()).unwrap();
+        assert_eq!(
+            AnyTask::from_toml("pick_up", "").unwrap().parameter_names(),
+            pu.action_space().names.as_slice()
+        );
+        assert_eq!(
+            AnyTask::from_toml("peg_in_hole", "").unwrap().parameter_names(),
+            pih.action_space().names.as_slice()
+        );
+    }
+}

@@ -1,0 +1,370 @@
+"""The paper's KDE grid-search agent, parameter sweeps and held-out evaluation, from Python.
+
+The work runs in Rust (``bottlegym-agents``) on all cores with the GIL released; results come
+back as numpy arrays. Parameters are physical, SI units, in the task's order:
+
+=============== ==================================== ===========================
+task            parameters                           paper optimum
+=============== ==================================== ===========================
+``pick_up``     ``h_pu_m``, ``x_pu_m``, ``phi_pu_rad`` 0.0025 m, -0.0275 m, -7.5°
+``peg_in_hole`` ``x_pih_m``, ``phi_pih_rad``           0.0035 m, 5°
+=============== ==================================== ===========================
+
+Example::
+
+    import bottlegym
+    from bottlegym.agents import KdeGridSearch, evaluate
+
+    result = KdeGridSearch(task="peg_in_hole", repetitions=5).run(seed=0)
+    print(result.optimum)                     # {'x_pih_m': ..., 'phi_pih_rad': ..., 'phi_pih_deg': ...}
+    held_out = evaluate("peg_in_hole", result.optimum_params, episodes=200, seed=1)
+    print(held_out.success_rate[0])
+
+    env = bottlegym.PegInHoleEnv()
+    env.reset(seed=0)
+    env.step(env.to_normalized(result.optimum_params))   # the optimum as a gymnasium action
+
+Seeds: episode ``r`` of grid point ``i`` is seeded ``derive_seed(seed, i * repetitions + r)``;
+an evaluation's episode ``e`` is seeded ``derive_seed(seed, e)`` for every parameter set (common
+random numbers). Results are identical whatever the thread count.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from os import PathLike
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bottlegym import _bottlegym
+from bottlegym._options import ConfigLike, check_seed, config_layers
+
+__all__ = [
+    "TASKS",
+    "EvaluationResult",
+    "GridLike",
+    "KdeGridResult",
+    "KdeGridSearch",
+    "SweepResult",
+    "evaluate",
+    "sweep",
+]
+
+#: The task names.
+TASKS: tuple[str, ...] = tuple(_bottlegym.task_names())
+
+#: A grid: ``"paper"`` (alias ``"full"``: the paper's lattices), ``"quick"``, ``"smoke"``, or a
+#: dict ``{parameter name: (min, max, step)}`` in SI units, both ends included.
+GridLike = str | Mapping[str, tuple[float, float, float]]
+
+
+def _check_count(name: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if not minimum <= int(value) < 2**32:
+        raise ValueError(f"{name} must be an int in [{minimum}, 2**32), got {value}")
+    return int(value)
+
+
+def _degrees(names: Sequence[str], values: Sequence[float]) -> dict[str, float]:
+    """``{name: value}``, and each angle again in degrees (``phi_pu_rad`` → ``phi_pu_deg``)."""
+    out = {n: float(v) for n, v in zip(names, values, strict=True)}
+    for n, v in zip(names, values, strict=True):
+        if n.endswith("_rad"):
+            out[n[: -len("_rad")] + "_deg"] = math.degrees(float(v))
+    return out
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """The statistics of every parameter set of a sweep, in grid order (the last parameter
+    varies fastest, as ``numpy.meshgrid(..., indexing="ij")``).
+
+    Attributes:
+        task: ``pick_up`` or ``peg_in_hole``.
+        parameter_names: the parameters, SI units, in column order of ``params``.
+        grid_shape: points per parameter; ``success_rate.reshape(grid_shape)`` is the map.
+        repetitions: noisy episodes per set.
+        params: ``(n_sets, n_params)`` parameter sets.
+        success_rate: ``(n_sets,)`` success rate S.
+        mean_grasp_score: ``(n_sets,)`` mean grasp score G, failures counting 0 (Pick-Up).
+        mean_max_force_n: ``(n_sets,)`` mean per-episode peak contact force (Peg-in-Hole).
+        mean_crate_displacement_m: ``(n_sets,)`` mean crate displacement (Peg-in-Hole).
+        failure_counts: ``(n_sets, len(failure_causes))`` episodes per outcome.
+        failure_causes: the outcome names of ``failure_counts``' columns (``none`` = success).
+        wall_time_s: wall time of the run.
+    """
+
+    task: str
+    parameter_names: list[str]
+    grid_shape: tuple[int, ...]
+    repetitions: int
+    params: NDArray[np.float64]
+    success_rate: NDArray[np.float64]
+    mean_grasp_score: NDArray[np.float64]
+    mean_max_force_n: NDArray[np.float64]
+    mean_crate_displacement_m: NDArray[np.float64]
+    failure_counts: NDArray[np.uint32]
+    failure_causes: list[str]
+    wall_time_s: float
+
+    @property
+    def episodes(self) -> int:
+        """Episodes simulated (sets × repetitions)."""
+        return int(self.params.shape[0]) * self.repetitions
+
+    @classmethod
+    def _fields_from(cls, raw: dict[str, Any]) -> dict[str, Any]:
+        return {
+            "task": raw["task"],
+            "parameter_names": list(raw["parameter_names"]),
+            "grid_shape": tuple(raw["grid_shape"]),
+            "repetitions": int(raw["repetitions"]),
+            "params": raw["params"],
+            "success_rate": raw["success_rate"],
+            "mean_grasp_score": raw["mean_grasp_score"],
+            "mean_max_force_n": raw["mean_max_force_n"],
+            "mean_crate_displacement_m": raw["mean_crate_displacement_m"],
+            "failure_counts": raw["failure_counts"],
+            "failure_causes": list(raw["failure_causes"]),
+            "wall_time_s": float(raw["wall_time_s"]),
+        }
+
+
+@dataclass(frozen=True)
+class KdeGridResult(SweepResult):
+    """A sweep and the paper's KDE over it.
+
+    Attributes:
+        optimum: the KDE optimum, ``{parameter: value}`` in SI units, angles also in degrees.
+        optimum_params: the same as an array in ``parameter_names`` order, ready for
+            ``env.to_normalized`` or :func:`evaluate`.
+        density: Pick-Up: the weighted product-Gaussian density at every grid point,
+            ``(n_sets,)`` (reshape with ``grid_shape``); Peg-in-Hole: the product of the success
+            and force densities on the ``(256, 256)`` mesh ``x_mesh`` × ``y_mesh`` (first axis
+            x_pih).
+        success_density: Peg-in-Hole's success-weighted density (``None`` for Pick-Up).
+        force_density: Peg-in-Hole's force-score-weighted density (``None`` for Pick-Up).
+        x_mesh, y_mesh: Peg-in-Hole's mesh, m and rad (``None`` for Pick-Up).
+        peaks: Peg-in-Hole's secondary peaks above 10 % of the optimum, highest first.
+        warnings: notes from the estimator, e.g. a bandwidth that collapsed.
+    """
+
+    optimum: dict[str, float] = field(default_factory=dict)
+    optimum_params: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    density: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    success_density: NDArray[np.float64] | None = None
+    force_density: NDArray[np.float64] | None = None
+    x_mesh: NDArray[np.float64] | None = None
+    y_mesh: NDArray[np.float64] | None = None
+    peaks: list[dict[str, float]] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    """Held-out statistics of given parameter sets, each run on the same episode seeds.
+
+    Attributes:
+        task: ``pick_up`` or ``peg_in_hole``.
+        parameter_names: the parameters, SI units.
+        episodes: episodes per set.
+        params: ``(n_sets, n_params)`` the sets evaluated.
+        success_rate, mean_grasp_score, mean_max_force_n, mean_crate_displacement_m,
+        failure_counts, failure_causes: as in :class:`SweepResult`.
+    """
+
+    task: str
+    parameter_names: list[str]
+    episodes: int
+    params: NDArray[np.float64]
+    success_rate: NDArray[np.float64]
+    mean_grasp_score: NDArray[np.float64]
+    mean_max_force_n: NDArray[np.float64]
+    mean_crate_displacement_m: NDArray[np.float64]
+    failure_counts: NDArray[np.uint32]
+    failure_causes: list[str]
+
+
+class KdeGridSearch:
+    """The paper's agent: sweep a grid of parameter sets under noise, smooth the success (and
+    force) maps by KDE, take the maximum (§4.1, §4.3).
+
+    Args:
+        task: ``"pick_up"`` or ``"peg_in_hole"``.
+        grid: ``"paper"`` (the paper's lattices: Pick-Up 17 × 25 × 37, Peg-in-Hole 13 × 46),
+            ``"quick"``, ``"smoke"``, or ``{parameter: (min, max, step)}`` in SI units.
+        repetitions: noisy episodes per set; ``None`` uses the grid's own (paper: 10 for
+            Pick-Up, 5 for Peg-in-Hole).
+        config: configuration overrides, as for the environments (dict or TOML string).
+        noise_model: ``"paper"``, ``"isotropic"`` or ``"none"``.
+        noise: partial ``noise`` table.
+        threads: worker threads, 0 for one per core. Results do not depend on it.
+        results_path: a CSV file the sweep streams its finished sets to; a rerun with the same
+            arguments resumes from it, and one with other arguments is refused.
+        progress: show a progress bar on stderr.
+
+    Raises:
+        ConfigError: an unknown task, grid, parameter or configuration field (on ``run``).
+    """
+
+    def __init__(
+        self,
+        task: str = "peg_in_hole",
+        *,
+        grid: GridLike = "paper",
+        repetitions: int | None = None,
+        config: ConfigLike | None = None,
+        noise_model: str | None = None,
+        noise: Mapping[str, Any] | None = None,
+        threads: int = 0,
+        results_path: str | PathLike[str] | None = None,
+        progress: bool = False,
+    ) -> None:
+        self.task = task
+        self.grid = grid
+        self.repetitions = None if repetitions is None else _check_count("repetitions", repetitions, 1)
+        self.threads = _check_count("threads", threads, 0)
+        self.results_path = results_path
+        self.progress = bool(progress)
+        self._layers = config_layers(config, noise_model, noise)
+
+    def run(self, seed: int = 0) -> KdeGridResult:
+        """Runs the sweep and the KDE; returns the result with the optimum.
+
+        Raises:
+            ConfigError: invalid arguments or configuration.
+            BottlegymError: the KDE failed (e.g. no set ever succeeded).
+            OSError: ``results_path`` cannot be written.
+        """
+        raw = _run_grid(self, seed, kde=True)
+        names = list(raw["parameter_names"])
+        optimum = np.asarray(raw["optimum"], dtype=np.float64)
+        return KdeGridResult(
+            **SweepResult._fields_from(raw),
+            optimum=_degrees(names, optimum),
+            optimum_params=optimum,
+            density=raw["density"],
+            success_density=raw.get("success_density"),
+            force_density=raw.get("force_density"),
+            x_mesh=raw.get("x_mesh"),
+            y_mesh=raw.get("y_mesh"),
+            peaks=[dict(p) for p in raw["peaks"]],
+            warnings=list(raw["warnings"]),
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"KdeGridSearch(task={self.task!r}, grid={self.grid!r}, "
+            f"repetitions={self.repetitions!r}, threads={self.threads})"
+        )
+
+
+def _run_grid(search: KdeGridSearch, seed: int, *, kde: bool) -> dict[str, Any]:
+    path = None if search.results_path is None else str(search.results_path)
+    raw: dict[str, Any] = _bottlegym.grid_search(
+        search.task,
+        search.grid,
+        repetitions=search.repetitions,
+        seed=check_seed(seed),
+        config=search._layers,
+        threads=search.threads,
+        results_path=path,
+        progress=search.progress,
+        kde=kde,
+    )
+    return raw
+
+
+def sweep(
+    task: str,
+    *,
+    grid: GridLike = "paper",
+    repetitions: int | None = None,
+    seed: int = 0,
+    config: ConfigLike | None = None,
+    noise_model: str | None = None,
+    noise: Mapping[str, Any] | None = None,
+    threads: int = 0,
+    results_path: str | PathLike[str] | None = None,
+    progress: bool = False,
+) -> SweepResult:
+    """Sweeps ``task`` over ``grid`` without the KDE (arguments as :class:`KdeGridSearch`)."""
+    search = KdeGridSearch(
+        task,
+        grid=grid,
+        repetitions=repetitions,
+        config=config,
+        noise_model=noise_model,
+        noise=noise,
+        threads=threads,
+        results_path=results_path,
+        progress=progress,
+    )
+    return SweepResult(**SweepResult._fields_from(_run_grid(search, seed, kde=False)))
+
+
+def evaluate(
+    task: str,
+    params: Any,
+    *,
+    episodes: int = 200,
+    seed: int = 0,
+    config: ConfigLike | None = None,
+    noise_model: str | None = None,
+    noise: Mapping[str, Any] | None = None,
+    threads: int = 0,
+) -> EvaluationResult:
+    """Runs each parameter set on the same ``episodes`` held-out episodes (common random numbers).
+
+    Args:
+        task: ``"pick_up"`` or ``"peg_in_hole"``.
+        params: one set ``(n_params,)`` or several ``(n_sets, n_params)``, SI units, in the
+            task's parameter order (a dict ``{name: value}`` is accepted for one set).
+        episodes: episodes per set.
+        seed: the base seed; episode ``e`` is seeded ``derive_seed(seed, e)`` for every set.
+        config, noise_model, noise: configuration overrides, as for the environments.
+        threads: worker threads, 0 for one per core.
+
+    Raises:
+        InvalidAction: a set of the wrong length, a NaN or a value outside the parameter range.
+        ConfigError: an unknown task or invalid configuration.
+    """
+    layers = config_layers(config, noise_model, noise)
+    if isinstance(params, Mapping):
+        names = _bottlegym.task_parameter_names(task)
+        missing = [n for n in names if n not in params]
+        unknown = [k for k in params if k not in names]
+        if missing or unknown:
+            raise ValueError(
+                f"params dict must give exactly {', '.join(names)}; missing {missing}, unknown {unknown}"
+            )
+        params = [params[n] for n in names]
+    array = np.asarray(params, dtype=np.float64)
+    if array.ndim == 1:
+        array = array[np.newaxis, :]
+    raw: dict[str, Any] = _bottlegym.evaluate(
+        task,
+        np.ascontiguousarray(array),
+        _check_count("episodes", episodes, 1),
+        seed=check_seed(seed),
+        config=layers,
+        threads=_check_count("threads", threads, 0),
+    )
+    return EvaluationResult(
+        task=raw["task"],
+        parameter_names=list(raw["parameter_names"]),
+        episodes=int(raw["episodes"]),
+        params=raw["params"],
+        success_rate=raw["success_rate"],
+        mean_grasp_score=raw["mean_grasp_score"],
+        mean_max_force_n=raw["mean_max_force_n"],
+        mean_crate_displacement_m=raw["mean_crate_displacement_m"],
+        failure_counts=raw["failure_counts"],
+        failure_causes=list(raw["failure_causes"]),
+    )
+

@@ -1,0 +1,384 @@
+//! The agents crate from Python: sweeps with the KDE grid search, and evaluation of parameter
+//! sets on common random numbers.
+//!
+//! The work (sweeps, evaluations, KDEs) is `bottlegym-agents`'; this module converts the
+//! arguments, runs it with the GIL released and a panic guard, and returns plain dicts of numpy
+//! arrays that `bottlegym.agents` wraps in typed results.
+
+use std::path::PathBuf;
+
+use bottlegym_agents::kde::{KdeError, Lattice};
+use bottlegym_agents::kde_agent::Peak;
+use bottlegym_agents::reproduce::Scale;
+use bottlegym_agents::sweep::{CAUSES, SetSummary, SweepError, SweepSpec};
+use bottlegym_agents::task::{AnyKde, AnyTask};
+use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::PyOSError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyMapping, PyString};
+
+use crate::config::merge_layers;
+use crate::conv::{matrix, shape_text, type_name, vector};
+use crate::env::unknown_env;
+use crate::envs::kind;
+use crate::errors::{bottlegym_error, catch_panic, config_error, internal_error, invalid_action, map_env_err, raise};
+
+/// The environment behind each task name.
+fn env_name(task: &str) -> Option<&'static str> {
+    match task {
+        "pick_up" => Some("PickUp"),
+        "peg_in_hole" => Some("PegInHole"),
+        _ => None,
+    }
+}
+
+/// Builds task `name` from configuration layers (as the environments' `config`).
+fn build_task(py: Python<'_>, name: &str, layers: Option<&Bound<'_, PyAny>>) -> PyResult<AnyTask> {
+    let env = env_name(name).ok_or_else(|| {
+        raise(
+            config_error(py),
+            format!(
+                "unknown task {name:?}: the tasks are {}",
+                AnyTask::NAMES.map(|n| format!("{n:?}")).join(", ")
+            ),
+        )
+    })?;
+    let kind = kind(env).ok_or_else(|| unknown_env(py, env))?;
+    let defaults = (kind.default_toml)().map_err(|e| map_env_err(py, e))?;
+    let toml = merge_layers(py, &defaults, layers)?;
+    AnyTask::from_toml(name, &toml).map_err(|e| map_env_err(py, e))
+}
+
+/// The lattice of `grid` (a scale name or a mapping parameter name → `(min, max, step)`) and the
+/// repetitions that go with it.
+fn lattice_of(py: Python<'_>, task: &AnyTask, grid: &Bound<'_, PyAny>) -> PyResult<(Lattice, u32)> {
+    let names = task.parameter_names();
+    if let Ok(text) = grid.cast::<PyString>() {
+        let scale = match &*text.to_cow()? {
+            "paper" | "full" => Scale::Full,
+            "quick" => Scale::Quick,
+            "smoke" => Scale::Smoke,
+            other => {
+                return Err(raise(
+                    config_error(py),
+                    format!(
+                        "grid {other:?} is not a grid: use \"paper\" (alias \"full\"), \"quick\", \"smoke\" or a \
+                         dict {{name: (min, max, step)}} over {}",
+                        names.join(", ")
+                    ),
+                ));
+            }
+        };
+        return Ok(task.lattice(scale));
+    }
+    let mapping = grid.cast::<PyMapping>().map_err(|_| {
+        raise(
+            config_error(py),
+            format!(
+                "grid must be a grid name or a dict {{name: (min, max, step)}}, got {}",
+                type_name(grid)
+            ),
+        )
+    })?;
+    let mut keys: Vec<String> = Vec::new();
+    for key in mapping.keys()?.iter() {
+        keys.push(key.extract().map_err(|_| {
+            raise(
+                config_error(py),
+                format!("grid keys must be parameter names, got {}", type_name(&key)),
+            )
+        })?);
+    }
+    if let Some(unknown) = keys.iter().find(|k| !names.contains(&k.as_str())) {
+        return Err(raise(
+            config_error(py),
+            format!(
+                "grid has unknown parameter {unknown:?}: the {} parameters are {} (SI units)",
+                task.name(),
+                names.join(", ")
+            ),
+        ));
+    }
+    let mut ranges = Vec::with_capacity(names.len());
+    for name in names {
+        let value = mapping.get_item(*name).map_err(|_| {
+            raise(
+                config_error(py),
+                format!(
+                    "grid is missing parameter {name:?}: give every one of {}",
+                    names.join(", ")
+                ),
+            )
+        })?;
+        let range: (f64, f64, f64) = value.extract().map_err(|_| {
+            raise(
+                config_error(py),
+                format!(
+                    "grid[{name:?}] must be a (min, max, step) tuple of numbers, got {}",
+                    value
+                        .repr()
+                        .map(|r| r.to_string())
+                        .unwrap_or_else(|_| type_name(&value))
+                ),
+            )
+        })?;
+        ranges.push(range);
+    }
+    let lattice = Lattice::from_ranges(&ranges)
+        .map_err(|e| raise(config_error(py), format!("grid over {}: {e}", names.join(", "))))?;
+    let (_, paper_repetitions) = task.lattice(Scale::Full);
+    Ok((lattice, paper_repetitions))
+}
+
+/// The Python exception of a sweep error.
+fn map_sweep_err(py: Python<'_>, err: SweepError) -> PyErr {
+    let message = err.to_string();
+    match err {
+        SweepError::Env(e) => map_env_err(py, e),
+        SweepError::Io { .. } => PyOSError::new_err(message),
+        SweepError::Mismatch { .. } | SweepError::InvalidArgument { .. } => raise(config_error(py), message),
+        _ => raise(bottlegym_error(py), message),
+    }
+}
+
+/// Runs `f` with the GIL released; a panic becomes `InternalError`.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| catch_panic(f)).map_err(|message| {
+        raise(
+            internal_error(py),
+            format!("internal error (a Rust panic): {message}; please report this"),
+        )
+    })
+}
+
+/// The per-set statistics as arrays, into `out`.
+fn write_summaries(
+    py: Python<'_>,
+    out: &Bound<'_, PyDict>,
+    summaries: &[SetSummary],
+    params: Vec<f64>,
+    dim: usize,
+) -> PyResult<()> {
+    let n = summaries.len();
+    let column = |f: fn(&SetSummary) -> f64| vector(py, summaries.iter().map(f).collect());
+    out.set_item("params", matrix(py, params, n, dim))?;
+    out.set_item(
+        "episodes_per_set",
+        vector(py, summaries.iter().map(|s| s.episodes).collect()),
+    )?;
+    out.set_item("success_rate", column(|s| s.success_rate))?;
+    out.set_item("mean_grasp_score", column(|s| s.mean_grasp_score))?;
+    out.set_item("mean_max_force_n", column(|s| s.mean_max_force_n))?;
+    out.set_item("mean_crate_displacement_m", column(|s| s.mean_crate_displacement_m))?;
+    out.set_item(
+        "failure_counts",
+        matrix(py, summaries.iter().flat_map(|s| s.causes).collect(), n, CAUSES.len()),
+    )?;
+    out.set_item("failure_causes", CAUSES.map(|c| c.as_str()).to_vec())?;
+    Ok(())
+}
+
+fn peak_dict<'py>(py: Python<'py>, peak: &Peak) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("x_pih_m", peak.x_pih_m)?;
+    d.set_item("phi_pih_rad", peak.phi_pih_rad)?;
+    d.set_item("relative_height", peak.relative_height)?;
+    Ok(d)
+}
+
+/// The KDE's surfaces and optimum, into `out`.
+fn write_kde(py: Python<'_>, out: &Bound<'_, PyDict>, kde: &AnyKde) -> PyResult<()> {
+    out.set_item("optimum", kde.optimum())?;
+    match kde {
+        AnyKde::PickUp(k) => {
+            out.set_item("density", vector(py, k.density.clone()))?;
+            out.set_item("weights", vector(py, k.weights.clone()))?;
+            out.set_item("optimum_index", k.optimum_index)?;
+            out.set_item("peaks", PyList::empty(py))?;
+            out.set_item("warnings", PyList::empty(py))?;
+        }
+        AnyKde::PegInHole(k) => {
+            let n = k.success.n;
+            out.set_item("success_density", matrix(py, k.success.density.clone(), n, n))?;
+            out.set_item("force_density", matrix(py, k.force.density.clone(), n, n))?;
+            out.set_item("density", matrix(py, k.product.clone(), n, n))?;
+            out.set_item("x_mesh", vector(py, k.success.x_mesh.clone()))?;
+            out.set_item("y_mesh", vector(py, k.success.y_mesh.clone()))?;
+            out.set_item("success_bandwidth", k.success.bandwidth.to_vec())?;
+            out.set_item("force_bandwidth", k.force.bandwidth.to_vec())?;
+            let peaks = PyList::empty(py);
+            for p in &k.peaks {
+                peaks.append(peak_dict(py, p)?)?;
+            }
+            out.set_item("peaks", peaks)?;
+            out.set_item("warnings", k.warnings.clone())?;
+        }
+    }
+    Ok(())
+}
+
+/// Sweeps `task` over `grid` (`"paper"`, `"quick"`, `"smoke"` or `{name: (min, max, step)}`, SI
+/// units) with `repetitions` noisy episodes per set (the paper's count when `None`) seeded from
+/// `seed`, and, with `kde`, runs the paper's KDE over the result. With `results_path`, results
+/// stream to that CSV and a rerun resumes it. Returns a dict of numpy arrays (see
+/// `bottlegym.agents`).
+#[pyfunction]
+#[pyo3(signature = (task, grid, repetitions = None, seed = 0, config = None, threads = 0, results_path = None, progress = false, kde = true))]
+#[allow(clippy::too_many_arguments)]
+pub fn grid_search<'py>(
+    py: Python<'py>,
+    task: &str,
+    grid: &Bound<'py, PyAny>,
+    repetitions: Option<u32>,
+    seed: u64,
+    config: Option<&Bound<'py, PyAny>>,
+    threads: usize,
+    results_path: Option<PathBuf>,
+    progress: bool,
+    kde: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let task = build_task(py, task, config)?;
+    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    let spec = SweepSpec {
+        repetitions: repetitions.unwrap_or(default_repetitions),
+        base_seed: seed,
+        threads,
+        progress,
+        stop_after: None,
+    };
+    let started = std::time::Instant::now();
+    let (summaries, estimate) = detached(py, || -> Result<_, Outcome> {
+        let summaries = task
+            .sweep(&lattice, &spec, results_path.as_deref())
+            .map_err(Outcome::Sweep)?;
+        let estimate = if kde {
+            Some(task.kde(&lattice, &summaries).map_err(Outcome::Kde)?)
+        } else {
+            None
+        };
+        Ok((summaries, estimate))
+    })?
+    .map_err(|e| e.into_pyerr(py, results_path.is_some()))?;
+    let out = PyDict::new(py);
+    out.set_item("task", task.name())?;
+    out.set_item("parameter_names", task.parameter_names().to_vec())?;
+    out.set_item("grid_shape", lattice.shape().to_vec())?;
+    out.set_item("repetitions", spec.repetitions)?;
+    let params: Vec<f64> = (0..lattice.len()).flat_map(|i| lattice.point(i)).collect();
+    write_summaries(py, &out, &summaries, params, lattice.dim())?;
+    if let Some(estimate) = &estimate {
+        write_kde(py, &out, estimate)?;
+    }
+    out.set_item("wall_time_s", started.elapsed().as_secs_f64())?;
+    Ok(out)
+}
+
+/// Why a grid search failed.
+enum Outcome {
+    Sweep(SweepError),
+    Kde(KdeError),
+}
+
+impl Outcome {
+    fn into_pyerr(self, py: Python<'_>, saved: bool) -> PyErr {
+        match self {
+            Self::Sweep(e) => map_sweep_err(py, e),
+            Self::Kde(e) => raise(
+                bottlegym_error(py),
+                format!(
+                    "the sweep finished but its KDE failed: {e}{}",
+                    if saved {
+                        " (the sweep's results are in results_path; a rerun reads them back)"
+                    } else {
+                        " (run with kde=False to get the sweep's results)"
+                    }
+                ),
+            ),
+        }
+    }
+}
+
+/// Runs each row of `params` (`(n_sets, n_params)` float64, SI units, the task's parameter
+/// order) on the same `episodes` seeds drawn from `seed` (common random numbers) and returns the
+/// per-set statistics as a dict of numpy arrays (see `bottlegym.agents.evaluate`).
+#[pyfunction]
+#[pyo3(signature = (task, params, episodes, seed = 0, config = None, threads = 0))]
+pub fn evaluate<'py>(
+    py: Python<'py>,
+    task: &str,
+    params: &Bound<'py, PyAny>,
+    episodes: u32,
+    seed: u64,
+    config: Option<&Bound<'py, PyAny>>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let task = build_task(py, task, config)?;
+    let names = task.parameter_names();
+    let sets = parameter_sets(params, names)?;
+    let summaries =
+        detached(py, || task.evaluate(&sets, episodes, seed, threads))?.map_err(|e| map_sweep_err(py, e))?;
+    let out = PyDict::new(py);
+    out.set_item("task", task.name())?;
+    out.set_item("parameter_names", names.to_vec())?;
+    out.set_item("episodes", episodes)?;
+    let flat = sets.concat();
+    write_summaries(py, &out, &summaries, flat, names.len())?;
+    Ok(out)
+}
+
+/// The rows of a `(n, dim)` float64 array, checked finite.
+fn parameter_sets(obj: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<Vec<Vec<f64>>> {
+    let py = obj.py();
+    let dim = names.len();
+    let array = obj.cast::<PyUntypedArray>().map_err(|_| {
+        raise(
+            config_error(py),
+            format!("params must be a numpy array, got {}", type_name(obj)),
+        )
+    })?;
+    let shape = array.shape();
+    if shape.len() != 2 || shape[1] != dim || array.dtype().kind() != b'f' {
+        return Err(raise(
+            invalid_action(py),
+            format!(
+                "params must be a float array of shape (n_sets, {dim}) [{}], got {} {}",
+                names.join(", "),
+                array.dtype().str()?,
+                shape_text(shape)
+            ),
+        ));
+    }
+    let converted = array.call_method1("astype", ("float64",))?;
+    let values: Vec<f64> = converted
+        .cast::<PyArrayDyn<f64>>()?
+        .readonly()
+        .as_array()
+        .iter()
+        .copied()
+        .collect();
+    if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+        return Err(raise(
+            invalid_action(py),
+            format!(
+                "params[{}, {}] ({}) = {} must be finite",
+                k / dim,
+                k % dim,
+                names[k % dim],
+                values[k]
+            ),
+        ));
+    }
+    Ok(values.chunks(dim).map(<[f64]>::to_vec).collect())
+}
+
+/// The task names, e.g. `peg_in_hole`.
+#[pyfunction]
+pub fn task_names() -> Vec<&'static str> {
+    AnyTask::NAMES.to_vec()
+}
+
+/// The parameter names of `task`, SI units, in the order sweeps and evaluations use.
+#[pyfunction]
+pub fn task_parameter_names(py: Python<'_>, task: &str) -> PyResult<Vec<&'static str>> {
+    Ok(build_task(py, task, None)?.parameter_names().to_vec())
+}
