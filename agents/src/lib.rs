@@ -1,7 +1,8 @@
 //! # bottlegym-agents
 //!
-//! Parameter sweeps, KDE estimators, the KDE grid-search agent and the `bottlegym` command line,
-//! on top of the environments of `bottlegym-env`.
+//! Parameter sweeps, KDE estimators, the KDE grid-search agent, the online KDE learner with
+//! action elimination ([`online_kde`], after Sørensen et al. 2016) and the `bottlegym` command
+//! line, on top of the environments of `bottlegym-env`.
 
 #![forbid(unsafe_code)]
 
@@ -9,5 +10,6 @@ pub mod cli_table;
 pub mod figures;
 pub mod kde;
 pub mod kde_agent;
+pub mod online_kde;
 pub mod reproduce;
 pub mod sweep;
