@@ -1,7 +1,8 @@
 //! # bottlegym-agents
 //!
-//! Parameter sweeps, KDE estimators, the KDE grid-search agent and the `bottlegym` command line,
-//! on top of the environments of `bottlegym-env`.
+//! Parameter sweeps, KDE estimators, the KDE grid-search agent, the online KDE learner with
+//! action elimination ([`online_kde`], after Sørensen et al. 2016) and the `bottlegym` command
+//! line, on top of the environments of `bottlegym-env`.
 
 #![forbid(unsafe_code)]
 
@@ -10,6 +11,7 @@ pub mod evaluate;
 pub mod figures;
 pub mod kde;
 pub mod kde_agent;
+pub mod online_kde;
 pub mod reproduce;
 pub mod sweep;
 pub mod task;
