@@ -47,36 +47,15 @@ pub fn evaluate<T: SweepTask>(
             expected: "must be at least 1",
         });
     }
-    let dim = task.parameter_columns().len();
-    if let Some(bad) = params.iter().position(|p| p.len() != dim) {
-        return Err(SweepError::InvalidArgument {
-            field: "params",
-            value: format!("set {bad} has {} values", params[bad].len()),
-            expected: "every parameter set needs one value per parameter of the task",
-        });
-    }
-    task.make_env()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| SweepError::Threads {
-            threads,
-            reason: e.to_string(),
-        })?;
+    check_lengths(task, params)?;
     let per_set = episodes as usize;
-    let records: Vec<EpisodeRecord> = pool.install(|| {
-        (0..params.len() * per_set)
-            .into_par_iter()
-            .map_init(
-                || task.make_env(),
-                |env, k| -> Result<EpisodeRecord> {
-                    let env = env.as_mut().map_err(|e| SweepError::Env(e.clone()))?;
-                    let (set, episode) = (k / per_set, k % per_set);
-                    Ok(task.run_episode(env, &params[set], derive_seed(base_seed, episode as u64))?)
-                },
-            )
-            .collect::<Result<Vec<_>>>()
-    })?;
+    let seeds: Vec<u64> = (0..per_set as u64).map(|e| derive_seed(base_seed, e)).collect();
+    let rows: Vec<&[f64]> = params
+        .iter()
+        .flat_map(|p| std::iter::repeat_n(p.as_slice(), per_set))
+        .collect();
+    let all_seeds: Vec<u64> = params.iter().flat_map(|_| seeds.iter().copied()).collect();
+    let records = run_episodes(task, &rows, &all_seeds, threads)?;
     Ok(params
         .iter()
         .zip(records.chunks(per_set))
@@ -86,6 +65,63 @@ pub fn evaluate<T: SweepTask>(
             SetSummary::from_records(i, columns, recs)
         })
         .collect())
+}
+
+/// Runs one episode per row: `params[k]` (SI units, lattice-axis order) seeded `seeds[k]`. The
+/// training-episode oracle of online learners; the records come back in row order and do not
+/// depend on the thread count (`0`: one worker per core).
+///
+/// # Errors
+/// [`SweepError::InvalidArgument`] when the lengths differ or a row has the wrong length, the
+/// environment's error for a value outside its action range.
+pub fn run_episodes<T: SweepTask, P: AsRef<[f64]> + Sync>(
+    task: &T,
+    params: &[P],
+    seeds: &[u64],
+    threads: usize,
+) -> Result<Vec<EpisodeRecord>> {
+    if params.len() != seeds.len() {
+        return Err(SweepError::InvalidArgument {
+            field: "seeds",
+            value: format!("{} seeds for {} parameter sets", seeds.len(), params.len()),
+            expected: "must give one seed per parameter set",
+        });
+    }
+    check_lengths(task, params)?;
+    task.make_env()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| SweepError::Threads {
+            threads,
+            reason: e.to_string(),
+        })?;
+    pool.install(|| {
+        params
+            .par_iter()
+            .zip(seeds)
+            .map_init(
+                || task.make_env(),
+                |env, (p, &seed)| -> Result<EpisodeRecord> {
+                    let env = env.as_mut().map_err(|e| SweepError::Env(e.clone()))?;
+                    Ok(task.run_episode(env, p.as_ref(), seed)?)
+                },
+            )
+            .collect()
+    })
+}
+
+/// Every parameter set has one value per parameter of the task.
+fn check_lengths<T: SweepTask, P: AsRef<[f64]>>(task: &T, params: &[P]) -> Result<()> {
+    let dim = task.parameter_columns().len();
+    match params.iter().position(|p| p.as_ref().len() != dim) {
+        Some(bad) => Err(SweepError::InvalidArgument {
+            field: "params",
+            value: format!("set {bad} has {} values", params[bad].as_ref().len()),
+            expected: "every parameter set needs one value per parameter of the task",
+        }),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]
@@ -113,6 +149,28 @@ mod tests {
         let alone = evaluate(&task, &sets()[2..], 3, 11, 2).unwrap();
         assert_eq!(alone[0].success_rate, one[2].success_rate);
         assert_eq!(alone[0].mean_grasp_score, one[2].mean_grasp_score);
+    }
+
+    #[test]
+    fn run_episodes_gives_each_row_its_own_seed() {
+        let task = PickUpTask {
+            config: Default::default(),
+        };
+        let s = sets();
+        let rows = [&s[0], &s[0], &s[2]];
+        let seeds = [derive_seed(3, 0), derive_seed(3, 1), derive_seed(3, 0)];
+        let records = run_episodes(&task, &rows, &seeds, 2).unwrap();
+        // evaluate runs set 0 on seeds derive_seed(3, 0..2): the first two rows.
+        let summaries = evaluate(&task, &s[..1], 2, 3, 1).unwrap();
+        assert_eq!(
+            summaries[0].mean_grasp_score,
+            (records[0].grasp_score + records[1].grasp_score) / 2.0
+        );
+        // A row alone meets the same episode as in company.
+        let alone = run_episodes(&task, &[&s[2]], &[derive_seed(3, 0)], 1).unwrap();
+        assert_eq!(alone[0], records[2]);
+        let err = run_episodes(&task, &rows, &[1], 1).unwrap_err().to_string();
+        assert!(err.contains("1 seeds for 3 parameter sets"), "{err}");
     }
 
     #[test]

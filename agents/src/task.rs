@@ -9,11 +9,11 @@ use std::path::Path;
 use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig};
 use serde::Serialize;
 
-use crate::evaluate::evaluate;
+use crate::evaluate::{evaluate, run_episodes};
 use crate::kde::{KdeError, Lattice};
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::reproduce::{Scale, lattices};
-use crate::sweep::{self, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+use crate::sweep::{self, EpisodeRecord, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
 
 /// A task, chosen at run time.
 pub enum AnyTask {
@@ -112,6 +112,19 @@ impl AnyTask {
         match self {
             Self::PickUp(t) => evaluate(t, params, episodes, base_seed, threads),
             Self::PegInHole(t) => evaluate(t, params, episodes, base_seed, threads),
+        }
+    }
+
+    /// [`run_episodes`] on this task.
+    pub fn run_episodes<P: AsRef<[f64]> + Sync>(
+        &self,
+        params: &[P],
+        seeds: &[u64],
+        threads: usize,
+    ) -> sweep::Result<Vec<EpisodeRecord>> {
+        match self {
+            Self::PickUp(t) => run_episodes(t, params, seeds, threads),
+            Self::PegInHole(t) => run_episodes(t, params, seeds, threads),
         }
     }
 

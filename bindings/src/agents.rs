@@ -9,10 +9,13 @@ use std::path::PathBuf;
 
 use bottlegym_agents::kde::{KdeError, Lattice};
 use bottlegym_agents::kde_agent::Peak;
+use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 use bottlegym_agents::reproduce::Scale;
-use bottlegym_agents::sweep::{CAUSES, SetSummary, SweepError, SweepSpec};
+use bottlegym_agents::sweep::{CAUSES, EpisodeRecord, SetSummary, SweepError, SweepSpec};
 use bottlegym_agents::task::{AnyKde, AnyTask};
-use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping, PyString};
@@ -381,4 +384,190 @@ pub fn task_names() -> Vec<&'static str> {
 #[pyfunction]
 pub fn task_parameter_names(py: Python<'_>, task: &str) -> PyResult<Vec<&'static str>> {
     Ok(build_task(py, task, None)?.parameter_names().to_vec())
+}
+
+/// Runs one episode per row of `params` (`(n, n_params)` float64, SI units), row `k` seeded
+/// `seeds[k]`; returns per-episode arrays (see `bottlegym.agents.run_episodes`).
+#[pyfunction]
+#[pyo3(signature = (task, params, seeds, config = None, threads = 0))]
+pub fn run_episodes<'py>(
+    py: Python<'py>,
+    task: &str,
+    params: &Bound<'py, PyAny>,
+    seeds: Vec<u64>,
+    config: Option<&Bound<'py, PyAny>>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let task = build_task(py, task, config)?;
+    let sets = parameter_sets(params, task.parameter_names())?;
+    let records = detached(py, || task.run_episodes(&sets, &seeds, threads))?.map_err(|e| map_sweep_err(py, e))?;
+    let out = PyDict::new(py);
+    let column = |f: fn(&EpisodeRecord) -> f64| vector(py, records.iter().map(f).collect());
+    out.set_item("success", vector(py, records.iter().map(|r| r.success).collect()))?;
+    out.set_item("grasp_score", column(|r| r.grasp_score))?;
+    out.set_item("max_force_n", column(|r| r.max_force_n))?;
+    out.set_item("crate_displacement_m", column(|r| r.crate_displacement_m))?;
+    out.set_item(
+        "failure_cause",
+        records.iter().map(|r| r.failure.as_str()).collect::<Vec<_>>(),
+    )?;
+    Ok(out)
+}
+
+/// The online KDE learner with action elimination (Sørensen et al. 2016) over a task's grid;
+/// `bottlegym.agents.OnlineKde` wraps it.
+#[pyclass(module = "bottlegym._bottlegym")]
+pub struct NativeOnlineKde {
+    inner: OnlineKde,
+    names: Vec<&'static str>,
+}
+
+#[pymethods]
+impl NativeOnlineKde {
+    /// A learner over `grid` (as for `grid_search`) of `task`.
+    #[new]
+    #[pyo3(signature = (task, grid, bandwidth_steps = 1.0, confidence_z = 1.96, initial_samples = 1, seed = 0))]
+    fn new(
+        py: Python<'_>,
+        task: &str,
+        grid: &Bound<'_, PyAny>,
+        bandwidth_steps: f64,
+        confidence_z: f64,
+        initial_samples: u32,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let task = build_task(py, task, None)?;
+        let (lattice, _) = lattice_of(py, &task, grid)?;
+        let options = OnlineKdeOptions {
+            bandwidth_steps,
+            confidence_z,
+            initial_samples,
+            seed,
+        };
+        let inner = OnlineKde::new(lattice, options).map_err(|e| raise(config_error(py), e.to_string()))?;
+        Ok(Self {
+            inner,
+            names: task.parameter_names().to_vec(),
+        })
+    }
+
+    /// The next `n` grid indices to run.
+    fn ask<'py>(&mut self, py: Python<'py>, n: usize) -> Bound<'py, PyArray1<u64>> {
+        vector(py, self.inner.ask(n).into_iter().map(|i| i as u64).collect())
+    }
+
+    /// Reports the outcomes (each in [0, 1]) of episodes run at grid `indices`. All are checked
+    /// before any is applied, so a bad value leaves the learner unchanged.
+    fn tell(&mut self, py: Python<'_>, indices: Vec<u64>, outcomes: Vec<f64>) -> PyResult<()> {
+        if indices.len() != outcomes.len() {
+            return Err(raise(
+                config_error(py),
+                format!(
+                    "tell got {} indices and {} outcomes: give one outcome per index",
+                    indices.len(),
+                    outcomes.len()
+                ),
+            ));
+        }
+        let n = self.inner.lattice().len();
+        for (k, (&i, &o)) in indices.iter().zip(&outcomes).enumerate() {
+            if i as usize >= n {
+                return Err(raise(
+                    config_error(py),
+                    format!("indices[{k}] = {i} is outside the grid of {n} points"),
+                ));
+            }
+            if !(0.0..=1.0).contains(&o) {
+                return Err(raise(
+                    config_error(py),
+                    format!("outcomes[{k}] = {o} must be in [0, 1]"),
+                ));
+            }
+        }
+        for (&i, &o) in indices.iter().zip(&outcomes) {
+            self.inner
+                .tell(i as usize, o)
+                .map_err(|e| raise(config_error(py), e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// The parameters (SI units) of grid point `index`.
+    fn params<'py>(&self, py: Python<'py>, indices: Vec<u64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let lattice = self.inner.lattice();
+        let mut values = Vec::with_capacity(indices.len() * lattice.dim());
+        for (k, &i) in indices.iter().enumerate() {
+            if i as usize >= lattice.len() {
+                return Err(raise(
+                    config_error(py),
+                    format!("indices[{k}] = {i} is outside the grid of {} points", lattice.len()),
+                ));
+            }
+            values.extend(lattice.point(i as usize));
+        }
+        Ok(matrix(py, values, indices.len(), lattice.dim()))
+    }
+
+    /// The recommended grid index.
+    fn recommend(&self) -> usize {
+        self.inner.recommend()
+    }
+
+    /// The parameter names, SI units.
+    #[getter]
+    fn parameter_names(&self) -> Vec<&'static str> {
+        self.names.clone()
+    }
+
+    /// Points per parameter.
+    #[getter]
+    fn grid_shape(&self) -> Vec<usize> {
+        self.inner.lattice().shape().to_vec()
+    }
+
+    /// The kernel-smoothed mean outcome per grid point (NaN where no data is in reach).
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.mean())
+    }
+
+    /// The lower confidence bound per grid point.
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.lower())
+    }
+
+    /// The upper confidence bound per grid point.
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.inner.upper())
+    }
+
+    /// Which grid points are still alive (not eliminated).
+    #[getter]
+    fn alive<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        vector(py, self.inner.alive().to_vec())
+    }
+
+    /// How many grid points are alive.
+    #[getter]
+    fn n_alive(&self) -> usize {
+        self.inner.n_alive()
+    }
+
+    /// Outcomes told so far.
+    #[getter]
+    fn episodes(&self) -> u64 {
+        self.inner.episodes()
+    }
+
+    /// Outcomes told per grid point.
+    #[getter]
+    fn counts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        vector(py, self.inner.counts().to_vec())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("{:?}", self.inner)
+    }
 }

@@ -202,3 +202,54 @@ def test_a_grid_where_nothing_succeeds_says_why_the_kde_failed() -> None:
     far = {"x_pih_m": (0.03, 0.03, 0.005), "phi_pih_rad": (0.7, 0.78, 0.04)}
     with pytest.raises(bottlegym.BottlegymError, match="KDE failed"):
         agents.KdeGridSearch(task="peg_in_hole", grid=far, repetitions=1).run(seed=0)
+
+
+def test_run_episodes_seeds_each_row_and_matches_the_native_env() -> None:
+    params = np.array([[0.0035, np.radians(5)], [0.0035, np.radians(5)], [0.02, np.radians(-40)]])
+    seeds = [bottlegym.derive_seed(8, k) for k in range(3)]
+    batch = agents.run_episodes("peg_in_hole", params, seeds)
+    for k in range(3):
+        info = native_episodes("PegInHole", params[k], [seeds[k]])[0]
+        assert batch.success[k] == info["success"]
+        assert batch.max_force_n[k] == pytest.approx(info["max_force_n"], rel=1e-12)
+        assert batch.failure_cause[k] == ("none" if info["success"] else "missed")
+    with pytest.raises(bottlegym.ConfigError, match="2 seeds for 3 parameter sets"):
+        agents.run_episodes("peg_in_hole", params, seeds[:2])
+    with pytest.raises(bottlegym.ConfigError, match=r"seed must be in \[0, 2\*\*64\)"):
+        agents.run_episodes("peg_in_hole", params, [-1, 0, 0])
+
+
+def test_online_kde_finds_the_optimum_of_a_known_field_and_eliminates() -> None:
+    # An analytic success field on the paper's Peg-in-Hole grid, so the test knows the optimum.
+    learner = agents.OnlineKde("peg_in_hole", seed=2)
+    assert learner.grid_shape == (13, 46) and learner.n_alive == 598
+    rng = np.random.default_rng(0)
+    target = np.array([0.01, np.radians(9)])
+
+    def p_success(params: np.ndarray) -> np.ndarray:
+        z = (params - target) / [0.008, np.radians(12)]
+        return 0.95 * np.exp(-0.5 * (z**2).sum(axis=1))
+
+    for _ in range(40):
+        indices, params = learner.ask(64)
+        learner.tell(indices, rng.random(len(indices)) < p_success(params))
+    assert learner.episodes == 40 * 64
+    assert learner.n_alive < 598 / 4
+    best = learner.recommend()
+    assert abs(best[0] - target[0]) <= 0.005 + 1e-12 and abs(best[1] - target[1]) <= np.radians(4) + 1e-12
+    assert learner.alive.sum() == learner.n_alive and learner.counts.sum() == learner.episodes
+    assert np.all(learner.lower <= learner.upper)
+
+
+def test_online_kde_rejects_bad_tells_without_applying_any() -> None:
+    learner = agents.OnlineKde("pick_up", grid="smoke")
+    indices, _ = learner.ask(2)
+    with pytest.raises(bottlegym.ConfigError, match=r"outcomes\[1\] = 1.5 must be in \[0, 1\]"):
+        learner.tell(indices, [0.5, 1.5])
+    with pytest.raises(bottlegym.ConfigError, match="outside the grid of 175 points"):
+        learner.tell([175], [0.0])
+    with pytest.raises(bottlegym.ConfigError, match="2 indices and 1 outcomes"):
+        learner.tell(indices, [0.0])
+    assert learner.episodes == 0
+    with pytest.raises(bottlegym.ConfigError, match="confidence_z"):
+        agents.OnlineKde("peg_in_hole", confidence_z=-1.0)

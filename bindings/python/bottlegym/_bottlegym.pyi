@@ -18,6 +18,7 @@ __all__ = [
     "InvalidAction",
     "InvalidActionType",
     "NativeEnv",
+    "NativeOnlineKde",
     "NativeVectorEnv",
     "ResetNeeded",
     "__version__",
@@ -26,6 +27,7 @@ __all__ = [
     "env_names",
     "evaluate",
     "grid_search",
+    "run_episodes",
     "task_names",
     "task_parameter_names",
 ]
@@ -87,6 +89,64 @@ def evaluate(
     threads: int = 0,
 ) -> dict[str, Any]:
     """Runs each row of ``params`` on the same ``episodes`` seeds; a dict of arrays."""
+
+def run_episodes(
+    task: str,
+    params: NDArray[np.float64],
+    seeds: Sequence[int],
+    config: Sequence[_Layer] | None = None,
+    threads: int = 0,
+) -> dict[str, Any]:
+    """Runs one episode per row of ``params``, row ``k`` seeded ``seeds[k]``; a dict of arrays."""
+
+@final
+class NativeOnlineKde:
+    """The online KDE learner with action elimination (wrapped by ``bottlegym.agents.OnlineKde``)."""
+
+    def __new__(
+        cls,
+        task: str,
+        grid: str | Mapping[str, tuple[float, float, float]],
+        bandwidth_steps: float = 1.0,
+        confidence_z: float = 1.96,
+        initial_samples: int = 1,
+        seed: int = 0,
+    ) -> NativeOnlineKde: ...
+    def ask(self, n: int) -> NDArray[np.uint64]:
+        """The next ``n`` grid indices to run."""
+    def tell(self, indices: Sequence[int], outcomes: Sequence[float]) -> None:
+        """Reports the outcomes (each in [0, 1]) of episodes run at grid ``indices``."""
+    def params(self, indices: Sequence[int]) -> NDArray[np.float64]:
+        """The parameters (SI units) of grid points ``indices``, ``(n, n_params)``."""
+    def recommend(self) -> int:
+        """The recommended grid index."""
+    @property
+    def parameter_names(self) -> list[str]:
+        """The parameter names, SI units."""
+    @property
+    def grid_shape(self) -> list[int]:
+        """Points per parameter."""
+    @property
+    def mean(self) -> NDArray[np.float64]:
+        """The kernel-smoothed mean outcome per grid point."""
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """The lower confidence bound per grid point."""
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """The upper confidence bound per grid point."""
+    @property
+    def alive(self) -> NDArray[np.bool_]:
+        """Which grid points are still alive."""
+    @property
+    def n_alive(self) -> int:
+        """How many grid points are alive."""
+    @property
+    def episodes(self) -> int:
+        """Outcomes told so far."""
+    @property
+    def counts(self) -> NDArray[np.uint64]:
+        """Outcomes told per grid point."""
 
 def _check_panic_guard(message: str, threaded: bool = False) -> None:
     """For the tests: panics inside the guard of every environment call (raises InternalError)."""

@@ -45,12 +45,15 @@ from bottlegym._options import ConfigLike, check_seed, config_layers
 
 __all__ = [
     "TASKS",
+    "EpisodeBatch",
     "EvaluationResult",
     "GridLike",
     "KdeGridResult",
     "KdeGridSearch",
+    "OnlineKde",
     "SweepResult",
     "evaluate",
+    "run_episodes",
     "sweep",
 ]
 
@@ -335,21 +338,10 @@ def evaluate(
         ConfigError: an unknown task or invalid configuration.
     """
     layers = config_layers(config, noise_model, noise)
-    if isinstance(params, Mapping):
-        names = _bottlegym.task_parameter_names(task)
-        missing = [n for n in names if n not in params]
-        unknown = [k for k in params if k not in names]
-        if missing or unknown:
-            raise ValueError(
-                f"params dict must give exactly {', '.join(names)}; missing {missing}, unknown {unknown}"
-            )
-        params = [params[n] for n in names]
-    array = np.asarray(params, dtype=np.float64)
-    if array.ndim == 1:
-        array = array[np.newaxis, :]
+    array = _as_sets(task, params)
     raw: dict[str, Any] = _bottlegym.evaluate(
         task,
-        np.ascontiguousarray(array),
+        array,
         _check_count("episodes", episodes, 1),
         seed=check_seed(seed),
         config=layers,
@@ -368,3 +360,200 @@ def evaluate(
         failure_causes=list(raw["failure_causes"]),
     )
 
+
+
+@dataclass(frozen=True)
+class EpisodeBatch:
+    """One episode per parameter set, each with its own seed.
+
+    Attributes:
+        success: ``(n,)`` bool.
+        grasp_score: ``(n,)`` Pick-Up grasp score in [0, 1] (0 on failure and for Peg-in-Hole).
+        max_force_n: ``(n,)`` Peg-in-Hole peak contact force, capped (0 for Pick-Up).
+        crate_displacement_m: ``(n,)`` Peg-in-Hole crate displacement (0 for Pick-Up).
+        failure_cause: ``n`` outcome names (``none`` on success).
+    """
+
+    success: NDArray[np.bool_]
+    grasp_score: NDArray[np.float64]
+    max_force_n: NDArray[np.float64]
+    crate_displacement_m: NDArray[np.float64]
+    failure_cause: list[str]
+
+
+def _as_sets(task: str, params: Any) -> NDArray[np.float64]:
+    """``params`` as a C-ordered ``(n_sets, n_params)`` float64 array (a dict for one set)."""
+    if isinstance(params, Mapping):
+        names = _bottlegym.task_parameter_names(task)
+        missing = [n for n in names if n not in params]
+        unknown = [k for k in params if k not in names]
+        if missing or unknown:
+            raise ValueError(
+                f"params dict must give exactly {', '.join(names)}; missing {missing}, unknown {unknown}"
+            )
+        params = [params[n] for n in names]
+    array = np.asarray(params, dtype=np.float64)
+    if array.ndim == 1:
+        array = array[np.newaxis, :]
+    return np.ascontiguousarray(array)
+
+
+def run_episodes(
+    task: str,
+    params: Any,
+    seeds: Any,
+    *,
+    config: ConfigLike | None = None,
+    noise_model: str | None = None,
+    noise: Mapping[str, Any] | None = None,
+    threads: int = 0,
+) -> EpisodeBatch:
+    """Runs one episode per row of ``params`` (SI units), row ``k`` seeded ``seeds[k]``.
+
+    The training-episode oracle of an online learner: fresh seeds give fresh noise draws. Runs
+    in Rust on every core with the GIL released; the result does not depend on ``threads``.
+
+    Raises:
+        InvalidAction: a row of the wrong length, a NaN or a value outside the parameter range.
+        ConfigError: an unknown task, invalid configuration, or not one seed per row.
+    """
+    sets = _as_sets(task, params)
+    # A list of Python ints stays exact: numpy would turn seeds above 2**63 into floats.
+    values = seeds.reshape(-1).tolist() if isinstance(seeds, np.ndarray) else list(seeds)
+    seed_list = [check_seed(s) for s in values]
+    raw = _bottlegym.run_episodes(
+        task,
+        sets,
+        seed_list,
+        config=config_layers(config, noise_model, noise),
+        threads=_check_count("threads", threads, 0),
+    )
+    return EpisodeBatch(
+        success=raw["success"],
+        grasp_score=raw["grasp_score"],
+        max_force_n=raw["max_force_n"],
+        crate_displacement_m=raw["crate_displacement_m"],
+        failure_cause=list(raw["failure_cause"]),
+    )
+
+
+class OnlineKde:
+    """Online KDE learning with action elimination (Sørensen et al. 2016) over a task's grid.
+
+    Ask for grid points, run them, tell the outcomes; the learner smooths them with a Gaussian
+    kernel, keeps Wilson-score bounds on the kernel-weighted counts (WS-KDE) and eliminates the
+    points whose upper bound falls below the best lower bound. Outcomes are in [0, 1]: the success
+    (Peg-in-Hole) or the grasp score (Pick-Up).
+
+    Example::
+
+        learner = OnlineKde("peg_in_hole", seed=0)
+        for k in range(10):
+            indices, params = learner.ask(16)
+            seeds = [bottlegym.derive_seed(1, 16 * k + j) for j in range(16)]
+            outcomes = run_episodes("peg_in_hole", params, seeds).success
+            learner.tell(indices, outcomes)
+        learner.recommend()        # the parameters, SI units
+
+    Args:
+        task: ``"pick_up"`` or ``"peg_in_hole"``.
+        grid: as for :class:`KdeGridSearch` (default the paper's grid).
+        bandwidth_steps: the kernel's standard deviation per axis, in grid steps.
+        confidence_z: z of the bounds (2.576 eliminates fewer equally good points by chance).
+        initial_samples: outcomes every point gets before the first elimination.
+        seed: seed of the learner's own choices (the order of sampling).
+    """
+
+    def __init__(
+        self,
+        task: str = "peg_in_hole",
+        *,
+        grid: GridLike = "paper",
+        bandwidth_steps: float = 1.0,
+        confidence_z: float = 1.96,
+        initial_samples: int = 1,
+        seed: int = 0,
+    ) -> None:
+        self.task = task
+        self._native = _bottlegym.NativeOnlineKde(
+            task,
+            grid,
+            bandwidth_steps=float(bandwidth_steps),
+            confidence_z=float(confidence_z),
+            initial_samples=_check_count("initial_samples", initial_samples, 0),
+            seed=check_seed(seed),
+        )
+
+    def ask(self, n: int) -> tuple[NDArray[np.uint64], NDArray[np.float64]]:
+        """The next ``n`` grid points to run: their indices and parameters ``(n, n_params)``."""
+        indices = self._native.ask(_check_count("n", n, 0))
+        return indices, self._native.params(indices.tolist())
+
+    def tell(self, indices: Any, outcomes: Any) -> None:
+        """Reports outcomes in [0, 1] (bools count 0/1) of episodes run at grid ``indices``.
+
+        Raises:
+            ConfigError: lengths differ, an index is outside the grid or an outcome outside
+                [0, 1]; nothing is applied then.
+        """
+        index_list = [int(i) for i in np.asarray(indices).reshape(-1)]
+        if any(i < 0 for i in index_list):
+            raise _bottlegym.ConfigError(f"indices must be >= 0, got {min(index_list)}")
+        outcome_list = np.asarray(outcomes, dtype=np.float64).reshape(-1).tolist()
+        self._native.tell(index_list, outcome_list)
+
+    def recommend(self) -> NDArray[np.float64]:
+        """The recommended parameters (SI units): the surviving point of largest smoothed mean."""
+        return self._native.params([self._native.recommend()])[0]
+
+    def recommend_index(self) -> int:
+        """The grid index of :meth:`recommend`."""
+        return int(self._native.recommend())
+
+    @property
+    def parameter_names(self) -> list[str]:
+        """The parameters, SI units."""
+        return list(self._native.parameter_names)
+
+    @property
+    def grid_shape(self) -> tuple[int, ...]:
+        """Points per parameter."""
+        return tuple(self._native.grid_shape)
+
+    @property
+    def mean(self) -> NDArray[np.float64]:
+        """The kernel-smoothed mean outcome per grid point (NaN where no data is in reach)."""
+        return self._native.mean
+
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """The lower confidence bound per grid point."""
+        return self._native.lower
+
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """The upper confidence bound per grid point."""
+        return self._native.upper
+
+    @property
+    def alive(self) -> NDArray[np.bool_]:
+        """Which grid points survive."""
+        return self._native.alive
+
+    @property
+    def n_alive(self) -> int:
+        """How many grid points survive."""
+        return int(self._native.n_alive)
+
+    @property
+    def episodes(self) -> int:
+        """Outcomes told so far."""
+        return int(self._native.episodes)
+
+    @property
+    def counts(self) -> NDArray[np.uint64]:
+        """Outcomes told per grid point."""
+        return self._native.counts
+
+    def __repr__(self) -> str:
+        return f"OnlineKde({self.task!r}, {self._native!r})"
