@@ -57,7 +57,7 @@ fn build_task(py: Python<'_>, name: &str, layers: Option<&Bound<'_, PyAny>>) -> 
 fn lattice_of(py: Python<'_>, task: &AnyTask, grid: &Bound<'_, PyAny>) -> PyResult<(Lattice, u32)> {
     let names = task.parameter_names();
     if let Ok(text) = grid.cast::<PyString>() {
-        let scale = match &*text.to_cow()? {
+        let scale = match &*crate::config::utf8(text, "grid")? {
             "paper" | "full" => Scale::Full,
             "quick" => Scale::Quick,
             "smoke" => Scale::Smoke,

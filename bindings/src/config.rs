@@ -43,7 +43,7 @@ pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>
             continue;
         }
         let table = if let Ok(text) = layer.cast::<PyString>() {
-            let text = text.to_cow()?;
+            let text = utf8(text, "the configuration TOML")?;
             text.parse::<Table>()
                 .map_err(|e| raise(config_error(py), format!("could not parse the configuration TOML: {e}")))?
         } else if let Ok(mapping) = layer.cast::<PyMapping>() {
@@ -60,6 +60,20 @@ pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>
         raise(
             config_error(py),
             format!("could not write the configuration as TOML: {e}"),
+        )
+    })
+}
+
+/// The text of `s`, or a `ConfigError` naming `what` when it is not valid Unicode (a lone
+/// surrogate such as `"\ud800"` cannot be encoded as UTF-8).
+pub fn utf8<'a>(s: &'a Bound<'_, PyString>, what: &str) -> PyResult<std::borrow::Cow<'a, str>> {
+    s.to_cow().map_err(|e| {
+        raise(
+            config_error(s.py()),
+            format!(
+                "{what} is not valid text ({}): use plain Unicode without lone surrogates",
+                e.value(s.py())
+            ),
         )
     })
 }
@@ -92,7 +106,14 @@ fn mapping_to_table(mapping: &Bound<'_, PyMapping>, path: &str) -> PyResult<Tabl
                 ),
             )
         })?;
-        let key = key.to_cow()?.into_owned();
+        let key = utf8(
+            key,
+            &format!(
+                "a config key at {}",
+                if path.is_empty() { "the top level" } else { path }
+            ),
+        )?
+        .into_owned();
         let child = if path.is_empty() {
             key.clone()
         } else {
@@ -131,7 +152,7 @@ fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         return Ok(Value::Float(obj.extract()?));
     }
     if let Ok(s) = obj.cast::<PyString>() {
-        return Ok(Value::String(s.to_cow()?.into_owned()));
+        return Ok(Value::String(utf8(s, &format!("config field {path}"))?.into_owned()));
     }
     if let Ok(mapping) = obj.cast::<PyMapping>() {
         return Ok(Value::Table(mapping_to_table(mapping, path)?));

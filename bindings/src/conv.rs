@@ -82,7 +82,7 @@ pub fn to_physical(
                 let problem = if a.is_nan() {
                     "is NaN".to_owned()
                 } else {
-                    format!("= {a} is outside [-1, 1]")
+                    format!("= {} is outside [-1, 1]", bottlegym_env::short_number(a))
                 };
                 return Err(raise(
                     invalid_action(py),

@@ -8,7 +8,7 @@
 #[non_exhaustive]
 pub enum EnvError {
     /// An action component is NaN, infinite or outside its range.
-    #[error("invalid action: {field} = {value} is outside the accepted range {range}")]
+    #[error("invalid action: {field} = {} is outside the accepted range {range}", short_number(*value))]
     InvalidAction {
         /// The action component, e.g. `x_pih_m`.
         field: String,
@@ -51,6 +51,17 @@ pub enum EnvError {
 /// `Result` with [`EnvError`].
 pub type Result<T> = std::result::Result<T, EnvError>;
 
+/// `value` for a message: as Rust prints it, but in scientific notation when that would run to
+/// many digits (`1e300`, not 301 of them; `1e-12`, not `0.000000000001`).
+pub fn short_number(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_finite() && value != 0.0 && !(1e-4..1e6).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}
+
 /// Checks that `value` is finite and lies in `[lo, hi]`.
 pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
     if value.is_finite() && value >= lo && value <= hi {
@@ -58,7 +69,7 @@ pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(
     } else {
         Err(EnvError::InvalidConfig {
             field: field.to_owned(),
-            value: value.to_string(),
+            value: short_number(value),
             expected: format!("must be a finite number in [{lo}, {hi}]"),
         })
     }
@@ -71,7 +82,7 @@ pub(crate) fn check_positive(field: &str, value: f64, hi: f64) -> Result<()> {
     } else {
         Err(EnvError::InvalidConfig {
             field: field.to_owned(),
-            value: value.to_string(),
+            value: short_number(value),
             expected: format!("must be a finite number in (0, {hi}]"),
         })
     }
@@ -83,5 +94,20 @@ pub(crate) fn config_error(field: &str, value: impl ToString, expected: impl Int
         field: field.to_owned(),
         value: value.to_string(),
         expected: expected.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_numbers_stay_short() {
+        assert_eq!(short_number(1e300), "1e300");
+        assert_eq!(short_number(-2.5e-9), "-2.5e-9");
+        assert_eq!(short_number(0.0035), "0.0035");
+        assert_eq!(short_number(12345.5), "12345.5");
+        assert_eq!(short_number(f64::NAN), "NaN");
+        assert_eq!(short_number(f64::NEG_INFINITY), "-inf");
     }
 }

@@ -33,7 +33,7 @@ pub mod start_pose;
 pub mod trajectory;
 
 pub use env_api::{Env, Step};
-pub use error::{EnvError, Result};
+pub use error::{EnvError, Result, short_number};
 pub use noise::{FrameNoise, NoiseModel};
 pub use peg_in_hole::{PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome};
 pub use pick_up::{FailureCause, PickUp, PickUpConfig, PickUpInfo, PickUpOutcome};

@@ -9,6 +9,14 @@
 
 use crate::math::{Iso, Rot, Vec3};
 
+/// The slowest translation speed a motion accepts (`motion.speed_m_per_s`): slower, an episode
+/// would simulate minutes to days and a step would seem to hang.
+pub const MIN_SPEED_M_PER_S: f64 = 0.01;
+
+/// The slowest rotation speed a motion accepts (`motion.angular_speed_deg_per_s`), for the same
+/// reason.
+pub const MIN_ANGULAR_SPEED_DEG_PER_S: f64 = 1.0;
+
 /// The minimum-jerk profile on `τ ∈ [0, 1]` (clamped outside).
 pub fn min_jerk(tau: f64) -> f64 {
     let t = tau.clamp(0.0, 1.0);

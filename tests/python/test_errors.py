@@ -106,7 +106,7 @@ def test_unknown_reset_option_names_it_and_the_accepted_ones(env: bottlegym.Bott
         ({"config": 3}, "config must be a dict or a TOML string"),
         ({"config": {"noise": {"modle": "none"}}}, r"unknown field `modle`"),
         ({"config": {"reward": {"force_penalty": "high"}}}, r"force_penalty = \"high\"[\s\S]*invalid type: string"),
-        ({"config": {"motion": {"speed_m_per_s": -1.0}}}, r"motion.speed_m_per_s = -1: must be a finite number in \(0, 5\]"),
+        ({"config": {"motion": {"speed_m_per_s": -1.0}}}, r"motion.speed_m_per_s = -1: must be a finite number in \[0.01, 5\]"),
         ({"config": {"noise": {"hole": {"position_sigma_m": float("nan")}}}}, r"noise.hole.position_sigma_m = NaN"),
         ({"config": "[noise\nmodel = 'none'"}, "could not parse the configuration TOML"),
         ({"config": {1: 2}}, "config keys must be strings"),

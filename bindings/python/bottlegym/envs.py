@@ -111,6 +111,10 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             ConfigError: an unknown option, an invalid override or a seed outside
                 ``[0, 2**64)``.
         """
+        # Checked first: gymnasium's own check raises its generic Error, not our ConfigError,
+        # and refuses numpy integers.
+        if seed is not None:
+            seed = check_seed(seed)
         super().reset(seed=seed)
         layers = option_layers(options)
         if layers is not None and layers != self._option_layers:

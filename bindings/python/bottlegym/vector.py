@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeVectorEnv
 from bottlegym._options import (
+    RESET_OPTIONS,
     ConfigLike,
     as_action_array,
     check_seed,
@@ -150,7 +151,15 @@ class BottlegymVectorEnv(
         """
         reset_mask = None if options is None else options.get("reset_mask")
         layers = option_layers(options, extra=("reset_mask",))
-        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        if reset_mask is not None and not any(key in options for key in RESET_OPTIONS):
+            # A mask alone keeps the configuration in force (an empty layer list would mean
+            # "back to the constructor's configuration").
+            layers = None
+        if isinstance(seed, bool) or (
+            isinstance(seed, (list, tuple)) and any(isinstance(s, bool) for s in seed)
+        ):
+            raise ConfigError(f"seed must be an int or a list of ints, got bool in {seed!r}")
+        if isinstance(seed, (int, np.integer)):
             seed = check_seed(int(seed))
             super().reset(seed=seed)
         if layers is not None and layers != self._option_layers:
