@@ -255,6 +255,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         threads,
         progress: opts.progress,
         stop_after: None,
+        cancel: None,
     };
 
     let pu_task = PickUpTask {

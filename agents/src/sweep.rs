@@ -17,7 +17,8 @@
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, FailureCause, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
@@ -59,6 +60,19 @@ pub enum SweepError {
         value: String,
         /// What is accepted.
         expected: &'static str,
+    },
+    /// The sweep was cancelled through [`SweepSpec::cancel`] (e.g. Ctrl-C in Python).
+    #[error(
+        "the sweep was cancelled after {done} of {total} parameter sets{}",
+        if *saved { "; the finished sets are saved and a rerun with the same arguments resumes" } else { "" }
+    )]
+    Cancelled {
+        /// Sets finished, counting those of earlier runs.
+        done: usize,
+        /// Sets in the lattice.
+        total: usize,
+        /// The finished sets were streamed to a results file.
+        saved: bool,
     },
     /// The thread pool could not be built.
     #[error("could not start {threads} worker threads: {reason}")]
@@ -332,6 +346,33 @@ pub struct SweepSpec {
     pub progress: bool,
     /// Stop after this many newly finished sets (for tests of resuming; `None` runs all).
     pub stop_after: Option<usize>,
+    /// Set from another thread to stop the sweep: the sets in flight finish (and are saved),
+    /// no new one starts, and [`run_sweep`] returns [`SweepError::Cancelled`].
+    #[serde(skip)]
+    pub cancel: Option<CancelToken>,
+}
+
+/// A flag that cancels a running sweep (cloned handles share it).
+#[derive(Debug, Clone, Default)]
+pub struct CancelToken(Arc<AtomicBool>);
+
+impl CancelToken {
+    /// Asks the sweep to stop.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`cancel`](Self::cancel) was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Two tokens are equal when they are handles of the same flag.
+impl PartialEq for CancelToken {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 #[derive(Debug, Serialize, Deserialize, PartialEq)]
@@ -426,11 +467,14 @@ pub fn run_sweep<T: SweepTask>(
             reason: e.to_string(),
         })?;
     let reps = spec.repetitions as u64;
-    let fresh: Vec<SetSummary> = pool.install(|| {
+    let fresh: Vec<Option<SetSummary>> = pool.install(|| {
         todo.par_iter()
             .map_init(
                 || task.make_env(),
-                |env, &i| -> Result<SetSummary> {
+                |env, &i| -> Result<Option<SetSummary>> {
+                    if spec.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
+                        return Ok(None);
+                    }
                     let env = env.as_mut().map_err(|e| SweepError::Env(e.clone()))?;
                     let point = lattice.point(i);
                     let records = (0..reps)
@@ -449,13 +493,21 @@ pub fn run_sweep<T: SweepTask>(
                             .map_err(io_err(path))?;
                     }
                     bar.inc(1);
-                    Ok(summary)
+                    Ok(Some(summary))
                 },
             )
             .collect::<Result<Vec<_>>>()
     })?;
     bar.finish_and_clear();
-    done.extend(fresh);
+    let skipped = fresh.iter().any(Option::is_none);
+    done.extend(fresh.into_iter().flatten());
+    if skipped {
+        return Err(SweepError::Cancelled {
+            done: done.len(),
+            total: lattice.len(),
+            saved: csv.is_some(),
+        });
+    }
     done.sort_by_key(|s| s.index);
     done.dedup_by_key(|s| s.index);
     if let Some(path) = csv

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use bottlegym_agents::kde::Lattice;
 use bottlegym_agents::kde_agent::{peg_in_hole_kde, pick_up_kde};
-use bottlegym_agents::sweep::{PegInHoleTask, SetSummary, SweepError, SweepSpec, read_results, run_sweep};
+use bottlegym_agents::sweep::{CancelToken, PegInHoleTask, SetSummary, SweepError, SweepSpec, read_results, run_sweep};
 use bottlegym_env::PegInHoleConfig;
 
 fn lattice() -> Lattice {
@@ -19,6 +19,7 @@ fn spec(threads: usize, stop_after: Option<usize>) -> SweepSpec {
         threads,
         progress: false,
         stop_after,
+        cancel: None,
     }
 }
 
@@ -166,4 +167,39 @@ fn the_peg_in_hole_agent_prefers_success_with_low_force() {
         (second.x_pih_m - 0.01).abs() < 0.006 && second.relative_height < 1.0,
         "{second:?}"
     );
+}
+
+#[test]
+fn a_cancelled_sweep_keeps_its_finished_sets_and_resumes_to_the_same_result() {
+    let task = PegInHoleTask {
+        config: PegInHoleConfig::default(),
+    };
+    let (path, reference) = (tmp("cancel"), tmp("cancel-ref"));
+    let token = CancelToken::default();
+    let canceller = token.clone();
+    // Cancel from another thread once the first set is on disk.
+    let watcher = std::thread::spawn({
+        let path = path.clone();
+        move || {
+            while std::fs::read_to_string(&path).map_or(0, |t| t.lines().count()) < 2 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+            canceller.cancel();
+        }
+    });
+    let cancelled = SweepSpec {
+        cancel: Some(token),
+        ..spec(1, None)
+    };
+    let err = run_sweep(&task, &lattice(), &cancelled, Some(&path)).unwrap_err();
+    watcher.join().unwrap();
+    let SweepError::Cancelled { done, total, saved } = err else {
+        panic!("expected Cancelled, got {err}");
+    };
+    assert!(saved && total == 9 && (1..9).contains(&done), "{done} of {total}");
+    assert_eq!(read_results(&path, 2).unwrap().len(), done);
+    let resumed = run_sweep(&task, &lattice(), &spec(2, None), Some(&path)).unwrap();
+    let whole = run_sweep(&task, &lattice(), &spec(2, None), Some(&reference)).unwrap();
+    assert_eq!(resumed, whole);
+    assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&reference).unwrap());
 }

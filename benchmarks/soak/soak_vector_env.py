@@ -22,8 +22,10 @@ in ``NEXT_STEP`` mode, was reset and ignored its action). ``--steps`` is that co
 both vector envs; the JSON also reports the episodes actually simulated.
 
 **Memory.** The resident set size is read from ``/proc/self/statm`` (no dependency), after a
-warm-up (``--warmup-fraction`` of the steps: allocator pools, numpy caches and rayon's threads
-reach their steady state) and then at ``--samples`` evenly spaced points. The run passes when the
+warm-up (``--warmup-fraction`` of the steps, 25 %: allocator pools, numpy caches and rayon's
+threads reach their steady state; the rebuilds of all sub-environments mixed into the run raise
+the allocator's high-water mark by about 1 MiB once, within the first 20 % of 10**6 steps, and the
+RSS is flat after that, see benchmarks/results/soak/) and then at ``--samples`` evenly spaced points. The run passes when the
 RSS at the end exceeds the RSS after the warm-up by less than ``--max-growth-pct`` (1 %), and the
 largest sample by less than twice that (a leak that a late ``gc``/allocator trim hides would still
 show there).
@@ -106,7 +108,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help="cheap episodes through FAST_OVERRIDE (the soak is about leaks, not physics)")
     parser.add_argument("--num-threads", type=int, default=None,
                         help="threads per vector env (default: one per core)")
-    parser.add_argument("--warmup-fraction", type=float, default=0.1,
+    parser.add_argument("--warmup-fraction", type=float, default=0.25,
                         help="fraction of --steps before the baseline RSS is taken")
     parser.add_argument("--samples", type=int, default=20, help="RSS samples after the warm-up")
     parser.add_argument("--max-growth-pct", type=float, default=1.0,

@@ -11,7 +11,7 @@ use bottlegym_agents::kde::{KdeError, Lattice};
 use bottlegym_agents::kde_agent::Peak;
 use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 use bottlegym_agents::reproduce::Scale;
-use bottlegym_agents::sweep::{CAUSES, EpisodeRecord, SetSummary, SweepError, SweepSpec};
+use bottlegym_agents::sweep::{CAUSES, CancelToken, EpisodeRecord, SetSummary, SweepError, SweepSpec};
 use bottlegym_agents::task::{AnyKde, AnyTask};
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
@@ -154,6 +154,57 @@ fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T
     })
 }
 
+/// Runs `f` on a worker thread with the GIL released while this thread watches for signals, so
+/// that Ctrl-C stops a long sweep: on a signal the sweep is cancelled (the sets in flight finish
+/// and are saved), and the signal's exception (`KeyboardInterrupt`) is raised once it returned.
+fn interruptible<T: Send>(py: Python<'_>, cancel: &CancelToken, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let (sender, receiver) = std::sync::mpsc::channel();
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            // The receiver outlives this thread (the scope joins it), so the send cannot fail.
+            let _ = sender.send(catch_panic(f));
+        });
+        let mut interrupted = None;
+        let mut receiver = receiver;
+        loop {
+            let poll = std::time::Duration::from_millis(50);
+            // The receiver is Send but not Sync: it travels into the GIL-free closure and back.
+            let (back, received) = py.detach(move || {
+                let received = receiver.recv_timeout(poll);
+                (receiver, received)
+            });
+            receiver = back;
+            match received {
+                Ok(result) => {
+                    return match interrupted {
+                        Some(signal) => Err(signal),
+                        None => result.map_err(|message| {
+                            raise(
+                                internal_error(py),
+                                format!("internal error (a Rust panic): {message}; please report this"),
+                            )
+                        }),
+                    };
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    if interrupted.is_none()
+                        && let Err(signal) = py.check_signals()
+                    {
+                        cancel.cancel();
+                        interrupted = Some(signal);
+                    }
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(raise(
+                        internal_error(py),
+                        "the sweep's worker thread ended without a result",
+                    ));
+                }
+            }
+        }
+    })
+}
+
 /// The per-set statistics as arrays, into `out`.
 fn write_summaries(
     py: Python<'_>,
@@ -242,15 +293,17 @@ pub fn grid_search<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let task = build_task(py, task, config)?;
     let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    let cancel = CancelToken::default();
     let spec = SweepSpec {
         repetitions: repetitions.unwrap_or(default_repetitions),
         base_seed: seed,
         threads,
         progress,
         stop_after: None,
+        cancel: Some(cancel.clone()),
     };
     let started = std::time::Instant::now();
-    let (summaries, estimate) = detached(py, || -> Result<_, Outcome> {
+    let (summaries, estimate) = interruptible(py, &cancel, || -> Result<_, Outcome> {
         let summaries = task
             .sweep(&lattice, &spec, results_path.as_deref())
             .map_err(Outcome::Sweep)?;

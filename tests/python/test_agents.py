@@ -7,6 +7,8 @@ numpy product-Gaussian KDE, the evaluation's common random numbers against singl
 
 from __future__ import annotations
 
+import os
+import signal
 import threading
 import time
 from pathlib import Path
@@ -253,3 +255,18 @@ def test_online_kde_rejects_bad_tells_without_applying_any() -> None:
     assert learner.episodes == 0
     with pytest.raises(bottlegym.ConfigError, match="confidence_z"):
         agents.OnlineKde("peg_in_hole", confidence_z=-1.0)
+
+
+def test_ctrl_c_stops_a_long_sweep_and_keeps_the_finished_sets(tmp_path: Path) -> None:
+    path = tmp_path / "sweep.csv"
+    # The paper's grid, 3 repetitions: 1,794 episodes, several seconds even on an idle machine.
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            agents.sweep("peg_in_hole", repetitions=3, seed=0, results_path=path)
+    finally:
+        timer.cancel()
+    rows = path.read_text().splitlines()[1:]
+    assert 0 < len(rows) < 598
+    assert all(len(row.split(",")) == len(rows[0].split(",")) for row in rows)

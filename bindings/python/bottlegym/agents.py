@@ -243,6 +243,8 @@ class KdeGridSearch:
             ConfigError: invalid arguments or configuration.
             BottlegymError: the KDE failed (e.g. no set ever succeeded).
             OSError: ``results_path`` cannot be written.
+            KeyboardInterrupt: Ctrl-C; the sets in flight finish first, and with
+                ``results_path`` every finished set is saved and a rerun resumes.
         """
         raw = _run_grid(self, seed, kde=True)
         names = list(raw["parameter_names"])
