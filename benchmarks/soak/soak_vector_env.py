@@ -205,9 +205,8 @@ class Soak:
             self.counts["mask_resets"] += 1
         if i % 1024 == 1023:
             # Rebuilds every native sub-environment (a changed configuration layer), and back.
-            # On the NEXT_STEP env, which never resets with a reset_mask: after a reset with
-            # options, options={"reset_mask": m} alone is refused ("cannot be combined with
-            # reset_mask", a bug recorded in tests/python/test_fuzz.py).
+            # On the NEXT_STEP env, so that the SAME_STEP env's reset_mask resets keep running
+            # on the constructor's configuration.
             model = "none" if (i // 1024) % 2 == 0 else "paper"
             self.next_step.reset(options={"noise_model": model})
             self.counts["rebuilds"] += 1
