@@ -26,7 +26,8 @@
 //!    lower bound among the surviving points. Eliminated points are never asked again, but their
 //!    data (and later tells at them) still feed their neighbours' estimates. The point holding the
 //!    largest lower bound always survives, so at least one point is always alive.
-//! 4. [`recommend`](OnlineKde::recommend) is the surviving point of largest smoothed mean.
+//! 4. [`recommend`](OnlineKde::recommend) is the surviving point of largest lower bound (with
+//!    sparse data the largest smoothed mean is a lucky, barely supported point).
 //!
 //! Everything is deterministic: the same lattice, options and sequence of calls give the same
 //! asks, bounds and recommendations bit for bit (the only randomness is a seeded `Pcg64Mcg`).
@@ -397,22 +398,27 @@ impl OnlineKde {
         Ok(())
     }
 
-    /// The recommended lattice index: the surviving point of largest smoothed mean; among equal
-    /// means the one with the most kernel-weighted data `N_i` (hence the largest lower bound),
-    /// then the lowest index. Points with no data within the kernel's reach are skipped; before any
+    /// The recommended lattice index: the surviving point of largest **lower** confidence bound
+    /// (Sørensen et al.'s "best lower bound"); among equal bounds the larger smoothed mean, then
+    /// the lowest index. Points with no data within the kernel's reach are skipped; before any
     /// tell (when no point has data) it is the centre of the lattice, the point with index
     /// `shape[j] / 2` (rounded down) along every axis.
+    ///
+    /// Why the lower bound and not the mean: with sparse data a point's smoothed mean copies its
+    /// nearest sample, so the largest mean is often a barely supported point whose one neighbour
+    /// happened to succeed; measured on Pick-Up at 25 episodes (`benchmarks/sample_efficiency`),
+    /// the largest mean scored a true success of 0.15, the largest lower bound 0.93.
     pub fn recommend(&self) -> usize {
-        let mut best: Option<(usize, f64)> = None;
+        let mut best: Option<(usize, f64, f64)> = None;
         for &i in &self.survivors {
             if !self.alive[i] || self.count[i] <= 0.0 {
                 continue;
             }
             let m = (self.sum[i] / self.count[i]).clamp(0.0, 1.0);
-            // At equal means, more data means a larger lower bound.
-            let better = best.is_none_or(|(b, mb)| m > mb || (m == mb && self.count[i] > self.count[b]));
+            let (lo, _) = wilson(self.sum[i], self.count[i], self.options.confidence_z);
+            let better = best.is_none_or(|(b, lb, mb)| lo > lb || (lo == lb && (m > mb || (m == mb && i < b))));
             if better {
-                best = Some((i, m));
+                best = Some((i, lo, m));
             }
         }
         best.map_or_else(
@@ -420,7 +426,7 @@ impl OnlineKde {
                 let centre: Vec<usize> = self.lattice.shape().iter().map(|&n| n / 2).collect();
                 self.lattice.flat_index(&centre).unwrap_or(0)
             },
-            |(i, _)| i,
+            |(i, _, _)| i,
         )
     }
 

@@ -664,3 +664,24 @@ fn pick_up_sized_lattice_runs_twenty_thousand_tells_quickly() {
     // Generous even for a debug build on a shared machine; release takes a fraction of this.
     assert!(elapsed.as_secs_f64() < 30.0, "{elapsed:?}");
 }
+
+#[test]
+fn the_recommendation_prefers_a_well_supported_point_to_a_lucky_single_sample() {
+    let lattice = grid(&[21]);
+    let options = OnlineKdeOptions {
+        initial_samples: 1000, // no elimination: only the recommendation rule is under test
+        ..OnlineKdeOptions::default()
+    };
+    let mut learner = OnlineKde::new(lattice, options).unwrap();
+    // One success far out; 20 episodes around point 12, 18 of them successes.
+    learner.tell(0, 1.0).unwrap();
+    for k in 0..20 {
+        learner.tell(12, if k < 18 { 1.0 } else { 0.0 }).unwrap();
+    }
+    let mean = learner.mean();
+    assert!(mean[0] > mean[12], "the lone sample has the larger mean");
+    let best = learner.recommend();
+    assert!((11..=13).contains(&best), "recommended {best}");
+    let lower = learner.lower();
+    assert!(lower[best] > lower[0]);
+}

@@ -505,7 +505,7 @@ class OnlineKde:
         self._native.tell(index_list, outcome_list)
 
     def recommend(self) -> NDArray[np.float64]:
-        """The recommended parameters (SI units): the surviving point of largest smoothed mean."""
+        """The recommended parameters (SI units): the surviving point of largest lower bound."""
         return self._native.params([self._native.recommend()])[0]
 
     def recommend_index(self) -> int:
