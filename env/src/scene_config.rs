@@ -506,6 +506,14 @@ pub struct PhysicsConfig {
     pub divergence_speed_m_per_s: f64,
     /// Gravity along -z. SRC: standard gravity.
     pub gravity_m_per_s2: f64,
+    /// Continuous collision detection of fast dynamic bodies against fixed ones (rapier 0.36 sweeps
+    /// every body that can move more than half the smallest half-extent of its pieces in a step,
+    /// 2 mm for the bottle's 8 mm tall cap, unless `max_ccd_substeps` is 0). EST: off. The speculative contacts
+    /// (`prediction_distance_m`) already catch everything at this step length: over 2,000 noisy
+    /// episodes of each task (`outcome_check`) every outcome was the same bit for bit with and
+    /// without, while the sweeps took a fifth of Pick-Up's step time (rapier recomputes each
+    /// hull's mass properties per sweep). Turn it on for scenes with faster motions.
+    pub ccd: bool,
 }
 
 impl Default for PhysicsConfig {
@@ -520,6 +528,7 @@ impl Default for PhysicsConfig {
             contact_recycle_distance_m: 0.001,
             divergence_speed_m_per_s: 10.0,
             gravity_m_per_s2: 9.81,
+            ccd: false,
         }
     }
 }

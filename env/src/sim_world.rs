@@ -183,7 +183,8 @@ pub struct Drive {
     pub diverged: bool,
 }
 
-/// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction.
+/// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction, no
+/// CCD unless asked for.
 pub fn integration_parameters(cfg: &PhysicsConfig) -> IntegrationParameters {
     IntegrationParameters {
         dt: cfg.dt_s,
@@ -197,6 +198,7 @@ pub fn integration_parameters(cfg: &PhysicsConfig) -> IntegrationParameters {
         contact_recycling: cfg.contact_recycle_distance_m > 0.0,
         normalized_contact_recycle_distance: cfg.contact_recycle_distance_m,
         friction_model: FrictionModel::Simplified,
+        max_ccd_substeps: usize::from(cfg.ccd),
         ..IntegrationParameters::default()
     }
 }
