@@ -27,6 +27,7 @@ pub mod pick_up;
 pub mod rng;
 pub mod scene;
 pub mod scene_config;
+mod settling;
 pub mod sim_world;
 pub mod spaces;
 pub mod start_pose;

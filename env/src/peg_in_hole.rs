@@ -87,7 +87,7 @@ use crate::noise::{FrameNoise, NoiseModel};
 use crate::rng::{EpisodeSeeds, episode_rng};
 use crate::scene::{SceneAssets, add_bottle, add_crate, add_grasp, add_gripper, add_table};
 use crate::scene_config::SceneConfig;
-use crate::sim_world::SimWorld;
+use crate::sim_world::{Observed, SimWorld};
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::Path;
@@ -511,7 +511,7 @@ impl PegInHole {
             gripper_at,
             &[h.bottle, h.crate_body],
             max_speed,
-            |w, t| {
+            |w, _, t| {
                 let force: f64 = h
                     .bottle_colliders
                     .iter()
@@ -526,7 +526,11 @@ impl PegInHole {
                         force_n: force,
                     });
                 }
-                force.is_finite()
+                if force.is_finite() {
+                    Observed::Continue
+                } else {
+                    Observed::Diverged
+                }
             },
         );
         let (done, diverged) = (run.steps, run.diverged);

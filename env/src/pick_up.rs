@@ -87,14 +87,15 @@ use crate::noise::{FrameNoise, NoiseModel};
 use crate::rng::{EpisodeSeeds, episode_rng};
 use crate::scene::{SceneAssets, add_bottle, add_fork, add_table};
 use crate::scene_config::SceneConfig;
-use crate::sim_world::SimWorld;
+use crate::settling::Settling;
+use crate::sim_world::{Observed, SimWorld};
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::{Path, Pivot};
 
 /// Everything that defines a Pick-Up environment. Partial TOML is accepted; unknown fields are
 /// errors.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpConfig {
     /// The scene (the crate is not part of it).
@@ -112,6 +113,28 @@ pub struct PickUpConfig {
     /// How far the gripper's start pose varies between episodes, around the pose 0.1 m from the
     /// nominal neck on the approach side.
     pub start_pose: StartPoseSpread,
+    /// End an episode's simulation once its failure is settled (default `true`): the rest of the
+    /// path keeps the fork clear of everything the bottle could reach, and the bottle has too
+    /// little energy left to change the verdict (see [`PickUp::simulate`]). Most failures are
+    /// settled early in the circular motion, which saves a sweep much of its cost; the outcome is
+    /// the one the whole path gives (`outcome_check` compares both on thousands of episodes).
+    /// `false` always simulates the whole path.
+    pub early_stop: bool,
+}
+
+impl Default for PickUpConfig {
+    fn default() -> Self {
+        Self {
+            scene: SceneConfig::default(),
+            noise: PickUpNoise::default(),
+            motion: PickUpMotion::default(),
+            outcome: PickUpOutcomeThresholds::default(),
+            reward: PickUpReward::default(),
+            action_bounds: PickUpBounds::default(),
+            start_pose: StartPoseSpread::default(),
+            early_stop: true,
+        }
+    }
 }
 
 impl PickUpConfig {
@@ -374,7 +397,7 @@ pub struct PickUpOutcome {
     pub bottle_tilt_rad: f64,
     /// Horizontal distance the bottle moved.
     pub bottle_displacement_m: f64,
-    /// Physics steps simulated.
+    /// Physics steps simulated (fewer than the path's when the episode was decided early).
     pub steps: u32,
 }
 
@@ -419,6 +442,7 @@ pub struct PickUp {
     assets: Arc<SceneAssets>,
     template: SimWorld,
     handles: Handles,
+    settling: Settling,
     bottle_rest: Iso,
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
@@ -435,6 +459,8 @@ impl PickUp {
         let assets = SceneAssets::build(config.scene.clone())?;
         let (template, handles) = build_template(&assets);
         let bottle_rest = from_pose(template.bodies[handles.bottle].position());
+        let rest_com_z = template.bodies[handles.bottle].center_of_mass().z;
+        let settling = Settling::new(&assets, &config.outcome, &bottle_rest, rest_com_z);
         let b = &config.action_bounds;
         let pi = std::f64::consts::PI;
         Ok(Self {
@@ -459,6 +485,7 @@ impl PickUp {
             assets,
             template,
             handles,
+            settling,
             bottle_rest,
             pipeline: PhysicsPipeline::new(),
             seeds: EpisodeSeeds::default(),
@@ -483,7 +510,14 @@ impl PickUp {
 
     /// Runs the action `[h_pu_m, x_pu_m, phi_pu_rad]` with a given perceived bottle pose (world)
     /// and gripper error (the true TCP in the commanded TCP's frame), outside the reset/step
-    /// cycle. Pass `trace` to record every step.
+    /// cycle. Pass `trace` to record every step; an episode with a trace always runs its whole
+    /// path.
+    ///
+    /// With `early_stop` the simulation ends once the failure is settled (the rules are in
+    /// `settling.rs`): the fork stays clear of everything the bottle can reach for the rest of the
+    /// path, and the bottle's energy is too low to change the verdict. The verdict and the grasp
+    /// score are those of the whole path; the reported lift, tilt and displacement are the ones
+    /// at the stop, and `steps` counts the steps simulated.
     pub fn simulate(
         &mut self,
         action: &[f64],
@@ -550,6 +584,8 @@ impl PickUp {
         let assets = Arc::clone(&self.assets);
         let rest_z = self.bottle_rest.translation.z;
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
+        let early_stop = self.config.early_stop && trace.is_none();
+        let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
         let run = world.drive(
             &mut self.pipeline,
             h.gripper,
@@ -557,8 +593,9 @@ impl PickUp {
             gripper_at,
             &[h.bottle],
             max_speed,
-            |w, t| {
-                let bottle = from_pose(w.bodies[h.bottle].position());
+            |w, k, t| {
+                let rb = &w.bodies[h.bottle];
+                let bottle = from_pose(rb.position());
                 max_lift = max_lift.max(clearance(&bottle));
                 if let Some(tr) = trace.as_deref_mut() {
                     tr.push(PickUpTraceSample {
@@ -567,7 +604,11 @@ impl PickUp {
                         gripper: from_pose(w.bodies[h.gripper].position()),
                     });
                 }
-                true
+                if early_stop && settling.settled(rb, &bottle, max_lift, k, &gripper_at, dt) {
+                    Observed::Decided
+                } else {
+                    Observed::Continue
+                }
             },
         );
         self.evaluate(&world, max_lift, run.diverged, run.steps)

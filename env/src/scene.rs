@@ -11,7 +11,7 @@ use crate::bottle::BottleShapes;
 use crate::deposit_crate::CrateGeometry;
 use crate::error::Result;
 use crate::math::{Iso, to_pose};
-use crate::scene_config::{GraspConfig, SceneConfig};
+use crate::scene_config::{ForkConfig, GraspConfig, SceneConfig};
 use crate::sim_world::SimWorld;
 
 /// The configuration with its geometry built (hulls computed once). Shared between the
@@ -121,21 +121,14 @@ pub fn add_gripper(world: &mut SimWorld, pose: &Iso) -> RigidBodyHandle {
         .insert(RigidBodyBuilder::kinematic_position_based().pose(to_pose(pose)))
 }
 
-/// Adds the kinematic neck fork of `ForkConfig` (palm and two prongs) at `pose` (its TCP frame)
-/// and returns its body and colliders.
-pub fn add_fork(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (RigidBodyHandle, Vec<ColliderHandle>) {
-    let f = &assets.config.fork;
-    let body = add_gripper(world, pose);
+/// The cuboids of the neck fork of `ForkConfig` (two prongs, then the palm): each one's pose in
+/// the fork's TCP frame and its half extents.
+pub fn fork_parts(f: &ForkConfig) -> [(Iso, [f64; 3]); 3] {
     let prong_y = f.gap_m / 2.0 + f.prong_width_m / 2.0;
-    let parts = [
-        (
-            Iso::translation(-f.prong_length_m / 2.0, prong_y, 0.0),
-            [f.prong_length_m / 2.0, f.prong_width_m / 2.0, f.prong_thickness_m / 2.0],
-        ),
-        (
-            Iso::translation(-f.prong_length_m / 2.0, -prong_y, 0.0),
-            [f.prong_length_m / 2.0, f.prong_width_m / 2.0, f.prong_thickness_m / 2.0],
-        ),
+    let prong = [f.prong_length_m / 2.0, f.prong_width_m / 2.0, f.prong_thickness_m / 2.0];
+    [
+        (Iso::translation(-f.prong_length_m / 2.0, prong_y, 0.0), prong),
+        (Iso::translation(-f.prong_length_m / 2.0, -prong_y, 0.0), prong),
         (
             Iso::translation(f.palm_depth_m / 2.0, 0.0, 0.0),
             [
@@ -144,8 +137,15 @@ pub fn add_fork(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (Rigi
                 f.palm_height_m / 2.0,
             ],
         ),
-    ];
-    let colliders = parts
+    ]
+}
+
+/// Adds the kinematic neck fork of `ForkConfig` (palm and two prongs, [`fork_parts`]) at `pose`
+/// (its TCP frame) and returns its body and colliders.
+pub fn add_fork(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+    let f = &assets.config.fork;
+    let body = add_gripper(world, pose);
+    let colliders = fork_parts(f)
         .iter()
         .map(|(at, [hx, hy, hz])| {
             let c = ColliderBuilder::cuboid(*hx, *hy, *hz)

@@ -177,3 +177,43 @@ fn bad_actions_and_configurations_are_rejected_with_the_field() {
         assert!(e.contains(field), "{toml}: {e}");
     }
 }
+
+#[test]
+fn deciding_failures_early_gives_the_outcomes_of_the_whole_path() {
+    // Noisy episodes over the action box, each run once stopped early and once in full.
+    let full_cfg = PickUpConfig {
+        early_stop: false,
+        ..Default::default()
+    };
+    let mut early = PickUp::new(PickUpConfig::default()).unwrap();
+    let mut full = PickUp::new(full_cfg).unwrap();
+    let (mut early_steps, mut full_steps, mut failures) = (0u64, 0u64, 0u32);
+    for i in 0..36u64 {
+        let action = [
+            -0.02 + 0.04 * ((i * 7) % 9) as f64 / 8.0,
+            -0.06 + 0.06 * ((i * 5) % 7) as f64 / 6.0,
+            (-45.0 + 90.0 * (i % 6) as f64 / 5.0).to_radians(),
+        ];
+        early.reset(Some(i)).unwrap();
+        full.reset(Some(i)).unwrap();
+        let a = early.step(&action).unwrap().info.outcome;
+        let b = full.step(&action).unwrap().info.outcome;
+        assert_eq!(
+            (a.success, a.failure, a.grasp_score.to_bits()),
+            (b.success, b.failure, b.grasp_score.to_bits()),
+            "{action:?}: early {a:?} full {b:?}"
+        );
+        if a.success {
+            assert_eq!(a, b, "a success is never cut short");
+        } else {
+            failures += 1;
+        }
+        early_steps += u64::from(a.steps);
+        full_steps += u64::from(b.steps);
+    }
+    assert!(failures >= 10, "only {failures} failures");
+    assert!(
+        early_steps * 10 < full_steps * 9,
+        "early stopping saved too little: {early_steps} of {full_steps} steps"
+    );
+}

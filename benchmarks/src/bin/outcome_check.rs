@@ -2,11 +2,13 @@
 //! that a speed optimisation leaves the physics' verdicts alone.
 //!
 //! ```text
-//! outcome_check dump FILE [SETS]   # write one line per episode (default 2,000 sets per task)
-//! outcome_check compare OLD NEW    # count the episodes whose outcome changed between two dumps
+//! outcome_check dump FILE [SETS] [--full]  # one line per episode (default 2,000 sets per task)
+//! outcome_check compare OLD NEW           # count the episodes whose outcome changed
 //! ```
 //!
-//! Dump with the code before a change, dump again after it, compare. Parameter sets and episode
+//! Dump with the code before a change, dump again after it, compare. `--full` turns the
+//! environments' `early_stop` off, so that `dump A --full; dump B; compare A B` checks that
+//! deciding episodes early gives the outcomes of the whole paths. Parameter sets and episode
 //! seeds are drawn from fixed seeds, so two dumps of the same code are identical byte for byte.
 //! `compare` exits with status 1 when a success or failure cause changed.
 
@@ -29,6 +31,10 @@ fn params(task: u64, i: u64, low: &[f64], high: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+fn finite(x: f64) -> f64 {
+    if x.is_finite() { x } else { 0.0 }
+}
+
 /// One episode's outcome as the sweeps use it: the verdict and the figures the KDEs weigh.
 #[derive(Debug, Clone, PartialEq)]
 struct Record {
@@ -36,7 +42,7 @@ struct Record {
     failure: String,
     /// Pick-Up's grasp score, Peg-in-Hole's capped peak force.
     figure: f64,
-    /// Peg-in-Hole's crate displacement (0 for Pick-Up).
+    /// Peg-in-Hole's crate displacement, Pick-Up's bottle displacement (0 if not finite).
     displacement: f64,
     steps: u32,
 }
@@ -94,15 +100,19 @@ fn run_task<E: Env>(
     Ok(start.elapsed().as_secs_f64())
 }
 
-fn dump(path: &str, sets: u64) -> Result<(), String> {
+fn dump(path: &str, sets: u64, full: bool) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{path}: {e}"))?;
     let mut out = BufWriter::new(file);
-    let mut pick_up = PickUp::new(PickUpConfig::default()).map_err(|e| e.to_string())?;
+    let pick_up_config = PickUpConfig {
+        early_stop: !full,
+        ..PickUpConfig::default()
+    };
+    let mut pick_up = PickUp::new(pick_up_config).map_err(|e| e.to_string())?;
     let pu_secs = run_task(&mut pick_up, 0, "pick_up", sets, &mut out, |info| Record {
         success: info.outcome.success,
         failure: info.outcome.failure.as_str().to_string(),
         figure: info.outcome.grasp_score,
-        displacement: 0.0,
+        displacement: finite(info.outcome.bottle_displacement_m),
         steps: info.outcome.steps,
     })?;
     let mut pih = PegInHole::new(PegInHoleConfig::default()).map_err(|e| e.to_string())?;
@@ -110,7 +120,7 @@ fn dump(path: &str, sets: u64) -> Result<(), String> {
         success: info.outcome.success,
         failure: if info.outcome.diverged { "diverged" } else { "-" }.to_string(),
         figure: info.outcome.max_force_n,
-        displacement: info.outcome.crate_displacement_m,
+        displacement: finite(info.outcome.crate_displacement_m),
         steps: info.outcome.steps,
     })?;
     out.flush().map_err(|e| e.to_string())?;
@@ -166,7 +176,7 @@ fn compare(old: &str, new: &str) -> Result<bool, String> {
     for (task, d) in &diffs {
         println!(
             "{task}: {} episodes, success changed in {}, failure cause in {}, figure (grasp score / \
-             peak force) in {} (largest change {:.3e}), crate displacement by at most {:.3e} m; \
+             peak force) in {} (largest change {:.3e}), displacement (bottle / crate) by at most {:.3e} m; \
              steps simulated {} -> {} ({:.0} %)",
             d.episodes,
             d.success_changed,
@@ -184,15 +194,17 @@ fn compare(old: &str, new: &str) -> Result<bool, String> {
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let full = args.iter().any(|a| a == "--full");
+    args.retain(|a| a != "--full");
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
-        ["dump", path] => dump(path, 2000).map(|_| true),
+        ["dump", path] => dump(path, 2000, full).map(|_| true),
         ["dump", path, sets] => match sets.parse() {
-            Ok(n) => dump(path, n).map(|_| true),
+            Ok(n) => dump(path, n, full).map(|_| true),
             Err(_) => Err(format!("SETS = {sets:?} is not a count")),
         },
         ["compare", old, new] => compare(old, new),
-        _ => Err("usage: outcome_check dump FILE [SETS] | outcome_check compare OLD NEW".into()),
+        _ => Err("usage: outcome_check dump FILE [SETS] [--full] | outcome_check compare OLD NEW".into()),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -10,7 +10,9 @@ use bottlegym_env::{Env, PickUp, PickUpConfig};
 
 fn main() {
     let stride: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(3);
+    let built = Instant::now();
     let mut env = PickUp::new(PickUpConfig::default()).expect("default configuration");
+    println!("environment built in {:.2} ms", 1e3 * built.elapsed().as_secs_f64());
     let hs: Vec<f64> = (0..17).step_by(stride).map(|i| -0.02 + 0.0025 * i as f64).collect();
     let xs: Vec<f64> = (0..25).step_by(stride).map(|i| -0.06 + 0.0025 * i as f64).collect();
     let phis: Vec<f64> = (0..37)

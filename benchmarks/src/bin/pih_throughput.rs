@@ -9,7 +9,9 @@ use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
 
 fn main() {
     let reps: u64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(1);
+    let built = Instant::now();
     let mut env = PegInHole::new(PegInHoleConfig::default()).expect("default configuration");
+    println!("environment built in {:.2} ms", 1e3 * built.elapsed().as_secs_f64());
     // The paper's grid: Xpih every 5 mm in [-30, 30] mm, Φpih every 2° in [-45, 45]° (46 values).
     let xs: Vec<f64> = (0..13).map(|i| -0.03 + 0.005 * i as f64).collect();
     let phis: Vec<f64> = (0..46)
