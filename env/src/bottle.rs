@@ -11,6 +11,7 @@ use std::f64::consts::PI;
 use rapier3d::prelude::{MassProperties, SharedShape};
 
 use crate::error::{EnvError, Result};
+use crate::lathe_hull::{LatheHull, Ring};
 use crate::math::{Iso, Vec3, to_pose, to_vector};
 use crate::scene_config::BottleConfig;
 
@@ -29,6 +30,9 @@ pub struct ProfilePoint {
 pub struct BottleShapes {
     /// The convex pieces, bottom to top: body with heel and shoulder, neck, bead, cap.
     pub pieces: Vec<SharedShape>,
+    /// The same pieces as the colliders use them: wrapped in [`LatheHull`], which answers
+    /// rapier's support and bounding-box queries identically and several times faster.
+    pub collision_pieces: Vec<SharedShape>,
     /// The profile sections the pieces were built from, for inspection and tests.
     pub sections: Vec<Vec<ProfilePoint>>,
     /// Mass, centre of mass and inertia of the bottle (the hulls themselves carry no mass).
@@ -39,18 +43,26 @@ impl BottleShapes {
     /// Builds the hulls of `cfg` (about 0.2 ms each; build once and clone).
     pub fn build(cfg: &BottleConfig) -> Result<Self> {
         let sections = profile_sections(cfg);
-        let pieces = sections
+        let (pieces, collision_pieces) = sections
             .iter()
             .enumerate()
             .map(|(i, sec)| {
                 // The body stands on its bottom ring: make that ring a square (see `lathe`).
-                let pts = lathe(sec, cfg.segments, i == 0);
-                SharedShape::convex_hull(&pts)
-                    .ok_or_else(|| EnvError::Geometry(format!("the convex hull of bottle piece {i} is degenerate")))
+                let (pts, rings) = lathe(sec, cfg.segments, i == 0);
+                let piece = SharedShape::convex_hull(&pts)
+                    .ok_or_else(|| EnvError::Geometry(format!("the convex hull of bottle piece {i} is degenerate")))?;
+                let collision = piece
+                    .as_convex_polyhedron()
+                    .and_then(|hull| LatheHull::new(hull.clone(), &pts, &rings))
+                    .map_or_else(|| piece.clone(), SharedShape::new);
+                Ok((piece, collision))
             })
-            .collect::<Result<Vec<_>>>()?;
+            .collect::<Result<Vec<_>>>()?
+            .into_iter()
+            .unzip();
         Ok(Self {
             pieces,
+            collision_pieces,
             sections,
             mass_properties: mass_properties(cfg),
         })
@@ -114,14 +126,18 @@ pub fn profile_sections(cfg: &BottleConfig) -> Vec<Vec<ProfilePoint>> {
 /// `ConvexPolyhedron::local_support_feature`), so a 32-gon bottom touching the table gets a
 /// manifold on a sliver of its rim and the standing bottle rocks over; a square bottom face gets
 /// its four corners, and the heel above it is unchanged.
-fn lathe(section: &[ProfilePoint], segments: u32, square_base: bool) -> Vec<rapier3d::math::Vector> {
+///
+/// Returns the points ring by ring and the rings' layout.
+fn lathe(section: &[ProfilePoint], segments: u32, square_base: bool) -> (Vec<rapier3d::math::Vector>, Vec<Ring>) {
     let mut pts = Vec::with_capacity(section.len() * segments as usize);
+    let mut rings = Vec::with_capacity(section.len());
     for (i, sp) in section.iter().enumerate() {
         let (sides, phase) = if square_base && i == 0 {
             (4, PI / 4.0)
         } else {
             (segments, 0.0)
         };
+        rings.push(Ring { sides, phase });
         let n = sides as f64;
         let area_scale = if sides == 4 {
             1.0
@@ -134,7 +150,7 @@ fn lathe(section: &[ProfilePoint], segments: u32, square_base: bool) -> Vec<rapi
             pts.push(to_vector(&Vec3::new(r * a.cos(), r * a.sin(), sp.z)));
         }
     }
-    pts
+    (pts, rings)
 }
 
 /// Mass properties of a thin-walled glass bottle: the given mass at the given height on the axis,

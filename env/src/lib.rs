@@ -20,6 +20,7 @@ pub mod bottle;
 pub mod deposit_crate;
 pub mod env_api;
 pub mod error;
+pub mod lathe_hull;
 pub mod math;
 pub mod noise;
 pub mod peg_in_hole;

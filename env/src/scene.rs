@@ -101,7 +101,7 @@ pub fn add_bottle(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (Ri
     );
     let colliders = assets
         .bottle
-        .pieces
+        .collision_pieces
         .iter()
         .map(|shape| {
             let c = ColliderBuilder::new(shape.clone())
