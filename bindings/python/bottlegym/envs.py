@@ -330,8 +330,9 @@ class PickUpEnv(BottlegymEnv):
     ``params`` (``[h_pu_m, x_pu_m, phi_pu_rad]``), ``success``, ``grasp_score``,
     ``failure_cause`` (``none``, ``missed``, ``tipped``, ``pushed_away``, ``slipped`` or
     ``diverged``), ``diverged``, ``bottle_lift_m``, ``max_lift_m``, ``bottle_tilt_rad``,
-    ``bottle_displacement_m``, ``physics_steps``, the episode's ``seed``, and the poses
-    ``true_bottle``, ``perceived_bottle`` (world), ``gripper_error`` (true TCP in the commanded
+    ``bottle_displacement_m``, ``physics_steps`` (the steps simulated: a failure settled early
+    ends there, with its displacement and tilt at that moment), the episode's ``seed``, and the
+    poses ``true_bottle``, ``perceived_bottle`` (world), ``gripper_error`` (true TCP in the commanded
     TCP's frame) and ``gripper_start`` (world), each ``[x, y, z, rx, ry, rz]`` in m and rad.
 
     ## Arguments
