@@ -13,15 +13,13 @@ use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 use bottlegym_agents::reproduce::Scale;
 use bottlegym_agents::sweep::{CAUSES, CancelToken, EpisodeRecord, SetSummary, SweepError, SweepSpec};
 use bottlegym_agents::task::{AnyKde, AnyTask};
-use numpy::{
-    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping, PyString};
 
 use crate::config::merge_layers;
-use crate::conv::{matrix, shape_text, type_name, vector};
+use crate::conv::{float_array, matrix, shape_text, type_name, vector};
 use crate::env::unknown_env;
 use crate::envs::kind;
 use crate::errors::{bottlegym_error, catch_panic, config_error, internal_error, invalid_action, map_env_err, raise};
@@ -144,14 +142,18 @@ fn map_sweep_err(py: Python<'_>, err: SweepError) -> PyErr {
     }
 }
 
+/// The `InternalError` of a Rust panic with `message`.
+fn panic_error(py: Python<'_>, message: &str) -> PyErr {
+    raise(
+        internal_error(py),
+        format!("internal error (a Rust panic): {message}; please report this"),
+    )
+}
+
 /// Runs `f` with the GIL released; a panic becomes `InternalError`.
 fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
-    py.detach(|| catch_panic(f)).map_err(|message| {
-        raise(
-            internal_error(py),
-            format!("internal error (a Rust panic): {message}; please report this"),
-        )
-    })
+    py.detach(|| catch_panic(f))
+        .map_err(|message| panic_error(py, &message))
 }
 
 /// Runs `f` on a worker thread with the GIL released while this thread watches for signals, so
@@ -178,12 +180,7 @@ fn interruptible<T: Send>(py: Python<'_>, cancel: &CancelToken, f: impl FnOnce()
                 Ok(result) => {
                     return match interrupted {
                         Some(signal) => Err(signal),
-                        None => result.map_err(|message| {
-                            raise(
-                                internal_error(py),
-                                format!("internal error (a Rust panic): {message}; please report this"),
-                            )
-                        }),
+                        None => result.map_err(|message| panic_error(py, &message)),
                     };
                 }
                 Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
@@ -404,14 +401,7 @@ fn parameter_sets(obj: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<Vec<Vec<f6
             ),
         ));
     }
-    let converted = array.call_method1("astype", ("float64",))?;
-    let values: Vec<f64> = converted
-        .cast::<PyArrayDyn<f64>>()?
-        .readonly()
-        .as_array()
-        .iter()
-        .copied()
-        .collect();
+    let values = float_array(obj, shape, "params", names)?;
     if let Some(k) = values.iter().position(|v| !v.is_finite()) {
         return Err(raise(
             invalid_action(py),

@@ -10,7 +10,7 @@
 use bottlegym_env::rng::derive_seed;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyInt, PyList, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
 use rayon::prelude::*;
 
 use crate::conv::{float_array, matrix, shape_text, to_physical, type_name, vector};
@@ -401,7 +401,7 @@ impl NativeVectorEnv {
         match seed {
             None => Ok(vec![None; n]),
             Some(s) if s.is_none() => Ok(vec![None; n]),
-            Some(s) if s.is_instance_of::<PyInt>() => {
+            Some(s) if s.is_instance_of::<PyInt>() && !s.is_instance_of::<PyBool>() => {
                 let base: u64 = s
                     .extract()
                     .map_err(|_| seed_error(format!("seed must be an integer in [0, 2**64), got {s}")))?;
@@ -421,6 +421,11 @@ impl NativeVectorEnv {
                     .map(|(i, item)| {
                         if item.is_none() {
                             Ok(None)
+                        } else if item.is_instance_of::<PyBool>() {
+                            Err(seed_error(format!(
+                                "seed[{i}] must be None or an integer, got bool {}",
+                                item.repr().map(|r| r.to_string()).unwrap_or_default()
+                            )))
                         } else {
                             item.extract::<u64>().map(Some).map_err(|_| {
                                 seed_error(format!(

@@ -122,7 +122,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._option_layers = layers
             self._native_seeded = False
         if seed is not None:
-            rust_seed: int | None = check_seed(seed)
+            rust_seed: int | None = seed
         elif not self._native_seeded:
             rust_seed = draw_seed(self.np_random)
         else:

@@ -155,12 +155,8 @@ class BottlegymVectorEnv(
             # A mask alone keeps the configuration in force (an empty layer list would mean
             # "back to the constructor's configuration").
             layers = None
-        if isinstance(seed, bool) or (
-            isinstance(seed, (list, tuple)) and any(isinstance(s, bool) for s in seed)
-        ):
-            raise ConfigError(f"seed must be an int or a list of ints, got bool in {seed!r}")
-        if isinstance(seed, (int, np.integer)):
-            seed = check_seed(int(seed))
+        if isinstance(seed, (int, np.integer)):  # bool too: check_seed refuses it
+            seed = check_seed(seed)
             super().reset(seed=seed)
         if layers is not None and layers != self._option_layers:
             if reset_mask is not None:
