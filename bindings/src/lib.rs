@@ -87,6 +87,9 @@ mod _bottlegym {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        if let Some(msg) = bottlegym_env::cpu::missing_features() {
+            return Err(pyo3::exceptions::PyImportError::new_err(msg));
+        }
         crate::errors::register(m)
     }
 }

@@ -9,7 +9,15 @@
 //! two neighbours on every ring finds every vertex the scan could pick; the same dot products,
 //! compared the way the scan compares them (first index among equals), give the same vertex.
 //! Directions within 1e-7 of the axis, where a ring's vertices nearly tie, fall back to the scan.
-//! Everything else, the bounding box included, is the wrapped hull's own code.
+//!
+//! The bounding box in a pose, which rapier recomputes for every moving collider every step, is
+//! the same story: parry transforms all vertices and keeps the extreme coordinates. Here the
+//! candidates along each world axis are found by dot products with the axis in the hull's frame
+//! (three vertices per ring, or the rings nearest the extreme height for a near-axial
+//! direction), and only those within a hair (1e-9 of the hull's size, ten million times the
+//! rounding error) of the extreme are transformed, with parry's own transform, and compared.
+//! Rounding is monotonic, so no vertex further from the extreme can win: the box is parry's bit
+//! for bit. Everything else is the wrapped hull's own code.
 
 use std::collections::HashMap;
 use std::f64::consts::PI;
@@ -21,10 +29,22 @@ use rapier3d::parry::shape::{
     ConvexPolyhedron, FeatureId, PolygonalFeature, PolygonalFeatureMap, Shape, ShapeType, SupportMap, TypedShape,
 };
 use rapier3d::parry::utils::point_cloud_support_point;
+use rapier3d::math::Matrix;
 use rapier3d::prelude::{Pose, Real, Vector};
 
-/// Relative size of a direction's horizontal part below which the rings are not trusted.
+/// Relative size of a direction's horizontal part below which the rings are not trusted to
+/// pick a support point: a vertex two steps from the nearest azimuth is then less extreme by at
+/// least 4e-11 of the ring's radius, far more than a dot product's rounding error.
 const AXIAL_TOLERANCE: f64 = 1e-7;
+/// The same for the bounding box, whose candidates are compared after parry's transform: the
+/// margin is then at least 3e-14 of the hull's size (128 sides), against rotation rounding errors
+/// of 1e-15. A standing bottle tilts by about 1e-7, so its vertical extents come from three
+/// vertices per ring rather than whole rings.
+const AABB_AXIAL_TOLERANCE: f64 = 1e-9;
+/// Vertices whose estimated coordinate is within this fraction of the hull's size of the extreme
+/// are transformed and compared; the estimates and parry's transform are both within 1e-15 of
+/// it of the exact values.
+const TIE_TOLERANCE: f64 = 1e-11;
 
 /// One ring of vertices: `sides` vertices at azimuths `phase + 2πk/sides`.
 #[derive(Debug, Clone)]
@@ -44,19 +64,48 @@ struct RingGroup {
     per_radian: f64,
     /// `columns[k]`: the hull's indices of vertex `k` of each ring of the group.
     columns: Vec<Vec<usize>>,
+    /// The unit horizontal direction of column `k`'s vertices.
+    azimuths: Vec<Vector>,
+    /// Height and radius of each ring, in the order of `columns[k]`.
+    heights: Vec<f64>,
+    radii: Vec<f64>,
 }
 
-/// A lathed convex hull with ring-indexed support queries.
+impl RingGroup {
+    /// The vertex nearest azimuth `azimuth` (in [-2π, 2π], known to within half a step) and its
+    /// two neighbours: the columns that hold every extreme vertex along a direction with that
+    /// azimuth.
+    fn columns_around(&self, azimuth: f64) -> [usize; 3] {
+        let nearest = nearest_integer((azimuth - self.phase) * self.per_radian);
+        // |k| is at most a few times `sides`: a division would cost more than these loops.
+        let wrap = |mut k: i64| {
+            while k < 0 {
+                k += self.sides;
+            }
+            while k >= self.sides {
+                k -= self.sides;
+            }
+            k as usize
+        };
+        [wrap(nearest - 1), wrap(nearest), wrap(nearest + 1)]
+    }
+}
+
+/// A lathed convex hull with ring-indexed support and bounding-box queries.
 #[derive(Debug, Clone)]
 pub struct LatheHull {
     hull: ConvexPolyhedron,
     groups: Vec<RingGroup>,
+    /// The largest distance of a vertex from the origin.
+    extent: f64,
 }
 
 impl LatheHull {
     /// Wraps `hull`, built from `points` laid out ring by ring as `rings` says. `None` unless every
     /// input point is a distinct vertex of the hull and every vertex an input point (a ring point
-    /// inside the hull would break the nearest-azimuth rule).
+    /// inside the hull would break the nearest-azimuth rule), and every ring is a circle's
+    /// polygon: one height, one radius, the group's azimuths (to within 1e-13 of the hull's size,
+    /// far inside the tie tolerance).
     pub(crate) fn new(hull: ConvexPolyhedron, points: &[Vector], rings: &[Ring]) -> Option<Self> {
         let key = |p: &Vector| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
         let index: HashMap<[u64; 3], usize> = hull.points().iter().enumerate().map(|(i, p)| (key(p), i)).collect();
@@ -64,30 +113,50 @@ impl LatheHull {
         if index.len() != hull.points().len() || total != points.len() || hull.points().len() != points.len() {
             return None;
         }
+        let extent = hull.points().iter().map(|p| p.length()).fold(0.0, f64::max);
+        let vertices = hull.points();
         let mut next = points.iter();
         let mut groups: Vec<RingGroup> = Vec::new();
         for r in rings {
             let vertex = (0..r.sides)
                 .map(|_| next.next().and_then(|p| index.get(&key(p)).copied()))
                 .collect::<Option<Vec<_>>>()?;
+            let first = vertices[*vertex.first()?];
+            let (height, radius) = (first.z, first.x.hypot(first.y));
             let sides = i64::from(r.sides);
             let group = match groups.iter_mut().find(|g| g.sides == sides && g.phase == r.phase) {
                 Some(g) => g,
                 None => {
+                    let azimuths = vertex
+                        .iter()
+                        .map(|&i| Vector::new(vertices[i].x, vertices[i].y, 0.0).normalize_or_zero())
+                        .collect();
                     groups.push(RingGroup {
                         sides,
                         phase: r.phase,
                         per_radian: sides as f64 / (2.0 * PI),
                         columns: vec![Vec::new(); r.sides as usize],
+                        azimuths,
+                        heights: Vec::new(),
+                        radii: Vec::new(),
                     });
                     groups.last_mut()?
                 }
             };
+            let on_circle = vertex.iter().zip(&group.azimuths).all(|(&i, u)| {
+                let v = vertices[i];
+                v.z == height && (Vector::new(v.x, v.y, 0.0) - *u * radius).length() <= 1e-13 * extent
+            });
+            if !on_circle {
+                return None;
+            }
+            group.heights.push(height);
+            group.radii.push(radius);
             for (column, i) in group.columns.iter_mut().zip(vertex) {
                 column.push(i);
             }
         }
-        Some(Self { hull, groups })
+        Some(Self { hull, groups, extent })
     }
 
     /// The wrapped hull.
@@ -95,23 +164,25 @@ impl LatheHull {
         &self.hull
     }
 
-    /// The vertex the scan picks along `dir` (the largest dot product, the first index among
-    /// equals), found among the three vertices nearest the direction's azimuth on every ring; `None`
-    /// when `dir` is too close to the axis (or not finite) for the rings to tell.
-    fn support_index(&self, dir: Vector) -> Option<usize> {
+    /// The azimuth of `dir`, or `None` when its horizontal part is less than `axial_tolerance` of
+    /// it (or it is not finite): too close to the axis for the rings to tell.
+    fn azimuth(dir: Vector, axial_tolerance: f64) -> Option<f64> {
         let horizontal = dir.x * dir.x + dir.y * dir.y;
         // False for a direction with a NaN too.
-        let trusted = horizontal > AXIAL_TOLERANCE * AXIAL_TOLERANCE * dir.length_squared();
-        if !trusted {
-            return None;
-        }
+        let trusted = horizontal > axial_tolerance * axial_tolerance * dir.length_squared();
+        trusted.then(|| approximate_atan2(dir.y, dir.x))
+    }
+
+    /// The vertex the scan picks along `dir` (the largest dot product, the first index among
+    /// equals), found among the three vertices nearest the direction's azimuth on every ring; `None`
+    /// when `dir` is too close to the axis for the rings to tell.
+    fn support_index(&self, dir: Vector) -> Option<usize> {
+        let azimuth = Self::azimuth(dir, AXIAL_TOLERANCE)?;
         let points = self.hull.points();
-        let azimuth = dir.y.atan2(dir.x);
         let mut best = (f64::NEG_INFINITY, usize::MAX);
         for g in &self.groups {
-            let nearest = nearest_integer((azimuth - g.phase) * g.per_radian);
-            for k in [nearest - 1, nearest, nearest + 1] {
-                for &i in &g.columns[k.rem_euclid(g.sides) as usize] {
+            for k in g.columns_around(azimuth) {
+                for &i in &g.columns[k] {
                     let v = points[i].dot(dir);
                     if v > best.0 || (v == best.0 && i < best.1) {
                         best = (v, i);
@@ -121,6 +192,114 @@ impl LatheHull {
         }
         Some(best.1)
     }
+
+    /// The largest world coordinate `axis` of a vertex in `position`, where `along` is that axis
+    /// in the hull's frame (a row of the rotation, negated for the smallest coordinate, `sign =
+    /// -1`). A vertex's coordinate less the translation is estimated as height · along.z +
+    /// radius · (azimuth · along), the best estimate is found, and only the vertices estimated
+    /// within the tie tolerance of it are transformed, with parry's transform, and compared: the
+    /// one with the largest transformed coordinate is among them (module docs).
+    fn extreme_coordinate(&self, position: &Pose, along: Vector, axis: usize, sign: f64) -> f64 {
+        let Some(azimuth) = Self::azimuth(along, AABB_AXIAL_TOLERANCE) else {
+            return self.extreme_coordinate_axial(position, along, axis, sign);
+        };
+        let tolerance = TIE_TOLERANCE * self.extent;
+        let reach = |g: &RingGroup| {
+            let columns = g.columns_around(azimuth);
+            let horizontal = columns.map(|k| g.azimuths[k].x * along.x + g.azimuths[k].y * along.y);
+            (columns, horizontal, horizontal[0].max(horizontal[1]).max(horizontal[2]))
+        };
+        let mut best = f64::NEG_INFINITY;
+        for g in &self.groups {
+            let (_, _, widest) = reach(g);
+            for (z, r) in g.heights.iter().zip(&g.radii) {
+                best = best.max(z * along.z + r * widest);
+            }
+        }
+        let points = self.hull.points();
+        let mut coordinate = f64::NEG_INFINITY;
+        for g in &self.groups {
+            let (columns, horizontal, widest) = reach(g);
+            for (j, (z, r)) in g.heights.iter().zip(&g.radii).enumerate() {
+                if z * along.z + r * widest < best - tolerance {
+                    continue;
+                }
+                for (k, h) in columns.into_iter().zip(horizontal) {
+                    if z * along.z + r * h >= best - tolerance {
+                        coordinate = coordinate.max(sign * (position * points[g.columns[k][j]])[axis]);
+                    }
+                }
+            }
+        }
+        sign * coordinate
+    }
+
+    /// [`Self::extreme_coordinate`] along a near-axial direction, where a ring's vertices nearly
+    /// tie: every vertex of the rings whose height along `along` is within reach of the highest
+    /// is estimated (a vertex's horizontal offset moves its coordinate by at most its radius times
+    /// the horizontal part).
+    fn extreme_coordinate_axial(&self, position: &Pose, along: Vector, axis: usize, sign: f64) -> f64 {
+        let tolerance = TIE_TOLERANCE * self.extent;
+        let horizontal = (along.x * along.x + along.y * along.y).sqrt();
+        let estimate = |g: &RingGroup, j: usize, k: usize| {
+            g.heights[j] * along.z + g.radii[j] * (g.azimuths[k].x * along.x + g.azimuths[k].y * along.y)
+        };
+        let rings = || {
+            self.groups
+                .iter()
+                .flat_map(|g| (0..g.heights.len()).map(move |j| (g, j)))
+        };
+        let top = rings().map(|(g, j)| g.heights[j] * along.z).fold(f64::NEG_INFINITY, f64::max);
+        let near_top = |&(g, j): &(&RingGroup, usize)| {
+            g.heights[j] * along.z + g.radii[j] * horizontal >= top - self.extent * horizontal - tolerance
+        };
+        let best = rings()
+            .filter(near_top)
+            .flat_map(|(g, j)| (0..g.columns.len()).map(move |k| estimate(g, j, k)))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let points = self.hull.points();
+        let mut coordinate = f64::NEG_INFINITY;
+        for (g, j) in rings().filter(near_top) {
+            for k in 0..g.columns.len() {
+                if estimate(g, j, k) >= best - tolerance {
+                    coordinate = coordinate.max(sign * (position * points[g.columns[k][j]])[axis]);
+                }
+            }
+        }
+        sign * coordinate
+    }
+
+    /// The bounding box of the hull in the finite `position`, equal to
+    /// `ConvexPolyhedron::aabb(position)` bit for bit (module docs).
+    fn fast_aabb(&self, position: &Pose) -> Aabb {
+        let rotation = Matrix::from_quat(position.rotation);
+        let mut mins = Vector::ZERO;
+        let mut maxs = Vector::ZERO;
+        for axis in 0..3 {
+            let dir = rotation.row(axis);
+            maxs[axis] = self.extreme_coordinate(position, dir, axis, 1.0);
+            mins[axis] = self.extreme_coordinate(position, -dir, axis, -1.0);
+        }
+        Aabb::new(mins, maxs)
+    }
+}
+
+/// `atan2(y, x)` within 3e-4 rad (a ring's half step is at least π/128 = 0.025 rad), for a finite, nonzero
+/// `(x, y)`: a ring's nearest vertex needs no more, and libm's `atan2` took a tenth of the
+/// support queries' time.
+fn approximate_atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let a = ax.min(ay) / ax.max(ay);
+    let s = a * a;
+    // Minimax polynomial of atan on [0, 1].
+    let mut r = (((-0.046_496_474_9 * s + 0.159_314_22) * s - 0.327_622_764) * s + 1.0) * a;
+    if ay > ax {
+        r = std::f64::consts::FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    if y < 0.0 { -r } else { r }
 }
 
 /// The integer nearest `x` (|x| is a few dozen here), without the libm call `f64::round` makes
@@ -196,7 +375,12 @@ impl Shape for LatheHull {
     }
 
     fn compute_aabb(&self, position: &Pose) -> Aabb {
-        self.hull.compute_aabb(position)
+        if position.is_finite() {
+            self.fast_aabb(position)
+        } else {
+            // Whatever parry makes of it, rapier's quarantine judges.
+            self.hull.compute_aabb(position)
+        }
     }
 
     fn mass_properties(&self, density: Real) -> MassProperties {
@@ -250,6 +434,24 @@ mod tests {
     use rand::Rng;
 
     #[test]
+    fn approximate_azimuth_is_within_its_bound_in_every_quadrant() {
+        let mut worst = 0.0f64;
+        for k in 0..=100_000 {
+            let a = -PI + 2.0 * PI * k as f64 / 100_000.0;
+            for r in [1e-12, 1.0, 1e9] {
+                let (x, y) = (r * a.cos(), r * a.sin());
+                let mut err = (approximate_atan2(y, x) - y.atan2(x)).abs();
+                // -π and π are the same azimuth.
+                err = err.min((err - 2.0 * PI).abs());
+                worst = worst.max(err);
+            }
+        }
+        assert!(worst < 3e-4, "{worst}");
+        assert_eq!(approximate_atan2(0.0, 1.0), 0.0);
+        assert_eq!(approximate_atan2(1.0, 0.0), PI / 2.0);
+    }
+
+    #[test]
     fn every_bottle_piece_answers_like_the_hull_it_wraps_bit_for_bit() {
         let shapes = BottleShapes::build(&BottleConfig::default()).unwrap();
         let mut rng = episode_rng(3);
@@ -286,13 +488,32 @@ mod tests {
                     "{d:?}"
                 );
             }
-            for k in 0..2000 {
-                let tilt = if k % 4 == 0 { 1e-9 } else { 1.0 };
-                let angle = tilt * rng.random_range(0.0..3.0);
-                let pose = Pose::new(unit(&mut rng) * 0.3, unit(&mut rng) * angle);
+            // Random poses, poses within a hair of upright (around the axial tolerance, where the
+            // box's vertical extremes come from whole rings), a standing bottle turned about its
+            // axis, and poses with the axis horizontal or at exact right angles.
+            let mut poses: Vec<Pose> = (0..6000)
+                .map(|k| {
+                    let tilt = [1.0, 1e-11, 1e-9, 3e-9, 1e-7, 1e-3][k % 6];
+                    let angle = tilt * rng.random_range(0.0..3.0);
+                    Pose::new(unit(&mut rng) * 0.3, unit(&mut rng) * angle)
+                })
+                .collect();
+            poses.extend((0..64).map(|k| Pose::new(Vector::new(0.1, -0.2, 0.02), Vector::Z * (PI * k as f64 / 32.0))));
+            poses.extend((0..16).flat_map(|k| {
+                let a = PI / 2.0 * k as f64;
+                [Pose::new(Vector::ZERO, Vector::X * a), Pose::new(Vector::ZERO, Vector::Y * a)]
+            }));
+            poses.push(Pose::IDENTITY);
+            for pose in poses {
                 let (a, b) = (fast.compute_aabb(&pose), hull.compute_aabb(&pose));
-                assert_eq!((a.mins, a.maxs), (b.mins, b.maxs), "{pose:?}");
+                assert_eq!(
+                    (a.mins.to_array().map(f64::to_bits), a.maxs.to_array().map(f64::to_bits)),
+                    (b.mins.to_array().map(f64::to_bits), b.maxs.to_array().map(f64::to_bits)),
+                    "{pose:?}"
+                );
             }
+            let nan = Pose::new(Vector::new(f64::NAN, 0.0, 0.0), Vector::ZERO);
+            assert!(!fast.compute_aabb(&nan).mins.is_finite());
         }
     }
 }

@@ -17,6 +17,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bottle;
+pub mod cpu;
 pub mod deposit_crate;
 pub mod env_api;
 pub mod error;

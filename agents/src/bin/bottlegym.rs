@@ -304,6 +304,10 @@ fn run(cli: Cli) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    if let Some(msg) = bottlegym_env::cpu::missing_features() {
+        eprintln!("Error: {msg}");
+        return ExitCode::FAILURE;
+    }
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {

@@ -1,0 +1,52 @@
+//! The CPU features this build was compiled to use, checked against the running CPU.
+//!
+//! The workspace's `.cargo/config.toml` compiles for x86-64 with AVX2 (Intel Haswell, 2013, and
+//! AMD Excavator, 2015, or later): rapier's contact solver works on four lanes of `f64`, which
+//! without AVX are two SSE2 halves. That makes Pick-Up and Peg-in-Hole 11-16 % faster and changes
+//! no result (fused multiply-add, which would, stays off; `outcome_check` compares thousands of
+//! episodes bit for bit). On an older CPU the first AVX2 instruction would kill the process with
+//! SIGILL; [`missing_features`] lets the CLI and the Python module refuse to start with a message
+//! instead. Build without AVX2 by setting `RUSTFLAGS` (any value, for instance
+//! `RUSTFLAGS="-C target-cpu=x86-64"`), which replaces the configuration's flags.
+
+/// The features this build was compiled to use that the running CPU lacks, as a message naming
+/// them and the fix; `None` when the CPU has them all.
+///
+/// ```
+/// // On the machine that built it, a build always runs.
+/// assert_eq!(bottlegym_env::cpu::missing_features(), None);
+/// ```
+pub fn missing_features() -> Option<String> {
+    let missing = compiled_features()
+        .into_iter()
+        .filter(|(_, present)| !present)
+        .map(|(name, _)| name)
+        .collect::<Vec<_>>();
+    (!missing.is_empty()).then(|| {
+        format!(
+            "this build of bottlegym uses the CPU feature(s) {} (see .cargo/config.toml), which this \
+             CPU lacks; rebuild with RUSTFLAGS=\"-C target-cpu=x86-64\" (results are the same)",
+            missing.join(", ")
+        )
+    })
+}
+
+/// The features the build was compiled for, each with whether the CPU has it.
+fn compiled_features() -> Vec<(&'static str, bool)> {
+    #[allow(unused_mut)]
+    let mut features = Vec::new();
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    features.push(("avx2", std::arch::is_x86_feature_detected!("avx2")));
+    features
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_build_knows_what_it_was_compiled_for() {
+        // The workspace builds x86-64 with AVX2; other targets (or RUSTFLAGS) need nothing.
+        let expected = cfg!(all(target_arch = "x86_64", target_feature = "avx2"));
+        assert_eq!(super::compiled_features().iter().any(|(n, _)| *n == "avx2"), expected);
+        assert!(super::compiled_features().iter().all(|(_, present)| *present));
+    }
+}
