@@ -1,27 +1,36 @@
-//! A convex hull of revolution that answers parry's support-point queries by looking at a few
-//! vertices instead of all of them, with bit for bit the same answers.
+//! A convex hull of revolution that answers parry's support-point and bounding-box queries by
+//! looking at a few vertices instead of all of them, with bit for bit the same answers.
 //!
-//! parry 0.31 finds a `ConvexPolyhedron`'s support point by scanning every vertex; the bottle's
-//! body hull has 420, and the scan took an eighth of Pick-Up's step time (GJK asks for support
-//! points many times per contact pair and step). A lathed hull is rings of vertices at shared
-//! azimuths (see `bottle::lathe`): along a direction with a horizontal part, each ring's extreme
-//! vertex is the one whose azimuth is nearest the direction's, so looking at that vertex and its
-//! two neighbours on every ring finds every vertex the scan could pick; the same dot products,
-//! compared the way the scan compares them (first index among equals), give the same vertex.
-//! Directions within 1e-7 of the axis, where a ring's vertices nearly tie, fall back to the scan.
+//! parry 0.31 finds a `ConvexPolyhedron`'s support point by scanning every vertex, and its
+//! bounding box in a pose by transforming every vertex; the bottle's body hull has 420. GJK asks
+//! for support points many times per contact pair and step, and rapier recomputes the box of
+//! every moving collider every step: together a quarter of Pick-Up's step time.
 //!
-//! The bounding box in a pose, which rapier recomputes for every moving collider every step, is
-//! the same story: parry transforms all vertices and keeps the extreme coordinates. Here the
-//! candidates along each world axis are found by dot products with the axis in the hull's frame
-//! (three vertices per ring, or the rings nearest the extreme height for a near-axial
-//! direction), and only those within a hair (1e-9 of the hull's size, ten million times the
-//! rounding error) of the extreme are transformed, with parry's own transform, and compared.
-//! Rounding is monotonic, so no vertex further from the extreme can win: the box is parry's bit
-//! for bit. Everything else is the wrapped hull's own code.
+//! A lathed hull is rings of vertices at shared azimuths (see `bottle::lathe`). Along a direction
+//! with a horizontal part, each ring's extreme vertex is the one whose azimuth is nearest the
+//! direction's, so that vertex and its two neighbours on every ring hold every vertex the scan
+//! could pick (the azimuth needs to be known only to within half a ring step, so a polynomial
+//! stands in for libm's `atan2`). Among those, a vertex's dot product with the direction is
+//! estimated ring by ring as height · d.z + radius · (its azimuth · d), which is within 1e-13 of
+//! the hull's size of the true one (`LatheHull::new` checks every vertex); only the vertices
+//! estimated within the tie tolerance (1e-11 of the size) of the best estimate are then looked at
+//! the way parry looks at them:
+//!
+//! - a support point compares their exact dot products as the scan does (the first index among
+//!   equals); directions within 1e-7 of the axis, where a ring's vertices nearly tie, fall back
+//!   to the scan;
+//! - a bounding box transforms them with parry's own transform and keeps the extreme coordinate.
+//!   Rounding is monotonic, and the vertices left out are further from the extreme than the
+//!   rotation's rounding error by orders of magnitude, so the box is parry's. Near-axial
+//!   directions (within 1e-9) use every vertex of the rings near the extreme height.
+//!
+//! Unit tests compare both queries with parry's bit for bit on thousands of directions and poses,
+//! and `outcome_check` every episode's outcome.
 
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
+use rapier3d::math::Matrix;
 use rapier3d::parry::bounding_volume::{Aabb, BoundingSphere};
 use rapier3d::parry::mass_properties::MassProperties;
 use rapier3d::parry::query::{PointProjection, PointQuery, Ray, RayCast, RayIntersection};
@@ -29,7 +38,6 @@ use rapier3d::parry::shape::{
     ConvexPolyhedron, FeatureId, PolygonalFeature, PolygonalFeatureMap, Shape, ShapeType, SupportMap, TypedShape,
 };
 use rapier3d::parry::utils::point_cloud_support_point;
-use rapier3d::math::Matrix;
 use rapier3d::prelude::{Pose, Real, Vector};
 
 /// Relative size of a direction's horizontal part below which the rings are not trusted to
@@ -71,6 +79,14 @@ struct RingGroup {
     radii: Vec<f64>,
 }
 
+/// The three columns of a group around a direction's azimuth, with the horizontal parts of the
+/// direction along them.
+#[derive(Clone, Copy)]
+struct Around {
+    columns: [usize; 3],
+    horizontal: [f64; 3],
+}
+
 impl RingGroup {
     /// The vertex nearest azimuth `azimuth` (in [-2π, 2π], known to within half a step) and its
     /// two neighbours: the columns that hold every extreme vertex along a direction with that
@@ -88,6 +104,47 @@ impl RingGroup {
             k as usize
         };
         [wrap(nearest - 1), wrap(nearest), wrap(nearest + 1)]
+    }
+
+    /// The columns around `azimuth`, the azimuth of `dir`.
+    fn around(&self, azimuth: f64, dir: Vector) -> Around {
+        let columns = self.columns_around(azimuth);
+        Around {
+            columns,
+            horizontal: columns.map(|k| self.azimuths[k].x * dir.x + self.azimuths[k].y * dir.y),
+        }
+    }
+
+    /// The largest estimate of a vertex's dot product with `dir` in these columns: height ·
+    /// dir.z + radius · horizontal part.
+    fn best_estimate(&self, dir: Vector, around: Around) -> f64 {
+        let [a, b, c] = around.horizontal;
+        let widest = a.max(b).max(c);
+        let mut best = f64::NEG_INFINITY;
+        for (z, r) in self.heights.iter().zip(&self.radii) {
+            let e = z * dir.z + r * widest;
+            if e > best {
+                best = e;
+            }
+        }
+        best
+    }
+
+    /// Calls `visit` with every vertex in these columns whose estimate is at least `floor`.
+    fn visit_within(&self, dir: Vector, around: Around, floor: f64, mut visit: impl FnMut(usize)) {
+        let [a, b, c] = around.horizontal;
+        let widest = a.max(b).max(c);
+        for (j, (z, r)) in self.heights.iter().zip(&self.radii).enumerate() {
+            let height = z * dir.z;
+            if height + r * widest < floor {
+                continue;
+            }
+            for (k, h) in around.columns.into_iter().zip(around.horizontal) {
+                if height + r * h >= floor {
+                    visit(self.columns[k][j]);
+                }
+            }
+        }
     }
 }
 
@@ -164,8 +221,8 @@ impl LatheHull {
         &self.hull
     }
 
-    /// The azimuth of `dir`, or `None` when its horizontal part is less than `axial_tolerance` of
-    /// it (or it is not finite): too close to the axis for the rings to tell.
+    /// The azimuth of `dir` (in [-π, π]), or `None` when its horizontal part is less than
+    /// `axial_tolerance` of it (or it is not finite): too close to the axis for the rings to tell.
     fn azimuth(dir: Vector, axial_tolerance: f64) -> Option<f64> {
         let horizontal = dir.x * dir.x + dir.y * dir.y;
         // False for a direction with a NaN too.
@@ -175,20 +232,29 @@ impl LatheHull {
 
     /// The vertex the scan picks along `dir` (the largest dot product, the first index among
     /// equals), found among the three vertices nearest the direction's azimuth on every ring; `None`
-    /// when `dir` is too close to the axis for the rings to tell.
+    /// when `dir` is too close to the axis for the rings to tell. Dot products are taken only of
+    /// the vertices whose estimate (see [`Self::extreme_coordinate`]) is within the tie tolerance
+    /// of the best estimate: the estimates are within 1e-13 of the hull's size of the dot
+    /// products, so every vertex the scan could pick, ties included, is among them.
     fn support_index(&self, dir: Vector) -> Option<usize> {
         let azimuth = Self::azimuth(dir, AXIAL_TOLERANCE)?;
+        // GJK's directions need not be unit: the estimates' errors scale with the length, which
+        // the 1-norm bounds.
+        let tolerance = TIE_TOLERANCE * self.extent * (dir.x.abs() + dir.y.abs() + dir.z.abs());
         let points = self.hull.points();
+        let best_estimate = self
+            .groups
+            .iter()
+            .map(|g| g.best_estimate(dir, g.around(azimuth, dir)))
+            .fold(f64::NEG_INFINITY, f64::max);
         let mut best = (f64::NEG_INFINITY, usize::MAX);
         for g in &self.groups {
-            for k in g.columns_around(azimuth) {
-                for &i in &g.columns[k] {
-                    let v = points[i].dot(dir);
-                    if v > best.0 || (v == best.0 && i < best.1) {
-                        best = (v, i);
-                    }
+            g.visit_within(dir, g.around(azimuth, dir), best_estimate - tolerance, |i| {
+                let v = points[i].dot(dir);
+                if v > best.0 || (v == best.0 && i < best.1) {
+                    best = (v, i);
                 }
-            }
+            });
         }
         Some(best.1)
     }
@@ -199,37 +265,23 @@ impl LatheHull {
     /// radius · (azimuth · along), the best estimate is found, and only the vertices estimated
     /// within the tie tolerance of it are transformed, with parry's transform, and compared: the
     /// one with the largest transformed coordinate is among them (module docs).
-    fn extreme_coordinate(&self, position: &Pose, along: Vector, axis: usize, sign: f64) -> f64 {
-        let Some(azimuth) = Self::azimuth(along, AABB_AXIAL_TOLERANCE) else {
+    /// `azimuth` is that of `along`, `None` when it is near-axial.
+    fn extreme_coordinate(&self, position: &Pose, along: Vector, azimuth: Option<f64>, axis: usize, sign: f64) -> f64 {
+        let Some(azimuth) = azimuth else {
             return self.extreme_coordinate_axial(position, along, axis, sign);
         };
         let tolerance = TIE_TOLERANCE * self.extent;
-        let reach = |g: &RingGroup| {
-            let columns = g.columns_around(azimuth);
-            let horizontal = columns.map(|k| g.azimuths[k].x * along.x + g.azimuths[k].y * along.y);
-            (columns, horizontal, horizontal[0].max(horizontal[1]).max(horizontal[2]))
-        };
-        let mut best = f64::NEG_INFINITY;
-        for g in &self.groups {
-            let (_, _, widest) = reach(g);
-            for (z, r) in g.heights.iter().zip(&g.radii) {
-                best = best.max(z * along.z + r * widest);
-            }
-        }
+        let best = self
+            .groups
+            .iter()
+            .map(|g| g.best_estimate(along, g.around(azimuth, along)))
+            .fold(f64::NEG_INFINITY, f64::max);
         let points = self.hull.points();
         let mut coordinate = f64::NEG_INFINITY;
         for g in &self.groups {
-            let (columns, horizontal, widest) = reach(g);
-            for (j, (z, r)) in g.heights.iter().zip(&g.radii).enumerate() {
-                if z * along.z + r * widest < best - tolerance {
-                    continue;
-                }
-                for (k, h) in columns.into_iter().zip(horizontal) {
-                    if z * along.z + r * h >= best - tolerance {
-                        coordinate = coordinate.max(sign * (position * points[g.columns[k][j]])[axis]);
-                    }
-                }
-            }
+            g.visit_within(along, g.around(azimuth, along), best - tolerance, |i| {
+                coordinate = coordinate.max(sign * (position * points[i])[axis]);
+            });
         }
         sign * coordinate
     }
@@ -249,7 +301,9 @@ impl LatheHull {
                 .iter()
                 .flat_map(|g| (0..g.heights.len()).map(move |j| (g, j)))
         };
-        let top = rings().map(|(g, j)| g.heights[j] * along.z).fold(f64::NEG_INFINITY, f64::max);
+        let top = rings()
+            .map(|(g, j)| g.heights[j] * along.z)
+            .fold(f64::NEG_INFINITY, f64::max);
         let near_top = |&(g, j): &(&RingGroup, usize)| {
             g.heights[j] * along.z + g.radii[j] * horizontal >= top - self.extent * horizontal - tolerance
         };
@@ -277,8 +331,10 @@ impl LatheHull {
         let mut maxs = Vector::ZERO;
         for axis in 0..3 {
             let dir = rotation.row(axis);
-            maxs[axis] = self.extreme_coordinate(position, dir, axis, 1.0);
-            mins[axis] = self.extreme_coordinate(position, -dir, axis, -1.0);
+            // The opposite direction's azimuth is half a turn on: one approximation serves both.
+            let azimuth = Self::azimuth(dir, AABB_AXIAL_TOLERANCE);
+            maxs[axis] = self.extreme_coordinate(position, dir, azimuth, axis, 1.0);
+            mins[axis] = self.extreme_coordinate(position, -dir, azimuth.map(|a| a + PI), axis, -1.0);
         }
         Aabb::new(mins, maxs)
     }
@@ -480,6 +536,9 @@ mod tests {
                 let a = PI * k as f64 / 32.0;
                 Vector::new(a.cos(), a.sin(), 0.3 * (k as f64 - 32.0) / 32.0)
             }));
+            // GJK's directions are not always unit.
+            let scaled: Vec<Vector> = dirs.iter().take(500).flat_map(|d| [*d * 1e-6, *d * 1e6]).collect();
+            dirs.extend(scaled);
             for d in dirs {
                 let (a, b) = (fast.local_support_point(d), hull.local_support_point(d));
                 assert_eq!(
@@ -501,7 +560,10 @@ mod tests {
             poses.extend((0..64).map(|k| Pose::new(Vector::new(0.1, -0.2, 0.02), Vector::Z * (PI * k as f64 / 32.0))));
             poses.extend((0..16).flat_map(|k| {
                 let a = PI / 2.0 * k as f64;
-                [Pose::new(Vector::ZERO, Vector::X * a), Pose::new(Vector::ZERO, Vector::Y * a)]
+                [
+                    Pose::new(Vector::ZERO, Vector::X * a),
+                    Pose::new(Vector::ZERO, Vector::Y * a),
+                ]
             }));
             poses.push(Pose::IDENTITY);
             for pose in poses {
