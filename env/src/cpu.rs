@@ -33,11 +33,10 @@ pub fn missing_features() -> Option<String> {
 
 /// The features the build was compiled for, each with whether the CPU has it.
 fn compiled_features() -> Vec<(&'static str, bool)> {
-    #[allow(unused_mut)]
-    let mut features = Vec::new();
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    features.push(("avx2", std::arch::is_x86_feature_detected!("avx2")));
-    features
+    vec![
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        ("avx2", std::arch::is_x86_feature_detected!("avx2")),
+    ]
 }
 
 #[cfg(test)]
