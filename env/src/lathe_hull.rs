@@ -49,9 +49,10 @@ const AXIAL_TOLERANCE: f64 = 1e-7;
 /// of 1e-15. A standing bottle tilts by about 1e-7, so its vertical extents come from three
 /// vertices per ring rather than whole rings.
 const AABB_AXIAL_TOLERANCE: f64 = 1e-9;
-/// Vertices whose estimated coordinate is within this fraction of the hull's size of the extreme
-/// are transformed and compared; the estimates and parry's transform are both within 1e-15 of
-/// it of the exact values.
+/// Vertices whose estimated coordinate is within this fraction of the hull's size (the largest
+/// distance of a vertex from the bottle frame's origin, 0.1-0.25 m for the bottle's pieces) of the
+/// extreme are transformed and compared: the estimates are within 1e-13 of it of the exact values
+/// (`LatheHull::new` checks), parry's transform within about 1e-15.
 const TIE_TOLERANCE: f64 = 1e-11;
 
 /// One ring of vertices: `sides` vertices at azimuths `phase + 2πk/sides`.
@@ -85,6 +86,8 @@ struct RingGroup {
 struct Around {
     columns: [usize; 3],
     horizontal: [f64; 3],
+    /// The largest of `horizontal`.
+    widest: f64,
 }
 
 impl RingGroup {
@@ -109,20 +112,20 @@ impl RingGroup {
     /// The columns around `azimuth`, the azimuth of `dir`.
     fn around(&self, azimuth: f64, dir: Vector) -> Around {
         let columns = self.columns_around(azimuth);
+        let horizontal = columns.map(|k| self.azimuths[k].x * dir.x + self.azimuths[k].y * dir.y);
         Around {
             columns,
-            horizontal: columns.map(|k| self.azimuths[k].x * dir.x + self.azimuths[k].y * dir.y),
+            horizontal,
+            widest: horizontal[0].max(horizontal[1]).max(horizontal[2]),
         }
     }
 
     /// The largest estimate of a vertex's dot product with `dir` in these columns: height ·
     /// dir.z + radius · horizontal part.
-    fn best_estimate(&self, dir: Vector, around: Around) -> f64 {
-        let [a, b, c] = around.horizontal;
-        let widest = a.max(b).max(c);
+    fn best_estimate(&self, dir: Vector, around: &Around) -> f64 {
         let mut best = f64::NEG_INFINITY;
         for (z, r) in self.heights.iter().zip(&self.radii) {
-            let e = z * dir.z + r * widest;
+            let e = z * dir.z + r * around.widest;
             if e > best {
                 best = e;
             }
@@ -131,12 +134,10 @@ impl RingGroup {
     }
 
     /// Calls `visit` with every vertex in these columns whose estimate is at least `floor`.
-    fn visit_within(&self, dir: Vector, around: Around, floor: f64, mut visit: impl FnMut(usize)) {
-        let [a, b, c] = around.horizontal;
-        let widest = a.max(b).max(c);
+    fn visit_within(&self, dir: Vector, around: &Around, floor: f64, visit: &mut impl FnMut(usize)) {
         for (j, (z, r)) in self.heights.iter().zip(&self.radii).enumerate() {
             let height = z * dir.z;
-            if height + r * widest < floor {
+            if height + r * around.widest < floor {
                 continue;
             }
             for (k, h) in around.columns.into_iter().zip(around.horizontal) {
@@ -161,8 +162,9 @@ impl LatheHull {
     /// Wraps `hull`, built from `points` laid out ring by ring as `rings` says. `None` unless every
     /// input point is a distinct vertex of the hull and every vertex an input point (a ring point
     /// inside the hull would break the nearest-azimuth rule), and every ring is a circle's
-    /// polygon: one height, one radius, the group's azimuths (to within 1e-13 of the hull's size,
-    /// far inside the tie tolerance).
+    /// polygon as declared: one height, one radius, vertex `k` at azimuth `phase + 2πk/sides`
+    /// (to within 1e-9 rad), every ring of a group at the same azimuths (to within 1e-13 of the
+    /// hull's size, far inside the tie tolerance).
     pub(crate) fn new(hull: ConvexPolyhedron, points: &[Vector], rings: &[Ring]) -> Option<Self> {
         let key = |p: &Vector| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
         let index: HashMap<[u64; 3], usize> = hull.points().iter().enumerate().map(|(i, p)| (key(p), i)).collect();
@@ -184,10 +186,19 @@ impl LatheHull {
             let group = match groups.iter_mut().find(|g| g.sides == sides && g.phase == r.phase) {
                 Some(g) => g,
                 None => {
-                    let azimuths = vertex
+                    let azimuths: Vec<Vector> = vertex
                         .iter()
                         .map(|&i| Vector::new(vertices[i].x, vertices[i].y, 0.0).normalize_or_zero())
                         .collect();
+                    // The nearest-azimuth rule finds columns from the declared layout: the
+                    // vertices must sit where it says.
+                    let as_declared = azimuths.iter().enumerate().all(|(k, u)| {
+                        let a = r.phase + 2.0 * PI * k as f64 / r.sides as f64;
+                        (*u - Vector::new(a.cos(), a.sin(), 0.0)).length() <= 1e-9
+                    });
+                    if !as_declared {
+                        return None;
+                    }
                     groups.push(RingGroup {
                         sides,
                         phase: r.phase,
@@ -242,20 +253,13 @@ impl LatheHull {
         // the 1-norm bounds.
         let tolerance = TIE_TOLERANCE * self.extent * (dir.x.abs() + dir.y.abs() + dir.z.abs());
         let points = self.hull.points();
-        let best_estimate = self
-            .groups
-            .iter()
-            .map(|g| g.best_estimate(dir, g.around(azimuth, dir)))
-            .fold(f64::NEG_INFINITY, f64::max);
         let mut best = (f64::NEG_INFINITY, usize::MAX);
-        for g in &self.groups {
-            g.visit_within(dir, g.around(azimuth, dir), best_estimate - tolerance, |i| {
-                let v = points[i].dot(dir);
-                if v > best.0 || (v == best.0 && i < best.1) {
-                    best = (v, i);
-                }
-            });
-        }
+        self.visit_candidates(dir, azimuth, tolerance, |i| {
+            let v = points[i].dot(dir);
+            if v > best.0 || (v == best.0 && i < best.1) {
+                best = (v, i);
+            }
+        });
         Some(best.1)
     }
 
@@ -270,20 +274,26 @@ impl LatheHull {
         let Some(azimuth) = azimuth else {
             return self.extreme_coordinate_axial(position, along, axis, sign);
         };
-        let tolerance = TIE_TOLERANCE * self.extent;
+        let points = self.hull.points();
+        let mut coordinate = f64::NEG_INFINITY;
+        self.visit_candidates(along, azimuth, TIE_TOLERANCE * self.extent, |i| {
+            coordinate = coordinate.max(sign * (position * points[i])[axis]);
+        });
+        sign * coordinate
+    }
+
+    /// Calls `visit` with the vertices, among the three columns around `azimuth` (that of `dir`)
+    /// in every group, whose estimated dot product with `dir` is within `tolerance` of the best
+    /// estimate.
+    fn visit_candidates(&self, dir: Vector, azimuth: f64, tolerance: f64, mut visit: impl FnMut(usize)) {
         let best = self
             .groups
             .iter()
-            .map(|g| g.best_estimate(along, g.around(azimuth, along)))
+            .map(|g| g.best_estimate(dir, &g.around(azimuth, dir)))
             .fold(f64::NEG_INFINITY, f64::max);
-        let points = self.hull.points();
-        let mut coordinate = f64::NEG_INFINITY;
         for g in &self.groups {
-            g.visit_within(along, g.around(azimuth, along), best - tolerance, |i| {
-                coordinate = coordinate.max(sign * (position * points[i])[axis]);
-            });
+            g.visit_within(dir, &g.around(azimuth, dir), best - tolerance, &mut visit);
         }
-        sign * coordinate
     }
 
     /// [`Self::extreme_coordinate`] along a near-axial direction, where a ring's vertices nearly
@@ -340,9 +350,9 @@ impl LatheHull {
     }
 }
 
-/// `atan2(y, x)` within 3e-4 rad (a ring's half step is at least π/128 = 0.025 rad), for a finite, nonzero
-/// `(x, y)`: a ring's nearest vertex needs no more, and libm's `atan2` took a tenth of the
-/// support queries' time.
+/// `atan2(y, x)` within 3e-4 rad (a ring's half step is at least π/128 = 0.025 rad), for a
+/// finite, nonzero `(x, y)`: a ring's nearest vertex needs no more, and libm's `atan2` took a
+/// tenth of the support queries' time.
 fn approximate_atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
     let a = ax.min(ay) / ax.max(ay);
@@ -358,8 +368,8 @@ fn approximate_atan2(y: f64, x: f64) -> f64 {
     if y < 0.0 { -r } else { r }
 }
 
-/// The integer nearest `x` (|x| is a few dozen here), without the libm call `f64::round` makes
-/// on baseline x86-64.
+/// The integer nearest `x` (|x| is at most a few hundred here), without the libm call
+/// `f64::round` makes on baseline x86-64.
 fn nearest_integer(x: f64) -> i64 {
     let t = x as i64;
     let frac = x - t as f64;
@@ -488,6 +498,27 @@ mod tests {
     use crate::rng::episode_rng;
     use crate::scene_config::BottleConfig;
     use rand::Rng;
+    use rapier3d::math::Rotation;
+
+    #[test]
+    fn rings_off_their_declared_azimuths_are_refused() {
+        let sides = 16;
+        let points: Vec<Vector> = [0.0, 0.1]
+            .iter()
+            .flat_map(|&z| {
+                (0..sides).map(move |k| {
+                    let a = 2.0 * PI * k as f64 / sides as f64;
+                    Vector::new(0.05 * a.cos(), 0.05 * a.sin(), z)
+                })
+            })
+            .collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+        let rings = |phase: f64| vec![Ring { sides, phase }, Ring { sides, phase }];
+        assert!(LatheHull::new(hull.clone(), &points, &rings(0.0)).is_some());
+        let step = 2.0 * PI / sides as f64;
+        assert!(LatheHull::new(hull.clone(), &points, &rings(1.5 * step)).is_none());
+        assert!(LatheHull::new(hull, &points, &rings(1e-6)).is_none());
+    }
 
     #[test]
     fn approximate_azimuth_is_within_its_bound_in_every_quadrant() {
@@ -509,7 +540,18 @@ mod tests {
 
     #[test]
     fn every_bottle_piece_answers_like_the_hull_it_wraps_bit_for_bit() {
-        let shapes = BottleShapes::build(&BottleConfig::default()).unwrap();
+        // The configuration's limits on the ring count and the default.
+        for segments in [8, 32, 128] {
+            pieces_answer_like_their_hulls(segments);
+        }
+    }
+
+    fn pieces_answer_like_their_hulls(segments: u32) {
+        let cfg = BottleConfig {
+            segments,
+            ..BottleConfig::default()
+        };
+        let shapes = BottleShapes::build(&cfg).unwrap();
         let mut rng = episode_rng(3);
         let unit = |rng: &mut crate::rng::EpisodeRng| {
             let v = Vector::new(
@@ -532,12 +574,20 @@ mod tests {
                 -Vector::Z,
                 Vector::new(1e-9, 0.0, -1.0),
             ]);
-            dirs.extend((0..64).map(|k| {
-                let a = PI * k as f64 / 32.0;
-                Vector::new(a.cos(), a.sin(), 0.3 * (k as f64 - 32.0) / 32.0)
+            // Ring azimuths and the midpoints between them, where two vertices tie.
+            let n = 2 * segments;
+            dirs.extend((0..2 * n).map(|k| {
+                let a = PI * k as f64 / n as f64;
+                Vector::new(a.cos(), a.sin(), 0.3 * (k as f64 - n as f64) / n as f64)
+            }));
+            // Horizontal parts from far below to just above the axial tolerance.
+            dirs.extend((0..40).map(|k| {
+                let h = 10f64.powf(-15.0 + 0.25 * k as f64);
+                let a = 0.37 * k as f64;
+                Vector::new(h * a.cos(), h * a.sin(), if k % 2 == 0 { 1.0 } else { -1.0 })
             }));
             // GJK's directions are not always unit.
-            let scaled: Vec<Vector> = dirs.iter().take(500).flat_map(|d| [*d * 1e-6, *d * 1e6]).collect();
+            let scaled: Vec<Vector> = dirs.iter().flat_map(|d| [*d * 1e-6, *d * 1e6]).collect();
             dirs.extend(scaled);
             for d in dirs {
                 let (a, b) = (fast.local_support_point(d), hull.local_support_point(d));
@@ -550,9 +600,9 @@ mod tests {
             // Random poses, poses within a hair of upright (around the axial tolerance, where the
             // box's vertical extremes come from whole rings), a standing bottle turned about its
             // axis, and poses with the axis horizontal or at exact right angles.
-            let mut poses: Vec<Pose> = (0..6000)
+            let mut poses: Vec<Pose> = (0..9000)
                 .map(|k| {
-                    let tilt = [1.0, 1e-11, 1e-9, 3e-9, 1e-7, 1e-3][k % 6];
+                    let tilt = [1.0, 1e-13, 1e-12, 3e-12, 1e-11, 1e-9, 3e-9, 1e-7, 1e-3][k % 9];
                     let angle = tilt * rng.random_range(0.0..3.0);
                     Pose::new(unit(&mut rng) * 0.3, unit(&mut rng) * angle)
                 })
@@ -564,6 +614,15 @@ mod tests {
                     Pose::new(Vector::ZERO, Vector::X * a),
                     Pose::new(Vector::ZERO, Vector::Y * a),
                 ]
+            }));
+            // Tilted by a hair about a horizontal axis and turned anywhere about the bottle's:
+            // the vertical extremes then fall anywhere between two columns.
+            poses.extend((0..4000).map(|k| {
+                let tilt = [1e-9, 1.01e-9, 2e-9, 1e-8, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15, 3e-16][k % 10];
+                let axis = Vector::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.0).normalize();
+                let spin = Rotation::from_rotation_z(rng.random_range(0.0..2.0 * PI));
+                let at = Vector::new(rng.random_range(-5.0..5.0), 1000.0 * rng.random_range(-1.0..1.0), -0.0);
+                Pose::from_parts(at, Rotation::from_axis_angle(axis, tilt) * spin)
             }));
             poses.push(Pose::IDENTITY);
             for pose in poses {
