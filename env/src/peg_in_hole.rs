@@ -91,7 +91,7 @@ use crate::sim_world::{Observed, SimWorld};
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::Path;
-use crate::trajectory::{MIN_ANGULAR_SPEED_DEG_PER_S, MIN_SPEED_M_PER_S};
+use crate::trajectory::check_motion_timing;
 
 /// Bounds of Xpih in metres (paper §3.3).
 pub const X_PIH_RANGE_M: [f64; 2] = [-0.03, 0.03];
@@ -141,16 +141,7 @@ impl PegInHoleConfig {
                 format!("must be in [0, scene.deposit_crate.divider_height_m = {divider}]"),
             ));
         }
-        // Lower bounds keep an episode to minutes of simulated time, not days.
-        check_range("motion.speed_m_per_s", m.speed_m_per_s, MIN_SPEED_M_PER_S, 5.0)?;
-        check_range(
-            "motion.angular_speed_deg_per_s",
-            m.angular_speed_deg_per_s,
-            MIN_ANGULAR_SPEED_DEG_PER_S,
-            1000.0,
-        )?;
-        check_range("motion.min_phase_s", m.min_phase_s, 0.0, 10.0)?;
-        check_range("motion.settle_s", m.settle_s, 0.0, 10.0)?;
+        check_motion_timing(m.speed_m_per_s, m.angular_speed_deg_per_s, m.min_phase_s, m.settle_s)?;
         let s = &self.success;
         check_range("success.min_depth_m", s.min_depth_m, 0.0, 0.5)?;
         if !(s.max_depth_m.is_finite() && s.max_depth_m > s.min_depth_m && s.max_depth_m <= 0.5) {
@@ -218,10 +209,10 @@ pub struct PegInHoleMotion {
     /// the paper's success map.
     pub insertion_stroke_m: f64,
     /// Average linear speed of the motions. EST: a careful robot arm.
-    /// Accepted: [`MIN_SPEED_M_PER_S`], 5 m/s.
+    /// Accepted: [`MIN_SPEED_M_PER_S`](crate::trajectory::MIN_SPEED_M_PER_S), 5 m/s.
     pub speed_m_per_s: f64,
     /// Average angular speed of the rotation. EST.
-    /// Accepted: [`MIN_ANGULAR_SPEED_DEG_PER_S`], 1000 °/s.
+    /// Accepted: [`MIN_ANGULAR_SPEED_DEG_PER_S`](crate::trajectory::MIN_ANGULAR_SPEED_DEG_PER_S), 1000 °/s.
     pub angular_speed_deg_per_s: f64,
     /// Shortest phase duration.
     pub min_phase_s: f64,

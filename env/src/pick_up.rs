@@ -91,7 +91,7 @@ use crate::settling::Settling;
 use crate::sim_world::{Observed, SimWorld};
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
-use crate::trajectory::{MIN_ANGULAR_SPEED_DEG_PER_S, MIN_SPEED_M_PER_S};
+use crate::trajectory::check_motion_timing;
 use crate::trajectory::{Path, Pivot};
 
 /// Everything that defines a Pick-Up environment. Partial TOML is accepted; unknown fields are
@@ -166,16 +166,7 @@ impl PickUpConfig {
         check_positive("motion.approach_distance_m", m.approach_distance_m, 0.5)?;
         check_range("motion.circular_lift_m", m.circular_lift_m, 0.0, 1.0)?;
         check_range("motion.final_lift_m", m.final_lift_m, 0.0, 1.0)?;
-        // Lower bounds keep an episode to minutes of simulated time, not days.
-        check_range("motion.speed_m_per_s", m.speed_m_per_s, MIN_SPEED_M_PER_S, 5.0)?;
-        check_range(
-            "motion.angular_speed_deg_per_s",
-            m.angular_speed_deg_per_s,
-            MIN_ANGULAR_SPEED_DEG_PER_S,
-            1000.0,
-        )?;
-        check_range("motion.min_phase_s", m.min_phase_s, 0.0, 10.0)?;
-        check_range("motion.settle_s", m.settle_s, 0.0, 10.0)?;
+        check_motion_timing(m.speed_m_per_s, m.angular_speed_deg_per_s, m.min_phase_s, m.settle_s)?;
         let o = &self.outcome;
         check_positive("outcome.min_lift_m", o.min_lift_m, 1.0)?;
         check_positive("outcome.lifted_threshold_m", o.lifted_threshold_m, o.min_lift_m)?;
@@ -238,10 +229,10 @@ pub struct PickUpMotion {
     /// Lift of the second linear motion. SRC: 0.1 m.
     pub final_lift_m: f64,
     /// Average linear speed. EST.
-    /// Accepted: [`MIN_SPEED_M_PER_S`], 5 m/s.
+    /// Accepted: [`MIN_SPEED_M_PER_S`](crate::trajectory::MIN_SPEED_M_PER_S), 5 m/s.
     pub speed_m_per_s: f64,
     /// Average angular speed. EST.
-    /// Accepted: [`MIN_ANGULAR_SPEED_DEG_PER_S`], 1000 °/s.
+    /// Accepted: [`MIN_ANGULAR_SPEED_DEG_PER_S`](crate::trajectory::MIN_ANGULAR_SPEED_DEG_PER_S), 1000 °/s.
     pub angular_speed_deg_per_s: f64,
     /// Shortest phase duration.
     pub min_phase_s: f64,

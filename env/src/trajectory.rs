@@ -7,6 +7,7 @@
 //! whose two poses share their translation. A pivot segment turns the frame about an axis through
 //! a fixed point while lifting it, along a circular arc.
 
+use crate::error::{Result, check_range};
 use crate::math::{Iso, Rot, Vec3};
 
 /// The slowest translation speed a motion accepts (`motion.speed_m_per_s`): slower, an episode
@@ -16,6 +17,27 @@ pub const MIN_SPEED_M_PER_S: f64 = 0.01;
 /// The slowest rotation speed a motion accepts (`motion.angular_speed_deg_per_s`), for the same
 /// reason.
 pub const MIN_ANGULAR_SPEED_DEG_PER_S: f64 = 1.0;
+
+/// Checks the timing fields that both environments' `motion` tables share: `speed_m_per_s` in
+/// [[`MIN_SPEED_M_PER_S`], 5], `angular_speed_deg_per_s` in [[`MIN_ANGULAR_SPEED_DEG_PER_S`],
+/// 1000], `min_phase_s` and `settle_s` in [0, 10]. The lower bounds keep an episode to minutes of
+/// simulated time, not days.
+pub fn check_motion_timing(
+    speed_m_per_s: f64,
+    angular_speed_deg_per_s: f64,
+    min_phase_s: f64,
+    settle_s: f64,
+) -> Result<()> {
+    check_range("motion.speed_m_per_s", speed_m_per_s, MIN_SPEED_M_PER_S, 5.0)?;
+    check_range(
+        "motion.angular_speed_deg_per_s",
+        angular_speed_deg_per_s,
+        MIN_ANGULAR_SPEED_DEG_PER_S,
+        1000.0,
+    )?;
+    check_range("motion.min_phase_s", min_phase_s, 0.0, 10.0)?;
+    check_range("motion.settle_s", settle_s, 0.0, 10.0)
+}
 
 /// The minimum-jerk profile on `τ ∈ [0, 1]` (clamped outside).
 pub fn min_jerk(tau: f64) -> f64 {
