@@ -11,6 +11,21 @@ import pytest
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
 
+
+def run_example(script: str, *args: str, cwd: pathlib.Path) -> list[str]:
+    """Runs ``examples/<script> --quick *args`` in ``cwd``; asserts it succeeds and returns its
+    output lines."""
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), "--quick", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=cwd,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    return result.stdout.strip().splitlines()
+
 #: The last line every training example prints.
 LAST_LINE = re.compile(r"^trained success rate (\d\.\d\d) vs random (\d\.\d\d) over (\d+) episodes$")
 
@@ -18,16 +33,7 @@ LAST_LINE = re.compile(r"^trained success rate (\d\.\d\d) vs random (\d\.\d\d) o
 @pytest.mark.parametrize("script", ["train_ppo.py", "train_sac.py"])
 def test_example_runs_in_reduced_mode(script: str, tmp_path: pathlib.Path) -> None:
     model = tmp_path / "model.zip"
-    result = subprocess.run(
-        [sys.executable, str(EXAMPLES / script), "--quick", "--save", str(model)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=tmp_path,
-        check=False,
-    )
-    assert result.returncode == 0, result.stderr
-    last = result.stdout.strip().splitlines()[-1]
+    last = run_example(script, "--save", str(model), cwd=tmp_path)[-1]
     match = LAST_LINE.match(last)
     assert match, last
     trained, random, episodes = float(match[1]), float(match[2]), int(match[3])
@@ -42,16 +48,7 @@ COMPARE_LINE = re.compile(
 
 
 def test_compare_with_kde_runs_in_reduced_mode(tmp_path: pathlib.Path) -> None:
-    result = subprocess.run(
-        [sys.executable, str(EXAMPLES / "compare_with_kde.py"), "--quick"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=tmp_path,
-        check=False,
-    )
-    assert result.returncode == 0, result.stderr
-    lines = result.stdout.strip().splitlines()
+    lines = run_example("compare_with_kde.py", cwd=tmp_path)
     assert lines[0].startswith("KDE grid search: 70 episodes"), lines[0]
     match = COMPARE_LINE.match(lines[-1])
     assert match, lines[-1]
