@@ -184,6 +184,9 @@ fn check_flag(flag: &str, value: f64, [lo, hi]: [f64; 2], unit: &str) -> Result<
 }
 
 fn run(cli: Cli) -> Result<(), String> {
+    if let Some(msg) = bottlegym_env::cpu::missing_features() {
+        return Err(msg);
+    }
     match cli.command {
         Command::Episode {
             task:
@@ -304,10 +307,6 @@ fn run(cli: Cli) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    if let Some(msg) = bottlegym_env::cpu::missing_features() {
-        eprintln!("Error: {msg}");
-        return ExitCode::FAILURE;
-    }
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
