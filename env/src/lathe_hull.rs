@@ -80,6 +80,10 @@ struct RingGroup {
     radii: Vec<f64>,
 }
 
+/// The most ring groups a hull may have: the queries keep one [`Around`] per group on the stack.
+/// A lathed bottle piece has one, or two with a square base.
+const MAX_GROUPS: usize = 4;
+
 /// The three columns of a group around a direction's azimuth, with the horizontal parts of the
 /// direction along them.
 #[derive(Clone, Copy)]
@@ -88,6 +92,15 @@ struct Around {
     horizontal: [f64; 3],
     /// The largest of `horizontal`.
     widest: f64,
+}
+
+impl Around {
+    /// A placeholder, overwritten before use.
+    const NONE: Self = Self {
+        columns: [0; 3],
+        horizontal: [0.0; 3],
+        widest: f64::NEG_INFINITY,
+    };
 }
 
 impl RingGroup {
@@ -164,7 +177,8 @@ impl LatheHull {
     /// inside the hull would break the nearest-azimuth rule), and every ring is a circle's
     /// polygon as declared: one height, one radius, vertex `k` at azimuth `phase + 2πk/sides`
     /// (to within 1e-9 rad), every ring of a group at the same azimuths (to within 1e-13 of the
-    /// hull's size, far inside the tie tolerance).
+    /// hull's size, far inside the tie tolerance), and the rings have at most four layouts
+    /// (sides and phase).
     pub(crate) fn new(hull: ConvexPolyhedron, points: &[Vector], rings: &[Ring]) -> Option<Self> {
         let key = |p: &Vector| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
         let index: HashMap<[u64; 3], usize> = hull.points().iter().enumerate().map(|(i, p)| (key(p), i)).collect();
@@ -224,7 +238,7 @@ impl LatheHull {
                 column.push(i);
             }
         }
-        Some(Self { hull, groups, extent })
+        (groups.len() <= MAX_GROUPS).then_some(Self { hull, groups, extent })
     }
 
     /// The wrapped hull.
@@ -286,13 +300,17 @@ impl LatheHull {
     /// in every group, whose estimated dot product with `dir` is within `tolerance` of the best
     /// estimate.
     fn visit_candidates(&self, dir: Vector, azimuth: f64, tolerance: f64, mut visit: impl FnMut(usize)) {
-        let best = self
-            .groups
-            .iter()
-            .map(|g| g.best_estimate(dir, &g.around(azimuth, dir)))
-            .fold(f64::NEG_INFINITY, f64::max);
-        for g in &self.groups {
-            g.visit_within(dir, &g.around(azimuth, dir), best - tolerance, &mut visit);
+        let mut around = [Around::NONE; MAX_GROUPS];
+        let mut best = f64::NEG_INFINITY;
+        for (g, a) in self.groups.iter().zip(&mut around) {
+            *a = g.around(azimuth, dir);
+            let e = g.best_estimate(dir, a);
+            if e > best {
+                best = e;
+            }
+        }
+        for (g, a) in self.groups.iter().zip(&around) {
+            g.visit_within(dir, a, best - tolerance, &mut visit);
         }
     }
 
@@ -518,6 +536,57 @@ mod tests {
         let step = 2.0 * PI / sides as f64;
         assert!(LatheHull::new(hull.clone(), &points, &rings(1.5 * step)).is_none());
         assert!(LatheHull::new(hull, &points, &rings(1e-6)).is_none());
+    }
+
+    #[test]
+    fn hulls_of_up_to_four_ring_layouts_are_wrapped_and_answer_like_parry() {
+        // A barrel of rings, each turned by its own phase: one ring group per ring.
+        let sides = 12;
+        let barrel = |n: usize| {
+            let rings: Vec<Ring> = (0..n)
+                .map(|i| Ring {
+                    sides,
+                    phase: i as f64 * 0.1,
+                })
+                .collect();
+            let points: Vec<Vector> = rings
+                .iter()
+                .enumerate()
+                .flat_map(|(i, ring)| {
+                    let z = 0.03 * i as f64;
+                    let r = 0.04 + 0.01 * (PI * i as f64 / n as f64).sin();
+                    (0..sides).map(move |k| {
+                        let a = ring.phase + 2.0 * PI * k as f64 / sides as f64;
+                        Vector::new(r * a.cos(), r * a.sin(), z)
+                    })
+                })
+                .collect();
+            let hull = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+            LatheHull::new(hull, &points, &rings)
+        };
+        assert!(barrel(MAX_GROUPS + 1).is_none());
+        let lathe = barrel(MAX_GROUPS).expect("four layouts are wrapped");
+        assert_eq!(lathe.groups.len(), MAX_GROUPS);
+        let mut rng = episode_rng(11);
+        for _ in 0..2000 {
+            let dir = Vector::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            assert_eq!(
+                lathe.local_support_point(dir),
+                lathe.hull.local_support_point(dir),
+                "support along {dir:?}"
+            );
+            let axis = Vector::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.0).normalize_or_zero();
+            let pose = Pose::from_parts(dir, Rotation::from_axis_angle(axis, rng.random_range(0.0..0.5)));
+            assert_eq!(
+                lathe.compute_aabb(&pose),
+                lathe.hull.compute_aabb(&pose),
+                "box in {pose:?}"
+            );
+        }
     }
 
     #[test]
