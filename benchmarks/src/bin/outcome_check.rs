@@ -2,7 +2,7 @@
 //! that a speed optimisation leaves the physics' verdicts alone.
 //!
 //! ```text
-//! outcome_check dump FILE [SETS] [--full]  # one line per episode (default 2,000 sets per task)
+//! outcome_check dump FILE [SETS] [--full] [--config TOML]  # one line per episode (2,000 sets per task)
 //! outcome_check compare OLD NEW           # count the episodes whose outcome changed
 //! ```
 //!
@@ -10,6 +10,8 @@
 //! environments' `early_stop` off, so that `dump A --full; dump B; compare A B` checks that
 //! deciding episodes early gives the outcomes of the whole paths. Parameter sets and episode
 //! seeds are drawn from fixed seeds, so two dumps of the same code are identical byte for byte.
+//! `--config` applies a TOML file over both tasks' default configurations, e.g. a
+//! `[scene.physics]` table with another `dt_s` and `substeps`, to compare solver settings.
 //! `compare` exits with status 1 when a success or failure cause changed.
 
 use std::collections::BTreeMap;
@@ -100,12 +102,16 @@ fn run_task<E: Env>(
     Ok(start.elapsed().as_secs_f64())
 }
 
-fn dump(path: &str, sets: u64, full: bool) -> Result<(), String> {
+/// `overrides`: TOML applied over both tasks' defaults (e.g. a `[scene.physics]` table).
+fn dump(path: &str, sets: u64, full: bool, overrides: Option<&str>) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{path}: {e}"))?;
     let mut out = BufWriter::new(file);
     let pick_up_config = PickUpConfig {
         early_stop: !full,
-        ..PickUpConfig::default()
+        ..match overrides {
+            Some(text) => PickUpConfig::from_toml_str(text).map_err(|e| format!("--config, Pick-Up: {e}"))?,
+            None => PickUpConfig::default(),
+        }
     };
     let mut pick_up = PickUp::new(pick_up_config).map_err(|e| e.to_string())?;
     let pu_secs = run_task(&mut pick_up, 0, "pick_up", sets, &mut out, |info| Record {
@@ -115,7 +121,11 @@ fn dump(path: &str, sets: u64, full: bool) -> Result<(), String> {
         displacement: finite(info.outcome.bottle_displacement_m),
         steps: info.outcome.steps,
     })?;
-    let mut pih = PegInHole::new(PegInHoleConfig::default()).map_err(|e| e.to_string())?;
+    let pih_config = match overrides {
+        Some(text) => PegInHoleConfig::from_toml_str(text).map_err(|e| format!("--config, Peg-in-Hole: {e}"))?,
+        None => PegInHoleConfig::default(),
+    };
+    let mut pih = PegInHole::new(pih_config).map_err(|e| e.to_string())?;
     let pih_secs = run_task(&mut pih, 1, "peg_in_hole", sets, &mut out, |info| Record {
         success: info.outcome.success,
         failure: if info.outcome.diverged { "diverged" } else { "-" }.to_string(),
@@ -197,14 +207,34 @@ fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let full = args.iter().any(|a| a == "--full");
     args.retain(|a| a != "--full");
+    let overrides = match args.iter().position(|a| a == "--config") {
+        Some(i) if i + 1 < args.len() => {
+            let path = args.remove(i + 1);
+            args.remove(i);
+            match std::fs::read_to_string(&path) {
+                Ok(text) => Some(text),
+                Err(e) => {
+                    eprintln!("Error: --config {path}: {e}");
+                    return ExitCode::FAILURE;
+                }
+            }
+        }
+        Some(_) => {
+            eprintln!("Error: --config needs a TOML file");
+            return ExitCode::FAILURE;
+        }
+        None => None,
+    };
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
-        ["dump", path] => dump(path, 2000, full).map(|_| true),
+        ["dump", path] => dump(path, 2000, full, overrides.as_deref()).map(|_| true),
         ["dump", path, sets] => match sets.parse() {
-            Ok(n) => dump(path, n, full).map(|_| true),
+            Ok(n) => dump(path, n, full, overrides.as_deref()).map(|_| true),
             Err(_) => Err(format!("SETS = {sets:?} is not a count")),
         },
         ["compare", old, new] => compare(old, new),
-        _ => Err("usage: outcome_check dump FILE [SETS] [--full] | outcome_check compare OLD NEW".into()),
+        _ => {
+            Err("usage: outcome_check dump FILE [SETS] [--full] [--config TOML] | outcome_check compare OLD NEW".into())
+        }
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
