@@ -5,7 +5,7 @@ use bottlegym_env::scene::{SceneAssets, add_bottle, add_crate, add_grasp, add_gr
 use bottlegym_env::scene_config::SceneConfig;
 use bottlegym_env::sim_world::SimWorld;
 use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
-use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_main};
 use rapier3d::prelude::PhysicsPipeline;
 
 /// A world with the bottle held 20 mm deep in its cell, pressed against a divider, after it has
@@ -57,5 +57,5 @@ fn benches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(peg_in_hole, benches);
+bottlegym_benchmarks::bench_group!(peg_in_hole, benches);
 criterion_main!(peg_in_hole);

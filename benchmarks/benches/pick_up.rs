@@ -1,7 +1,7 @@
 //! Criterion bench: one Pick-Up episode at the paper's optimum under the paper's noise.
 
 use bottlegym_env::{Env, PickUp, PickUpConfig};
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_main};
 
 fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("pick_up");
@@ -19,5 +19,5 @@ fn benches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(pick_up, benches);
+bottlegym_benchmarks::bench_group!(pick_up, benches);
 criterion_main!(pick_up);
