@@ -36,7 +36,8 @@ if ! profdata=$(find_profdata); then
   echo "pgo: no llvm-profdata of LLVM $llvm_major (rustc's); installing one" >&2
   rustup component add llvm-tools >/dev/null 2>&1 ||
     { [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null &&
-      apt-get install -y "llvm-$llvm_major" >/dev/null 2>&1; } || true
+      apt-get update >/dev/null 2>&1 &&
+      DEBIAN_FRONTEND=noninteractive apt-get install -y "llvm-$llvm_major" >/dev/null 2>&1; } || true
   if ! profdata=$(find_profdata); then
     echo "error: PGO needs llvm-profdata of LLVM $llvm_major, the version of rustc's LLVM." >&2
     echo "  Install it with 'rustup component add llvm-tools' or 'apt-get install llvm-$llvm_major'," >&2
