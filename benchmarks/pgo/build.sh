@@ -14,17 +14,34 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
+# Cargo ignores the configuration's target flags when either is set, and with them this script's.
+if [ -n "${RUSTFLAGS:-}${CARGO_ENCODED_RUSTFLAGS:-}" ]; then
+  echo "error: unset RUSTFLAGS and CARGO_ENCODED_RUSTFLAGS: cargo would drop the profile flags for them" >&2
+  exit 1
+fi
+# Cargo splits flags from the environment at spaces.
+case "$PWD" in
+  *[[:space:]]*)
+    echo "error: the checkout's path has a space ($PWD); cargo would split the profile's path at it" >&2
+    exit 1
+    ;;
+esac
+
 llvm_major=$(rustc -vV | sed -n 's/^LLVM version: \([0-9]*\).*/\1/p')
 host=$(rustc -vV | sed -n 's/^host: //p')
 sysroot_tool="$(rustc --print sysroot)/lib/rustlib/$host/bin/llvm-profdata"
 
 # An llvm-profdata of another LLVM version cannot read rustc's raw profiles.
+is_matching() {
+  local version
+  command -v "$1" >/dev/null 2>&1 || return 1
+  version=$("$1" --version 2>/dev/null) || return 1
+  [[ "$version" == *"LLVM version $llvm_major."* ]]
+}
 find_profdata() {
   local c
-  for c in "${LLVM_PROFDATA:-}" "$sysroot_tool" "llvm-profdata-$llvm_major" \
-    "/usr/lib/llvm-$llvm_major/bin/llvm-profdata" llvm-profdata; do
-    if [ -n "$c" ] && command -v "$c" >/dev/null 2>&1 &&
-      "$c" --version 2>/dev/null | grep -q "LLVM version $llvm_major\."; then
+  for c in "$sysroot_tool" "llvm-profdata-$llvm_major" "/usr/lib/llvm-$llvm_major/bin/llvm-profdata" llvm-profdata; do
+    if is_matching "$c"; then
       echo "$c"
       return 0
     fi
@@ -32,7 +49,13 @@ find_profdata() {
   return 1
 }
 
-if ! profdata=$(find_profdata); then
+if [ -n "${LLVM_PROFDATA:-}" ]; then
+  if ! is_matching "$LLVM_PROFDATA"; then
+    echo "error: LLVM_PROFDATA=$LLVM_PROFDATA is not an llvm-profdata of LLVM $llvm_major (rustc's)" >&2
+    exit 1
+  fi
+  profdata=$LLVM_PROFDATA
+elif ! profdata=$(find_profdata); then
   echo "pgo: no llvm-profdata of LLVM $llvm_major (rustc's); installing one" >&2
   rustup component add llvm-tools >/dev/null 2>&1 ||
     { [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null &&
@@ -51,7 +74,7 @@ export CARGO_TARGET_DIR=target/pgo
 data="$PWD/target/pgo/profiles"
 # The target-specific variable is joined with .cargo/config.toml's flags (AVX2), where RUSTFLAGS
 # would replace them.
-flags_var="CARGO_TARGET_$(echo "$host" | tr 'a-z-' 'A-Z_')_RUSTFLAGS"
+flags_var="CARGO_TARGET_$(echo "$host" | tr 'a-z.-' 'A-Z__')_RUSTFLAGS"
 build() {
   env "$flags_var=$1" cargo build --release --locked -p bottlegym-agents --bin bottlegym \
     -p bottlegym-benchmarks --bins

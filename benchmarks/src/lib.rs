@@ -2,7 +2,7 @@
 //! the throughput programs in `src/bin/`.
 
 /// `criterion_group!` with plots off, for the benches in `benches/`: criterion's plotters backend
-/// panics after the first figure where it finds none of the fonts it looks for, and the figures
+/// panics after the first figure where it finds none of the fonts it looks for, and the results
 /// are printed anyway.
 #[macro_export]
 macro_rules! bench_group {
@@ -13,4 +13,23 @@ macro_rules! bench_group {
             targets = $target
         }
     };
+}
+
+/// Removes `--config FILE` from `args` and returns the file's text, for the programs that run
+/// the environments with a TOML override of their defaults.
+pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String> {
+    let Some(i) = args.iter().position(|a| a == "--config") else {
+        return Ok(None);
+    };
+    if i + 1 >= args.len() {
+        return Err("--config needs a TOML file".into());
+    }
+    let path = args.remove(i + 1);
+    args.remove(i);
+    if args.iter().any(|a| a == "--config") {
+        return Err("--config given twice".into());
+    }
+    std::fs::read_to_string(&path)
+        .map(Some)
+        .map_err(|e| format!("--config {path}: {e}"))
 }

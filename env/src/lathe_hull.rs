@@ -574,16 +574,18 @@ mod tests {
                 rng.random_range(-1.0..1.0),
                 rng.random_range(-1.0..1.0),
             );
+            let bits = |v: Vector| v.to_array().map(f64::to_bits);
             assert_eq!(
-                lathe.local_support_point(dir),
-                lathe.hull.local_support_point(dir),
+                bits(lathe.local_support_point(dir)),
+                bits(lathe.hull.local_support_point(dir)),
                 "support along {dir:?}"
             );
             let axis = Vector::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.0).normalize_or_zero();
             let pose = Pose::from_parts(dir, Rotation::from_axis_angle(axis, rng.random_range(0.0..0.5)));
+            let (ours, parrys) = (lathe.compute_aabb(&pose), lathe.hull.compute_aabb(&pose));
             assert_eq!(
-                lathe.compute_aabb(&pose),
-                lathe.hull.compute_aabb(&pose),
+                [bits(ours.mins), bits(ours.maxs)],
+                [bits(parrys.mins), bits(parrys.maxs)],
                 "box in {pose:?}"
             );
         }

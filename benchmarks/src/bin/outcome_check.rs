@@ -2,16 +2,17 @@
 //! that a speed optimisation leaves the physics' verdicts alone.
 //!
 //! ```text
-//! outcome_check dump FILE [SETS] [--full] [--config TOML]  # one line per episode (2,000 sets per task)
-//! outcome_check compare OLD NEW           # count the episodes whose outcome changed
+//! outcome_check dump FILE [SETS] [--full] [--config TOML]  # one line per episode (default 2,000 sets per task)
+//! outcome_check compare OLD NEW                             # count the episodes whose outcome changed
 //! ```
 //!
-//! Dump with the code before a change, dump again after it, compare. `--full` turns the
-//! environments' `early_stop` off, so that `dump A --full; dump B; compare A B` checks that
+//! Dump with the code before a change, dump again after it, compare. `--full` turns Pick-Up's
+//! `early_stop` off, so that `dump A --full; dump B; compare A B` checks that
 //! deciding episodes early gives the outcomes of the whole paths. Parameter sets and episode
 //! seeds are drawn from fixed seeds, so two dumps of the same code are identical byte for byte.
-//! `--config` applies a TOML file over both tasks' default configurations, e.g. a
-//! `[scene.physics]` table with another `dt_s` and `substeps`, to compare solver settings.
+//! `--config` applies a TOML file over both tasks' default configurations, so it may hold only
+//! what both have, the `[scene.*]` tables: e.g. a `[scene.physics]` table with another `dt_s` and
+//! `substeps`, to compare solver settings.
 //! `compare` exits with status 1 when a success or failure cause changed.
 
 use std::collections::BTreeMap;
@@ -102,18 +103,26 @@ fn run_task<E: Env>(
     Ok(start.elapsed().as_secs_f64())
 }
 
-/// `overrides`: TOML applied over both tasks' defaults (e.g. a `[scene.physics]` table).
+/// `overrides`: TOML applied over both tasks' defaults (e.g. a `[scene.physics]` table); `full`
+/// wins over an `early_stop` in it.
 fn dump(path: &str, sets: u64, full: bool, overrides: Option<&str>) -> Result<(), String> {
+    // Both configurations are checked before the file is created and the first episode run.
+    let (pick_up_config, pih_config) = match overrides {
+        Some(text) => (
+            PickUpConfig::from_toml_str(text).map_err(|e| format!("--config, as a Pick-Up configuration: {e}"))?,
+            PegInHoleConfig::from_toml_str(text)
+                .map_err(|e| format!("--config, as a Peg-in-Hole configuration: {e}"))?,
+        ),
+        None => (PickUpConfig::default(), PegInHoleConfig::default()),
+    };
+    let mut pick_up = PickUp::new(PickUpConfig {
+        early_stop: !full,
+        ..pick_up_config
+    })
+    .map_err(|e| e.to_string())?;
+    let mut pih = PegInHole::new(pih_config).map_err(|e| e.to_string())?;
     let file = std::fs::File::create(path).map_err(|e| format!("{path}: {e}"))?;
     let mut out = BufWriter::new(file);
-    let pick_up_config = PickUpConfig {
-        early_stop: !full,
-        ..match overrides {
-            Some(text) => PickUpConfig::from_toml_str(text).map_err(|e| format!("--config, Pick-Up: {e}"))?,
-            None => PickUpConfig::default(),
-        }
-    };
-    let mut pick_up = PickUp::new(pick_up_config).map_err(|e| e.to_string())?;
     let pu_secs = run_task(&mut pick_up, 0, "pick_up", sets, &mut out, |info| Record {
         success: info.outcome.success,
         failure: info.outcome.failure.as_str().to_string(),
@@ -121,11 +130,6 @@ fn dump(path: &str, sets: u64, full: bool, overrides: Option<&str>) -> Result<()
         displacement: finite(info.outcome.bottle_displacement_m),
         steps: info.outcome.steps,
     })?;
-    let pih_config = match overrides {
-        Some(text) => PegInHoleConfig::from_toml_str(text).map_err(|e| format!("--config, Peg-in-Hole: {e}"))?,
-        None => PegInHoleConfig::default(),
-    };
-    let mut pih = PegInHole::new(pih_config).map_err(|e| e.to_string())?;
     let pih_secs = run_task(&mut pih, 1, "peg_in_hole", sets, &mut out, |info| Record {
         success: info.outcome.success,
         failure: if info.outcome.diverged { "diverged" } else { "-" }.to_string(),
@@ -207,23 +211,12 @@ fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let full = args.iter().any(|a| a == "--full");
     args.retain(|a| a != "--full");
-    let overrides = match args.iter().position(|a| a == "--config") {
-        Some(i) if i + 1 < args.len() => {
-            let path = args.remove(i + 1);
-            args.remove(i);
-            match std::fs::read_to_string(&path) {
-                Ok(text) => Some(text),
-                Err(e) => {
-                    eprintln!("Error: --config {path}: {e}");
-                    return ExitCode::FAILURE;
-                }
-            }
-        }
-        Some(_) => {
-            eprintln!("Error: --config needs a TOML file");
+    let overrides = match bottlegym_benchmarks::take_config_arg(&mut args) {
+        Ok(text) => text,
+        Err(e) => {
+            eprintln!("Error: {e}");
             return ExitCode::FAILURE;
         }
-        None => None,
     };
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
         ["dump", path] => dump(path, 2000, full, overrides.as_deref()).map(|_| true),

@@ -1,17 +1,36 @@
 //! Pick-Up episodes per second on one core over a coarse version of the paper's grid.
 //!
-//! `cargo run --release -p bottlegym-benchmarks --bin pick_up_throughput [-- STRIDE]` runs every
-//! STRIDE-th value of each axis of the paper's 17 x 25 x 37 grid (default 3: 6 x 9 x 13 = 702 sets).
+//! `cargo run --release -p bottlegym-benchmarks --bin pick_up_throughput [-- STRIDE] [--config
+//! TOML]` runs every STRIDE-th value of each axis of the paper's 17 x 25 x 37 grid (default 3:
+//! 6 x 9 x 13 = 702 sets), with the default configuration or the TOML file's override of it.
 
+use std::process::ExitCode;
 use std::time::Instant;
 
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PickUp, PickUpConfig};
 
-fn main() {
-    let stride: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(3);
+fn main() -> ExitCode {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let config = match bottlegym_benchmarks::take_config_arg(&mut args).and_then(|text| match text {
+        Some(text) => PickUpConfig::from_toml_str(&text).map_err(|e| format!("--config: {e}")),
+        None => Ok(PickUpConfig::default()),
+    }) {
+        Ok(config) => config,
+        Err(e) => {
+            eprintln!("Error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let stride: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(3);
     let built = Instant::now();
-    let mut env = PickUp::new(PickUpConfig::default()).expect("default configuration");
+    let mut env = match PickUp::new(config) {
+        Ok(env) => env,
+        Err(e) => {
+            eprintln!("Error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     println!("environment built in {:.2} ms", 1e3 * built.elapsed().as_secs_f64());
     let hs: Vec<f64> = (0..17).step_by(stride).map(|i| -0.02 + 0.0025 * i as f64).collect();
     let xs: Vec<f64> = (0..25).step_by(stride).map(|i| -0.06 + 0.0025 * i as f64).collect();
@@ -49,4 +68,5 @@ fn main() {
         "paper grid (157,250 episodes) on 2 threads at this rate: {:.1} min",
         157_250.0 / (2.0 * episodes as f64 / secs) / 60.0
     );
+    ExitCode::SUCCESS
 }
