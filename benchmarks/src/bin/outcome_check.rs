@@ -211,24 +211,19 @@ fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let full = args.iter().any(|a| a == "--full");
     args.retain(|a| a != "--full");
-    let overrides = match bottlegym_benchmarks::take_config_arg(&mut args) {
-        Ok(text) => text,
-        Err(e) => {
-            eprintln!("Error: {e}");
-            return ExitCode::FAILURE;
+    let result = bottlegym_benchmarks::take_config_arg(&mut args).and_then(|overrides| {
+        match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+            ["dump", path] => dump(path, 2000, full, overrides.as_deref()).map(|_| true),
+            ["dump", path, sets] => match sets.parse() {
+                Ok(n) => dump(path, n, full, overrides.as_deref()).map(|_| true),
+                Err(_) => Err(format!("SETS = {sets:?} is not a count")),
+            },
+            ["compare", old, new] => compare(old, new),
+            _ => Err(
+                "usage: outcome_check dump FILE [SETS] [--full] [--config TOML] | outcome_check compare OLD NEW".into(),
+            ),
         }
-    };
-    let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
-        ["dump", path] => dump(path, 2000, full, overrides.as_deref()).map(|_| true),
-        ["dump", path, sets] => match sets.parse() {
-            Ok(n) => dump(path, n, full, overrides.as_deref()).map(|_| true),
-            Err(_) => Err(format!("SETS = {sets:?} is not a count")),
-        },
-        ["compare", old, new] => compare(old, new),
-        _ => {
-            Err("usage: outcome_check dump FILE [SETS] [--full] [--config TOML] | outcome_check compare OLD NEW".into())
-        }
-    };
+    });
     match result {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,

@@ -11,26 +11,24 @@ use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PickUp, PickUpConfig};
 
 fn main() -> ExitCode {
-    let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let config = match bottlegym_benchmarks::take_config_arg(&mut args).and_then(|text| match text {
-        Some(text) => PickUpConfig::from_toml_str(&text).map_err(|e| format!("--config: {e}")),
-        None => Ok(PickUpConfig::default()),
-    }) {
-        Ok(config) => config,
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("Error: {e}");
-            return ExitCode::FAILURE;
+            ExitCode::FAILURE
         }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let config = match bottlegym_benchmarks::take_config_arg(&mut args)? {
+        Some(text) => PickUpConfig::from_toml_str(&text).map_err(|e| format!("--config: {e}"))?,
+        None => PickUpConfig::default(),
     };
     let stride: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(3);
     let built = Instant::now();
-    let mut env = match PickUp::new(config) {
-        Ok(env) => env,
-        Err(e) => {
-            eprintln!("Error: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
+    let mut env = PickUp::new(config).map_err(|e| e.to_string())?;
     println!("environment built in {:.2} ms", 1e3 * built.elapsed().as_secs_f64());
     let hs: Vec<f64> = (0..17).step_by(stride).map(|i| -0.02 + 0.0025 * i as f64).collect();
     let xs: Vec<f64> = (0..25).step_by(stride).map(|i| -0.06 + 0.0025 * i as f64).collect();
@@ -68,5 +66,5 @@ fn main() -> ExitCode {
         "paper grid (157,250 episodes) on 2 threads at this rate: {:.1} min",
         157_250.0 / (2.0 * episodes as f64 / secs) / 60.0
     );
-    ExitCode::SUCCESS
+    Ok(())
 }
