@@ -518,6 +518,16 @@ mod tests {
     use rand::Rng;
     use rapier3d::math::Rotation;
 
+    /// A vector's bit patterns, so that bit-for-bit comparisons tell -0.0 from 0.0.
+    fn bits(v: Vector) -> [u64; 3] {
+        v.to_array().map(f64::to_bits)
+    }
+
+    /// A box's bit patterns.
+    fn box_bits(b: Aabb) -> [[u64; 3]; 2] {
+        [bits(b.mins), bits(b.maxs)]
+    }
+
     #[test]
     fn rings_off_their_declared_azimuths_are_refused() {
         let sides = 16;
@@ -574,7 +584,6 @@ mod tests {
                 rng.random_range(-1.0..1.0),
                 rng.random_range(-1.0..1.0),
             );
-            let bits = |v: Vector| v.to_array().map(f64::to_bits);
             assert_eq!(
                 bits(lathe.local_support_point(dir)),
                 bits(lathe.hull.local_support_point(dir)),
@@ -582,10 +591,9 @@ mod tests {
             );
             let axis = Vector::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.0).normalize_or_zero();
             let pose = Pose::from_parts(dir, Rotation::from_axis_angle(axis, rng.random_range(0.0..0.5)));
-            let (ours, parrys) = (lathe.compute_aabb(&pose), lathe.hull.compute_aabb(&pose));
             assert_eq!(
-                [bits(ours.mins), bits(ours.maxs)],
-                [bits(parrys.mins), bits(parrys.maxs)],
+                box_bits(lathe.compute_aabb(&pose)),
+                box_bits(lathe.hull.compute_aabb(&pose)),
                 "box in {pose:?}"
             );
         }
@@ -661,10 +669,9 @@ mod tests {
             let scaled: Vec<Vector> = dirs.iter().flat_map(|d| [*d * 1e-6, *d * 1e6]).collect();
             dirs.extend(scaled);
             for d in dirs {
-                let (a, b) = (fast.local_support_point(d), hull.local_support_point(d));
                 assert_eq!(
-                    (a.x.to_bits(), a.y.to_bits(), a.z.to_bits()),
-                    (b.x.to_bits(), b.y.to_bits(), b.z.to_bits()),
+                    bits(fast.local_support_point(d)),
+                    bits(hull.local_support_point(d)),
                     "{d:?}"
                 );
             }
@@ -697,10 +704,9 @@ mod tests {
             }));
             poses.push(Pose::IDENTITY);
             for pose in poses {
-                let (a, b) = (fast.compute_aabb(&pose), hull.compute_aabb(&pose));
                 assert_eq!(
-                    (a.mins.to_array().map(f64::to_bits), a.maxs.to_array().map(f64::to_bits)),
-                    (b.mins.to_array().map(f64::to_bits), b.maxs.to_array().map(f64::to_bits)),
+                    box_bits(fast.compute_aabb(&pose)),
+                    box_bits(hull.compute_aabb(&pose)),
                     "{pose:?}"
                 );
             }

@@ -26,6 +26,7 @@ def run_example(script: str, *args: str, cwd: pathlib.Path) -> list[str]:
     assert result.returncode == 0, result.stderr
     return result.stdout.strip().splitlines()
 
+
 #: The last line every training example prints.
 LAST_LINE = re.compile(r"^trained success rate (\d\.\d\d) vs random (\d\.\d\d) over (\d+) episodes$")
 
