@@ -182,6 +182,37 @@ pub fn peg_in_hole_kde(
     })
 }
 
+impl PegInHoleKde {
+    /// The lowest product density on the straight segment from peak `a` to peak `b` (in the mesh's
+    /// index space, one sample per mesh step), relative to the lower of the two peaks: 1 means no
+    /// valley between them, 0.6 that the surface drops to 60 % of the lower peak on the way
+    /// (the paper's valley where "the bottle gets stuck on the edge of the hole", §4.3).
+    pub fn valley_between(&self, a: &Peak, b: &Peak) -> f64 {
+        let n = self.success.n;
+        let index = |mesh: &[f64], v: f64| {
+            let step = (mesh[n - 1] - mesh[0]) / (n - 1) as f64;
+            ((v - mesh[0]) / step).round().clamp(0.0, (n - 1) as f64)
+        };
+        let (ax, ay) = (
+            index(&self.success.x_mesh, a.x_pih_m),
+            index(&self.success.y_mesh, a.phi_pih_rad),
+        );
+        let (bx, by) = (
+            index(&self.success.x_mesh, b.x_pih_m),
+            index(&self.success.y_mesh, b.phi_pih_rad),
+        );
+        let samples = (bx - ax).abs().max((by - ay).abs()).max(1.0) as usize;
+        let at = |ix: f64, iy: f64| self.product[ix.round() as usize * n + iy.round() as usize];
+        let lowest = (0..=samples)
+            .map(|k| {
+                let u = k as f64 / samples as f64;
+                at(ax + u * (bx - ax), ay + u * (by - ay))
+            })
+            .fold(f64::INFINITY, f64::min);
+        lowest / at(ax, ay).min(at(bx, by))
+    }
+}
+
 /// A product-Gaussian KDE with the lattice step as bandwidth, on kde2d's mesh, normalised like it.
 fn fixed_bandwidth(
     points: &[[f64; 2]],

@@ -85,13 +85,14 @@ use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::noise::{FrameNoise, NoiseModel};
 use crate::rng::{EpisodeSeeds, episode_rng};
-use crate::scene::{SceneAssets, add_bottle, add_crate, add_grasp, add_gripper, add_table};
+use crate::scene::{SceneAssets, add_bottle, add_crate, add_fork, add_grasp, add_gripper, add_squeeze, add_table};
+use crate::scene_config::GraspModel;
 use crate::scene_config::SceneConfig;
 use crate::sim_world::{Observed, SimWorld};
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
-use crate::trajectory::Path;
 use crate::trajectory::check_motion_timing;
+use crate::trajectory::{Path, Pivot};
 
 /// Bounds of Xpih in metres (paper §3.3).
 pub const X_PIH_RANGE_M: [f64; 2] = [-0.03, 0.03];
@@ -142,6 +143,19 @@ impl PegInHoleConfig {
             ));
         }
         check_motion_timing(m.speed_m_per_s, m.angular_speed_deg_per_s, m.min_phase_s, m.settle_s)?;
+        if let Some(stop) = m.protective_stop_n {
+            check_positive("motion.protective_stop_n", stop, 1e4)?;
+        }
+        if let Some(tilt) = m.release_tilt_deg {
+            check_positive("motion.release_tilt_deg", tilt, 60.0)?;
+            if self.scene.grasp.model != GraspModel::Fork {
+                return Err(config_error(
+                    "motion.release_tilt_deg",
+                    tilt,
+                    "needs scene.grasp.model = \"fork\" (a joint grasp has no fingers to open)",
+                ));
+            }
+        }
         let s = &self.success;
         check_range("success.min_depth_m", s.min_depth_m, 0.0, 0.5)?;
         if !(s.max_depth_m.is_finite() && s.max_depth_m > s.min_depth_m && s.max_depth_m <= 0.5) {
@@ -169,6 +183,24 @@ pub struct PegInHoleNoise {
     pub hole: FrameNoise,
     /// Error of the perceived bottle-in-gripper frame. SRC: 1 mm and 0.5°.
     pub bottle: FrameNoise,
+    /// Which frame the hole's error perturbs: the hole frame itself (v0), or the crate's frame,
+    /// which carries the hole (see [`HoleErrorFrame`]).
+    pub hole_error_frame: HoleErrorFrame,
+}
+
+/// The frame whose perceived pose the hole's [`FrameNoise`] perturbs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HoleErrorFrame {
+    /// The hole frame: a rotation error turns the hole about its own centre and moves it nowhere
+    /// (v0).
+    #[default]
+    Hole,
+    /// The crate's frame (the centre of its underside): the marker the robot tracks is on the
+    /// crate, and the hole is found from it, so a rotation error also moves the hole by the lever
+    /// from the crate's origin to the hole (0.13 m for the default crate and cell: 0.8° moves
+    /// the hole by 1.8 mm).
+    Crate,
 }
 
 impl Default for PegInHoleNoise {
@@ -183,6 +215,7 @@ impl Default for PegInHoleNoise {
                 position_sigma_m: 0.001,
                 rotation_sigma_deg: 0.5,
             },
+            hole_error_frame: HoleErrorFrame::Hole,
         }
     }
 }
@@ -216,8 +249,21 @@ pub struct PegInHoleMotion {
     pub angular_speed_deg_per_s: f64,
     /// Shortest phase duration.
     pub min_phase_s: f64,
-    /// Hold after phase 4 before the evaluation, so the bottle and crate come to rest.
+    /// Hold after phase 4 before the evaluation, so the bottle and crate come to rest (only with
+    /// `success.moment = "after_settle"`).
     pub settle_s: f64,
+    /// A protective stop: the arm halts, and the action fails, as soon as the bottle-crate contact
+    /// force exceeds this (one reading of the paper's "the maximum allowed force is limited to
+    /// 150N", §3.4; the other is a cap on the recorded force, `reward.force_cap_n`). Off when
+    /// absent (v0).
+    pub protective_stop_n: Option<f64>,
+    /// The release (only with the `fork` grasp): after the second linear motion the fingers open,
+    /// the gripper turns its prongs' tips down by this angle about the TCP and draws back along
+    /// its x until the neck has left the slot, and the bottle drops into the cell ("a simple tilt of the gripper would
+    /// cause the bottle to slide from in-between the fingers into the hole", §3.2); then the hold
+    /// of `settle_s` and the evaluation, with the cell's floor as the depth's upper bound. Off
+    /// when absent (the robot keeps the bottle in the fingers).
+    pub release_tilt_deg: Option<f64>,
 }
 
 impl Default for PegInHoleMotion {
@@ -229,6 +275,8 @@ impl Default for PegInHoleMotion {
             angular_speed_deg_per_s: 60.0,
             min_phase_s: 0.05,
             settle_s: 0.1,
+            protective_stop_n: None,
+            release_tilt_deg: None,
         }
     }
 }
@@ -249,6 +297,21 @@ pub struct PegInHoleSuccess {
     /// the cell's walls let a bottle at the default depth lean (≈ 7°): a bottle really in the cell
     /// passes however it leans against a wall, one caught on an edge fails on depth.
     pub max_tilt_deg: f64,
+    /// When the bottle is judged.
+    pub moment: EvaluationMoment,
+}
+
+/// When a Peg-in-Hole action is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EvaluationMoment {
+    /// After a hold of `motion.settle_s` at the end of the path, so bottle and crate come to rest
+    /// (v0).
+    #[default]
+    AfterSettle,
+    /// At the end of the second linear motion, the bottle still in the fingers: "After the second
+    /// linear motion, the PiH action is evaluated" (§3.2).
+    EndOfInsertion,
 }
 
 impl Default for PegInHoleSuccess {
@@ -258,6 +321,7 @@ impl Default for PegInHoleSuccess {
             max_depth_m: 0.065,
             max_lateral_m: 0.005,
             max_tilt_deg: 8.0,
+            moment: EvaluationMoment::AfterSettle,
         }
     }
 }
@@ -313,6 +377,8 @@ pub struct PegInHoleOutcome {
     pub crate_rotation_rad: f64,
     /// The physics diverged (non-finite state or runaway speed); the episode was cut short.
     pub diverged: bool,
+    /// The protective stop (`motion.protective_stop_n`) halted the arm: the action failed.
+    pub stopped: bool,
     /// Depth of the bottle's bottom centre below the final hole plane (negative: above it).
     pub bottle_depth_m: f64,
     /// Distance of the bottom centre from the final hole axis.
@@ -353,6 +419,8 @@ struct Handles {
     bottle: RigidBodyHandle,
     bottle_colliders: [ColliderHandle; 4],
     gripper: RigidBodyHandle,
+    /// The fingers' squeeze of the `fork` grasp, when it has one.
+    squeeze: Option<ImpulseJointHandle>,
 }
 
 struct Episode {
@@ -371,6 +439,7 @@ pub struct PegInHole {
     template: SimWorld,
     handles: Handles,
     crate_rest: Iso,
+    bottle_in_tcp: Iso,
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
@@ -384,7 +453,7 @@ impl PegInHole {
     pub fn new(config: PegInHoleConfig) -> Result<Self> {
         config.validate()?;
         let assets = SceneAssets::build(config.scene.clone())?;
-        let (template, handles) = build_template(&assets);
+        let (template, handles, bottle_in_tcp) = build_template(&assets);
         let crate_rest = from_pose(template.bodies[handles.crate_body].position());
         Ok(Self {
             config,
@@ -392,6 +461,7 @@ impl PegInHole {
             template,
             handles,
             crate_rest,
+            bottle_in_tcp,
             pipeline: PhysicsPipeline::new(),
             action_space: BoxSpace {
                 names: vec!["x_pih_m", "phi_pih_rad"],
@@ -444,9 +514,23 @@ impl PegInHole {
         self.crate_rest * self.assets.crate_geometry.hole_in_crate
     }
 
-    /// The bottle frame in the gripper's TCP frame when grasped as designed.
+    /// The hole frame the robot perceives when its perception of the hole is off by `error`, in
+    /// the frame `noise.hole_error_frame` names (the hole's own, or the crate's).
+    pub fn perceived_hole(&self, error: &Iso) -> Iso {
+        let true_hole = self.true_hole();
+        match self.config.noise.hole_error_frame {
+            HoleErrorFrame::Hole => true_hole * error,
+            HoleErrorFrame::Crate => {
+                let hole_in_crate = self.assets.crate_geometry.hole_in_crate;
+                true_hole * hole_in_crate.inverse() * error * hole_in_crate
+            }
+        }
+    }
+
+    /// The bottle frame in the gripper's TCP frame when grasped as designed (for the `fork`
+    /// grasp: where the hanging bottle came to rest in the template world).
     pub fn nominal_bottle_in_gripper(&self) -> Iso {
-        Iso::translation(0.0, 0.0, -self.assets.config.grasp.height_m)
+        self.bottle_in_tcp
     }
 
     /// Runs the action `[x_pih_m, phi_pih_rad]` with the given perceived frames, outside the
@@ -472,6 +556,7 @@ impl PegInHole {
         ))
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn execute(
         &mut self,
         x: f64,
@@ -487,14 +572,43 @@ impl PegInHole {
         let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
         let bottle_at = |z: f64, tilt: f64| Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
         let (v, w, t_min) = (m.speed_m_per_s, m.angular_speed_deg_per_s.to_radians(), m.min_phase_s);
+        let bottle_to_tcp = perceived_bottle.inverse();
         // The bottle's planned path in the perceived hole frame.
-        let path = Path::starting_at(bottle_at(m.approach_height_m, phi))
+        let insertion = Path::starting_at(bottle_at(m.approach_height_m, phi))
             .move_at(bottle_at(x, phi), v, w, t_min)
             .move_at(bottle_at(x, 0.0), v, w, t_min)
-            .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min)
-            .hold(m.settle_s)
-            .build();
-        let bottle_to_tcp = perceived_bottle.inverse();
+            .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min);
+        let release_at = insertion.clone().build().duration_s();
+        let path = match (m.release_tilt_deg, self.config.success.moment) {
+            (Some(tilt), _) => {
+                // The fingers open and the gripper turns its prongs' tips down about the TCP, so
+                // that the bead slides off them (§3.2: "a simple tilt of the gripper").
+                let tcp = insertion.current() * bottle_to_tcp;
+                let tilted = insertion.pivot_at(
+                    Pivot {
+                        point: tcp.translation.vector,
+                        axis: tcp.rotation * Vec3::y(),
+                        angle_rad: -tilt.to_radians(),
+                        lift: Vec3::zeros(),
+                    },
+                    v,
+                    w,
+                    t_min,
+                );
+                // Then it draws back along its own x until the neck has left the slot through
+                // its open side: the bottle's body in the cell keeps it from sliding out itself.
+                let fork = &self.assets.config.fork;
+                let back = Iso::translation(fork.prong_length_m + fork.gap_m, 0.0, 0.0);
+                let tcp_end = tilted.current() * bottle_to_tcp;
+                let retreat = tcp_end * back * perceived_bottle;
+                tilted.move_at(retreat, v, w, t_min).hold(m.settle_s)
+            }
+            (None, EvaluationMoment::AfterSettle) => insertion.hold(m.settle_s),
+            (None, EvaluationMoment::EndOfInsertion) => insertion,
+        }
+        .build();
+        let stop_n = m.protective_stop_n.unwrap_or(f64::INFINITY);
+        let mut stopped = false;
         let gripper_at = |t: f64| perceived_hole * path.pose_at(t) * bottle_to_tcp;
 
         let mut world = self.template.clone();
@@ -503,41 +617,76 @@ impl PegInHole {
         world.place_at_rest(h.bottle, &(g0 * true_bottle));
 
         let steps = (path.duration_s() / dt).ceil() as u32;
+        // With a release, the fingers open at the step where the insertion ends.
+        let first = match (m.release_tilt_deg, h.squeeze) {
+            (Some(_), Some(_)) => ((release_at / dt).ceil() as u32).min(steps),
+            _ => steps,
+        };
         let mut max_force = 0.0f64;
-        let run = world.drive(
-            &mut self.pipeline,
-            h.gripper,
-            steps,
-            gripper_at,
-            &[h.bottle, h.crate_body],
-            max_speed,
-            |w, _, t| {
-                let force: f64 = h
-                    .bottle_colliders
-                    .iter()
-                    .map(|&c| w.normal_force_between(c, h.crate_body))
-                    .sum();
-                max_force = max_force.max(force);
-                if let Some(tr) = trace.as_deref_mut() {
-                    tr.push(TraceSample {
-                        t_s: t,
-                        bottle: from_pose(w.bodies[h.bottle].position()),
-                        crate_pose: from_pose(w.bodies[h.crate_body].position()),
-                        force_n: force,
-                    });
-                }
-                if force.is_finite() {
-                    Observed::Continue
-                } else {
-                    Observed::Diverged
-                }
-            },
-        );
-        let (done, diverged) = (run.steps, run.diverged);
-        self.evaluate(&world, max_force, diverged, done)
+        let mut done = 0;
+        let mut diverged = false;
+        for (from, to) in [(0, first), (first, steps)] {
+            if to <= from || diverged || stopped {
+                continue;
+            }
+            if from > 0
+                && let Some(squeeze) = h.squeeze
+                && let Some(joint) = world.impulse_joints.get_mut(squeeze, true)
+            {
+                joint.data.set_enabled(false);
+            }
+            let t0 = f64::from(from) * dt;
+            let run = world.drive(
+                &mut self.pipeline,
+                h.gripper,
+                to - from,
+                |t| gripper_at(t0 + t),
+                &[h.bottle, h.crate_body],
+                max_speed,
+                |w, _, t| {
+                    let force: f64 = h
+                        .bottle_colliders
+                        .iter()
+                        .map(|&c| w.normal_force_between(c, h.crate_body))
+                        .sum();
+                    // The bottle's drop into the cell after the release is not the action's
+                    // contact force (the paper's crate marker shows it as a separate spike, §4.4).
+                    let released = from > 0;
+                    if !released {
+                        max_force = max_force.max(force);
+                    }
+                    if let Some(tr) = trace.as_deref_mut() {
+                        tr.push(TraceSample {
+                            t_s: t0 + t,
+                            bottle: from_pose(w.bodies[h.bottle].position()),
+                            crate_pose: from_pose(w.bodies[h.crate_body].position()),
+                            force_n: force,
+                        });
+                    }
+                    if !force.is_finite() {
+                        Observed::Diverged
+                    } else if !released && force > stop_n {
+                        stopped = true;
+                        Observed::Decided
+                    } else {
+                        Observed::Continue
+                    }
+                },
+            );
+            done += run.steps;
+            diverged = run.diverged;
+        }
+        self.evaluate(&world, max_force, diverged, stopped, done)
     }
 
-    fn evaluate(&self, world: &SimWorld, max_force: f64, diverged: bool, steps: u32) -> PegInHoleOutcome {
+    fn evaluate(
+        &self,
+        world: &SimWorld,
+        max_force: f64,
+        diverged: bool,
+        stopped: bool,
+        steps: u32,
+    ) -> PegInHoleOutcome {
         let h = self.handles;
         let cap = self.config.reward.force_cap_n;
         let crate_end = from_pose(world.bodies[h.crate_body].position());
@@ -553,6 +702,7 @@ impl PegInHole {
                 ),
                 crate_rotation_rad: finite(crate_end.rotation.angle_to(&self.crate_rest.rotation)),
                 diverged: true,
+                stopped,
                 bottle_depth_m: f64::NAN,
                 bottle_lateral_m: f64::NAN,
                 bottle_tilt_rad: f64::NAN,
@@ -566,8 +716,14 @@ impl PegInHole {
         let lateral = p.xy().norm();
         let tilt = tilt_between(&hole_end, &bottle_end);
         let s = &self.config.success;
-        let success = depth >= s.min_depth_m
-            && depth <= s.max_depth_m
+        // A released bottle drops to the cell's floor.
+        let max_depth = match self.config.motion.release_tilt_deg {
+            Some(_) => self.assets.config.deposit_crate.divider_height_m + 0.005,
+            None => s.max_depth_m,
+        };
+        let success = !stopped
+            && depth >= s.min_depth_m
+            && depth <= max_depth
             && lateral <= s.max_lateral_m
             && tilt <= s.max_tilt_deg.to_radians();
         PegInHoleOutcome {
@@ -577,6 +733,7 @@ impl PegInHole {
             crate_displacement_m: (crate_end.translation.vector - self.crate_rest.translation.vector).norm(),
             crate_rotation_rad: crate_end.rotation.angle_to(&self.crate_rest.rotation),
             diverged: false,
+            stopped,
             bottle_depth_m: depth,
             bottle_lateral_m: lateral,
             bottle_tilt_rad: tilt,
@@ -588,10 +745,10 @@ impl PegInHole {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_hole = self.true_hole();
-        let perceived_hole = true_hole * n.hole.sample(n.model, &mut rng);
+        let perceived_hole = self.perceived_hole(&n.hole.sample(n.model, &mut rng));
         let true_bottle = self.nominal_bottle_in_gripper();
         let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
-        let above = self.config.motion.approach_height_m + self.assets.config.grasp.height_m;
+        let above = self.config.motion.approach_height_m - self.bottle_in_tcp.translation.z;
         let nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
         let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
@@ -667,19 +824,49 @@ impl Env for PegInHole {
     }
 }
 
-/// The template world: table, crate settled, gripper parked 1 m up with the bottle in
-/// its grasp.
-fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
+/// The template world: table, crate settled, gripper parked 1 m up with the bottle in its grasp;
+/// returns it with the bottle's rest pose in the gripper's TCP frame.
+fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
     let cfg = &assets.config;
     let mut world = SimWorld::new(&cfg.physics);
     add_table(&mut world, assets);
     let (crate_body, _) = add_crate(&mut world, assets, &assets.nominal_crate_pose());
     let park = Iso::translation(0.0, 0.0, 1.0);
-    let gripper = add_gripper(&mut world, &park);
-    let bottle_in_tcp = Iso::translation(0.0, 0.0, -cfg.grasp.height_m);
+    let (gripper, bottle_in_tcp) = match cfg.grasp.model {
+        GraspModel::Joint => (
+            add_gripper(&mut world, &park),
+            Iso::translation(0.0, 0.0, -cfg.grasp.height_m),
+        ),
+        GraspModel::Fork => (add_fork(&mut world, assets, &park).0, fork_hang_guess(cfg)),
+    };
     let (bottle, colliders) = add_bottle(&mut world, assets, &(park * bottle_in_tcp));
-    add_grasp(&mut world, gripper, bottle, &cfg.grasp, &bottle_in_tcp.inverse());
     let bottle_colliders: [ColliderHandle; 4] = colliders.try_into().expect("the bottle has four convex pieces");
+    let mut squeeze = None;
+    let bottle_in_tcp = match cfg.grasp.model {
+        GraspModel::Joint => {
+            add_grasp(&mut world, gripper, bottle, &cfg.grasp, &bottle_in_tcp.inverse());
+            bottle_in_tcp
+        }
+        GraspModel::Fork => {
+            // Let the bottle find its rest on the prongs (the bead's chamfer centres it in the
+            // slot) before the fingers close on it where it hangs.
+            world.settle(FORK_HANG_SETTLE_S);
+            let rest = park.inverse() * from_pose(world.bodies[bottle].position());
+            if cfg.grasp.squeeze.force_n > 0.0 {
+                let neck_r = neck_radius_at(&cfg.bottle, -rest.translation.z);
+                squeeze = Some(add_squeeze(
+                    &mut world,
+                    gripper,
+                    bottle,
+                    &cfg.grasp.squeeze,
+                    cfg.materials.pad_friction,
+                    &rest,
+                    neck_r,
+                ));
+            }
+            rest
+        }
+    };
     // Let the crate find its rest on the table first, so that every episode starts from a crate at
     // rest. The crate never sleeps: a body woken from sleep in rapier 0.36 falls freely for one
     // step (0.1 mm) before its resting contacts return, which would show up as a crate
@@ -692,6 +879,29 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
             bottle,
             bottle_colliders,
             gripper,
+            squeeze,
         },
+        bottle_in_tcp,
     )
+}
+
+/// How long the bottle hangs in the parked fork before the template is taken: its swing dies
+/// out within it (checked by `the_hanging_bottle_is_carried_by_the_fork` in the tests).
+const FORK_HANG_SETTLE_S: f64 = 0.5;
+
+/// Where the bottle starts hanging in the fork, 0.2 mm above its rest: the neck's axis half a
+/// slot width from the palm, the crown bead's chamfer on the prongs' top faces.
+fn fork_hang_guess(cfg: &crate::scene_config::SceneConfig) -> Iso {
+    let (b, f) = (&cfg.bottle, &cfg.fork);
+    let chamfer = (b.finish_radius_m - b.neck_top_radius_m).clamp(0.0, 0.002);
+    // The chamfer widens 1:1 from finish_radius - chamfer at finish_bottom.
+    let bead_at_gap = b.finish_bottom_m + (f.gap_m / 2.0 - (b.finish_radius_m - chamfer)).max(0.0);
+    let z = f.prong_thickness_m / 2.0 - bead_at_gap + 2e-4;
+    Iso::translation(-f.gap_m / 2.0, 0.0, z)
+}
+
+/// The neck's radius at height `z` above the bottom (linear between the shoulder and the finish).
+fn neck_radius_at(b: &crate::scene_config::BottleConfig, z: f64) -> f64 {
+    let u = ((z - b.shoulder_top_m) / (b.finish_bottom_m - b.shoulder_top_m)).clamp(0.0, 1.0);
+    b.neck_root_radius_m + u * (b.neck_top_radius_m - b.neck_root_radius_m)
 }

@@ -11,7 +11,7 @@ use crate::bottle::BottleShapes;
 use crate::deposit_crate::CrateGeometry;
 use crate::error::Result;
 use crate::math::{Iso, to_pose};
-use crate::scene_config::{ForkConfig, GraspConfig, SceneConfig};
+use crate::scene_config::{ForkConfig, GraspConfig, SceneConfig, SqueezeConfig};
 use crate::sim_world::SimWorld;
 
 /// The configuration with its geometry built (hulls computed once). Shared between the
@@ -208,6 +208,48 @@ pub fn add_grasp(
             cfg.angular_damping_nms_per_rad,
             cfg.max_torque_nm,
         ),
+    ] {
+        b = b
+            .motor_model(axis, MotorModel::ForceBased)
+            .set_motor(axis, 0.0, 0.0, k, c)
+            .motor_max_force(axis, max);
+    }
+    world.impulse_joints.insert(gripper, bottle, b.build(), true)
+}
+
+/// Joins `bottle` to the fork `gripper` with the fingers' squeeze of `cfg` (see
+/// [`SqueezeConfig`]): Coulomb friction as velocity motors whose force is capped at what the
+/// squeeze gives, with the pads' normal direction (the fork's y) and the roll about the slot
+/// (its x) held by the pads themselves. `bottle_in_tcp` is the bottle's rest pose in the fork's
+/// TCP frame and `neck_radius_m` the neck's radius between the pads.
+pub fn add_squeeze(
+    world: &mut SimWorld,
+    gripper: RigidBodyHandle,
+    bottle: RigidBodyHandle,
+    cfg: &SqueezeConfig,
+    friction: f64,
+    bottle_in_tcp: &Iso,
+    neck_radius_m: f64,
+) -> ImpulseJointHandle {
+    // The pads' contact line is the neck axis at the TCP's height: the joint's frame.
+    let contact_in_bottle = Iso::translation(0.0, 0.0, -bottle_in_tcp.translation.z);
+    let contact_in_tcp = bottle_in_tcp * contact_in_bottle;
+    let mu_n = friction * cfg.force_n;
+    // Stiff position motors capped at the friction the squeeze gives: below the cap the bottle
+    // stays where the fingers closed on it (0.25 N m sags it by 0.03°), at the cap it slides
+    // with the friction force. Pure velocity motors (a Coulomb friction that holds no position)
+    // let the tilt drift by 3° in 0.3 s whatever the squeeze, measured: nothing corrects the
+    // solver's position error between the prongs' contacts and the joint.
+    let (lin_k, lin_c, ang_k, ang_c) = (5e4, 250.0, 500.0, 3.0);
+    let mut b = GenericJointBuilder::new(JointAxesMask::LIN_Y | JointAxesMask::ANG_X)
+        .local_frame1(to_pose(&contact_in_tcp))
+        .local_frame2(to_pose(&contact_in_bottle))
+        .contacts_enabled(true);
+    for (axis, k, c, max) in [
+        (JointAxis::LinX, lin_k, lin_c, 2.0 * mu_n),
+        (JointAxis::LinZ, lin_k, lin_c, 2.0 * mu_n),
+        (JointAxis::AngY, ang_k, ang_c, mu_n * cfg.pad_height_m / 2.0),
+        (JointAxis::AngZ, ang_k, ang_c, 2.0 * mu_n * neck_radius_m),
     ] {
         b = b
             .motor_model(axis, MotorModel::ForceBased)

@@ -363,7 +363,13 @@ impl MaterialConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GraspConfig {
+    /// What holds the bottle: `joint` (v0: the six-axis spring below) or `fork` (the Pick-Up's
+    /// fork, the bottle hanging in it by its crown bead, plus the fingers' [`squeeze`](Self::squeeze)).
+    pub model: GraspModel,
+    /// The fingers' squeeze on the neck, used by the `fork` model.
+    pub squeeze: SqueezeConfig,
     /// Height of the tool centre point on the bottle's neck, above the bottom. EST: mid-neck.
+    /// Used by the `joint` model; the `fork` hangs the bottle wherever its bead comes to rest.
     pub height_m: f64,
     /// Translational stiffness of the grasp. EST.
     pub linear_stiffness_n_per_m: f64,
@@ -382,6 +388,8 @@ pub struct GraspConfig {
 impl Default for GraspConfig {
     fn default() -> Self {
         Self {
+            model: GraspModel::Joint,
+            squeeze: SqueezeConfig::default(),
             height_m: 0.19,
             linear_stiffness_n_per_m: 50_000.0,
             linear_damping_ns_per_m: 250.0,
@@ -420,7 +428,54 @@ impl GraspConfig {
             1e4,
         )?;
         check_positive(&f("max_force_n"), self.max_force_n, 1e4)?;
-        check_positive(&f("max_torque_nm"), self.max_torque_nm, 1e3)
+        check_positive(&f("max_torque_nm"), self.max_torque_nm, 1e3)?;
+        self.squeeze.validate(&f("squeeze"))
+    }
+}
+
+/// How the Peg-in-Hole gripper holds the bottle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GraspModel {
+    /// A compliant, force-limited six-axis spring at `height_m` (v0).
+    #[default]
+    Joint,
+    /// The Pick-Up's neck fork ([`ForkConfig`]): the bead rests on the prongs, the neck lies in the
+    /// slot against the palm, and the fingers' squeeze ([`SqueezeConfig`]) holds the tilt by
+    /// friction. The open side of the slot faces the hole frame's -x.
+    Fork,
+}
+
+/// The fingers' squeeze on the neck: two pads press on the neck from either side of the slot
+/// with `force_n` each; what they hold is Coulomb friction (`materials.pad_friction`), modelled
+/// as a joint whose relative velocity is driven to zero with at most the friction the squeeze
+/// can give: `2 mu N` along the slot and the neck, the torsional friction `mu N L / 2` of two
+/// line contacts of length `L = pad_height_m` about the axis through the pads (the tilt of
+/// Peg-in-Hole's Φpih), and `2 mu N r` about the neck. Nothing springs back: a bottle that
+/// slipped stays slipped, as in a real friction grasp. The prongs carry the bottle's weight
+/// through its bead; `force_n = 0` leaves the bottle hanging freely in the fork.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SqueezeConfig {
+    /// Normal force of each pad on the neck. EST (see the fidelity study).
+    pub force_n: f64,
+    /// Length of each pad's line contact along the neck. EST: a 20 mm finger pad.
+    pub pad_height_m: f64,
+}
+
+impl Default for SqueezeConfig {
+    fn default() -> Self {
+        Self {
+            force_n: 0.0,
+            pad_height_m: 0.02,
+        }
+    }
+}
+
+impl SqueezeConfig {
+    fn validate(&self, path: &str) -> Result<()> {
+        check_range(&format!("{path}.force_n"), self.force_n, 0.0, 1e3)?;
+        check_positive(&format!("{path}.pad_height_m"), self.pad_height_m, 0.05)
     }
 }
 

@@ -1,0 +1,132 @@
+//! One row of the fidelity study (benchmarks/results/fidelity/): the full Peg-in-Hole map
+//! (13 x 46 sets x 5 repetitions, the paper's lattice) of a configuration, its KDE optimum, peaks
+//! and valley, and the success at the robot's five parameter sets.
+//!
+//! ```text
+//! fidelity_map [--config FILE.toml] [--seed S] [--reps R] [--robot-episodes N] [--csv FILE]
+//! ```
+//!
+//! The TOML overrides the v0 defaults of `PegInHoleConfig`. Prints one JSON object.
+
+use bottlegym_agents::kde_agent::peg_in_hole_kde;
+use bottlegym_agents::reproduce::{Scale, lattices};
+use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, SweepTask, run_sweep};
+use bottlegym_benchmarks::take_config_arg;
+use bottlegym_env::PegInHoleConfig;
+use bottlegym_env::rng::derive_seed;
+use rayon::prelude::*;
+
+fn take(args: &mut Vec<String>, flag: &str) -> Result<Option<String>, String> {
+    let Some(i) = args.iter().position(|a| a == flag) else {
+        return Ok(None);
+    };
+    if i + 1 >= args.len() {
+        return Err(format!("{flag} needs a value"));
+    }
+    let v = args.remove(i + 1);
+    args.remove(i);
+    Ok(Some(v))
+}
+
+fn number<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, default: T) -> Result<T, String> {
+    take(args, flag)?.map_or(Ok(default), |v| {
+        v.parse().map_err(|_| format!("{flag}: not a number: {v}"))
+    })
+}
+
+fn run() -> Result<(), String> {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let config = take_config_arg(&mut args)?;
+    let seed: u64 = number(&mut args, "--seed", 0)?;
+    let reps: u32 = number(&mut args, "--reps", 5)?;
+    let robot_episodes: u64 = number(&mut args, "--robot-episodes", 200)?;
+    let csv = take(&mut args, "--csv")?;
+    if let Some(extra) = args.first() {
+        return Err(format!("unknown argument {extra}"));
+    }
+    let config = match config {
+        Some(text) => PegInHoleConfig::from_toml_str(&text).map_err(|e| e.to_string())?,
+        None => PegInHoleConfig::default(),
+    };
+    let task = PegInHoleTask { config };
+    let (_, _, lattice, _) = lattices(Scale::Full);
+    let start = std::time::Instant::now();
+    let spec = SweepSpec {
+        repetitions: reps,
+        base_seed: derive_seed(seed, 2),
+        threads: 0,
+        progress: false,
+        stop_after: None,
+        cancel: None,
+    };
+    if let Some(path) = &csv {
+        let _ = std::fs::remove_file(path);
+        let _ = std::fs::remove_file(format!("{path}.meta.json"));
+    }
+    let sweep =
+        run_sweep(&task, &lattice, &spec, csv.as_deref().map(std::path::Path::new)).map_err(|e| e.to_string())?;
+    let kde = peg_in_hole_kde(&lattice, &sweep, task.config.reward.force_cap_n).map_err(|e| e.to_string())?;
+    let deg = f64::to_degrees;
+    // The peak nearest the paper's second one, [-10 mm, -30°], in lattice steps (5 mm, 2°).
+    let second = kde.peaks.iter().min_by(|a, b| {
+        let d = |p: &bottlegym_agents::kde_agent::Peak| {
+            ((p.x_pih_m + 0.01) / 0.005).hypot((deg(p.phi_pih_rad) + 30.0) / 2.0)
+        };
+        d(a).total_cmp(&d(b))
+    });
+    let robot: Vec<serde_json::Value> = [(0.0035, 5.0), (-0.01, -30.0), (-0.0025, -15.0), (0.005, 25.0)]
+        .into_iter()
+        .enumerate()
+        .map(|(k, (x, phi)): (usize, (f64, f64))| {
+            let params = [x, phi.to_radians()];
+            let records: Vec<_> = (0..robot_episodes)
+                .into_par_iter()
+                .map_init(
+                    || task.make_env().expect("valid configuration"),
+                    |env, e| {
+                        task.run_episode(
+                            env,
+                            &params,
+                            derive_seed(derive_seed(seed, 3), (k as u64 + 1) << 32 | e),
+                        )
+                        .expect("valid action")
+                    },
+                )
+                .collect();
+            let n = records.len() as f64;
+            serde_json::json!({
+                "x_pih_m": x, "phi_pih_deg": phi,
+                "success": records.iter().filter(|r| r.success).count() as f64 / n,
+                "mean_max_force_n": records.iter().map(|r| r.max_force_n).sum::<f64>() / n,
+            })
+        })
+        .collect();
+    let overall = sweep.iter().map(|s| s.success_rate).sum::<f64>() / sweep.len() as f64;
+    let centre = sweep
+        .iter()
+        .find(|s| s.params[0].abs() < 1e-6 && s.params[1].abs() < 1e-6)
+        .map(|s| s.success_rate);
+    let out = serde_json::json!({
+        "optimum": {"x_pih_m": kde.optimum.x_pih_m, "phi_pih_deg": deg(kde.optimum.phi_pih_rad)},
+        "peaks": kde.peaks.iter().map(|p| serde_json::json!({
+            "x_pih_m": p.x_pih_m, "phi_pih_deg": deg(p.phi_pih_rad), "relative_height": p.relative_height})).collect::<Vec<_>>(),
+        "second_peak_valley": second.map(|p| kde.valley_between(&kde.optimum, p)),
+        "mean_success_over_map": overall,
+        "success_at_centre": centre,
+        "robot_sets": robot,
+        "warnings": kde.warnings,
+        "wall_time_s": start.elapsed().as_secs_f64(),
+    });
+    println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
