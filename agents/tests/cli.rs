@@ -37,39 +37,9 @@ fn a_peg_in_hole_episode_prints_its_outcome_as_json() {
     assert!(v["crate_displacement_m"].as_f64().unwrap() < 1e-3);
     assert_eq!(v["diverged"], false);
     // The same seed gives the same document; another seed other noise.
-    let a = json_of(&[
-        "episode",
-        "pih",
-        "--x",
-        "0.0035",
-        "--phi-deg",
-        "5",
-        "--seed",
-        "4",
-        "--json",
-    ]);
-    let b = json_of(&[
-        "episode",
-        "pih",
-        "--x",
-        "0.0035",
-        "--phi-deg",
-        "5",
-        "--seed",
-        "4",
-        "--json",
-    ]);
-    let c = json_of(&[
-        "episode",
-        "pih",
-        "--x",
-        "0.0035",
-        "--phi-deg",
-        "5",
-        "--seed",
-        "5",
-        "--json",
-    ]);
+    let a = episode_json(&PIH, &["--seed", "4"]);
+    let b = episode_json(&PIH, &["--seed", "4"]);
+    let c = episode_json(&PIH, &["--seed", "5"]);
     assert_eq!(a, b);
     assert_ne!(a["perception"]["perceived_hole"], c["perception"]["perceived_hole"]);
 }
@@ -92,19 +62,7 @@ fn a_pick_up_episode_prints_its_outcome_as_json() {
     assert_eq!(v["success"], false);
     assert_eq!(v["failure"], "missed");
     assert_eq!(v["grasp_score"], 0.0);
-    let v = json_of(&[
-        "episode",
-        "pick-up",
-        "--h",
-        "0.0025",
-        "--x",
-        "-0.036",
-        "--phi-deg",
-        "-5",
-        "--noise",
-        "none",
-        "--json",
-    ]);
+    let v = episode_json(&PICK_UP, &["--noise", "none"]);
     assert_eq!(v["success"], true);
     assert!(v["grasp_score"].as_f64().unwrap() > 0.5);
 }
@@ -139,4 +97,110 @@ fn bad_flags_name_the_flag_and_the_range() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent.toml"));
+}
+
+/// `args` followed by `extra`, as JSON.
+fn episode_json(args: &[&str], extra: &[&str]) -> serde_json::Value {
+    json_of(&[args, extra].concat())
+}
+
+/// A Pick-Up episode that lifts the bottle without noise.
+const PICK_UP: [&str; 9] = [
+    "episode",
+    "pick-up",
+    "--h",
+    "0.0025",
+    "--x",
+    "-0.036",
+    "--phi-deg",
+    "-5",
+    "--json",
+];
+
+/// A Peg-in-Hole episode near the paper's optimum.
+const PIH: [&str; 7] = ["episode", "pih", "--x", "0.0035", "--phi-deg", "5", "--json"];
+
+#[test]
+fn a_fixed_perception_error_is_applied_as_given() {
+    let none = episode_json(&PIH, &["--seed", "3", "--noise", "none"]);
+    let zero = episode_json(
+        &PIH,
+        &["--seed", "3", "--noise", "fixed", "--hole-error", "0,0,0,0,0,0"],
+    );
+    assert_eq!(zero, none, "a zero fixed error is exact perception");
+    assert_eq!(
+        episode_json(&PIH, &["--seed", "3", "--noise", "fixed"]),
+        none,
+        "no error flag: zero"
+    );
+    // 10 mm along the hole's x axis: four times the clearance, so the outcome changes.
+    let off = episode_json(
+        &PIH,
+        &["--seed", "3", "--noise", "fixed", "--hole-error", "0.01,0,0,0,0,0"],
+    );
+    let (p, t) = (&off["perception"]["perceived_hole"], &off["perception"]["true_hole"]);
+    let d: f64 = (0..3)
+        .map(|i| p["translation_m"][i].as_f64().unwrap() - t["translation_m"][i].as_f64().unwrap())
+        .map(|d| d * d)
+        .sum::<f64>()
+        .sqrt();
+    assert!((d - 0.01).abs() < 1e-9, "perceived hole {d} m from the true one");
+    for field in ["max_force_n", "bottle_lateral_m", "crate_displacement_m"] {
+        assert_ne!(off[field], none[field], "{field}");
+    }
+    // Pick-Up takes a gripper and a bottle error.
+    let zeros = "0,0,0,0,0,0";
+    let fixed = episode_json(
+        &PICK_UP,
+        &["--noise", "fixed", "--gripper-error", zeros, "--bottle-error", zeros],
+    );
+    assert_eq!(fixed, episode_json(&PICK_UP, &["--noise", "none"]));
+}
+
+#[test]
+fn bad_fixed_errors_name_the_flag() {
+    let base = ["episode", "pih", "--x", "0", "--phi-deg", "0"];
+    for (extra, expected) in [
+        (
+            vec!["--hole-error", "0.01,0,0,0,0,0"],
+            "--hole-error needs --noise fixed",
+        ),
+        (
+            vec!["--noise", "paper", "--bottle-error", "0,0,0,0,0,0"],
+            "--bottle-error needs --noise fixed",
+        ),
+        (
+            vec!["--noise", "fixed", "--hole-error", "0,0,0"],
+            "--hole-error takes 6",
+        ),
+        (
+            vec!["--noise", "fixed", "--hole-error", "0,0,x,0,0,0"],
+            "--hole-error: 'x' is not a number",
+        ),
+        (
+            vec!["--noise", "fixed", "--hole-error", "0,0,0,90,0,0"],
+            "--hole-error component 4",
+        ),
+    ] {
+        let mut args = base.to_vec();
+        args.extend_from_slice(&extra);
+        let out = bottlegym(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("Error: ") && err.contains(expected), "{args:?}: {err}");
+    }
+    let out = bottlegym(&[
+        "episode",
+        "pick-up",
+        "--h",
+        "0",
+        "--x",
+        "0",
+        "--phi-deg",
+        "0",
+        "--gripper-error",
+        "0,0,0,0,0,0",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--gripper-error needs --noise fixed"));
 }

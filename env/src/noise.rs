@@ -4,13 +4,14 @@
 //! a value drawn from N(0, σ), and rotates it about one randomly chosen axis of its own by an
 //! angle drawn from N(0, σ_rot). [`NoiseModel::Isotropic`] perturbs all three axes at once with
 //! independent N(0, σ) draws (and a rotation vector with N(0, σ_rot) components); `None` keeps
-//! perception exact.
+//! perception exact; `Fixed` applies the same given error ([`FrameNoise::fixed_error`]) in every
+//! episode, for studying one perception error on its own.
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{EnvError, Result};
+use crate::error::{EnvError, Result, check_range};
 use crate::math::{Iso, Vec3};
 
 /// Which noise model perturbs the perceived frames.
@@ -24,6 +25,8 @@ pub enum NoiseModel {
     Isotropic,
     /// Perception is exact.
     None,
+    /// The same error in every episode: [`FrameNoise::fixed_error`] of each frame. Draws nothing.
+    Fixed,
 }
 
 impl std::str::FromStr for NoiseModel {
@@ -33,16 +36,23 @@ impl std::str::FromStr for NoiseModel {
             "paper" => Ok(Self::Paper),
             "isotropic" => Ok(Self::Isotropic),
             "none" => Ok(Self::None),
+            "fixed" => Ok(Self::Fixed),
             other => Err(EnvError::InvalidConfig {
                 field: "noise.model".into(),
                 value: other.into(),
-                expected: "must be one of paper, isotropic, none".into(),
+                expected: "must be one of paper, isotropic, none, fixed".into(),
             }),
         }
     }
 }
 
-/// The spread of the error on one perceived frame. A partial table keeps the other deviation at 0.
+/// Largest accepted component of a fixed positional error, in metres.
+pub const MAX_FIXED_POSITION_M: f64 = 0.1;
+/// Largest accepted component of a fixed rotational error, in degrees.
+pub const MAX_FIXED_ROTATION_DEG: f64 = 45.0;
+
+/// The error on one perceived frame: its spread for the random models, its value for
+/// [`NoiseModel::Fixed`]. A partial table keeps the other fields at 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct FrameNoise {
@@ -50,18 +60,42 @@ pub struct FrameNoise {
     pub position_sigma_m: f64,
     /// Standard deviation of the rotational error, in degrees.
     pub rotation_sigma_deg: f64,
+    /// The error of [`NoiseModel::Fixed`], `[x_m, y_m, z_m, rx_deg, ry_deg, rz_deg]`: an offset in
+    /// metres along the frame's own axes, then a rotation vector in degrees in the same axes (with
+    /// one non-zero component, the rotation by that many degrees about that axis). The error
+    /// transform is `E = Iso::new(offset, rotation.to_radians())`, and the perceived frame is
+    /// `true_frame * E`, as for the random models. Each offset component within
+    /// ±[`MAX_FIXED_POSITION_M`], each rotation component within ±[`MAX_FIXED_ROTATION_DEG`];
+    /// ignored by the other models.
+    pub fixed_error: [f64; 6],
 }
 
 impl FrameNoise {
-    /// Checks both deviations.
+    /// Checks both deviations and the fixed error.
     pub fn validate(&self, path: &str) -> Result<()> {
-        crate::error::check_range(&format!("{path}.position_sigma_m"), self.position_sigma_m, 0.0, 0.1)?;
-        crate::error::check_range(
+        check_range(&format!("{path}.position_sigma_m"), self.position_sigma_m, 0.0, 0.1)?;
+        check_range(
             &format!("{path}.rotation_sigma_deg"),
             self.rotation_sigma_deg,
             0.0,
             45.0,
-        )
+        )?;
+        for (i, &value) in self.fixed_error.iter().enumerate() {
+            let max = if i < 3 {
+                MAX_FIXED_POSITION_M
+            } else {
+                MAX_FIXED_ROTATION_DEG
+            };
+            check_range(&format!("{path}.fixed_error[{i}]"), value, -max, max)?;
+        }
+        Ok(())
+    }
+
+    /// The error transform of [`NoiseModel::Fixed`]: [`fixed_error`](Self::fixed_error) as an
+    /// isometry (offset in metres, rotation vector converted to radians).
+    pub fn fixed(&self) -> Iso {
+        let [x, y, z, rx, ry, rz] = self.fixed_error;
+        Iso::new(Vec3::new(x, y, z), Vec3::new(rx, ry, rz).map(f64::to_radians))
     }
 
     /// Draws the error transform `E`; the perceived frame is `true_frame * E`, so the offset is
@@ -73,6 +107,7 @@ impl FrameNoise {
         let std = Normal::new(0.0, 1.0).expect("unit normal");
         match model {
             NoiseModel::None => Iso::identity(),
+            NoiseModel::Fixed => self.fixed(),
             NoiseModel::Paper => {
                 let t_axis = rng.random_range(0..3usize);
                 let t = std.sample(rng) * self.position_sigma_m;
@@ -104,6 +139,7 @@ mod tests {
         let noise = FrameNoise {
             position_sigma_m: 0.0035,
             rotation_sigma_deg: 3.0,
+            ..FrameNoise::default()
         };
         let mut rng = Pcg64Mcg::seed_from_u64(7);
         let n = 20_000;
@@ -133,6 +169,7 @@ mod tests {
         let noise = FrameNoise {
             position_sigma_m: 0.002,
             rotation_sigma_deg: 1.0,
+            ..FrameNoise::default()
         };
         let mut rng = Pcg64Mcg::seed_from_u64(1);
         let n = 20_000;
@@ -146,5 +183,72 @@ mod tests {
             assert!((s - 0.002).abs() < 0.002 * 0.03, "axis {i}: sigma {s}");
         }
         assert_eq!(noise.sample(NoiseModel::None, &mut rng), Iso::identity());
+    }
+
+    #[test]
+    fn fixed_model_returns_the_given_error_and_draws_nothing() {
+        use rand::RngCore;
+        let noise = FrameNoise {
+            position_sigma_m: 0.0035,
+            rotation_sigma_deg: 3.0,
+            fixed_error: [0.01, -0.002, 0.003, 0.0, 5.0, 0.0],
+        };
+        let mut rng = Pcg64Mcg::seed_from_u64(3);
+        let e = noise.sample(NoiseModel::Fixed, &mut rng);
+        assert_eq!(e.translation.vector, Vec3::new(0.01, -0.002, 0.003));
+        let r = e.rotation.scaled_axis();
+        assert!((r - Vec3::new(0.0, 5f64.to_radians(), 0.0)).norm() < 1e-15, "{r:?}");
+        assert_eq!(
+            noise.sample(NoiseModel::Fixed, &mut rng),
+            e,
+            "the same error every time"
+        );
+        // The stream is where it started: Fixed, like None, draws nothing.
+        let mut fresh = Pcg64Mcg::seed_from_u64(3);
+        assert_eq!(rng.next_u64(), fresh.next_u64());
+    }
+
+    #[test]
+    fn a_fixed_error_moves_and_turns_the_frame_in_its_own_axes() {
+        // A true frame turned 90° about world z: its own x axis is world y.
+        let true_frame = Iso::new(
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+        );
+        let noise = FrameNoise {
+            fixed_error: [0.01, 0.0, 0.0, 10.0, 0.0, 0.0],
+            ..FrameNoise::default()
+        };
+        let perceived = true_frame * noise.sample(NoiseModel::Fixed, &mut Pcg64Mcg::seed_from_u64(0));
+        let offset = perceived.translation.vector - true_frame.translation.vector;
+        assert!((offset - Vec3::new(0.0, 0.01, 0.0)).norm() < 1e-12, "offset {offset:?}");
+        // The relative rotation is 10° about the frame's own x axis.
+        let relative = (true_frame.rotation.inverse() * perceived.rotation).scaled_axis();
+        assert!(
+            (relative - Vec3::new(10f64.to_radians(), 0.0, 0.0)).norm() < 1e-12,
+            "{relative:?}"
+        );
+    }
+
+    #[test]
+    fn fixed_errors_out_of_range_name_the_component() {
+        let noise = FrameNoise {
+            fixed_error: [0.1, -0.1, 0.0, 45.0, -45.0, 0.0],
+            ..FrameNoise::default()
+        };
+        noise.validate("noise.hole").unwrap();
+        for (i, bad) in [(0, 0.11), (2, f64::NAN), (3, 46.0), (5, f64::INFINITY)] {
+            let mut noise = FrameNoise::default();
+            noise.fixed_error[i] = bad;
+            let err = noise.validate("noise.hole").unwrap_err().to_string();
+            let range = if i < 3 { "[-0.1, 0.1]" } else { "[-45, 45]" };
+            assert!(
+                err.contains(&format!("noise.hole.fixed_error[{i}]")) && err.contains(range),
+                "{err}"
+            );
+        }
+        assert_eq!("fixed".parse::<NoiseModel>().unwrap(), NoiseModel::Fixed);
+        let err = "exact".parse::<NoiseModel>().unwrap_err().to_string();
+        assert!(err.contains("paper, isotropic, none, fixed"), "{err}");
     }
 }

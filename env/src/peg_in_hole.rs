@@ -178,10 +178,12 @@ impl Default for PegInHoleNoise {
             hole: FrameNoise {
                 position_sigma_m: 0.0035,
                 rotation_sigma_deg: 3.0,
+                fixed_error: [0.0; 6],
             },
             bottle: FrameNoise {
                 position_sigma_m: 0.001,
                 rotation_sigma_deg: 0.5,
+                fixed_error: [0.0; 6],
             },
         }
     }

@@ -195,6 +195,7 @@ impl Default for PickUpNoise {
         let two_mm = FrameNoise {
             position_sigma_m: 0.002,
             rotation_sigma_deg: 0.0,
+            fixed_error: [0.0; 6],
         };
         Self {
             model: NoiseModel::Paper,

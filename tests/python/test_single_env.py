@@ -190,3 +190,44 @@ def test_lists_and_float64_arrays_are_accepted_as_actions(env_id: str, env: bott
     for info in (info_f64, info_int_list):
         np.testing.assert_array_equal(info["params"], info_list["params"])
         assert info["success"] == info_list["success"]
+
+
+def test_a_fixed_error_is_the_perceived_frame_in_the_true_frame() -> None:
+    env = bottlegym.PegInHoleEnv(noise_model="fixed", hole_error=[0.01, 0, 0, 0, 0, 5.0])
+    _, info = env.reset(seed=2)
+    true_hole, perceived = info["true_hole"], info["perceived_hole"]
+    # The hole frame is level: 10 mm along its own x and 5° about its own z.
+    assert np.linalg.norm(perceived[:3] - true_hole[:3]) == pytest.approx(0.01, abs=1e-12)
+    assert perceived[5] - true_hole[5] == pytest.approx(math.radians(5.0), abs=1e-9)
+    np.testing.assert_array_equal(info["perceived_bottle_in_gripper"], info["true_bottle_in_gripper"])
+    # A zero fixed error is exact perception, draw for draw.
+    zero = bottlegym.PickUpEnv(noise_model="fixed", gripper_error=(0,) * 6, bottle_error=np.zeros(6))
+    exact = bottlegym.PickUpEnv(noise_model="none")
+    for a, b in zip(zero.reset(seed=4), exact.reset(seed=4)):
+        np.testing.assert_equal(a, b)
+    assert 'fixed_error = [0.01, 0.0, 0.0, 0.0, 0.0, 5.0]' in env.config_toml
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"hole_error": [0.01] * 6}, bottlegym.ConfigError, "hole_error needs noise_model='fixed'"),
+        ({"noise_model": "paper", "bottle_error": [0] * 6}, bottlegym.ConfigError, "bottle_error needs"),
+        ({"noise_model": "fixed", "hole_error": [0, 0, 0]}, bottlegym.ConfigError, "hole_error must be .* got 3"),
+        ({"noise_model": "fixed", "hole_error": 0.01}, TypeError, "hole_error must be a sequence"),
+        ({"noise_model": "fixed", "hole_error": "0,0,0,0,0,0"}, TypeError, "hole_error"),
+        ({"noise_model": "fixed", "bottle_error": [0, 0, 0, 0, 0, "x"]}, TypeError, "bottle_error"),
+        ({"noise_model": "fixed", "hole_error": [0, 0, 0, 50, 0, 0]}, bottlegym.ConfigError, r"noise\.hole\.fixed_error\[3\].*\[-45, 45\]"),
+    ],
+)
+def test_bad_fixed_errors_name_the_keyword(kwargs: dict[str, object], error: type[Exception], match: str) -> None:
+    with pytest.raises(error, match=match):
+        bottlegym.PegInHoleEnv(**kwargs)  # type: ignore[arg-type]
+
+
+def test_pick_up_takes_a_gripper_error_and_the_vector_envs_the_same_keywords() -> None:
+    with pytest.raises(TypeError):
+        bottlegym.PickUpEnv(noise_model="fixed", hole_error=[0] * 6)  # type: ignore[call-arg]
+    envs = gym.make_vec("bottlegym/PickUp-v0", num_envs=2, noise_model="fixed", gripper_error=[0, 0.002, 0, 0, 0, 0])
+    _, info = envs.reset(seed=0)
+    np.testing.assert_allclose(info["gripper_error"][:, :3], [[0, 0.002, 0]] * 2, atol=1e-15)

@@ -5,9 +5,10 @@ use std::process::ExitCode;
 
 use bottlegym_agents::cli_table::{demo_table, episode_report};
 use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
-use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
-use clap::{Parser, Subcommand, ValueEnum};
+use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
 #[command(
@@ -61,9 +62,8 @@ enum Command {
         /// Base seed of the noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Perception noise model.
-        #[arg(long, value_enum, default_value_t = Noise::Paper)]
-        noise: Noise,
+        #[command(flatten)]
+        noise: PegInHoleNoiseArgs,
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
         #[arg(long)]
         config: Option<PathBuf>,
@@ -83,9 +83,8 @@ enum EpisodeTask {
         /// Seed of the episode's noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Perception noise model.
-        #[arg(long, value_enum, default_value_t = Noise::Paper)]
-        noise: Noise,
+        #[command(flatten)]
+        noise: PegInHoleNoiseArgs,
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
         #[arg(long)]
         config: Option<PathBuf>,
@@ -107,9 +106,8 @@ enum EpisodeTask {
         /// Seed of the episode's noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Perception noise model.
-        #[arg(long, value_enum, default_value_t = Noise::Paper)]
-        noise: Noise,
+        #[command(flatten)]
+        noise: PickUpNoiseArgs,
         /// A TOML file overriding parts of the Pick-Up configuration.
         #[arg(long)]
         config: Option<PathBuf>,
@@ -139,6 +137,8 @@ enum Noise {
     Isotropic,
     /// Exact perception.
     None,
+    /// The same error in every episode, given with the `--*-error` flags (zero without them).
+    Fixed,
 }
 
 impl From<Noise> for NoiseModel {
@@ -147,8 +147,110 @@ impl From<Noise> for NoiseModel {
             Noise::Paper => NoiseModel::Paper,
             Noise::Isotropic => NoiseModel::Isotropic,
             Noise::None => NoiseModel::None,
+            Noise::Fixed => NoiseModel::Fixed,
         }
     }
+}
+
+/// The perception noise of a Peg-in-Hole run.
+#[derive(Args)]
+struct PegInHoleNoiseArgs {
+    /// Perception noise model.
+    #[arg(long, value_enum, default_value_t = Noise::Paper)]
+    noise: Noise,
+    /// With `--noise fixed`: the error of the perceived hole frame, X,Y,Z,RX,RY,RZ: an offset in m
+    /// and a rotation vector in degrees, both in the hole frame's own axes.
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    hole_error: Option<String>,
+    /// With `--noise fixed`: the error of the perceived bottle-in-gripper frame (m, degrees).
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    bottle_error: Option<String>,
+}
+
+impl PegInHoleNoiseArgs {
+    /// Sets the noise model and the fixed errors of `cfg`.
+    fn apply(&self, cfg: &mut PegInHoleConfig) -> Result<(), String> {
+        let n = &mut cfg.noise;
+        n.model = self.noise.into();
+        set_fixed_errors(
+            self.noise,
+            [
+                ("--hole-error", &self.hole_error, &mut n.hole),
+                ("--bottle-error", &self.bottle_error, &mut n.bottle),
+            ],
+        )
+    }
+}
+
+/// The perception noise of a Pick-Up run.
+#[derive(Args)]
+struct PickUpNoiseArgs {
+    /// Perception noise model.
+    #[arg(long, value_enum, default_value_t = Noise::Paper)]
+    noise: Noise,
+    /// With `--noise fixed`: the error of the gripper's TCP (the true TCP is the commanded one
+    /// moved by it), X,Y,Z,RX,RY,RZ in m and degrees, in the TCP frame's own axes.
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    gripper_error: Option<String>,
+    /// With `--noise fixed`: the error of the perceived bottle frame (m, degrees).
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    bottle_error: Option<String>,
+}
+
+impl PickUpNoiseArgs {
+    /// Sets the noise model and the fixed errors of `cfg`.
+    fn apply(&self, cfg: &mut PickUpConfig) -> Result<(), String> {
+        let n = &mut cfg.noise;
+        n.model = self.noise.into();
+        set_fixed_errors(
+            self.noise,
+            [
+                ("--gripper-error", &self.gripper_error, &mut n.gripper),
+                ("--bottle-error", &self.bottle_error, &mut n.bottle),
+            ],
+        )
+    }
+}
+
+/// The value of a `--*-error` flag.
+const FIXED_ERROR: &str = "X,Y,Z,RX,RY,RZ";
+
+/// Sets the fixed error of each frame whose flag was given (`(flag, text, frame)`).
+fn set_fixed_errors(noise: Noise, frames: [(&str, &Option<String>, &mut FrameNoise); 2]) -> Result<(), String> {
+    for (flag, text, frame) in frames {
+        set_fixed_error(flag, text.as_deref(), noise, frame)?;
+    }
+    Ok(())
+}
+
+/// Sets `frame`'s fixed error from the text of `flag`, if given; only `--noise fixed` uses it.
+fn set_fixed_error(flag: &str, text: Option<&str>, noise: Noise, frame: &mut FrameNoise) -> Result<(), String> {
+    let Some(text) = text else { return Ok(()) };
+    if !matches!(noise, Noise::Fixed) {
+        return Err(format!(
+            "{flag} needs --noise fixed: only the fixed noise model uses a given error"
+        ));
+    }
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 6 {
+        return Err(format!(
+            "{flag} takes 6 comma-separated numbers X,Y,Z,RX,RY,RZ (m and degrees), got {} in '{text}'",
+            parts.len()
+        ));
+    }
+    for (i, part) in parts.iter().enumerate() {
+        let value: f64 = part
+            .parse()
+            .map_err(|_| format!("{flag}: '{part}' is not a number (X,Y,Z,RX,RY,RZ in m and degrees)"))?;
+        let (max, unit) = if i < 3 {
+            (MAX_FIXED_POSITION_M, "m")
+        } else {
+            (MAX_FIXED_ROTATION_DEG, "°")
+        };
+        check_flag(&format!("{flag} component {}", i + 1), value, [-max, max], unit)?;
+        frame.fixed_error[i] = value;
+    }
+    Ok(())
 }
 
 /// Reads a (partial) TOML configuration with `parse`, or `None` when no file was given.
@@ -161,15 +263,15 @@ fn read_config<T>(
     parse(&text).map(Some).map_err(|e| format!("in '{}': {e}", p.display()))
 }
 
-fn load_config(path: Option<&PathBuf>, noise: Noise) -> Result<PegInHoleConfig, String> {
+fn load_config(path: Option<&PathBuf>, noise: &PegInHoleNoiseArgs) -> Result<PegInHoleConfig, String> {
     let mut cfg = read_config(path, PegInHoleConfig::from_toml_str)?.unwrap_or_default();
-    cfg.noise.model = noise.into();
+    noise.apply(&mut cfg)?;
     Ok(cfg)
 }
 
-fn load_pick_up_config(path: Option<&PathBuf>, noise: Noise) -> Result<PickUpConfig, String> {
+fn load_pick_up_config(path: Option<&PathBuf>, noise: &PickUpNoiseArgs) -> Result<PickUpConfig, String> {
     let mut cfg = read_config(path, PickUpConfig::from_toml_str)?.unwrap_or_default();
-    cfg.noise.model = noise.into();
+    noise.apply(&mut cfg)?;
     Ok(cfg)
 }
 
@@ -199,7 +301,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     json,
                 },
         } => {
-            let cfg = load_config(config.as_ref(), noise)?;
+            let cfg = load_config(config.as_ref(), &noise)?;
             let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
@@ -228,7 +330,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     json,
                 },
         } => {
-            let cfg = load_pick_up_config(config.as_ref(), noise)?;
+            let cfg = load_pick_up_config(config.as_ref(), &noise)?;
             let b = cfg.action_bounds;
             check_flag("--h", h, b.h_pu_m, "m")?;
             check_flag("--x", x, b.x_pu_m, "m")?;
@@ -298,7 +400,7 @@ fn run(cli: Cli) -> Result<(), String> {
             noise,
             config,
         } => {
-            let cfg = load_config(config.as_ref(), noise)?;
+            let cfg = load_config(config.as_ref(), &noise)?;
             let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
             print!("{table}");
             Ok(())

@@ -31,20 +31,28 @@ def config_layers(
     config: ConfigLike | None,
     noise_model: str | None,
     noise: Mapping[str, Any] | None,
+    frame_errors: Mapping[str, Any] | None = None,
 ) -> list[Mapping[str, Any] | str]:
     """The configuration layers of the environment keywords, in the order they apply.
 
     Args:
         config: a partial configuration, as a nested dict or a TOML string.
-        noise_model: ``"paper"``, ``"isotropic"`` or ``"none"``; overrides ``config``.
+        noise_model: ``"paper"``, ``"isotropic"``, ``"none"`` or ``"fixed"``; overrides
+            ``config``.
         noise: partial ``noise`` table (the noise levels, e.g. ``{"hole": {"position_sigma_m":
             0.002}}``); overrides ``config``.
+        frame_errors: the fixed errors of ``noise_model="fixed"`` by frame (``{"hole":
+            hole_error, ...}``; ``None`` values are left out), each 6 numbers ``[x, y, z, rx, ry,
+            rz]`` in m and degrees; they become ``noise.<frame>.fixed_error`` and override
+            ``noise``.
 
     Returns:
         The layers, later ones overriding earlier ones.
 
     Raises:
-        ConfigError: an argument has the wrong type.
+        ConfigError: an argument has the wrong type or a fixed error the wrong length, or a
+            fixed error is given without ``noise_model="fixed"``.
+        TypeError: a fixed error is not a sequence of numbers.
     """
     layers: list[Mapping[str, Any] | str] = []
     if config is not None:
@@ -67,13 +75,44 @@ def config_layers(
     if noise_model is not None:
         if not isinstance(noise_model, str):
             raise ConfigError(
-                "noise_model must be a string ('paper', 'isotropic' or 'none'), got "
+                "noise_model must be a string ('paper', 'isotropic', 'none' or 'fixed'), got "
                 f"{type(noise_model).__name__}"
             )
         noise_layer["model"] = noise_model
+    for frame, error in (frame_errors or {}).items():
+        if error is None:
+            continue
+        keyword = f"{frame}_error"
+        if noise_model != "fixed":
+            raise ConfigError(
+                f"{keyword} needs noise_model='fixed' (got noise_model={noise_model!r}): "
+                "only the fixed noise model uses a given error"
+            )
+        frame_layer = dict(noise_layer.get(frame, {}))
+        frame_layer["fixed_error"] = fixed_error(keyword, error)
+        noise_layer[frame] = frame_layer
     if noise_layer:
         layers.append({"noise": noise_layer})
     return layers
+
+
+def fixed_error(keyword: str, value: Any) -> list[float]:
+    """``value`` as the 6 floats of a ``fixed_error`` (the ranges are the Rust environment's).
+
+    Raises:
+        TypeError: ``value`` is not a sequence of real numbers.
+        ConfigError: it does not have 6 of them.
+    """
+    shape = "a sequence of 6 numbers [x, y, z, rx, ry, rz] (m and degrees)"
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise TypeError(f"{keyword} must be {shape}, got {type(value).__name__}")
+    items = list(value)
+    if len(items) != 6:
+        raise ConfigError(f"{keyword} must be {shape}, got {len(items)} values")
+    for item in items:
+        if isinstance(item, (bool, np.bool_)) or not isinstance(item, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{keyword} must be {shape}, got a {type(item).__name__} in it")
+    return [float(item) for item in items]
 
 
 def option_layers(

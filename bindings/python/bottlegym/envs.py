@@ -8,7 +8,7 @@ were executed are in ``info["params"]`` (SI units: metres and radians).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -51,11 +51,14 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         config: configuration overrides, a partial nested dict (``{"noise": {"model": "none"}}``)
             or a TOML string, validated by the Rust environment's ``from_toml_str``: unknown
             fields, wrong types and values out of range raise ``ConfigError`` naming the field.
-        noise_model: the perception noise model, ``"paper"`` (default), ``"isotropic"`` or
-            ``"none"``; overrides ``config``.
+        noise_model: the perception noise model, ``"paper"`` (default), ``"isotropic"``,
+            ``"none"`` or ``"fixed"`` (the same error in every episode, given by the subclasses'
+            ``*_error`` keywords); overrides ``config``.
         noise: noise levels as a partial ``noise`` table, e.g. ``{"hole": {"position_sigma_m":
             0.002, "rotation_sigma_deg": 1.0}}``; overrides ``config``.
         render_mode: must be ``None``: nothing renders.
+        frame_errors: the fixed errors by frame, from the subclasses' keywords (``hole_error``,
+            ``gripper_error``, ``bottle_error``).
 
     Raises:
         ConfigError: an invalid override, noise setting or render mode.
@@ -73,10 +76,11 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        frame_errors: Mapping[str, Any] | None = None,
     ) -> None:
         check_render_mode(render_mode)
         self.render_mode = None
-        self._base_layers = config_layers(config, noise_model, noise)
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._native = NativeEnv(self.native_name, self._base_layers)
         self._native_seeded = False
@@ -237,7 +241,8 @@ class PegInHoleEnv(BottlegymEnv):
     The perceived hole and bottle-in-gripper frames are drawn from the perception noise of the
     paper's §3.3 (``noise.model = "paper"``: an offset along one random axis, N(0, 3.5 mm) for
     the hole and N(0, 1 mm) for the bottle, and a rotation about one random axis, N(0, 3°) and
-    N(0, 0.5°)); ``isotropic`` perturbs all axes, ``none`` is exact.
+    N(0, 0.5°)); ``isotropic`` perturbs all axes, ``none`` is exact, ``fixed`` applies
+    ``hole_error`` and ``bottle_error`` in every episode.
 
     ## Episode End
 
@@ -256,7 +261,10 @@ class PegInHoleEnv(BottlegymEnv):
 
     ## Arguments
 
-    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``), e.g.
+    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``); with ``noise_model="fixed"``,
+    ``hole_error`` and ``bottle_error``: the error of the perceived hole and bottle-in-gripper
+    frames, 6 numbers ``[x, y, z, rx, ry, rz]`` each, an offset in m and a rotation vector in
+    degrees in the frame's own axes (perceived = true · error; zero when left out), e.g.
 
     >>> import gymnasium as gym
     >>> import bottlegym
@@ -272,6 +280,16 @@ class PegInHoleEnv(BottlegymEnv):
     """
 
     native_name: ClassVar[str] = "PegInHole"
+
+    def __init__(
+        self,
+        *,
+        hole_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"hole": hole_error, "bottle": bottle_error}
+        super().__init__(frame_errors=frame_errors, **kwargs)
 
 
 class PickUpEnv(BottlegymEnv):
@@ -319,7 +337,8 @@ class PickUpEnv(BottlegymEnv):
     ## Starting State
 
     The perceived bottle pose and the gripper's own error are drawn from the perception noise
-    (``noise.model``: ``paper`` by default, ``isotropic`` or ``none``; 2 mm on each by default).
+    (``noise.model``: ``paper`` by default, ``isotropic``, ``none`` or ``fixed``; 2 mm on each by
+    default).
 
     ## Episode End
 
@@ -337,7 +356,10 @@ class PickUpEnv(BottlegymEnv):
 
     ## Arguments
 
-    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``).
+    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``); with ``noise_model="fixed"``,
+    ``gripper_error`` (the true TCP in the commanded one's frame) and ``bottle_error`` (the
+    perceived bottle frame), 6 numbers ``[x, y, z, rx, ry, rz]`` each, m and degrees in the
+    frame's own axes (zero when left out).
 
     ## Version History
 
@@ -345,3 +367,13 @@ class PickUpEnv(BottlegymEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
+
+    def __init__(
+        self,
+        *,
+        gripper_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
+        super().__init__(frame_errors=frame_errors, **kwargs)

@@ -65,6 +65,8 @@ class BottlegymVectorEnv(
         noise_model: the perception noise model, as for the single environments.
         noise: the noise levels, as for the single environments.
         render_mode: must be ``None``.
+        frame_errors: the fixed errors by frame, from the subclasses' ``*_error`` keywords (as
+            for the single environments).
 
     Raises:
         ConfigError: an invalid argument.
@@ -83,6 +85,7 @@ class BottlegymVectorEnv(
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        frame_errors: Mapping[str, Any] | None = None,
     ) -> None:
         check_render_mode(render_mode)
         if (
@@ -104,7 +107,7 @@ class BottlegymVectorEnv(
         self.render_mode = None
         self.num_envs = int(num_envs)
         self._num_threads = None if num_threads is None else int(num_threads)
-        self._base_layers = config_layers(config, noise_model, noise)
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._native = NativeVectorEnv(
             self.native_name, self.num_envs, self._base_layers, self._num_threads
@@ -264,6 +267,17 @@ class PegInHoleVectorEnv(BottlegymVectorEnv):
 
     native_name: ClassVar[str] = "PegInHole"
 
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        hole_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"hole": hole_error, "bottle": bottle_error}
+        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
+
 
 class PickUpVectorEnv(BottlegymVectorEnv):
     """Native vector environment of ``PickUpEnv`` (``bottlegym/PickUp-v0``).
@@ -273,3 +287,14 @@ class PickUpVectorEnv(BottlegymVectorEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        gripper_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
+        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
