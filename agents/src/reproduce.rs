@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use bottlegym_env::rng::derive_seed;
-use bottlegym_env::{PegInHoleConfig, PickUpConfig};
+use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -50,6 +50,8 @@ pub struct ReproduceOptions {
     pub seed: u64,
     /// Progress bars on stderr.
     pub progress: bool,
+    /// The preset the configurations were built over, recorded in the reports.
+    pub preset: Preset,
     /// Pick-Up configuration.
     pub pick_up: PickUpConfig,
     /// Peg-in-Hole configuration.
@@ -152,6 +154,8 @@ pub struct Report {
     pub scale: Scale,
     /// Base seed.
     pub seed: u64,
+    /// The preset the configurations were built over (`v0`, `paper` or `robot`).
+    pub preset: Preset,
     /// Worker threads used.
     pub threads: usize,
     /// Episodes simulated in all.
@@ -295,6 +299,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let report = Report {
         scale: opts.scale,
         seed: opts.seed,
+        preset: opts.preset,
         threads,
         episodes,
         wall_time_s: start.elapsed().as_secs_f64(),
@@ -671,8 +676,8 @@ fn markdown(r: &Report) -> String {
     let mut s = String::new();
     s.push_str("# bottlegym reproduction of Thulesen & Krüger\n\n");
     s.push_str(&format!(
-        "Scale `{:?}`, seed {}, {} threads, {} episodes in {:.1} s.\n\n",
-        r.scale, r.seed, r.threads, r.episodes, r.wall_time_s
+        "Scale `{:?}`, preset `{}`, seed {}, {} threads, {} episodes in {:.1} s.\n\n",
+        r.scale, r.preset, r.seed, r.threads, r.episodes, r.wall_time_s
     ));
     s.push_str("## Optima\n\n| | ours | paper | within one lattice step |\n|---|---|---|---|\n");
     s.push_str(&format!(

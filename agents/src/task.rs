@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig};
+use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig, Preset};
 use serde::Serialize;
 
 use crate::evaluate::{evaluate, run_episodes};
@@ -46,18 +46,19 @@ impl AnyTask {
     /// The task names [`from_toml`](Self::from_toml) accepts.
     pub const NAMES: [&'static str; 2] = ["pick_up", "peg_in_hole"];
 
-    /// Builds task `name` from its (partial) configuration TOML, validated by the environment.
+    /// Builds task `name` from its (partial) configuration TOML merged over the complete
+    /// configuration of `preset`, validated by the environment.
     ///
     /// # Errors
     /// [`EnvError::InvalidConfig`] for an unknown name (listing the known ones), the
     /// configuration's own errors otherwise.
-    pub fn from_toml(name: &str, toml: &str) -> Result<Self, EnvError> {
+    pub fn from_toml(name: &str, toml: &str, preset: Preset) -> Result<Self, EnvError> {
         match name {
             "pick_up" => Ok(Self::PickUp(PickUpTask {
-                config: PickUpConfig::from_toml_str(toml)?,
+                config: PickUpConfig::from_toml_str_over(toml, preset)?,
             })),
             "peg_in_hole" => Ok(Self::PegInHole(PegInHoleTask {
-                config: PegInHoleConfig::from_toml_str(toml)?,
+                config: PegInHoleConfig::from_toml_str_over(toml, preset)?,
             })),
             _ => Err(EnvError::InvalidConfig {
                 field: "task".into(),
@@ -146,9 +147,12 @@ mod tests {
     #[test]
     fn names_round_trip_and_an_unknown_name_lists_the_known_ones() {
         for name in AnyTask::NAMES {
-            assert_eq!(AnyTask::from_toml(name, "").unwrap().name(), name);
+            assert_eq!(AnyTask::from_toml(name, "", Preset::V0).unwrap().name(), name);
         }
-        let err = AnyTask::from_toml("pickup", "").err().unwrap().to_string();
+        let err = AnyTask::from_toml("pickup", "", Preset::Paper)
+            .err()
+            .unwrap()
+            .to_string();
         assert!(err.contains("task") && err.contains("pick_up, peg_in_hole"), "{err}");
     }
 
@@ -158,11 +162,15 @@ mod tests {
         let pu = PickUp::new(Default::default()).unwrap();
         let pih = PegInHole::new(Default::default()).unwrap();
         assert_eq!(
-            AnyTask::from_toml("pick_up", "").unwrap().parameter_names(),
+            AnyTask::from_toml("pick_up", "", Preset::Paper)
+                .unwrap()
+                .parameter_names(),
             pu.action_space().names.as_slice()
         );
         assert_eq!(
-            AnyTask::from_toml("peg_in_hole", "").unwrap().parameter_names(),
+            AnyTask::from_toml("peg_in_hole", "", Preset::Paper)
+                .unwrap()
+                .parameter_names(),
             pih.action_space().names.as_slice()
         );
     }

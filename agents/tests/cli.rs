@@ -189,18 +189,38 @@ fn bad_fixed_errors_name_the_flag() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.starts_with("Error: ") && err.contains(expected), "{args:?}: {err}");
     }
-    let out = bottlegym(&[
-        "episode",
-        "pick-up",
-        "--h",
-        "0",
-        "--x",
-        "0",
-        "--phi-deg",
-        "0",
-        "--gripper-error",
-        "0,0,0,0,0,0",
-    ]);
+    let out = bottlegym(&[&PICK_UP[..], &["--gripper-error", "0,0,0,0,0,0"]].concat());
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--gripper-error needs --noise fixed"));
+}
+
+#[test]
+fn presets_are_chosen_by_name_and_a_config_file_overrides_them() {
+    let paper = episode_json(&PIH, &["--seed", "1"]);
+    assert_eq!(
+        episode_json(&PIH, &["--seed", "1", "--preset", "paper"]),
+        paper,
+        "paper is the default"
+    );
+    for preset in ["v0", "robot"] {
+        assert_eq!(
+            episode_json(&PIH, &["--seed", "1", "--preset", preset])["task"],
+            "peg_in_hole"
+        );
+    }
+    let toml = std::env::temp_dir().join(format!("bottlegym-cli-preset-{}.toml", std::process::id()));
+    std::fs::write(&toml, "[noise]\nmodel = 'none'\n").unwrap();
+    let from_file = episode_json(
+        &PIH,
+        &["--preset", "v0", "--noise", "none", "--config", toml.to_str().unwrap()],
+    );
+    assert_eq!(from_file, episode_json(&PIH, &["--preset", "v0", "--noise", "none"]));
+    let _ = std::fs::remove_file(&toml);
+    let out = bottlegym(&[&PICK_UP[..], &["--preset", "v2"]].concat());
+    assert_ne!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--preset") && err.contains("v0") && err.contains("robot"),
+        "{err}"
+    );
 }

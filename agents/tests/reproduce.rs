@@ -1,6 +1,7 @@
 //! The reproduction pipeline end to end at the smoke scale.
 
 use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_env::Preset;
 
 #[test]
 fn the_smoke_reproduction_writes_every_report_field_and_figure() {
@@ -12,12 +13,19 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
         threads: 2,
         seed: 5,
         progress: false,
+        preset: Preset::V0,
         pick_up: Default::default(),
         peg_in_hole: Default::default(),
     };
     let report = reproduce(&opts).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["preset"], "v0");
+    assert!(
+        std::fs::read_to_string(out.join("report.md"))
+            .unwrap()
+            .contains("preset `v0`")
+    );
     for key in ["x_pu_m", "h_pu_m", "phi_pu_deg"] {
         assert!(json["pick_up"]["optimum"][key].is_number(), "pick_up.optimum.{key}");
     }

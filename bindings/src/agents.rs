@@ -33,8 +33,13 @@ fn env_name(task: &str) -> Option<&'static str> {
     }
 }
 
-/// Builds task `name` from configuration layers (as the environments' `config`).
-fn build_task(py: Python<'_>, name: &str, layers: Option<&Bound<'_, PyAny>>) -> PyResult<AnyTask> {
+/// Builds task `name` from configuration layers (as the environments' `config`) over `preset`.
+fn build_task(
+    py: Python<'_>,
+    name: &str,
+    layers: Option<&Bound<'_, PyAny>>,
+    preset: Option<&str>,
+) -> PyResult<AnyTask> {
     let env = env_name(name).ok_or_else(|| {
         raise(
             config_error(py),
@@ -45,9 +50,10 @@ fn build_task(py: Python<'_>, name: &str, layers: Option<&Bound<'_, PyAny>>) -> 
         )
     })?;
     let kind = kind(env).ok_or_else(|| unknown_env(py, env))?;
-    let defaults = (kind.default_toml)().map_err(|e| map_env_err(py, e))?;
-    let toml = merge_layers(py, &defaults, layers)?;
-    AnyTask::from_toml(name, &toml).map_err(|e| map_env_err(py, e))
+    let preset = crate::config::preset(py, preset)?;
+    let base = (kind.preset_toml)(preset).map_err(|e| map_env_err(py, e))?;
+    let toml = merge_layers(py, &base, layers)?;
+    AnyTask::from_toml(name, &toml, preset).map_err(|e| map_env_err(py, e))
 }
 
 /// The lattice of `grid` (a scale name or a mapping parameter name → `(min, max, step)`) and the
@@ -274,7 +280,7 @@ fn write_kde(py: Python<'_>, out: &Bound<'_, PyDict>, kde: &AnyKde) -> PyResult<
 /// stream to that CSV and a rerun resumes it. Returns a dict of numpy arrays (see
 /// `bottlegym.agents`).
 #[pyfunction]
-#[pyo3(signature = (task, grid, repetitions = None, seed = 0, config = None, threads = 0, results_path = None, progress = false, kde = true))]
+#[pyo3(signature = (task, grid, repetitions = None, seed = 0, config = None, threads = 0, results_path = None, progress = false, kde = true, preset = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn grid_search<'py>(
     py: Python<'py>,
@@ -287,8 +293,9 @@ pub fn grid_search<'py>(
     results_path: Option<PathBuf>,
     progress: bool,
     kde: bool,
+    preset: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let task = build_task(py, task, config)?;
+    let task = build_task(py, task, config, preset)?;
     let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
     let cancel = CancelToken::default();
     let spec = SweepSpec {
@@ -355,7 +362,7 @@ impl Outcome {
 /// order) on the same `episodes` seeds drawn from `seed` (common random numbers) and returns the
 /// per-set statistics as a dict of numpy arrays (see `bottlegym.agents.evaluate`).
 #[pyfunction]
-#[pyo3(signature = (task, params, episodes, seed = 0, config = None, threads = 0))]
+#[pyo3(signature = (task, params, episodes, seed = 0, config = None, threads = 0, preset = None))]
 pub fn evaluate<'py>(
     py: Python<'py>,
     task: &str,
@@ -364,8 +371,9 @@ pub fn evaluate<'py>(
     seed: u64,
     config: Option<&Bound<'py, PyAny>>,
     threads: usize,
+    preset: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let task = build_task(py, task, config)?;
+    let task = build_task(py, task, config, preset)?;
     let names = task.parameter_names();
     let sets = parameter_sets(params, names)?;
     let summaries =
@@ -426,13 +434,13 @@ pub fn task_names() -> Vec<&'static str> {
 /// The parameter names of `task`, SI units, in the order sweeps and evaluations use.
 #[pyfunction]
 pub fn task_parameter_names(py: Python<'_>, task: &str) -> PyResult<Vec<&'static str>> {
-    Ok(build_task(py, task, None)?.parameter_names().to_vec())
+    Ok(build_task(py, task, None, None)?.parameter_names().to_vec())
 }
 
 /// Runs one episode per row of `params` (`(n, n_params)` float64, SI units), row `k` seeded
 /// `seeds[k]`; returns per-episode arrays (see `bottlegym.agents.run_episodes`).
 #[pyfunction]
-#[pyo3(signature = (task, params, seeds, config = None, threads = 0))]
+#[pyo3(signature = (task, params, seeds, config = None, threads = 0, preset = None))]
 pub fn run_episodes<'py>(
     py: Python<'py>,
     task: &str,
@@ -440,8 +448,9 @@ pub fn run_episodes<'py>(
     seeds: Vec<u64>,
     config: Option<&Bound<'py, PyAny>>,
     threads: usize,
+    preset: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let task = build_task(py, task, config)?;
+    let task = build_task(py, task, config, preset)?;
     let sets = parameter_sets(params, task.parameter_names())?;
     let records = detached(py, || task.run_episodes(&sets, &seeds, threads))?.map_err(|e| map_sweep_err(py, e))?;
     let out = PyDict::new(py);
@@ -479,7 +488,7 @@ impl NativeOnlineKde {
         initial_samples: u32,
         seed: u64,
     ) -> PyResult<Self> {
-        let task = build_task(py, task, None)?;
+        let task = build_task(py, task, None, None)?;
         let (lattice, _) = lattice_of(py, &task, grid)?;
         let options = OnlineKdeOptions {
             bandwidth_steps,

@@ -2,12 +2,14 @@
 //!
 //! An environment is built from a list of *layers*, each a (partial) configuration: a mapping
 //! (`{"noise": {"model": "none"}}`) or a TOML document (`"[noise]\nmodel = 'none'"`). Later layers
-//! override earlier ones key by key, tables merge recursively (over the environment's complete
-//! default configuration, so that a partial table keeps the defaults of the fields it leaves
+//! override earlier ones key by key, tables merge recursively (over the complete configuration
+//! of the chosen preset, so that a partial table keeps the preset's values of the fields it leaves
 //! out), and the merged table is handed as
 //! TOML to the environment's own `from_toml_str`, so that unknown fields, wrong types and ranges are
 //! checked by the environment, in one place, with its messages.
 
+use bottlegym_env::Preset;
+use bottlegym_env::preset::merge_tables;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyMapping, PyString, PyTuple};
 use toml::{Table, Value};
@@ -16,12 +18,12 @@ use crate::conv::type_name;
 use crate::errors::{config_error, raise};
 
 /// Merges the configuration layers (`None`, mappings and TOML strings; later ones win) over
-/// `base` (a complete configuration) into one TOML document.
+/// `base` (a preset's complete configuration) into one TOML document.
 pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
     let mut merged: Table = base.parse().map_err(|e| {
         raise(
             crate::errors::internal_error(py),
-            format!("the default configuration is not valid TOML: {e}"),
+            format!("the preset's configuration is not valid TOML: {e}"),
         )
     })?;
     let Some(layers) = layers else {
@@ -54,13 +56,22 @@ pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>
                 format!("config must be a dict or a TOML string, got {}", type_name(layer)),
             ));
         };
-        merge_into(&mut merged, table);
+        merge_tables(&mut merged, table);
     }
     toml::to_string(&merged).map_err(|e| {
         raise(
             config_error(py),
             format!("could not write the configuration as TOML: {e}"),
         )
+    })
+}
+
+/// The preset named `name` (`"v0"`, `"paper"` or `"robot"`; `None`: the default, `"paper"`), or a
+/// `ConfigError` that lists the names.
+pub fn preset(py: Python<'_>, name: Option<&str>) -> PyResult<Preset> {
+    name.map_or(Ok(Preset::default()), |n| {
+        n.parse()
+            .map_err(|e: bottlegym_env::EnvError| raise(config_error(py), e.to_string()))
     })
 }
 
@@ -76,18 +87,6 @@ pub fn utf8<'a>(s: &'a Bound<'_, PyString>, what: &str) -> PyResult<std::borrow:
             ),
         )
     })
-}
-
-/// `b` over `a`: tables merge key by key, anything else is replaced.
-fn merge_into(a: &mut Table, b: Table) {
-    for (key, value) in b {
-        match (a.get_mut(&key), value) {
-            (Some(Value::Table(old)), Value::Table(new)) => merge_into(old, new),
-            (_, value) => {
-                a.insert(key, value);
-            }
-        }
-    }
 }
 
 fn mapping_to_table(mapping: &Bound<'_, PyMapping>, path: &str) -> PyResult<Table> {

@@ -10,15 +10,18 @@ use crate::envs::{DynEnv, EnvKind, kind};
 use crate::errors::{Failure, config_error, guarded, raise};
 use crate::info::to_dict;
 
-/// Builds environment `name` from configuration layers, with the GIL released.
+/// Builds environment `name` from configuration layers over preset `preset`, with the GIL
+/// released.
 pub fn build_env(
     py: Python<'_>,
     name: &str,
     layers: Option<&Bound<'_, PyAny>>,
+    preset: Option<&str>,
 ) -> PyResult<(EnvKind, Box<dyn DynEnv>)> {
     let kind = kind(name).ok_or_else(|| unknown_env(py, name))?;
-    let defaults = (kind.default_toml)().map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
-    let toml = merge_layers(py, &defaults, layers)?;
+    let base =
+        (kind.preset_toml)(crate::config::preset(py, preset)?).map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
+    let toml = merge_layers(py, &base, layers)?;
     let env = py
         .detach(|| guarded(|| (kind.build)(&toml)))
         .map_err(|f| f.into_pyerr(py, ""))?;
@@ -54,11 +57,12 @@ pub struct NativeEnv {
 #[pymethods]
 impl NativeEnv {
     /// Builds environment `name` (see `env_names()`) from configuration layers: dicts or TOML
-    /// strings, later ones overriding earlier ones, validated by the environment.
+    /// strings, later ones overriding earlier ones, merged over the complete configuration of
+    /// `preset` (`"v0"`, `"paper"` or `"robot"`; `None`: `"paper"`), validated by the environment.
     #[new]
-    #[pyo3(signature = (name, config = None))]
-    fn new(py: Python<'_>, name: &str, config: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let (kind, inner) = build_env(py, name, config)?;
+    #[pyo3(signature = (name, config = None, preset = None))]
+    fn new(py: Python<'_>, name: &str, config: Option<&Bound<'_, PyAny>>, preset: Option<&str>) -> PyResult<Self> {
+        let (kind, inner) = build_env(py, name, config, preset)?;
         Ok(Self {
             name: kind.name.to_owned(),
             inner,

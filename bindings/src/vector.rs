@@ -83,16 +83,17 @@ pub struct NativeVectorEnv {
 #[pymethods]
 impl NativeVectorEnv {
     /// Builds `num_envs` copies of environment `name` from configuration layers (as for
-    /// `NativeEnv`). `num_threads` runs them on a pool of its own with that many threads instead
-    /// of rayon's global pool (one thread per core).
+    /// `NativeEnv`, over `preset`). `num_threads` runs them on a pool of its own with that many
+    /// threads instead of rayon's global pool (one thread per core).
     #[new]
-    #[pyo3(signature = (name, num_envs, config = None, num_threads = None))]
+    #[pyo3(signature = (name, num_envs, config = None, num_threads = None, preset = None))]
     fn new(
         py: Python<'_>,
         name: &str,
         num_envs: usize,
         config: Option<&Bound<'_, PyAny>>,
         num_threads: Option<usize>,
+        preset: Option<&str>,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(raise(config_error(py), "num_envs must be at least 1, got 0"));
@@ -112,7 +113,7 @@ impl NativeVectorEnv {
                 )
             })?),
         };
-        let (kind, first) = build_env(py, name, config)?;
+        let (kind, first) = build_env(py, name, config, preset)?;
         let toml = first.config_toml().map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
         let build = kind.build;
         // The others from the first one's complete configuration, in parallel.

@@ -73,7 +73,8 @@
 //!
 //! ## Version history
 //!
-//! * v0: first version.
+//! * v1: presets (`paper` default, see [`crate::preset`]).
+//! * v0: the original scene, reachable as preset `"v0"`.
 
 use std::sync::Arc;
 

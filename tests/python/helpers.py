@@ -8,7 +8,7 @@ import numpy as np
 OBS_DIM = 6
 
 #: Action dimension per registered id.
-ACT_DIM = {"bottlegym/PegInHole-v0": 2, "bottlegym/PickUp-v0": 3}
+ACT_DIM = {f"bottlegym/{name}-{v}": n for name, n in (("PegInHole", 2), ("PickUp", 3)) for v in ("v0", "v1")}
 
 
 def random_actions(n: int, dim: int, seed: int) -> np.ndarray:

@@ -23,7 +23,12 @@ def test_version_matches_the_installed_distribution() -> None:
 
 
 def test_every_id_is_registered_with_both_entry_points() -> None:
-    assert bottlegym.ENV_IDS == ("bottlegym/PegInHole-v0", "bottlegym/PickUp-v0")
+    assert bottlegym.ENV_IDS == (
+        "bottlegym/PegInHole-v1",
+        "bottlegym/PickUp-v1",
+        "bottlegym/PegInHole-v0",
+        "bottlegym/PickUp-v0",
+    )
     for env_id in bottlegym.ENV_IDS:
         spec = gym.spec(env_id)
         assert spec.entry_point and spec.vector_entry_point, env_id

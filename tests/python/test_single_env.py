@@ -44,6 +44,11 @@ POSE_KEYS = {
 }
 
 
+# Both versions of each environment share its spaces and infos.
+for _table in (PAPER_RANGES, STEP_KEYS, POSE_KEYS):
+    _table.update({k.replace("-v0", "-v1"): v for k, v in list(_table.items())})  # type: ignore[attr-defined]
+
+
 def test_spaces_are_normalized_float32_boxes(env_id: str, env: bottlegym.BottlegymEnv) -> None:
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, shape=(ACT_DIM[env_id],), dtype=np.float32)
     assert isinstance(env.observation_space, gym.spaces.Box)
@@ -88,7 +93,7 @@ def test_infos_carry_outcome_and_poses(env_id: str, env: bottlegym.BottlegymEnv)
         np.testing.assert_array_equal(info[key], reset_info[key])
     assert isinstance(info["success"], bool)
     assert terminated != truncated, "every step ends the episode, one way"
-    if env_id == "bottlegym/PegInHole-v0":
+    if env_id.startswith("bottlegym/PegInHole-"):
         assert 0 <= info["max_force_n"] <= 150.0
         assert info["crate_displacement_m"] >= 0
     else:
@@ -231,3 +236,33 @@ def test_pick_up_takes_a_gripper_error_and_the_vector_envs_the_same_keywords() -
     envs = gym.make_vec("bottlegym/PickUp-v0", num_envs=2, noise_model="fixed", gripper_error=[0, 0.002, 0, 0, 0, 0])
     _, info = envs.reset(seed=0)
     np.testing.assert_allclose(info["gripper_error"][:, :3], [[0, 0.002, 0]] * 2, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["PegInHole", "PickUp"])
+def test_v0_is_the_v0_preset_and_v1_the_paper_preset(name: str) -> None:
+    v0 = gym.make(f"bottlegym/{name}-v0").unwrapped
+    v1 = gym.make(f"bottlegym/{name}-v1").unwrapped
+    assert (v0.preset, v1.preset) == ("v0", "paper")
+    assert gym.make(f"bottlegym/{name}-v1", preset="robot").unwrapped.preset == "robot"
+    cls = {"PegInHole": bottlegym.PegInHoleEnv, "PickUp": bottlegym.PickUpEnv}[name]
+    direct = cls(preset="v0")
+    assert v0.config_toml == direct.config_toml
+    v0.reset(seed=11)
+    direct.reset(seed=11)
+    action = np.full(v0.action_space.shape, 0.1, dtype=np.float32)
+    out_v0, out_direct = v0.step(action), direct.step(action)
+    assert out_v0[1:4] == out_direct[1:4]
+    for key, value in out_v0[4].items():
+        np.testing.assert_equal(value, out_direct[4][key], err_msg=key)
+    envs = gym.make_vec(f"bottlegym/{name}-v0", num_envs=2)
+    assert envs.unwrapped._preset == "v0"  # type: ignore[attr-defined]
+
+
+def test_an_unknown_preset_names_the_keyword_and_lists_the_presets() -> None:
+    for make in (
+        lambda: bottlegym.PegInHoleEnv(preset="v2"),
+        lambda: gym.make_vec("bottlegym/PickUp-v1", num_envs=2, preset="sim"),
+        lambda: bottlegym.agents.evaluate("peg_in_hole", [0.0, 0.0], episodes=1, preset="Paper"),
+    ):
+        with pytest.raises(ValueError, match=r"preset.*v0, paper, robot"):
+            make()

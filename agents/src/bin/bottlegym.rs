@@ -7,7 +7,8 @@ use bottlegym_agents::cli_table::{demo_table, episode_report};
 use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
 use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
-use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
+use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
+use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
@@ -44,6 +45,10 @@ enum Command {
         /// Base seed of every episode.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// The base configuration that `--pick-up-config` and `--peg-in-hole-config` override: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
         /// TOML file overriding parts of the Pick-Up configuration.
         #[arg(long)]
         pick_up_config: Option<PathBuf>,
@@ -62,6 +67,10 @@ enum Command {
         /// Base seed of the noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
         #[command(flatten)]
         noise: PegInHoleNoiseArgs,
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
@@ -83,6 +92,10 @@ enum EpisodeTask {
         /// Seed of the episode's noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
         #[command(flatten)]
         noise: PegInHoleNoiseArgs,
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
@@ -106,6 +119,10 @@ enum EpisodeTask {
         /// Seed of the episode's noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
         #[command(flatten)]
         noise: PickUpNoiseArgs,
         /// A TOML file overriding parts of the Pick-Up configuration.
@@ -126,6 +143,11 @@ enum ScaleArg {
     Full,
     /// A very coarse lattice with one repetition: checks that the pipeline runs.
     Smoke,
+}
+
+/// The names of the presets, for `--preset`, with their help listed.
+fn preset_parser() -> impl TypedValueParser<Value = Preset> {
+    clap::builder::PossibleValuesParser::new(Preset::NAMES).map(|name| name.parse().expect("a listed preset name"))
 }
 
 /// Perception noise model, as typed on the command line.
@@ -253,24 +275,32 @@ fn set_fixed_error(flag: &str, text: Option<&str>, noise: Noise, frame: &mut Fra
     Ok(())
 }
 
-/// Reads a (partial) TOML configuration with `parse`, or `None` when no file was given.
+/// The configuration of `preset` with the (partial) TOML file at `path` merged over it (`parse`
+/// is `from_toml_str_over`); the preset's own without a file.
 fn read_config<T>(
     path: Option<&PathBuf>,
-    parse: impl Fn(&str) -> bottlegym_env::Result<T>,
-) -> Result<Option<T>, String> {
-    let Some(p) = path else { return Ok(None) };
+    preset: Preset,
+    parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
+) -> Result<T, String> {
+    let Some(p) = path else {
+        return parse("", preset).map_err(|e| e.to_string());
+    };
     let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
-    parse(&text).map(Some).map_err(|e| format!("in '{}': {e}", p.display()))
+    parse(&text, preset).map_err(|e| format!("in '{}': {e}", p.display()))
 }
 
-fn load_config(path: Option<&PathBuf>, noise: &PegInHoleNoiseArgs) -> Result<PegInHoleConfig, String> {
-    let mut cfg = read_config(path, PegInHoleConfig::from_toml_str)?.unwrap_or_default();
+fn load_config(path: Option<&PathBuf>, preset: Preset, noise: &PegInHoleNoiseArgs) -> Result<PegInHoleConfig, String> {
+    let mut cfg = read_config(path, preset, PegInHoleConfig::from_toml_str_over)?;
     noise.apply(&mut cfg)?;
     Ok(cfg)
 }
 
-fn load_pick_up_config(path: Option<&PathBuf>, noise: &PickUpNoiseArgs) -> Result<PickUpConfig, String> {
-    let mut cfg = read_config(path, PickUpConfig::from_toml_str)?.unwrap_or_default();
+fn load_pick_up_config(
+    path: Option<&PathBuf>,
+    preset: Preset,
+    noise: &PickUpNoiseArgs,
+) -> Result<PickUpConfig, String> {
+    let mut cfg = read_config(path, preset, PickUpConfig::from_toml_str_over)?;
     noise.apply(&mut cfg)?;
     Ok(cfg)
 }
@@ -296,12 +326,13 @@ fn run(cli: Cli) -> Result<(), String> {
                     x,
                     phi_deg,
                     seed,
+                    preset,
                     noise,
                     config,
                     json,
                 },
         } => {
-            let cfg = load_config(config.as_ref(), &noise)?;
+            let cfg = load_config(config.as_ref(), preset, &noise)?;
             let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
@@ -325,12 +356,13 @@ fn run(cli: Cli) -> Result<(), String> {
                     x,
                     phi_deg,
                     seed,
+                    preset,
                     noise,
                     config,
                     json,
                 },
         } => {
-            let cfg = load_pick_up_config(config.as_ref(), &noise)?;
+            let cfg = load_pick_up_config(config.as_ref(), preset, &noise)?;
             let b = cfg.action_bounds;
             check_flag("--h", h, b.h_pu_m, "m")?;
             check_flag("--x", x, b.x_pu_m, "m")?;
@@ -350,6 +382,7 @@ fn run(cli: Cli) -> Result<(), String> {
             out,
             threads,
             seed,
+            preset,
             pick_up_config,
             peg_in_hole_config,
             quiet,
@@ -364,9 +397,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 threads,
                 seed,
                 progress: !quiet,
-                pick_up: read_config(pick_up_config.as_ref(), PickUpConfig::from_toml_str)?.unwrap_or_default(),
-                peg_in_hole: read_config(peg_in_hole_config.as_ref(), PegInHoleConfig::from_toml_str)?
-                    .unwrap_or_default(),
+                preset,
+                pick_up: read_config(pick_up_config.as_ref(), preset, PickUpConfig::from_toml_str_over)?,
+                peg_in_hole: read_config(peg_in_hole_config.as_ref(), preset, PegInHoleConfig::from_toml_str_over)?,
             };
             let r = reproduce(&opts).map_err(|e| e.to_string())?;
             let pu = &r.pick_up.optimum;
@@ -397,10 +430,11 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Demo {
             repetitions,
             seed,
+            preset,
             noise,
             config,
         } => {
-            let cfg = load_config(config.as_ref(), &noise)?;
+            let cfg = load_config(config.as_ref(), preset, &noise)?;
             let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
             print!("{table}");
             Ok(())

@@ -5,8 +5,11 @@ Thulesen & Krüger, *Simulation based behavior for a welfare robot*. Each enviro
 whole parameterised action per step on rapier3d physics with the paper's perception noise.
 ``import bottlegym`` registers:
 
-* ``bottlegym/PegInHole-v0`` (``PegInHoleEnv``, ``PegInHoleVectorEnv``),
-* ``bottlegym/PickUp-v0`` (``PickUpEnv``, ``PickUpVectorEnv``),
+* ``bottlegym/PegInHole-v1`` (``PegInHoleEnv``, ``PegInHoleVectorEnv``),
+* ``bottlegym/PickUp-v1`` (``PickUpEnv``, ``PickUpVectorEnv``),
+
+over the ``"paper"`` preset by default (``preset=`` picks ``"robot"`` or ``"v0"``), and
+``bottlegym/PegInHole-v0`` and ``bottlegym/PickUp-v0``, the original scene (``preset="v0"``),
 
 each with an ``entry_point`` for ``gymnasium.make`` and a native ``vector_entry_point`` for
 ``gymnasium.make_vec``. ``bottlegym.sb3`` adapts the vector environments to stable-baselines3;

@@ -77,6 +77,7 @@ def grid_search(
     results_path: str | None = None,
     progress: bool = False,
     kde: bool = True,
+    preset: str | None = None,
 ) -> dict[str, Any]:
     """Sweeps ``task`` over ``grid`` and, with ``kde``, runs the paper's KDE; a dict of arrays."""
 
@@ -87,6 +88,7 @@ def evaluate(
     seed: int = 0,
     config: Sequence[_Layer] | None = None,
     threads: int = 0,
+    preset: str | None = None,
 ) -> dict[str, Any]:
     """Runs each row of ``params`` on the same ``episodes`` seeds; a dict of arrays."""
 
@@ -96,6 +98,7 @@ def run_episodes(
     seeds: Sequence[int],
     config: Sequence[_Layer] | None = None,
     threads: int = 0,
+    preset: str | None = None,
 ) -> dict[str, Any]:
     """Runs one episode per row of ``params``, row ``k`` seeded ``seeds[k]``; a dict of arrays."""
 
@@ -155,7 +158,9 @@ def _check_panic_guard(message: str, threaded: bool = False) -> None:
 class NativeEnv:
     """One native environment (wrapped by ``bottlegym.envs``)."""
 
-    def __new__(cls, name: str, config: Sequence[_Layer] | None = None) -> NativeEnv:
+    def __new__(
+        cls, name: str, config: Sequence[_Layer] | None = None, preset: str | None = None
+    ) -> NativeEnv:
         """Builds environment ``name`` from configuration layers (later ones override)."""
     @property
     def name(self) -> str:
@@ -204,6 +209,7 @@ class NativeVectorEnv:
         num_envs: int,
         config: Sequence[_Layer] | None = None,
         num_threads: int | None = None,
+        preset: str | None = None,
     ) -> NativeVectorEnv:
         """Builds ``num_envs`` copies of environment ``name``."""
     @property

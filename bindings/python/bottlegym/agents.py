@@ -203,8 +203,10 @@ class KdeGridSearch:
             ``"quick"``, ``"smoke"``, or ``{parameter: (min, max, step)}`` in SI units.
         repetitions: noisy episodes per set; ``None`` uses the grid's own (paper: 10 for
             Pick-Up, 5 for Peg-in-Hole).
+        preset: the configuration the overrides merge over, ``"paper"`` (default), ``"robot"``
+            or ``"v0"``, as for the environments.
         config: configuration overrides, as for the environments (dict or TOML string).
-        noise_model: ``"paper"``, ``"isotropic"`` or ``"none"``.
+        noise_model: ``"paper"``, ``"isotropic"``, ``"none"`` or ``"fixed"``.
         noise: partial ``noise`` table.
         threads: worker threads, 0 for one per core. Results do not depend on it.
         results_path: a CSV file the sweep streams its finished sets to; a rerun with the same
@@ -221,6 +223,7 @@ class KdeGridSearch:
         *,
         grid: GridLike = "paper",
         repetitions: int | None = None,
+        preset: str = "paper",
         config: ConfigLike | None = None,
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
@@ -234,6 +237,7 @@ class KdeGridSearch:
         self.threads = _check_count("threads", threads, 0)
         self.results_path = results_path
         self.progress = bool(progress)
+        self.preset = preset
         self._layers = config_layers(config, noise_model, noise)
 
     def run(self, seed: int = 0) -> KdeGridResult:
@@ -281,6 +285,7 @@ def _run_grid(search: KdeGridSearch, seed: int, *, kde: bool) -> dict[str, Any]:
         results_path=path,
         progress=search.progress,
         kde=kde,
+        preset=search.preset,
     )
     return raw
 
@@ -291,6 +296,7 @@ def sweep(
     grid: GridLike = "paper",
     repetitions: int | None = None,
     seed: int = 0,
+    preset: str = "paper",
     config: ConfigLike | None = None,
     noise_model: str | None = None,
     noise: Mapping[str, Any] | None = None,
@@ -303,6 +309,7 @@ def sweep(
         task,
         grid=grid,
         repetitions=repetitions,
+        preset=preset,
         config=config,
         noise_model=noise_model,
         noise=noise,
@@ -319,6 +326,7 @@ def evaluate(
     *,
     episodes: int = 200,
     seed: int = 0,
+    preset: str = "paper",
     config: ConfigLike | None = None,
     noise_model: str | None = None,
     noise: Mapping[str, Any] | None = None,
@@ -332,7 +340,8 @@ def evaluate(
             task's parameter order (a dict ``{name: value}`` is accepted for one set).
         episodes: episodes per set.
         seed: the base seed; episode ``e`` is seeded ``derive_seed(seed, e)`` for every set.
-        config, noise_model, noise: configuration overrides, as for the environments.
+        preset, config, noise_model, noise: the base configuration and its overrides, as for
+            the environments.
         threads: worker threads, 0 for one per core.
 
     Raises:
@@ -348,6 +357,7 @@ def evaluate(
         seed=check_seed(seed),
         config=layers,
         threads=_check_count("threads", threads, 0),
+        preset=preset,
     )
     return EvaluationResult(
         task=raw["task"],
@@ -405,6 +415,7 @@ def run_episodes(
     params: Any,
     seeds: Any,
     *,
+    preset: str = "paper",
     config: ConfigLike | None = None,
     noise_model: str | None = None,
     noise: Mapping[str, Any] | None = None,
@@ -429,6 +440,7 @@ def run_episodes(
         seed_list,
         config=config_layers(config, noise_model, noise),
         threads=_check_count("threads", threads, 0),
+        preset=preset,
     )
     return EpisodeBatch(
         success=raw["success"],

@@ -48,6 +48,9 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     Subclasses only name their native environment (``native_name``) and document it.
 
     Args:
+        preset: the complete configuration that the overrides merge over: ``"paper"`` (default:
+            the paper's simulation), ``"robot"`` (the real robot's trials) or ``"v0"`` (the
+            original scene, the ``-v0`` ids).
         config: configuration overrides, a partial nested dict (``{"noise": {"model": "none"}}``)
             or a TOML string, validated by the Rust environment's ``from_toml_str``: unknown
             fields, wrong types and values out of range raise ``ConfigError`` naming the field.
@@ -61,7 +64,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             ``gripper_error``, ``bottle_error``).
 
     Raises:
-        ConfigError: an invalid override, noise setting or render mode.
+        ConfigError: an invalid preset, override, noise setting or render mode.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
@@ -72,6 +75,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def __init__(
         self,
         *,
+        preset: str = "paper",
         config: ConfigLike | None = None,
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
@@ -82,7 +86,8 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.render_mode = None
         self._base_layers = config_layers(config, noise_model, noise, frame_errors)
         self._option_layers: list[Mapping[str, Any] | str] = []
-        self._native = NativeEnv(self.native_name, self._base_layers)
+        self._preset = preset
+        self._native = NativeEnv(self.native_name, self._base_layers, preset)
         self._native_seeded = False
         n = len(self._native.action_names)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
@@ -122,7 +127,9 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         super().reset(seed=seed)
         layers = option_layers(options)
         if layers is not None and layers != self._option_layers:
-            self._native = NativeEnv(self.native_name, self._base_layers + layers)
+            self._native = NativeEnv(
+                self.native_name, self._base_layers + layers, self._preset
+            )
             self._option_layers = layers
             self._native_seeded = False
         if seed is not None:
@@ -187,6 +194,11 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def config_toml(self) -> str:
         """The whole configuration in force, as TOML (defaults included)."""
         return self._native.config_toml
+
+    @property
+    def preset(self) -> str:
+        """The preset the configuration is merged over (``"paper"``, ``"robot"`` or ``"v0"``)."""
+        return self._preset
 
 
 class PegInHoleEnv(BottlegymEnv):
@@ -276,7 +288,8 @@ class PegInHoleEnv(BottlegymEnv):
 
     ## Version History
 
-    * v0: first version.
+    * v1: presets (``preset="paper"`` by default, ``"robot"``).
+    * v0: the original scene, reachable as ``preset="v0"`` (``bottlegym/PegInHole-v0``).
     """
 
     native_name: ClassVar[str] = "PegInHole"
@@ -363,7 +376,8 @@ class PickUpEnv(BottlegymEnv):
 
     ## Version History
 
-    * v0: first version.
+    * v1: presets (``preset="paper"`` by default, ``"robot"``).
+    * v0: the original scene, reachable as ``preset="v0"`` (``bottlegym/PickUp-v0``).
     """
 
     native_name: ClassVar[str] = "PickUp"

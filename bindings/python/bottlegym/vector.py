@@ -61,6 +61,7 @@ class BottlegymVectorEnv(
             are in ``info["final_obs"]`` and ``info["final_info"]``) or ``DISABLED`` (reset them
             yourself with ``reset(options={"reset_mask": mask})``).
         num_threads: threads to step on; ``None`` uses one per core (rayon's global pool).
+        preset: the configuration the overrides merge over, as for the single environments.
         config: configuration overrides, as for the single environments.
         noise_model: the perception noise model, as for the single environments.
         noise: the noise levels, as for the single environments.
@@ -81,6 +82,7 @@ class BottlegymVectorEnv(
         *,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         num_threads: int | None = None,
+        preset: str = "paper",
         config: ConfigLike | None = None,
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
@@ -109,8 +111,13 @@ class BottlegymVectorEnv(
         self._num_threads = None if num_threads is None else int(num_threads)
         self._base_layers = config_layers(config, noise_model, noise, frame_errors)
         self._option_layers: list[Mapping[str, Any] | str] = []
+        self._preset = preset
         self._native = NativeVectorEnv(
-            self.native_name, self.num_envs, self._base_layers, self._num_threads
+            self.native_name,
+            self.num_envs,
+            self._base_layers,
+            self._num_threads,
+            self._preset,
         )
         self._native_seeded = False
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
@@ -172,6 +179,7 @@ class BottlegymVectorEnv(
                 self.num_envs,
                 self._base_layers + layers,
                 self._num_threads,
+                self._preset,
             )
             self._option_layers = layers
             self._native_seeded = False

@@ -8,7 +8,7 @@
 mod peg_in_hole;
 mod pick_up;
 
-use bottlegym_env::{BoxSpace, Env, EnvError};
+use bottlegym_env::{BoxSpace, Env, EnvError, Preset};
 
 use crate::info::{Info, ToInfo};
 
@@ -18,8 +18,8 @@ pub trait BindableEnv: Env<ResetInfo: ToInfo, StepInfo: ToInfo> + Send + Sync + 
     fn from_toml(text: &str) -> Result<Self, EnvError>;
     /// The whole configuration in force, as TOML.
     fn config_toml(&self) -> Result<String, EnvError>;
-    /// The complete default configuration, as TOML.
-    fn default_config_toml() -> Result<String, EnvError>;
+    /// The complete configuration of `preset`, as TOML.
+    fn preset_config_toml(preset: Preset) -> Result<String, EnvError>;
 }
 
 /// What one step produced, with the info flattened.
@@ -88,10 +88,10 @@ pub struct EnvKind {
     pub name: &'static str,
     /// Builds the environment from a complete or partial TOML configuration.
     pub build: fn(&str) -> Result<Box<dyn DynEnv>, EnvError>,
-    /// The complete default configuration as TOML: the base that overrides are merged into, so
-    /// that a partial table (`{"noise": {"hole": {"position_sigma_m": 0.002}}}`) keeps the
-    /// defaults of its other fields.
-    pub default_toml: fn() -> Result<String, EnvError>,
+    /// The complete configuration of a preset as TOML: the base that overrides are merged into,
+    /// so that a partial table (`{"noise": {"hole": {"position_sigma_m": 0.002}}}`) keeps the
+    /// preset's values of its other fields.
+    pub preset_toml: fn(Preset) -> Result<String, EnvError>,
 }
 
 impl EnvKind {
@@ -99,7 +99,7 @@ impl EnvKind {
         Self {
             name,
             build: build::<E>,
-            default_toml: E::default_config_toml,
+            preset_toml: E::preset_config_toml,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Peg-in-Hole: its name, its constructor and its infos as flat records.
 
 use bottlegym_env::peg_in_hole::PegInHolePerception;
-use bottlegym_env::{EnvError, PegInHole, PegInHoleConfig, PegInHoleInfo};
+use bottlegym_env::{EnvError, PegInHole, PegInHoleConfig, PegInHoleInfo, Preset};
 
 use super::{BindableEnv, to_toml};
 use crate::info::{Info, ToInfo};
@@ -15,8 +15,8 @@ impl BindableEnv for PegInHole {
         to_toml(self.config())
     }
 
-    fn default_config_toml() -> Result<String, EnvError> {
-        to_toml(&PegInHoleConfig::default())
+    fn preset_config_toml(preset: Preset) -> Result<String, EnvError> {
+        to_toml(&PegInHoleConfig::preset(preset))
     }
 }
 

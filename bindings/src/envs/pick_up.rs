@@ -1,7 +1,7 @@
 //! Pick-Up: its name, its constructor and its infos as flat records.
 
 use bottlegym_env::pick_up::PickUpPerception;
-use bottlegym_env::{EnvError, PickUp, PickUpConfig, PickUpInfo};
+use bottlegym_env::{EnvError, PickUp, PickUpConfig, PickUpInfo, Preset};
 
 use super::{BindableEnv, to_toml};
 use crate::info::{Info, ToInfo};
@@ -15,8 +15,8 @@ impl BindableEnv for PickUp {
         to_toml(self.config())
     }
 
-    fn default_config_toml() -> Result<String, EnvError> {
-        to_toml(&PickUpConfig::default())
+    fn preset_config_toml(preset: Preset) -> Result<String, EnvError> {
+        to_toml(&PickUpConfig::preset(preset))
     }
 }
 
