@@ -73,7 +73,8 @@
 //!
 //! ## Version history
 //!
-//! * v0: first version.
+//! * v1: presets (`paper` default, see [`crate::preset`]).
+//! * v0: the original scene, reachable as preset `"v0"`.
 
 use std::sync::Arc;
 
@@ -210,10 +211,12 @@ impl Default for PegInHoleNoise {
             hole: FrameNoise {
                 position_sigma_m: 0.0035,
                 rotation_sigma_deg: 3.0,
+                fixed_error: [0.0; 6],
             },
             bottle: FrameNoise {
                 position_sigma_m: 0.001,
                 rotation_sigma_deg: 0.5,
+                fixed_error: [0.0; 6],
             },
             hole_error_frame: HoleErrorFrame::Hole,
         }

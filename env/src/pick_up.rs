@@ -73,7 +73,8 @@
 //!
 //! ## Version history
 //!
-//! * v0: first version.
+//! * v1: presets (`paper` default, see [`crate::preset`]).
+//! * v0: the original scene, reachable as preset `"v0"`.
 
 use std::sync::Arc;
 
@@ -195,6 +196,7 @@ impl Default for PickUpNoise {
         let two_mm = FrameNoise {
             position_sigma_m: 0.002,
             rotation_sigma_deg: 0.0,
+            fixed_error: [0.0; 6],
         };
         Self {
             model: NoiseModel::Paper,

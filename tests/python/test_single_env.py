@@ -44,6 +44,11 @@ POSE_KEYS = {
 }
 
 
+# Both versions of each environment share its spaces and infos.
+for _table in (PAPER_RANGES, STEP_KEYS, POSE_KEYS):
+    _table.update({k.replace("-v0", "-v1"): v for k, v in list(_table.items())})  # type: ignore[attr-defined]
+
+
 def test_spaces_are_normalized_float32_boxes(env_id: str, env: bottlegym.BottlegymEnv) -> None:
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, shape=(ACT_DIM[env_id],), dtype=np.float32)
     assert isinstance(env.observation_space, gym.spaces.Box)
@@ -88,7 +93,7 @@ def test_infos_carry_outcome_and_poses(env_id: str, env: bottlegym.BottlegymEnv)
         np.testing.assert_array_equal(info[key], reset_info[key])
     assert isinstance(info["success"], bool)
     assert terminated != truncated, "every step ends the episode, one way"
-    if env_id == "bottlegym/PegInHole-v0":
+    if env_id.startswith("bottlegym/PegInHole-"):
         assert 0 <= info["max_force_n"] <= 150.0
         assert info["crate_displacement_m"] >= 0
     else:
@@ -190,3 +195,74 @@ def test_lists_and_float64_arrays_are_accepted_as_actions(env_id: str, env: bott
     for info in (info_f64, info_int_list):
         np.testing.assert_array_equal(info["params"], info_list["params"])
         assert info["success"] == info_list["success"]
+
+
+def test_a_fixed_error_is_the_perceived_frame_in_the_true_frame() -> None:
+    env = bottlegym.PegInHoleEnv(noise_model="fixed", hole_error=[0.01, 0, 0, 0, 0, 5.0])
+    _, info = env.reset(seed=2)
+    true_hole, perceived = info["true_hole"], info["perceived_hole"]
+    # The hole frame is level: 10 mm along its own x and 5° about its own z.
+    assert np.linalg.norm(perceived[:3] - true_hole[:3]) == pytest.approx(0.01, abs=1e-12)
+    assert perceived[5] - true_hole[5] == pytest.approx(math.radians(5.0), abs=1e-9)
+    np.testing.assert_array_equal(info["perceived_bottle_in_gripper"], info["true_bottle_in_gripper"])
+    # A zero fixed error is exact perception, draw for draw.
+    zero = bottlegym.PickUpEnv(noise_model="fixed", gripper_error=(0,) * 6, bottle_error=np.zeros(6))
+    exact = bottlegym.PickUpEnv(noise_model="none")
+    for a, b in zip(zero.reset(seed=4), exact.reset(seed=4)):
+        np.testing.assert_equal(a, b)
+    assert 'fixed_error = [0.01, 0.0, 0.0, 0.0, 0.0, 5.0]' in env.config_toml
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"hole_error": [0.01] * 6}, bottlegym.ConfigError, "hole_error needs noise_model='fixed'"),
+        ({"noise_model": "paper", "bottle_error": [0] * 6}, bottlegym.ConfigError, "bottle_error needs"),
+        ({"noise_model": "fixed", "hole_error": [0, 0, 0]}, bottlegym.ConfigError, "hole_error must be .* got 3"),
+        ({"noise_model": "fixed", "hole_error": 0.01}, TypeError, "hole_error must be a sequence"),
+        ({"noise_model": "fixed", "hole_error": "0,0,0,0,0,0"}, TypeError, "hole_error"),
+        ({"noise_model": "fixed", "bottle_error": [0, 0, 0, 0, 0, "x"]}, TypeError, "bottle_error"),
+        ({"noise_model": "fixed", "hole_error": [0, 0, 0, 50, 0, 0]}, bottlegym.ConfigError, r"noise\.hole\.fixed_error\[3\].*\[-45, 45\]"),
+    ],
+)
+def test_bad_fixed_errors_name_the_keyword(kwargs: dict[str, object], error: type[Exception], match: str) -> None:
+    with pytest.raises(error, match=match):
+        bottlegym.PegInHoleEnv(**kwargs)  # type: ignore[arg-type]
+
+
+def test_pick_up_takes_a_gripper_error_and_the_vector_envs_the_same_keywords() -> None:
+    with pytest.raises(TypeError):
+        bottlegym.PickUpEnv(noise_model="fixed", hole_error=[0] * 6)  # type: ignore[call-arg]
+    envs = gym.make_vec("bottlegym/PickUp-v0", num_envs=2, noise_model="fixed", gripper_error=[0, 0.002, 0, 0, 0, 0])
+    _, info = envs.reset(seed=0)
+    np.testing.assert_allclose(info["gripper_error"][:, :3], [[0, 0.002, 0]] * 2, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["PegInHole", "PickUp"])
+def test_v0_is_the_v0_preset_and_v1_the_paper_preset(name: str) -> None:
+    v0 = gym.make(f"bottlegym/{name}-v0").unwrapped
+    v1 = gym.make(f"bottlegym/{name}-v1").unwrapped
+    assert (v0.preset, v1.preset) == ("v0", "paper")
+    assert gym.make(f"bottlegym/{name}-v1", preset="robot").unwrapped.preset == "robot"
+    cls = {"PegInHole": bottlegym.PegInHoleEnv, "PickUp": bottlegym.PickUpEnv}[name]
+    direct = cls(preset="v0")
+    assert v0.config_toml == direct.config_toml
+    v0.reset(seed=11)
+    direct.reset(seed=11)
+    action = np.full(v0.action_space.shape, 0.1, dtype=np.float32)
+    out_v0, out_direct = v0.step(action), direct.step(action)
+    assert out_v0[1:4] == out_direct[1:4]
+    for key, value in out_v0[4].items():
+        np.testing.assert_equal(value, out_direct[4][key], err_msg=key)
+    envs = gym.make_vec(f"bottlegym/{name}-v0", num_envs=2)
+    assert envs.unwrapped._preset == "v0"  # type: ignore[attr-defined]
+
+
+def test_an_unknown_preset_names_the_keyword_and_lists_the_presets() -> None:
+    for make in (
+        lambda: bottlegym.PegInHoleEnv(preset="v2"),
+        lambda: gym.make_vec("bottlegym/PickUp-v1", num_envs=2, preset="sim"),
+        lambda: bottlegym.agents.evaluate("peg_in_hole", [0.0, 0.0], episodes=1, preset="Paper"),
+    ):
+        with pytest.raises(ValueError, match=r"preset.*v0, paper, robot"):
+            make()

@@ -5,9 +5,11 @@ use std::process::ExitCode;
 
 use bottlegym_agents::cli_table::{demo_table, episode_report};
 use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
-use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
-use clap::{Parser, Subcommand, ValueEnum};
+use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
+use clap::builder::TypedValueParser;
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
 #[command(
@@ -43,6 +45,10 @@ enum Command {
         /// Base seed of every episode.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// The base configuration that `--pick-up-config` and `--peg-in-hole-config` override: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
         /// TOML file overriding parts of the Pick-Up configuration.
         #[arg(long)]
         pick_up_config: Option<PathBuf>,
@@ -61,9 +67,12 @@ enum Command {
         /// Base seed of the noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Perception noise model.
-        #[arg(long, value_enum, default_value_t = Noise::Paper)]
-        noise: Noise,
+        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
+        #[command(flatten)]
+        noise: PegInHoleNoiseArgs,
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
         #[arg(long)]
         config: Option<PathBuf>,
@@ -83,9 +92,12 @@ enum EpisodeTask {
         /// Seed of the episode's noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Perception noise model.
-        #[arg(long, value_enum, default_value_t = Noise::Paper)]
-        noise: Noise,
+        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
+        #[command(flatten)]
+        noise: PegInHoleNoiseArgs,
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
         #[arg(long)]
         config: Option<PathBuf>,
@@ -107,9 +119,12 @@ enum EpisodeTask {
         /// Seed of the episode's noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Perception noise model.
-        #[arg(long, value_enum, default_value_t = Noise::Paper)]
-        noise: Noise,
+        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+        /// `robot` (the real robot's trials) or `v0` (the original scene).
+        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+        preset: Preset,
+        #[command(flatten)]
+        noise: PickUpNoiseArgs,
         /// A TOML file overriding parts of the Pick-Up configuration.
         #[arg(long)]
         config: Option<PathBuf>,
@@ -130,6 +145,11 @@ enum ScaleArg {
     Smoke,
 }
 
+/// The names of the presets, for `--preset`, with their help listed.
+fn preset_parser() -> impl TypedValueParser<Value = Preset> {
+    clap::builder::PossibleValuesParser::new(Preset::NAMES).map(|name| name.parse().expect("a listed preset name"))
+}
+
 /// Perception noise model, as typed on the command line.
 #[derive(Clone, Copy, ValueEnum)]
 enum Noise {
@@ -139,6 +159,8 @@ enum Noise {
     Isotropic,
     /// Exact perception.
     None,
+    /// The same error in every episode, given with the `--*-error` flags (zero without them).
+    Fixed,
 }
 
 impl From<Noise> for NoiseModel {
@@ -147,29 +169,139 @@ impl From<Noise> for NoiseModel {
             Noise::Paper => NoiseModel::Paper,
             Noise::Isotropic => NoiseModel::Isotropic,
             Noise::None => NoiseModel::None,
+            Noise::Fixed => NoiseModel::Fixed,
         }
     }
 }
 
-/// Reads a (partial) TOML configuration with `parse`, or `None` when no file was given.
-fn read_config<T>(
-    path: Option<&PathBuf>,
-    parse: impl Fn(&str) -> bottlegym_env::Result<T>,
-) -> Result<Option<T>, String> {
-    let Some(p) = path else { return Ok(None) };
-    let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
-    parse(&text).map(Some).map_err(|e| format!("in '{}': {e}", p.display()))
+/// The perception noise of a Peg-in-Hole run.
+#[derive(Args)]
+struct PegInHoleNoiseArgs {
+    /// Perception noise model.
+    #[arg(long, value_enum, default_value_t = Noise::Paper)]
+    noise: Noise,
+    /// With `--noise fixed`: the error of the perceived hole frame, X,Y,Z,RX,RY,RZ: an offset in m
+    /// and a rotation vector in degrees, both in the hole frame's own axes.
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    hole_error: Option<String>,
+    /// With `--noise fixed`: the error of the perceived bottle-in-gripper frame (m, degrees).
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    bottle_error: Option<String>,
 }
 
-fn load_config(path: Option<&PathBuf>, noise: Noise) -> Result<PegInHoleConfig, String> {
-    let mut cfg = read_config(path, PegInHoleConfig::from_toml_str)?.unwrap_or_default();
-    cfg.noise.model = noise.into();
+impl PegInHoleNoiseArgs {
+    /// Sets the noise model and the fixed errors of `cfg`.
+    fn apply(&self, cfg: &mut PegInHoleConfig) -> Result<(), String> {
+        let n = &mut cfg.noise;
+        n.model = self.noise.into();
+        set_fixed_errors(
+            self.noise,
+            [
+                ("--hole-error", &self.hole_error, &mut n.hole),
+                ("--bottle-error", &self.bottle_error, &mut n.bottle),
+            ],
+        )
+    }
+}
+
+/// The perception noise of a Pick-Up run.
+#[derive(Args)]
+struct PickUpNoiseArgs {
+    /// Perception noise model.
+    #[arg(long, value_enum, default_value_t = Noise::Paper)]
+    noise: Noise,
+    /// With `--noise fixed`: the error of the gripper's TCP (the true TCP is the commanded one
+    /// moved by it), X,Y,Z,RX,RY,RZ in m and degrees, in the TCP frame's own axes.
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    gripper_error: Option<String>,
+    /// With `--noise fixed`: the error of the perceived bottle frame (m, degrees).
+    #[arg(long, allow_hyphen_values = true, value_name = FIXED_ERROR)]
+    bottle_error: Option<String>,
+}
+
+impl PickUpNoiseArgs {
+    /// Sets the noise model and the fixed errors of `cfg`.
+    fn apply(&self, cfg: &mut PickUpConfig) -> Result<(), String> {
+        let n = &mut cfg.noise;
+        n.model = self.noise.into();
+        set_fixed_errors(
+            self.noise,
+            [
+                ("--gripper-error", &self.gripper_error, &mut n.gripper),
+                ("--bottle-error", &self.bottle_error, &mut n.bottle),
+            ],
+        )
+    }
+}
+
+/// The value of a `--*-error` flag.
+const FIXED_ERROR: &str = "X,Y,Z,RX,RY,RZ";
+
+/// Sets the fixed error of each frame whose flag was given (`(flag, text, frame)`).
+fn set_fixed_errors(noise: Noise, frames: [(&str, &Option<String>, &mut FrameNoise); 2]) -> Result<(), String> {
+    for (flag, text, frame) in frames {
+        set_fixed_error(flag, text.as_deref(), noise, frame)?;
+    }
+    Ok(())
+}
+
+/// Sets `frame`'s fixed error from the text of `flag`, if given; only `--noise fixed` uses it.
+fn set_fixed_error(flag: &str, text: Option<&str>, noise: Noise, frame: &mut FrameNoise) -> Result<(), String> {
+    let Some(text) = text else { return Ok(()) };
+    if !matches!(noise, Noise::Fixed) {
+        return Err(format!(
+            "{flag} needs --noise fixed: only the fixed noise model uses a given error"
+        ));
+    }
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 6 {
+        return Err(format!(
+            "{flag} takes 6 comma-separated numbers X,Y,Z,RX,RY,RZ (m and degrees), got {} in '{text}'",
+            parts.len()
+        ));
+    }
+    for (i, part) in parts.iter().enumerate() {
+        let value: f64 = part
+            .parse()
+            .map_err(|_| format!("{flag}: '{part}' is not a number (X,Y,Z,RX,RY,RZ in m and degrees)"))?;
+        let (max, unit) = if i < 3 {
+            (MAX_FIXED_POSITION_M, "m")
+        } else {
+            (MAX_FIXED_ROTATION_DEG, "°")
+        };
+        check_flag(&format!("{flag} component {}", i + 1), value, [-max, max], unit)?;
+        frame.fixed_error[i] = value;
+    }
+    Ok(())
+}
+
+/// The configuration of `preset` with the (partial) TOML file at `path` merged over it (`parse`
+/// is `from_toml_str_over`); the preset's own without a file.
+fn read_config<T>(
+    path: Option<&PathBuf>,
+    preset: Preset,
+    parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
+) -> Result<T, String> {
+    let Some(p) = path else {
+        return parse("", preset).map_err(|e| e.to_string());
+    };
+    let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
+    parse(&text, preset).map_err(|e| format!("in '{}': {e}", p.display()))
+}
+
+fn load_config(path: Option<&PathBuf>, preset: Preset, noise: &PegInHoleNoiseArgs) -> Result<PegInHoleConfig, String> {
+    let mut cfg = read_config(path, preset, PegInHoleConfig::from_toml_str_over)?;
+    noise.apply(&mut cfg)?;
     Ok(cfg)
 }
 
-fn load_pick_up_config(path: Option<&PathBuf>, noise: Noise) -> Result<PickUpConfig, String> {
-    let mut cfg = read_config(path, PickUpConfig::from_toml_str)?.unwrap_or_default();
-    cfg.noise.model = noise.into();
+fn load_pick_up_config(
+    path: Option<&PathBuf>,
+    preset: Preset,
+    noise: &PickUpNoiseArgs,
+) -> Result<PickUpConfig, String> {
+    let mut cfg = read_config(path, preset, PickUpConfig::from_toml_str_over)?;
+    noise.apply(&mut cfg)?;
     Ok(cfg)
 }
 
@@ -194,12 +326,13 @@ fn run(cli: Cli) -> Result<(), String> {
                     x,
                     phi_deg,
                     seed,
+                    preset,
                     noise,
                     config,
                     json,
                 },
         } => {
-            let cfg = load_config(config.as_ref(), noise)?;
+            let cfg = load_config(config.as_ref(), preset, &noise)?;
             let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
@@ -223,12 +356,13 @@ fn run(cli: Cli) -> Result<(), String> {
                     x,
                     phi_deg,
                     seed,
+                    preset,
                     noise,
                     config,
                     json,
                 },
         } => {
-            let cfg = load_pick_up_config(config.as_ref(), noise)?;
+            let cfg = load_pick_up_config(config.as_ref(), preset, &noise)?;
             let b = cfg.action_bounds;
             check_flag("--h", h, b.h_pu_m, "m")?;
             check_flag("--x", x, b.x_pu_m, "m")?;
@@ -248,6 +382,7 @@ fn run(cli: Cli) -> Result<(), String> {
             out,
             threads,
             seed,
+            preset,
             pick_up_config,
             peg_in_hole_config,
             quiet,
@@ -262,9 +397,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 threads,
                 seed,
                 progress: !quiet,
-                pick_up: read_config(pick_up_config.as_ref(), PickUpConfig::from_toml_str)?.unwrap_or_default(),
-                peg_in_hole: read_config(peg_in_hole_config.as_ref(), PegInHoleConfig::from_toml_str)?
-                    .unwrap_or_default(),
+                preset,
+                pick_up: read_config(pick_up_config.as_ref(), preset, PickUpConfig::from_toml_str_over)?,
+                peg_in_hole: read_config(peg_in_hole_config.as_ref(), preset, PegInHoleConfig::from_toml_str_over)?,
             };
             let r = reproduce(&opts).map_err(|e| e.to_string())?;
             let pu = &r.pick_up.optimum;
@@ -295,10 +430,11 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Demo {
             repetitions,
             seed,
+            preset,
             noise,
             config,
         } => {
-            let cfg = load_config(config.as_ref(), noise)?;
+            let cfg = load_config(config.as_ref(), preset, &noise)?;
             let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
             print!("{table}");
             Ok(())

@@ -61,10 +61,13 @@ class BottlegymVectorEnv(
             are in ``info["final_obs"]`` and ``info["final_info"]``) or ``DISABLED`` (reset them
             yourself with ``reset(options={"reset_mask": mask})``).
         num_threads: threads to step on; ``None`` uses one per core (rayon's global pool).
+        preset: the configuration the overrides merge over, as for the single environments.
         config: configuration overrides, as for the single environments.
         noise_model: the perception noise model, as for the single environments.
         noise: the noise levels, as for the single environments.
         render_mode: must be ``None``.
+        frame_errors: the fixed errors by frame, from the subclasses' ``*_error`` keywords (as
+            for the single environments).
 
     Raises:
         ConfigError: an invalid argument.
@@ -79,10 +82,12 @@ class BottlegymVectorEnv(
         *,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         num_threads: int | None = None,
+        preset: str = "paper",
         config: ConfigLike | None = None,
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        frame_errors: Mapping[str, Any] | None = None,
     ) -> None:
         check_render_mode(render_mode)
         if (
@@ -104,10 +109,15 @@ class BottlegymVectorEnv(
         self.render_mode = None
         self.num_envs = int(num_envs)
         self._num_threads = None if num_threads is None else int(num_threads)
-        self._base_layers = config_layers(config, noise_model, noise)
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors)
         self._option_layers: list[Mapping[str, Any] | str] = []
+        self._preset = preset
         self._native = NativeVectorEnv(
-            self.native_name, self.num_envs, self._base_layers, self._num_threads
+            self.native_name,
+            self.num_envs,
+            self._base_layers,
+            self._num_threads,
+            self._preset,
         )
         self._native_seeded = False
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
@@ -169,6 +179,7 @@ class BottlegymVectorEnv(
                 self.num_envs,
                 self._base_layers + layers,
                 self._num_threads,
+                self._preset,
             )
             self._option_layers = layers
             self._native_seeded = False
@@ -264,6 +275,17 @@ class PegInHoleVectorEnv(BottlegymVectorEnv):
 
     native_name: ClassVar[str] = "PegInHole"
 
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        hole_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"hole": hole_error, "bottle": bottle_error}
+        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
+
 
 class PickUpVectorEnv(BottlegymVectorEnv):
     """Native vector environment of ``PickUpEnv`` (``bottlegym/PickUp-v0``).
@@ -273,3 +295,14 @@ class PickUpVectorEnv(BottlegymVectorEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        gripper_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
+        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
