@@ -68,9 +68,10 @@ pub struct PegInHoleKde {
     pub force: Kde2d,
     /// Success density times force density, on the same mesh (`[ix * n + iy]`).
     pub product: Vec<f64>,
-    /// The global maximum of the product.
+    /// The largest product inside the swept box.
     pub optimum: Peak,
-    /// The other local maxima above 10 % of the global one, highest first.
+    /// The local maxima of the product above 10 % of the optimum, other than the optimum, highest
+    /// first.
     pub peaks: Vec<Peak>,
     /// Warnings, e.g. a bandwidth that collapsed below half a lattice step.
     pub warnings: Vec<String>,
@@ -168,10 +169,23 @@ pub fn peg_in_hole_kde(
         phi_pih_rad: success.y_mesh[iy],
         relative_height: v / max,
     };
-    let optimum = peaks.first().map(to_peak).ok_or(KdeError::EmptyData {
-        field: "product surface",
-    })?;
-    let peaks = peaks.iter().skip(1).map(to_peak).collect();
+    // The optimum is the largest node inside the box, even where the surface still rises beyond
+    // the box's edge (then it is no local maximum of the mesh); ties go to the first node.
+    let best = (0..n * n)
+        .filter(|&k| inside(k / n, k % n))
+        .fold(None::<usize>, |b, k| match b {
+            Some(b) if product[b] >= product[k] => Some(b),
+            _ => Some(k),
+        })
+        .ok_or(KdeError::EmptyData {
+            field: "product surface",
+        })?;
+    let optimum = to_peak(&(best / n, best % n, product[best]));
+    let peaks = peaks
+        .iter()
+        .filter(|&&(ix, iy, _)| ix * n + iy != best)
+        .map(to_peak)
+        .collect();
     Ok(PegInHoleKde {
         success,
         force,

@@ -15,8 +15,9 @@ use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
 use crate::error::{EnvError, Result};
-use crate::peg_in_hole::PegInHoleConfig;
+use crate::peg_in_hole::{EvaluationMoment, HoleErrorFrame, PegInHoleConfig};
 use crate::pick_up::PickUpConfig;
+use crate::scene_config::GraspModel;
 
 /// A named base configuration of both environments. The default is [`Preset::Paper`], the one
 /// the command line and the `*-v1` environments start from.
@@ -116,28 +117,64 @@ fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
     Ok(cfg)
 }
 
-/// The Peg-in-Hole scene of the paper's simulation.
+/// The Peg-in-Hole scene of the paper's simulation (each switch's reason is the fidelity
+/// study's row of the same name, benchmarks/results/fidelity/README.md):
+///
+/// * the bottle hangs in the Pick-Up's fork by its bead, held by the fingers' squeeze
+///   (`scene.grasp.model = "fork"`): "a simple tilt of the gripper would cause the bottle to
+///   slide from in-between the fingers into the hole" (§3.2) is the same gripper as Pick-Up's;
+/// * `scene.grasp.squeeze.force_n = 30` (DER + EST): the fork alone cannot carry the paper's
+///   ±45° tilts (the bottle swings back or slides out, `env/tests/fork_grasp.rs`); the friction
+///   law `mu N L / 2 = m g d sin 45°` needs 25 N per pad (mu = 1, L = 20 mm, d = 0.12 m), and
+///   20 % more (EST) keeps the tilt within 1° either way;
+/// * `motion.protective_stop_n = 150` (SRC, §3.4 "the maximum allowed force is limited to
+///   150N", read as a limit the arm respects): the action stops and fails there;
+/// * `success.moment = "end_of_insertion"` (SRC, §3.2 "After the second linear motion, the PiH
+///   action is evaluated"): no hold, the bottle still in the fingers;
+/// * `noise.hole_error_frame = "crate"` (DER, §3.3): the paper puts its tolerances at 2.5 mm
+///   and 0.8°, which are the same error only with a lever of 0.18 m between the rotation and
+///   the hole; the hole is found from the crate's marker, whose frame is 0.13 m from it.
 fn paper_peg_in_hole(cfg: &mut PegInHoleConfig) {
-    // TODO(physics): filled by the fidelity study
-    let _ = cfg;
+    held_in_the_fork(cfg);
+    cfg.motion.protective_stop_n = Some(150.0);
+    cfg.success.moment = EvaluationMoment::EndOfInsertion;
 }
 
-/// The Peg-in-Hole scene of the real robot's trials.
+/// The Peg-in-Hole scene of the real robot's trials: the paper's scene and perception, with
+///
+/// * no protective stop: the Care-O-Bot has no force-torque sensor (§2, §4.4); the crate,
+///   free on the table, yields instead (§5);
+/// * the release by tilting (§3.2, "the robot just drops the bottle down the hole"):
+///   `motion.release_tilt_deg = 30` (EST: steeper than the 22° at which the bead slides on the
+///   prongs, tan 22° = 0.4 = the glass-fork friction) and `motion.settle_s = 0.4` (EST: the
+///   bottle's 120 mm drop to the cell's floor takes 0.16 s free fall after the slide), and the
+///   evaluation after it.
+///
+/// The arm's and wrist's compliance that the paper credits (§4.4) is not modelled (a finding of
+/// the fidelity study).
 fn robot_peg_in_hole(cfg: &mut PegInHoleConfig) {
-    // TODO(physics): filled by the fidelity study
-    let _ = cfg;
+    held_in_the_fork(cfg);
+    cfg.motion.release_tilt_deg = Some(30.0);
+    cfg.motion.settle_s = 0.4;
 }
 
-/// The Pick-Up scene of the paper's simulation.
+/// What the `paper` and `robot` Peg-in-Hole scenes share: the fork grasp and the perception.
+fn held_in_the_fork(cfg: &mut PegInHoleConfig) {
+    cfg.scene.grasp.model = GraspModel::Fork;
+    cfg.scene.grasp.squeeze.force_n = 30.0;
+    cfg.noise.hole_error_frame = HoleErrorFrame::Crate;
+}
+
+/// The Pick-Up scene of the paper's simulation: the v0 scene. Its gripper is already the fork,
+/// it is evaluated at the end of the second linear motion (after a 0.2 s hold in which a
+/// slipping bottle falls), and the fidelity study found no switch with a reason to change it.
 fn paper_pick_up(cfg: &mut PickUpConfig) {
-    // TODO(physics): filled by the fidelity study
     let _ = cfg;
 }
 
-/// The Pick-Up scene of the real robot's trials.
+/// The Pick-Up scene of the real robot's trials: as the paper's (see [`paper_pick_up`]).
 fn robot_pick_up(cfg: &mut PickUpConfig) {
-    // TODO(physics): filled by the fidelity study
-    let _ = cfg;
+    paper_pick_up(cfg);
 }
 
 /// `text` (partial TOML) deep-merged over `base`, deserialized (not validated).

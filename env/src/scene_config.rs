@@ -448,12 +448,14 @@ pub enum GraspModel {
 
 /// The fingers' squeeze on the neck: two pads press on the neck from either side of the slot
 /// with `force_n` each; what they hold is Coulomb friction (`materials.pad_friction`), modelled
-/// as a joint whose relative velocity is driven to zero with at most the friction the squeeze
+/// as a joint that holds the pose the fingers closed on with at most the friction the squeeze
 /// can give: `2 mu N` along the slot and the neck, the torsional friction `mu N L / 2` of two
 /// line contacts of length `L = pad_height_m` about the axis through the pads (the tilt of
-/// Peg-in-Hole's Φpih), and `2 mu N r` about the neck. Nothing springs back: a bottle that
-/// slipped stays slipped, as in a real friction grasp. The prongs carry the bottle's weight
-/// through its bead; `force_n = 0` leaves the bottle hanging freely in the fork.
+/// Peg-in-Hole's Φpih), and `2 mu N r` about the neck; the pads hold the neck across the slot
+/// and against rolling about it. Past the friction the bottle slides with it; unlike a real
+/// friction grasp it returns towards the closing pose once the load is gone (stiff, capped
+/// springs: a pure friction model drifted, see `scene::add_squeeze`). The prongs carry the
+/// bottle's weight through its bead; `force_n = 0` leaves the bottle hanging freely in the fork.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SqueezeConfig {

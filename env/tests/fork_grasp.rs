@@ -3,33 +3,24 @@
 //! statement (§3.3).
 
 use bottlegym_env::math::{Iso, Vec3, from_pose, from_vector, tilt_between};
-use bottlegym_env::peg_in_hole::PegInHoleNoise;
 use bottlegym_env::scene::{SceneAssets, add_bottle, add_fork, add_squeeze};
 use bottlegym_env::sim_world::SimWorld;
-use bottlegym_env::{PegInHole, PegInHoleConfig};
+use bottlegym_env::{NoiseModel, PegInHole, PegInHoleConfig, Preset};
 use rapier3d::prelude::*;
 
 /// The `paper` preset's Peg-in-Hole, without perception noise.
 fn paper() -> PegInHoleConfig {
-    let mut cfg = PegInHoleConfig::from_toml_str(
-        "[scene.grasp]\nmodel = 'fork'\nsqueeze = { force_n = 30.0 }\n[motion]\nprotective_stop_n = 150.0\n\
-         [success]\nmoment = 'end_of_insertion'\n[noise]\nhole_error_frame = 'crate'\n",
-    )
-    .unwrap();
-    cfg.noise = PegInHoleNoise {
-        model: bottlegym_env::NoiseModel::None,
-        ..cfg.noise
-    };
-    cfg
+    noiseless(Preset::Paper)
 }
 
 /// The `robot` preset's Peg-in-Hole, without perception noise.
 fn robot() -> PegInHoleConfig {
-    let mut cfg = paper();
-    cfg.motion.protective_stop_n = None;
-    cfg.motion.release_tilt_deg = Some(30.0);
-    cfg.motion.settle_s = 0.4;
-    cfg.success.moment = Default::default();
+    noiseless(Preset::Robot)
+}
+
+fn noiseless(preset: Preset) -> PegInHoleConfig {
+    let mut cfg = PegInHoleConfig::preset(preset);
+    cfg.noise.model = NoiseModel::None;
     cfg
 }
 
@@ -242,15 +233,18 @@ fn small_perception_errors_insert_without_force() {
 }
 
 #[test]
-#[ignore = "not met (benchmarks/results/fidelity/README.md): +3.5 mm on x and +1.5° about y still insert below 10 N"]
+#[ignore = "not met (benchmarks/results/fidelity/README.md): ±3.5 mm on x and +1.5° about y insert at 9-10 N"]
 fn large_perception_errors_fail_or_meet_force() {
     let mut env = PegInHole::new(paper()).unwrap();
-    for e in axis_cases(0.0035) {
-        let (ok, f) = tolerance_case(&mut env, e, [0.0; 2]);
-        assert!(!ok || f > 10.0, "offset {e:?}: success {ok}, {f} N");
-    }
-    for r in axis_cases(1.5) {
-        let (ok, f) = tolerance_case(&mut env, [0.0; 2], r);
-        assert!(!ok || f > 10.0, "rotation {r:?}°: success {ok}, {f} N");
-    }
+    let cases = axis_cases(0.0035)
+        .into_iter()
+        .map(|e| (e, [0.0; 2]))
+        .chain(axis_cases(1.5).into_iter().map(|r| ([0.0; 2], r)));
+    let passed_without_force: Vec<String> = cases
+        .filter_map(|(e, r)| {
+            let (ok, f) = tolerance_case(&mut env, e, r);
+            (ok && f <= 10.0).then(|| format!("offset {e:?} m, rotation {r:?}°: success at {f:.1} N"))
+        })
+        .collect();
+    assert!(passed_without_force.is_empty(), "{passed_without_force:#?}");
 }

@@ -3,16 +3,19 @@
 //! and valley, and the success at the robot's five parameter sets.
 //!
 //! ```text
-//! fidelity_map [--config FILE.toml] [--seed S] [--reps R] [--robot-episodes N] [--csv FILE]
+//! fidelity_map [--preset v0|paper|robot] [--config FILE.toml] [--seed S] [--reps R]
+//!              [--robot-episodes N] [--csv FILE]
 //! ```
 //!
-//! The TOML overrides the v0 defaults of `PegInHoleConfig`. Prints one JSON object.
+//! The TOML overrides the preset's `PegInHoleConfig` (default `v0`, so that a study row names
+//! every switch it turns on). Prints one JSON object.
 
 use bottlegym_agents::kde_agent::peg_in_hole_kde;
 use bottlegym_agents::reproduce::{Scale, lattices};
 use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, SweepTask, run_sweep};
 use bottlegym_benchmarks::take_config_arg;
 use bottlegym_env::PegInHoleConfig;
+use bottlegym_env::preset::Preset;
 use bottlegym_env::rng::derive_seed;
 use rayon::prelude::*;
 
@@ -41,13 +44,14 @@ fn run() -> Result<(), String> {
     let reps: u32 = number(&mut args, "--reps", 5)?;
     let robot_episodes: u64 = number(&mut args, "--robot-episodes", 200)?;
     let csv = take(&mut args, "--csv")?;
+    let preset: Preset = take(&mut args, "--preset")?
+        .map_or(Ok(Preset::V0), |p| p.parse())
+        .map_err(|e: bottlegym_env::EnvError| e.to_string())?;
     if let Some(extra) = args.first() {
         return Err(format!("unknown argument {extra}"));
     }
-    let config = match config {
-        Some(text) => PegInHoleConfig::from_toml_str(&text).map_err(|e| e.to_string())?,
-        None => PegInHoleConfig::default(),
-    };
+    let config =
+        PegInHoleConfig::from_toml_str_over(config.as_deref().unwrap_or(""), preset).map_err(|e| e.to_string())?;
     let task = PegInHoleTask { config };
     let (_, _, lattice, _) = lattices(Scale::Full);
     let start = std::time::Instant::now();
@@ -102,10 +106,13 @@ fn run() -> Result<(), String> {
         })
         .collect();
     let overall = sweep.iter().map(|s| s.success_rate).sum::<f64>() / sweep.len() as f64;
-    let centre = sweep
+    // The box centre [0 m, 0°] lies between two lattice angles (±1°): their mean.
+    let near: Vec<f64> = sweep
         .iter()
-        .find(|s| s.params[0].abs() < 1e-6 && s.params[1].abs() < 1e-6)
-        .map(|s| s.success_rate);
+        .filter(|s| s.params[0].abs() < 1e-6 && s.params[1].abs() <= 1.0 + 1e-6)
+        .map(|s| s.success_rate)
+        .collect();
+    let centre = near.iter().sum::<f64>() / near.len().max(1) as f64;
     let out = serde_json::json!({
         "optimum": {"x_pih_m": kde.optimum.x_pih_m, "phi_pih_deg": deg(kde.optimum.phi_pih_rad)},
         "peaks": kde.peaks.iter().map(|p| serde_json::json!({
