@@ -78,6 +78,60 @@ pub struct PegInHoleParams {
     pub phi_pih_deg: f64,
 }
 
+/// A peak of the Peg-in-Hole product surface as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PegInHolePeak {
+    /// Xpih in metres.
+    pub x_pih_m: f64,
+    /// Φpih in degrees.
+    pub phi_pih_deg: f64,
+    /// The product surface there, relative to the optimum.
+    pub relative_height: f64,
+}
+
+/// The paper's Peg-in-Hole optimum (§4.3).
+pub const PAPER_PIH_OPTIMUM: PegInHoleParams = PegInHoleParams {
+    x_pih_m: 0.0035,
+    phi_pih_deg: 5.0,
+};
+
+/// The paper's second Peg-in-Hole peak, "around the [−0.01m, −30°] parameter set" (§4.3).
+pub const PAPER_PIH_SECOND_PEAK: PegInHoleParams = PegInHoleParams {
+    x_pih_m: -0.01,
+    phi_pih_deg: -30.0,
+};
+
+/// The Peg-in-Hole parameter sets tried on the robot (§4.4): `(params, what the paper says, its
+/// real success rate where it gives one)`.
+pub const PAPER_PIH_ROBOT_SETS: [(PegInHoleParams, &str, Option<f64>); 4] = [
+    (
+        PAPER_PIH_OPTIMUM,
+        "the simulated optimum; 100 % on the robot (§4.4)",
+        Some(1.0),
+    ),
+    (
+        PAPER_PIH_SECOND_PEAK,
+        "the second peak; 70 % on the robot (§4.4)",
+        Some(0.7),
+    ),
+    (
+        PegInHoleParams {
+            x_pih_m: -0.0025,
+            phi_pih_deg: -15.0,
+        },
+        "good results on the robot (§4.4)",
+        None,
+    ),
+    (
+        PegInHoleParams {
+            x_pih_m: 0.005,
+            phi_pih_deg: 25.0,
+        },
+        "good results on the robot (§4.4)",
+        None,
+    ),
+];
+
 /// The Pick-Up part of the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct PickUpReport {
@@ -110,10 +164,15 @@ pub struct PegInHoleReport {
     pub repetitions: u32,
     /// The optimum of the product surface.
     pub optimum: PegInHoleParams,
-    /// The other peaks, highest first.
-    pub peaks: Vec<PegInHoleParams>,
-    /// Heights of those peaks relative to the optimum.
-    pub peak_heights: Vec<f64>,
+    /// The other peaks, highest first (at most five).
+    pub peaks: Vec<PegInHolePeak>,
+    /// Of those, the one nearest the paper's second peak (distance in lattice steps).
+    pub second_peak: Option<PegInHolePeak>,
+    /// Whether `second_peak` lies within 5 mm and 5° of the paper's second peak.
+    pub second_peak_near_paper: bool,
+    /// The lowest product on the straight segment from the optimum to `second_peak`, relative to
+    /// the lower of the two (1: no valley between them).
+    pub valley: Option<f64>,
     /// The paper's optimum and second peak (§4.3).
     pub paper_optimum: PegInHoleParams,
     /// The paper's second peak.
@@ -357,28 +416,42 @@ fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &Pick
     }
 }
 
-fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> PegInHoleReport {
+/// The Peg-in-Hole part of the report from its KDE over `lattice` with `reps` repetitions.
+pub fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> PegInHoleReport {
     let p = |x: f64, phi: f64| PegInHoleParams {
         x_pih_m: x,
         phi_pih_deg: phi.to_degrees(),
     };
-    let paper = PegInHoleParams {
-        x_pih_m: 0.0035,
-        phi_pih_deg: 5.0,
+    let peak = |k: &crate::kde_agent::Peak| PegInHolePeak {
+        x_pih_m: k.x_pih_m,
+        phi_pih_deg: k.phi_pih_rad.to_degrees(),
+        relative_height: k.relative_height,
     };
+    let paper = PAPER_PIH_OPTIMUM;
     let step = lattice.step();
     let o = kde.optimum;
+    let second = PAPER_PIH_SECOND_PEAK;
+    let steps_from_second = |k: &crate::kde_agent::Peak| {
+        ((k.x_pih_m - second.x_pih_m) / step[0])
+            .hypot((k.phi_pih_rad.to_degrees() - second.phi_pih_deg) / step[1].to_degrees())
+    };
+    let nearest = kde
+        .peaks
+        .iter()
+        .min_by(|a, b| steps_from_second(a).total_cmp(&steps_from_second(b)));
     PegInHoleReport {
         lattice: ranges(lattice),
         repetitions: reps,
         optimum: p(o.x_pih_m, o.phi_pih_rad),
-        peaks: kde.peaks.iter().take(5).map(|k| p(k.x_pih_m, k.phi_pih_rad)).collect(),
-        peak_heights: kde.peaks.iter().take(5).map(|k| k.relative_height).collect(),
+        peaks: kde.peaks.iter().take(5).map(peak).collect(),
+        second_peak: nearest.map(peak),
+        second_peak_near_paper: nearest.is_some_and(|k| {
+            (k.x_pih_m - second.x_pih_m).abs() <= 0.005 + 1e-9
+                && (k.phi_pih_rad.to_degrees() - second.phi_pih_deg).abs() <= 5.0 + 1e-9
+        }),
+        valley: nearest.map(|k| kde.valley_between(&kde.optimum, k)),
         paper_optimum: paper,
-        paper_second_peak: PegInHoleParams {
-            x_pih_m: -0.01,
-            phi_pih_deg: -30.0,
-        },
+        paper_second_peak: second,
         within_one_step: [
             (o.x_pih_m - paper.x_pih_m).abs() <= step[0] + 1e-9,
             (o.phi_pih_rad.to_degrees() - paper.phi_pih_deg).abs() <= step[1].to_degrees() + 1e-9,
@@ -417,20 +490,8 @@ fn robot_sets(
         simulated_success: s,
         mean_force_n_or_grasp_score: g,
     });
-    for (k, (x, phi, paper, real)) in [
-        (
-            0.0035,
-            5.0,
-            "the simulated optimum; 100 % on the robot (§4.4)",
-            Some(1.0),
-        ),
-        (-0.01, -30.0, "the second peak; 70 % on the robot (§4.4)", Some(0.7)),
-        (-0.0025, -15.0, "good results on the robot (§4.4)", None),
-        (0.005, 25.0, "good results on the robot (§4.4)", None),
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    for (k, (set, paper, real)) in PAPER_PIH_ROBOT_SETS.into_iter().enumerate() {
+        let (x, phi) = (set.x_pih_m, set.phi_pih_deg);
         let params = [x, deg(phi)];
         let (s, f) = rate_at(&pool, pih, &params, episodes, derive_seed(seed, k as u64 + 1), |r| {
             r.max_force_n
@@ -704,12 +765,28 @@ fn markdown(r: &Report) -> String {
     let peaks: Vec<String> = pih
         .peaks
         .iter()
-        .zip(&pih.peak_heights)
-        .map(|(p, h)| format!("[{:.4} m, {:.1}°] ({:.0} %)", p.x_pih_m, p.phi_pih_deg, 100.0 * h))
+        .map(|p| {
+            format!(
+                "[{:.4} m, {:.1}°] ({:.0} %)",
+                p.x_pih_m,
+                p.phi_pih_deg,
+                100.0 * p.relative_height
+            )
+        })
         .collect();
     s.push_str(&format!(
-        "\nPeg-in-Hole secondary peaks (height relative to the optimum): {}. The paper's second peak: [-0.01 m, -30°].\n",
-        if peaks.is_empty() { "none".to_owned() } else { peaks.join(", ") }
+        "\nPeg-in-Hole secondary peaks (height relative to the optimum): {}. The paper's second peak: [-0.01 m, -30°]; {}.\n",
+        if peaks.is_empty() { "none".to_owned() } else { peaks.join(", ") },
+        match (pih.second_peak, pih.valley) {
+            (Some(p), Some(v)) => format!(
+                "the nearest peak here, [{:.4} m, {:.1}°], is {} 5 mm and 5° of it, and the product falls to {:.0} % of the lower of it and the optimum between them",
+                p.x_pih_m,
+                p.phi_pih_deg,
+                if pih.second_peak_near_paper { "within" } else { "not within" },
+                100.0 * v
+            ),
+            _ => "there is no second peak here".to_owned(),
+        }
     ));
     s.push_str(&format!(
         "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep (none, missed, tipped, pushed away, slipped, diverged): {:?}.\n",

@@ -12,11 +12,48 @@
 //!    the hole plane (below it when Xpih < 0).
 //! 3. *Circular motion*: rotation back to upright **about the bottom centre** (the pivot), about
 //!    the hole's y axis.
-//! 4. *Second linear motion*: straight down by a fixed stroke, `insertion_stroke_m` (the robot then
-//!    drops the bottle if its bottom is inside the hole, §3.2), so that the bottom centre ends
-//!    `insertion_stroke_m − Xpih` below the hole plane; then a short hold, and the evaluation.
+//! 4. *Second linear motion*: straight down by a fixed stroke, `insertion_stroke_m`, so that the
+//!    bottom centre ends `insertion_stroke_m − Xpih` below the hole plane.
+//! 5. Depending on the preset: the evaluation right there, the bottle still in the fingers
+//!    (`paper`, §3.2 "After the second linear motion, the PiH action is evaluated"); the release
+//!    (`robot`: the fingers open, the gripper tilts its prongs' tips down by
+//!    `motion.release_tilt_deg` and draws back until the neck has left the slot, the bottle drops
+//!    into the cell, then a hold and the evaluation); or a short hold and the evaluation (`v0`).
 //!
 //! All motions are minimum-jerk; the crate is a free 2 kg body on the table, so contact can push it.
+//! With `motion.protective_stop_n` (the `paper` preset: 150 N, §3.4) the arm stops as soon as the
+//! bottle-crate contact force exceeds it, and the action fails (`outcome.stopped`).
+//!
+//! ## The grasp
+//!
+//! `scene.grasp.model` picks how the bottle is held:
+//!
+//! * `fork` (presets `paper` and `robot`): the gripper of the Pick-Up
+//!   ([`ForkConfig`](crate::scene_config::ForkConfig)), the bottle hanging in its slot by the crown
+//!   bead as the Pick-Up leaves it, the fingers squeezing the neck
+//!   ([`SqueezeConfig`](crate::scene_config::SqueezeConfig)). The fork alone cannot carry the
+//!   paper's tilts (pitched tips-up by 45° the bottle keeps 22°, pitched tips-down by 30° it
+//!   slides out through the open side: `tests/fork_grasp.rs`); the squeeze's friction holds them.
+//! * `joint` (`v0`): a compliant, force-limited six-axis spring at `scene.grasp.height_m`
+//!   ([`GraspConfig`](crate::scene_config::GraspConfig)).
+//!
+//! The fork's slot opens towards the hole frame's −x, its palm is on the +x side of the neck. So
+//! **Φpih > 0 tips the prongs up** (the bottle leans with its top towards the palm, which backs
+//! it), and **Φpih < 0 tips them down** (the top leans towards the open side, where only the
+//! squeeze holds it):
+//!
+//! ```text
+//!   side view, looking along -y (hole frame: x right, z up)
+//!
+//!        Φpih < 0                 Φpih = 0                 Φpih > 0
+//!    open side  palm          open side  palm          open side  palm
+//!      \  ____|                 ____|                      ____|/
+//!       \/====|  tips down     ==|==|  level            |====/\  tips up
+//!        \    |                  |  |                   |   /
+//!         \ bottle               |  bottle                 / bottle
+//!          \                     |                        /
+//!           o  bottom centre      o                       o
+//! ```
 //!
 //! ## Frames and signs
 //!
@@ -24,7 +61,7 @@
 //! |---|---|---|
 //! | hole (H, Fig. 7b) | centre of the target cell's opening, on the dividers' top plane | z up out of the hole, x along the crate's 6 columns, y along its 5 rows |
 //! | bottle (B) | centre of the bottle's bottom | z along the bottle's axis towards the crown |
-//! | gripper TCP (G) | on the bottle's axis at `scene.grasp.height_m` | parallel to B when grasped as planned |
+//! | gripper TCP (G) | `fork`: the back of the fork's slot at the prongs' mid-thickness, x towards the palm; `joint`: on the bottle's axis at `scene.grasp.height_m` | parallel to B when grasped as planned |
 //!
 //! ```text
 //!          side view, looking along -y          Xpih: signed height of B's origin above the
@@ -38,6 +75,9 @@
 //!         |       |       |
 //!         |   hole axis   |   -> x
 //! ```
+//!
+//! The hole's perception error perturbs the hole frame (`v0`) or the crate's frame, from whose
+//! marker the hole is found (`paper`, `robot`: `noise.hole_error_frame`, see [`HoleErrorFrame`]).
 //!
 //! ## Action space
 //!
@@ -67,13 +107,17 @@
 //! ## Success
 //!
 //! In the crate's *final* hole frame (the crate may have been pushed): the bottom centre lies
-//! between `min_depth_m` and `max_depth_m` below the hole plane, within `max_lateral_m` of the hole
-//! axis, and the bottle's axis is within `max_tilt_deg` of the hole's. A bottle resting on an edge
-//! is not deep enough; one that went past the bottom bound or out of the cell fails too.
+//! between `min_depth_m` and `max_depth_m` below the hole plane (after a release: down to the
+//! cell's floor), within `max_lateral_m` of the hole axis, and the bottle's axis is within
+//! `max_tilt_deg` of the hole's; and the protective stop did not halt the arm. A bottle stuck on
+//! an edge is not deep enough; one that went past the bottom bound or out of the cell fails too.
 //!
 //! ## Version history
 //!
-//! * v1: presets (`paper` default, see [`crate::preset`]).
+//! * v1: presets (`paper` default, see [`crate::preset`]): the bottle held in the Pick-Up's fork
+//!   with the fingers' squeeze, a 150 N protective stop, the evaluation at the end of the second
+//!   linear motion, the hole's error on the crate's frame (`paper`); the release by tilting
+//!   (`robot`); `outcome.stopped`.
 //! * v0: the original scene, reachable as preset `"v0"`.
 
 use std::sync::Arc;

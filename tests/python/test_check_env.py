@@ -9,20 +9,30 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 
+def made(env_id: str) -> gym.Env:
+    """``gym.make(env_id)`` outside the checks: for the ``-v0`` ids gymnasium's registry warns
+    that a newer version exists, which says nothing about the environment."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
+        return gym.make(env_id)
+
+
 def test_gymnasium_check_env_passes_without_warnings(env_id: str) -> None:
+    env = made(env_id).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(gym.make(env_id).unwrapped, skip_render_check=False)
+        check_env(env, skip_render_check=False)
 
 
 def test_sb3_check_env_passes_without_warnings(env_id: str) -> None:
+    env = made(env_id).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+        sb3_check_env(env, warn=True)
 
 
 def test_made_env_steps_through_the_passive_checker_without_warnings(env_id: str) -> None:
-    env = gym.make(env_id)  # OrderEnforcing(PassiveEnvChecker(env))
+    env = made(env_id)  # OrderEnforcing(PassiveEnvChecker(env))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         env.reset(seed=0)

@@ -25,6 +25,7 @@ happened), all fixed since.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -504,7 +505,7 @@ def config_cases(draw: st.DrawFn, env_id: str) -> tuple[Any, str, tuple[str, ...
     return nest(path[:-1], {bad_key: 1.0}), "error", ("config keys must be strings",)
 
 
-def _build_and_run(cls: type[bottlegym.BottlegymEnv], **kwargs: Any) -> bottlegym.BottlegymEnv:
+def _build_and_run(cls: Callable[..., bottlegym.BottlegymEnv], **kwargs: Any) -> bottlegym.BottlegymEnv:
     """Builds an environment; on success resets it and checks the observation (no step: the
     accepted configurations that simulate are in ``test_accepted_configs_simulate``)."""
     env = cls(**kwargs)
@@ -518,7 +519,7 @@ def test_config_overrides(env_id: str, data: st.DataObject) -> None:
     """Unknown fields at every level, wrong types, absurd numbers, Python objects that are not
     configuration values, non-string keys, and defaults in partial tables; as a dict or as a
     TOML string. Accepted configurations reset to finite observations."""
-    cls = type(single(env_id))
+    cls = functools.partial(type(single(env_id)), **gym.spec(env_id).kwargs)
     override, expectation, detail = data.draw(config_cases(env_id), label="override")
     as_toml = data.draw(st.booleans(), label="as TOML") and expectation in ("either", "ok")
     if as_toml:

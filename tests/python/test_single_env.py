@@ -198,12 +198,23 @@ def test_lists_and_float64_arrays_are_accepted_as_actions(env_id: str, env: bott
 
 
 def test_a_fixed_error_is_the_perceived_frame_in_the_true_frame() -> None:
-    env = bottlegym.PegInHoleEnv(noise_model="fixed", hole_error=[0.01, 0, 0, 0, 0, 5.0])
+    env = bottlegym.PegInHoleEnv(preset="v0", noise_model="fixed", hole_error=[0.01, 0, 0, 0, 0, 5.0])
     _, info = env.reset(seed=2)
     true_hole, perceived = info["true_hole"], info["perceived_hole"]
     # The hole frame is level: 10 mm along its own x and 5° about its own z.
     assert np.linalg.norm(perceived[:3] - true_hole[:3]) == pytest.approx(0.01, abs=1e-12)
     assert perceived[5] - true_hole[5] == pytest.approx(math.radians(5.0), abs=1e-9)
+    # On the paper preset the error perturbs the crate's frame, level and parallel to the hole's:
+    # the same offset moves the hole by the same 10 mm, a turn about z also swings it about the
+    # crate's centre (the world origin), on a chord of 2 r sin(2.5°).
+    paper = bottlegym.PegInHoleEnv(preset="paper", noise_model="fixed", hole_error=[0.01, 0, 0, 0, 0, 0])
+    _, info = paper.reset(seed=2)
+    assert np.linalg.norm(info["perceived_hole"][:3] - info["true_hole"][:3]) == pytest.approx(0.01, abs=1e-12)
+    turned = bottlegym.PegInHoleEnv(preset="paper", noise_model="fixed", hole_error=[0, 0, 0, 0, 0, 5.0])
+    _, info = turned.reset(seed=2)
+    true_hole, perceived = info["true_hole"], info["perceived_hole"]
+    chord = 2 * np.linalg.norm(true_hole[:2]) * math.sin(math.radians(2.5))
+    assert np.linalg.norm(perceived[:2] - true_hole[:2]) == pytest.approx(chord, rel=1e-3)
     np.testing.assert_array_equal(info["perceived_bottle_in_gripper"], info["true_bottle_in_gripper"])
     # A zero fixed error is exact perception, draw for draw.
     zero = bottlegym.PickUpEnv(noise_model="fixed", gripper_error=(0,) * 6, bottle_error=np.zeros(6))

@@ -11,7 +11,7 @@
 //! every switch it turns on). Prints one JSON object.
 
 use bottlegym_agents::kde_agent::peg_in_hole_kde;
-use bottlegym_agents::reproduce::{Scale, lattices};
+use bottlegym_agents::reproduce::{PAPER_PIH_ROBOT_SETS, Scale, lattices, peg_in_hole_report};
 use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, SweepTask, run_sweep};
 use bottlegym_benchmarks::take_config_arg;
 use bottlegym_env::PegInHoleConfig;
@@ -50,8 +50,8 @@ fn run() -> Result<(), String> {
     if let Some(extra) = args.first() {
         return Err(format!("unknown argument {extra}"));
     }
-    let config =
-        PegInHoleConfig::from_toml_str_over(config.as_deref().unwrap_or(""), preset).map_err(|e| e.to_string())?;
+    let config_text = config.unwrap_or_default();
+    let config = PegInHoleConfig::from_toml_str_over(&config_text, preset).map_err(|e| e.to_string())?;
     let task = PegInHoleTask { config };
     let (_, _, lattice, _) = lattices(Scale::Full);
     let start = std::time::Instant::now();
@@ -70,19 +70,12 @@ fn run() -> Result<(), String> {
     let sweep =
         run_sweep(&task, &lattice, &spec, csv.as_deref().map(std::path::Path::new)).map_err(|e| e.to_string())?;
     let kde = peg_in_hole_kde(&lattice, &sweep, task.config.reward.force_cap_n).map_err(|e| e.to_string())?;
-    let deg = f64::to_degrees;
-    // The peak nearest the paper's second one, [-10 mm, -30°], in lattice steps (5 mm, 2°).
-    let second = kde.peaks.iter().min_by(|a, b| {
-        let d = |p: &bottlegym_agents::kde_agent::Peak| {
-            ((p.x_pih_m + 0.01) / 0.005).hypot((deg(p.phi_pih_rad) + 30.0) / 2.0)
-        };
-        d(a).total_cmp(&d(b))
-    });
-    let robot: Vec<serde_json::Value> = [(0.0035, 5.0), (-0.01, -30.0), (-0.0025, -15.0), (0.005, 25.0)]
+    let report = peg_in_hole_report(&lattice, reps, &kde);
+    let robot: Vec<serde_json::Value> = PAPER_PIH_ROBOT_SETS
         .into_iter()
         .enumerate()
-        .map(|(k, (x, phi)): (usize, (f64, f64))| {
-            let params = [x, phi.to_radians()];
+        .map(|(k, (set, _, _))| {
+            let params = [set.x_pih_m, set.phi_pih_deg.to_radians()];
             let records: Vec<_> = (0..robot_episodes)
                 .into_par_iter()
                 .map_init(
@@ -97,9 +90,9 @@ fn run() -> Result<(), String> {
                     },
                 )
                 .collect();
-            let n = records.len() as f64;
+            let n = records.len().max(1) as f64;
             serde_json::json!({
-                "x_pih_m": x, "phi_pih_deg": phi,
+                "x_pih_m": set.x_pih_m, "phi_pih_deg": set.phi_pih_deg,
                 "success": records.iter().filter(|r| r.success).count() as f64 / n,
                 "mean_max_force_n": records.iter().map(|r| r.max_force_n).sum::<f64>() / n,
             })
@@ -114,14 +107,14 @@ fn run() -> Result<(), String> {
         .collect();
     let centre = near.iter().sum::<f64>() / near.len().max(1) as f64;
     let out = serde_json::json!({
-        "optimum": {"x_pih_m": kde.optimum.x_pih_m, "phi_pih_deg": deg(kde.optimum.phi_pih_rad)},
-        "peaks": kde.peaks.iter().map(|p| serde_json::json!({
-            "x_pih_m": p.x_pih_m, "phi_pih_deg": deg(p.phi_pih_rad), "relative_height": p.relative_height})).collect::<Vec<_>>(),
-        "second_peak_valley": second.map(|p| kde.valley_between(&kde.optimum, p)),
+        "preset": preset,
+        "config": config_text,
+        "seed": seed,
+        "peg_in_hole": report,
         "mean_success_over_map": overall,
         "success_at_centre": centre,
         "robot_sets": robot,
-        "warnings": kde.warnings,
+        "robot_episodes": robot_episodes,
         "wall_time_s": start.elapsed().as_secs_f64(),
     });
     println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
