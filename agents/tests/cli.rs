@@ -224,3 +224,31 @@ fn presets_are_chosen_by_name_and_a_config_file_overrides_them() {
         "{err}"
     );
 }
+
+#[test]
+fn the_paper_preset_stops_at_150_newtons_and_v0_does_not() {
+    // 6 mm off along the hole's x, at the paper's optimum: the heel lands on a divider.
+    let args = |preset: &'static str| {
+        vec![
+            "episode",
+            "pih",
+            "--x",
+            "0.0035",
+            "--phi-deg",
+            "5",
+            "--preset",
+            preset,
+            "--noise",
+            "fixed",
+            "--hole-error",
+            "-0.006,0,0,0,0,0",
+            "--json",
+        ]
+    };
+    let paper = json_of(&args("paper"));
+    assert_eq!(paper["stopped"], true, "{paper}");
+    assert_eq!(paper["success"], false);
+    assert!(paper["max_force_uncapped_n"].as_f64().unwrap() > 150.0);
+    let v0 = json_of(&args("v0"));
+    assert_eq!(v0["stopped"], false, "{v0}");
+}

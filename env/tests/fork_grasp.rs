@@ -5,7 +5,7 @@
 use bottlegym_env::math::{Iso, Vec3, from_pose, from_vector, tilt_between};
 use bottlegym_env::scene::{SceneAssets, add_bottle, add_fork, add_squeeze};
 use bottlegym_env::sim_world::SimWorld;
-use bottlegym_env::{NoiseModel, PegInHole, PegInHoleConfig, Preset};
+use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig, Preset};
 use rapier3d::prelude::*;
 
 /// The `paper` preset's Peg-in-Hole, without perception noise.
@@ -197,18 +197,16 @@ fn tilting_the_gripper_releases_the_inserted_bottle_into_the_cell() {
     assert!(o.bottle_depth_m < 0.03, "depth {} m", o.bottle_depth_m);
 }
 
-/// The paper's §3.3 at its optimum [3.5 mm, 5°]: the outcome with the hole perceived off by
-/// `offset_m` along its own x/y and `rotation_deg` about its own x/y.
-fn tolerance_case(env: &mut PegInHole, offset_m: [f64; 2], rotation_deg: [f64; 2]) -> (bool, f64) {
-    let error = Iso::new(
-        Vec3::new(offset_m[0], offset_m[1], 0.0),
-        Vec3::new(rotation_deg[0].to_radians(), rotation_deg[1].to_radians(), 0.0),
-    );
-    let perceived = env.perceived_hole(&error);
-    let b = env.nominal_bottle_in_gripper();
-    let o = env
-        .simulate(&[0.0035, 5f64.to_radians()], &perceived, &b, None)
-        .unwrap();
+/// The paper's §3.3 at its optimum [3.5 mm, 5°] on the `paper` preset: the outcome with the hole
+/// perceived off by `offset_m` along its own x/y and `rotation_deg` about its own x/y, through the
+/// `fixed` noise model a user's sensitivity study would use (no other error).
+fn tolerance_case(offset_m: [f64; 2], rotation_deg: [f64; 2]) -> (bool, f64) {
+    let mut cfg = paper();
+    cfg.noise.model = NoiseModel::Fixed;
+    cfg.noise.hole.fixed_error = [offset_m[0], offset_m[1], 0.0, rotation_deg[0], rotation_deg[1], 0.0];
+    let mut env = PegInHole::new(cfg).unwrap();
+    env.reset(Some(0)).unwrap();
+    let o = env.step(&[0.0035, 5f64.to_radians()]).unwrap().info.outcome;
     (o.success, o.max_force_uncapped_n)
 }
 
@@ -221,13 +219,12 @@ fn small_perception_errors_insert_without_force() {
     // "a positional error larger than 0.0025m on one of the XY-axes or a rotational error larger
     // than 0.8° on one of the PY-Euler angles will lead to failure or to the appearance of
     // forces" (§3.3): below those, no failure and no force.
-    let mut env = PegInHole::new(paper()).unwrap();
     for e in axis_cases(0.0015) {
-        let (ok, f) = tolerance_case(&mut env, e, [0.0; 2]);
+        let (ok, f) = tolerance_case(e, [0.0; 2]);
         assert!(ok && f < 10.0, "offset {e:?}: success {ok}, {f} N");
     }
     for r in axis_cases(0.4) {
-        let (ok, f) = tolerance_case(&mut env, [0.0; 2], r);
+        let (ok, f) = tolerance_case([0.0; 2], r);
         assert!(ok && f < 10.0, "rotation {r:?}°: success {ok}, {f} N");
     }
 }
@@ -235,14 +232,13 @@ fn small_perception_errors_insert_without_force() {
 #[test]
 #[ignore = "not met (benchmarks/results/fidelity/README.md): ±3.5 mm on x and +1.5° about y insert at 9-10 N"]
 fn large_perception_errors_fail_or_meet_force() {
-    let mut env = PegInHole::new(paper()).unwrap();
     let cases = axis_cases(0.0035)
         .into_iter()
         .map(|e| (e, [0.0; 2]))
         .chain(axis_cases(1.5).into_iter().map(|r| ([0.0; 2], r)));
     let passed_without_force: Vec<String> = cases
         .filter_map(|(e, r)| {
-            let (ok, f) = tolerance_case(&mut env, e, r);
+            let (ok, f) = tolerance_case(e, r);
             (ok && f <= 10.0).then(|| format!("offset {e:?} m, rotation {r:?}°: success at {f:.1} N"))
         })
         .collect();

@@ -18,6 +18,7 @@ struct EpisodeJson<'a> {
     crate_displacement_m: f64,
     crate_rotation_deg: f64,
     diverged: bool,
+    stopped: bool,
     bottle_depth_m: f64,
     bottle_lateral_m: f64,
     bottle_tilt_deg: f64,
@@ -43,6 +44,7 @@ pub fn peg_in_hole_json(step: &Step<PegInHoleInfo>) -> serde_json::Result<String
         crate_displacement_m: o.crate_displacement_m,
         crate_rotation_deg: o.crate_rotation_rad.to_degrees(),
         diverged: o.diverged,
+        stopped: o.stopped,
         bottle_depth_m: o.bottle_depth_m,
         bottle_lateral_m: o.bottle_lateral_m,
         bottle_tilt_deg: o.bottle_tilt_rad.to_degrees(),
@@ -82,6 +84,7 @@ pub fn peg_in_hole_table(step: &Step<PegInHoleInfo>) -> String {
                 o.bottle_tilt_rad.to_degrees()
             ),
         ),
+        ("protective stop", o.stopped.to_string()),
         ("diverged", o.diverged.to_string()),
         ("reward", format!("{}", step.reward)),
         ("physics steps", o.steps.to_string()),

@@ -265,8 +265,8 @@ class PegInHoleEnv(BottlegymEnv):
 
     ``params`` (the physical action, ``[x_pih_m, phi_pih_rad]``), ``success``, ``max_force_n``
     (capped at 150 N) and ``max_force_uncapped_n``, ``crate_displacement_m``,
-    ``crate_rotation_rad``, ``diverged``, ``bottle_depth_m``, ``bottle_lateral_m``,
-    ``bottle_tilt_rad``, ``physics_steps``, the episode's ``seed``, and the poses
+    ``crate_rotation_rad``, ``diverged``, ``stopped`` (the protective stop halted the arm),
+    ``bottle_depth_m``, ``bottle_lateral_m``, ``bottle_tilt_rad``, ``physics_steps``, the episode's ``seed``, and the poses
     ``true_hole``, ``perceived_hole`` (world frame), ``true_bottle_in_gripper``,
     ``perceived_bottle_in_gripper`` (TCP frame) and ``gripper_start`` (world), each
     ``[x, y, z, rx, ry, rz]`` in m and rad. ``reset`` reports the seed and the poses.

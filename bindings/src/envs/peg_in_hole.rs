@@ -43,6 +43,7 @@ impl ToInfo for PegInHoleInfo {
             .float("crate_displacement_m", o.crate_displacement_m)
             .float("crate_rotation_rad", o.crate_rotation_rad)
             .bool("diverged", o.diverged)
+            .bool("stopped", o.stopped)
             .float("bottle_depth_m", o.bottle_depth_m)
             .float("bottle_lateral_m", o.bottle_lateral_m)
             .float("bottle_tilt_rad", o.bottle_tilt_rad)
