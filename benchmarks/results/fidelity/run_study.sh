@@ -27,6 +27,8 @@ row paper_heel_2mm paper paper_heel_2mm.toml
 row paper_glass_03 paper paper_glass_03.toml
 row paper_substeps8 paper paper_substeps8.toml
 row paper_substeps16 paper paper_substeps16.toml
+echo "== paper_reps20"
+"$map" --preset paper --reps 20 --robot-episodes 0 --csv rows/paper_reps20.csv > rows/paper_reps20.json
 for preset in paper robot; do
     for seed in 1 2 3 4; do
         echo "== $preset seed $seed"
