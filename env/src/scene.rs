@@ -209,18 +209,23 @@ pub fn add_grasp(
             cfg.max_torque_nm,
         ),
     ] {
-        b = b
-            .motor_model(axis, MotorModel::ForceBased)
-            .set_motor(axis, 0.0, 0.0, k, c)
-            .motor_max_force(axis, max);
+        b = capped_spring(b, axis, k, c, max);
     }
     world.impulse_joints.insert(gripper, bottle, b.build(), true)
 }
 
+/// A force-based spring-damper motor on `axis` towards the joint's rest pose, its force (or
+/// torque) capped at `max`: what both grasps are made of.
+fn capped_spring(b: GenericJointBuilder, axis: JointAxis, k: f64, c: f64, max: f64) -> GenericJointBuilder {
+    b.motor_model(axis, MotorModel::ForceBased)
+        .set_motor(axis, 0.0, 0.0, k, c)
+        .motor_max_force(axis, max)
+}
+
 /// Joins `bottle` to the fork `gripper` with the fingers' squeeze of `cfg` (see
-/// [`SqueezeConfig`]): Coulomb friction as velocity motors whose force is capped at what the
-/// squeeze gives, with the pads' normal direction (the fork's y) and the roll about the slot
-/// (its x) held by the pads themselves. `bottle_in_tcp` is the bottle's rest pose in the fork's
+/// [`SqueezeConfig`]): stiff springs towards the pose the fingers closed on, each capped at the
+/// friction the squeeze gives, with the pads' normal direction (the fork's y) and the roll about
+/// the slot (its x) held by the pads themselves. `bottle_in_tcp` is the bottle's rest pose in the fork's
 /// TCP frame and `neck_radius_m` the neck's radius between the pads.
 pub fn add_squeeze(
     world: &mut SimWorld,
@@ -251,10 +256,7 @@ pub fn add_squeeze(
         (JointAxis::AngY, ang_k, ang_c, mu_n * cfg.pad_height_m / 2.0),
         (JointAxis::AngZ, ang_k, ang_c, 2.0 * mu_n * neck_radius_m),
     ] {
-        b = b
-            .motor_model(axis, MotorModel::ForceBased)
-            .set_motor(axis, 0.0, 0.0, k, c)
-            .motor_max_force(axis, max);
+        b = capped_spring(b, axis, k, c, max);
     }
     world.impulse_joints.insert(gripper, bottle, b.build(), true)
 }
