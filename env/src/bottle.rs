@@ -107,7 +107,7 @@ pub fn profile_sections(cfg: &BottleConfig) -> Vec<Vec<ProfilePoint>> {
         p(cfg.shoulder_top_m, cfg.neck_root_radius_m),
         p(cfg.finish_bottom_m, cfg.neck_top_radius_m),
     ];
-    let chamfer = (cfg.finish_radius_m - cfg.neck_top_radius_m).clamp(0.0, 0.002);
+    let chamfer = bead_chamfer_m(cfg);
     let bead = vec![
         p(cfg.finish_bottom_m, cfg.finish_radius_m - chamfer),
         p(cfg.finish_bottom_m + chamfer, cfg.finish_radius_m),
@@ -115,6 +115,19 @@ pub fn profile_sections(cfg: &BottleConfig) -> Vec<Vec<ProfilePoint>> {
     ];
     let cap = vec![p(cfg.cap_bottom_m, cfg.cap_radius_m), p(cfg.height_m, cfg.cap_radius_m)];
     vec![body, neck, bead, cap]
+}
+
+/// The 45° chamfer under the crown bead: from `finish_radius_m - chamfer` at `finish_bottom_m` to
+/// the bead's radius `chamfer` higher (at most 2 mm, never wider than the step from the neck).
+pub fn bead_chamfer_m(cfg: &BottleConfig) -> f64 {
+    (cfg.finish_radius_m - cfg.neck_top_radius_m).clamp(0.0, 0.002)
+}
+
+/// The radius of the profile's neck at height `z` above the bottom: the straight section from the
+/// shoulder's top to the finish (clamped to its ends).
+pub fn neck_radius_at(cfg: &BottleConfig, z: f64) -> f64 {
+    let u = ((z - cfg.shoulder_top_m) / (cfg.finish_bottom_m - cfg.shoulder_top_m)).clamp(0.0, 1.0);
+    cfg.neck_root_radius_m + u * (cfg.neck_top_radius_m - cfg.neck_root_radius_m)
 }
 
 /// Revolves a section into rings of `segments` vertices each. The vertices sit on the radius that

@@ -125,6 +125,7 @@ use std::sync::Arc;
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::bottle::{bead_chamfer_m, neck_radius_at};
 use crate::env_api::{Env, Step};
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
@@ -940,15 +941,8 @@ const FORK_HANG_SETTLE_S: f64 = 0.5;
 /// slot width from the palm, the crown bead's chamfer on the prongs' top faces.
 fn fork_hang_guess(cfg: &crate::scene_config::SceneConfig) -> Iso {
     let (b, f) = (&cfg.bottle, &cfg.fork);
-    let chamfer = (b.finish_radius_m - b.neck_top_radius_m).clamp(0.0, 0.002);
     // The chamfer widens 1:1 from finish_radius - chamfer at finish_bottom.
-    let bead_at_gap = b.finish_bottom_m + (f.gap_m / 2.0 - (b.finish_radius_m - chamfer)).max(0.0);
+    let bead_at_gap = b.finish_bottom_m + (f.gap_m / 2.0 - (b.finish_radius_m - bead_chamfer_m(b))).max(0.0);
     let z = f.prong_thickness_m / 2.0 - bead_at_gap + 2e-4;
     Iso::translation(-f.gap_m / 2.0, 0.0, z)
-}
-
-/// The neck's radius at height `z` above the bottom (linear between the shoulder and the finish).
-fn neck_radius_at(b: &crate::scene_config::BottleConfig, z: f64) -> f64 {
-    let u = ((z - b.shoulder_top_m) / (b.finish_bottom_m - b.shoulder_top_m)).clamp(0.0, 1.0);
-    b.neck_root_radius_m + u * (b.neck_top_radius_m - b.neck_root_radius_m)
 }
