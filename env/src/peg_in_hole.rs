@@ -307,10 +307,11 @@ pub struct PegInHoleMotion {
     pub protective_stop_n: Option<f64>,
     /// The release (only with the `fork` grasp): after the second linear motion the fingers open,
     /// the gripper turns its prongs' tips down by this angle about the TCP and draws back along
-    /// its x until the neck has left the slot, and the bottle drops into the cell ("a simple tilt of the gripper would
-    /// cause the bottle to slide from in-between the fingers into the hole", §3.2); then the hold
-    /// of `settle_s` and the evaluation, with the cell's floor as the depth's upper bound. Off
-    /// when absent (the robot keeps the bottle in the fingers).
+    /// its x until the neck has left the slot, and the bottle drops into the cell ("a simple tilt
+    /// of the gripper would cause the bottle to slide from in-between the fingers into the hole",
+    /// §3.2); then the hold of `settle_s` and the evaluation, with the cell's floor as the depth's
+    /// upper bound. Neither the drop's contact force nor the protective stop counts after the
+    /// fingers open. Off when absent (the robot keeps the bottle in the fingers).
     pub release_tilt_deg: Option<f64>,
 }
 
@@ -604,7 +605,6 @@ impl PegInHole {
         ))
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn execute(
         &mut self,
         x: f64,
@@ -666,9 +666,9 @@ impl PegInHole {
 
         let steps = (path.duration_s() / dt).ceil() as u32;
         // With a release, the fingers open at the step where the insertion ends.
-        let first = match (m.release_tilt_deg, h.squeeze) {
-            (Some(_), Some(_)) => ((release_at / dt).ceil() as u32).min(steps),
-            _ => steps,
+        let first = match m.release_tilt_deg {
+            Some(_) => ((release_at / dt).ceil() as u32).min(steps),
+            None => steps,
         };
         let mut max_force = 0.0f64;
         let mut done = 0;
