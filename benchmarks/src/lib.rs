@@ -15,20 +15,29 @@ macro_rules! bench_group {
     };
 }
 
-/// Removes `--config FILE` from `args` and returns the file's text, for the programs that run
-/// the environments with a TOML override of their defaults.
-pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String> {
-    let Some(i) = args.iter().position(|a| a == "--config") else {
+/// Removes `FLAG VALUE` from `args` and returns the value (`None` without the flag); `what`
+/// names the value in the error for a flag without one.
+pub fn take_flag(args: &mut Vec<String>, flag: &str, what: &str) -> Result<Option<String>, String> {
+    let Some(i) = args.iter().position(|a| a == flag) else {
         return Ok(None);
     };
     if i + 1 >= args.len() {
-        return Err("--config needs a TOML file".into());
+        return Err(format!("{flag} needs {what}"));
     }
-    let path = args.remove(i + 1);
+    let value = args.remove(i + 1);
     args.remove(i);
-    if args.iter().any(|a| a == "--config") {
-        return Err("--config given twice".into());
+    if args.iter().any(|a| a == flag) {
+        return Err(format!("{flag} given twice"));
     }
+    Ok(Some(value))
+}
+
+/// Removes `--config FILE` from `args` and returns the file's text, for the programs that run
+/// the environments with a TOML override of their defaults.
+pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String> {
+    let Some(path) = take_flag(args, "--config", "a TOML file")? else {
+        return Ok(None);
+    };
     std::fs::read_to_string(&path)
         .map(Some)
         .map_err(|e| format!("--config {path}: {e}"))

@@ -10,29 +10,17 @@
 //! The TOML overrides the preset's `PegInHoleConfig` (default `v0`, so that a study row names
 //! every switch it turns on). Prints one JSON object.
 
+use bottlegym_agents::evaluate::evaluate;
 use bottlegym_agents::kde_agent::peg_in_hole_kde;
 use bottlegym_agents::reproduce::{PAPER_PIH_ROBOT_SETS, Scale, lattices, peg_in_hole_report};
-use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, SweepTask, run_sweep};
-use bottlegym_benchmarks::take_config_arg;
+use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, run_sweep};
+use bottlegym_benchmarks::{take_config_arg, take_flag};
 use bottlegym_env::PegInHoleConfig;
 use bottlegym_env::preset::Preset;
 use bottlegym_env::rng::derive_seed;
-use rayon::prelude::*;
-
-fn take(args: &mut Vec<String>, flag: &str) -> Result<Option<String>, String> {
-    let Some(i) = args.iter().position(|a| a == flag) else {
-        return Ok(None);
-    };
-    if i + 1 >= args.len() {
-        return Err(format!("{flag} needs a value"));
-    }
-    let v = args.remove(i + 1);
-    args.remove(i);
-    Ok(Some(v))
-}
 
 fn number<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, default: T) -> Result<T, String> {
-    take(args, flag)?.map_or(Ok(default), |v| {
+    take_flag(args, flag, "a number")?.map_or(Ok(default), |v| {
         v.parse().map_err(|_| format!("{flag}: not a number: {v}"))
     })
 }
@@ -42,9 +30,9 @@ fn run() -> Result<(), String> {
     let config = take_config_arg(&mut args)?;
     let seed: u64 = number(&mut args, "--seed", 0)?;
     let reps: u32 = number(&mut args, "--reps", 5)?;
-    let robot_episodes: u64 = number(&mut args, "--robot-episodes", 200)?;
-    let csv = take(&mut args, "--csv")?;
-    let preset: Preset = take(&mut args, "--preset")?
+    let robot_episodes: u32 = number(&mut args, "--robot-episodes", 200)?;
+    let csv = take_flag(&mut args, "--csv", "a file")?;
+    let preset: Preset = take_flag(&mut args, "--preset", "v0, paper or robot")?
         .map_or(Ok(Preset::V0), |p| p.parse())
         .map_err(|e: bottlegym_env::EnvError| e.to_string())?;
     if let Some(extra) = args.first() {
@@ -71,33 +59,26 @@ fn run() -> Result<(), String> {
         run_sweep(&task, &lattice, &spec, csv.as_deref().map(std::path::Path::new)).map_err(|e| e.to_string())?;
     let kde = peg_in_hole_kde(&lattice, &sweep, task.config.reward.force_cap_n).map_err(|e| e.to_string())?;
     let report = peg_in_hole_report(&lattice, reps, &kde);
-    let robot: Vec<serde_json::Value> = PAPER_PIH_ROBOT_SETS
-        .into_iter()
-        .enumerate()
-        .map(|(k, (set, _, _))| {
-            let params = [set.x_pih_m, set.phi_pih_deg.to_radians()];
-            let records: Vec<_> = (0..robot_episodes)
-                .into_par_iter()
-                .map_init(
-                    || task.make_env().expect("valid configuration"),
-                    |env, e| {
-                        task.run_episode(
-                            env,
-                            &params,
-                            derive_seed(derive_seed(seed, 3), (k as u64 + 1) << 32 | e),
-                        )
-                        .expect("valid action")
-                    },
-                )
-                .collect();
-            let n = records.len().max(1) as f64;
-            serde_json::json!({
-                "x_pih_m": set.x_pih_m, "phi_pih_deg": set.phi_pih_deg,
-                "success": records.iter().filter(|r| r.success).count() as f64 / n,
-                "mean_max_force_n": records.iter().map(|r| r.max_force_n).sum::<f64>() / n,
-            })
-        })
+    // The robot's sets on common random numbers, as `evaluate` runs them everywhere else.
+    let sets: Vec<Vec<f64>> = PAPER_PIH_ROBOT_SETS
+        .iter()
+        .map(|(set, _, _)| vec![set.x_pih_m, set.phi_pih_deg.to_radians()])
         .collect();
+    let robot: Vec<serde_json::Value> = if robot_episodes == 0 {
+        Vec::new()
+    } else {
+        evaluate(&task, &sets, robot_episodes, derive_seed(seed, 3), 0)
+            .map_err(|e| e.to_string())?
+            .iter()
+            .zip(&PAPER_PIH_ROBOT_SETS)
+            .map(|(s, (set, _, _))| {
+                serde_json::json!({
+                    "x_pih_m": set.x_pih_m, "phi_pih_deg": set.phi_pih_deg,
+                    "success": s.success_rate, "mean_max_force_n": s.mean_max_force_n,
+                })
+            })
+            .collect()
+    };
     let overall = sweep.iter().map(|s| s.success_rate).sum::<f64>() / sweep.len() as f64;
     // The box centre [0 m, 0°] lies between two lattice angles (±1°): their mean.
     let near: Vec<f64> = sweep
