@@ -14,4 +14,5 @@ pub mod kde_agent;
 pub mod online_kde;
 pub mod reproduce;
 pub mod sweep;
+pub mod targets;
 pub mod task;

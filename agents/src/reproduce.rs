@@ -24,6 +24,7 @@ use crate::figures::{Heatmap, Mark, draw_panels};
 use crate::kde::Lattice;
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::sweep::{PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+use crate::targets::{Target, targets};
 
 /// How much of the paper's experiment to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -227,6 +228,8 @@ pub struct Report {
     pub peg_in_hole: PegInHoleReport,
     /// The parameter sets tried on the robot (§4.2, §4.4).
     pub real_robot_sets: Vec<RobotSet>,
+    /// The preset's fidelity targets and whether this run meets them.
+    pub targets: Vec<Target>,
     /// Figures written, relative to the output directory.
     pub figures: Vec<String>,
 }
@@ -355,6 +358,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let pih_report = peg_in_hole_report(&pih_lattice, pih_reps, &pih_kde);
     let episodes =
         pu_report.episodes + pih_report.episodes + real_robot_sets.iter().map(|s| u64::from(s.episodes)).sum::<u64>();
+    let targets = targets(opts.preset, &pu_report, &pih_report, &real_robot_sets);
     let report = Report {
         scale: opts.scale,
         seed: opts.seed,
@@ -365,6 +369,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         pick_up: pu_report,
         peg_in_hole: pih_report,
         real_robot_sets,
+        targets,
         figures,
     };
     let json = serde_json::to_string_pretty(&report).expect("the report serialises");
@@ -730,6 +735,34 @@ fn draw_figures(
     Ok(written)
 }
 
+/// The targets' table and the finding they add up to.
+fn targets_markdown(r: &Report) -> String {
+    let mut s = format!(
+        "\n## Targets of the `{}` preset\n\n| target | this run | met |\n|---|---|---|\n",
+        r.preset
+    );
+    for t in &r.targets {
+        s.push_str(&format!(
+            "| {} | {} | {} |\n",
+            t.target,
+            t.found,
+            if t.met { "yes" } else { "no" }
+        ));
+    }
+    let met = r.targets.iter().filter(|t| t.met).count();
+    s.push_str(&if met == r.targets.len() {
+        format!("\n**Finding:** all {met} targets are met.\n")
+    } else {
+        format!(
+            "\n**Finding:** {met} of {} targets are met by this scene. The others are findings, not tuned away: \
+             the fidelity study (`benchmarks/results/fidelity/README.md`) lists each hypothesis tried, its physical \
+             or textual reason and what it did to the maps.\n",
+            r.targets.len()
+        )
+    });
+    s
+}
+
 fn markdown(r: &Report) -> String {
     let yes = |b: bool| if b { "yes" } else { "no" };
     let pu = &r.pick_up;
@@ -794,15 +827,7 @@ fn markdown(r: &Report) -> String {
         pu.sweep_grasp_score_at_optimum,
         pu.causes
     ));
-    let met = pu.within_one_step.iter().all(|&b| b) && pih.within_one_step.iter().all(|&b| b);
-    s.push_str(if met {
-        "\n**Finding:** both optima are within one lattice step of the paper's in every coordinate.\n"
-    } else {
-        "\n**Finding:** the reproduction target (every coordinate of both optima within one lattice step of the \
-         paper's) is not met by this scene; the table shows the closest result. The README's \"What it finds\" \
-         section gives the physical reasons (a Peg-in-Hole that is forgiving once the rim clears the hole plane; a \
-         fork that lifts reliably from deep in the slot). It is a finding, not tuned away.\n"
-    });
+    s.push_str(&targets_markdown(r));
     for w in &pih.warnings {
         s.push_str(&format!("\n**Warning:** {w}\n"));
     }

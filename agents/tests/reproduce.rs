@@ -54,6 +54,13 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("paper") && md.contains("fig11_peg_in_hole_kde.png"));
+    // The targets, each with its verdict, in both reports; the markdown counts the met ones.
+    let targets = json["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), 4);
+    assert!(targets.iter().all(|t| t["met"].is_boolean() && t["found"].is_string()));
+    let met = targets.iter().filter(|t| t["met"] == true).count();
+    assert!(md.contains("## Targets of the `v0` preset"));
+    assert!(md.contains(&format!("{met} of 4 targets are met")) || (met == 4 && md.contains("all 4 targets")));
     // Running again over the finished sweeps reuses them and reaches the same optima.
     let again = reproduce(&opts).unwrap();
     assert_eq!(again.pick_up.optimum, report.pick_up.optimum);

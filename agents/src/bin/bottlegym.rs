@@ -424,6 +424,15 @@ fn run(cli: Cli) -> Result<(), String> {
                     100.0 * set.simulated_success
                 );
             }
+            let met = r.targets.iter().filter(|t| t.met).count();
+            println!(
+                "{} preset's fidelity targets met: {met} of {}",
+                r.preset,
+                r.targets.len()
+            );
+            for t in r.targets.iter().filter(|t| !t.met) {
+                println!("  not met: {} (this run: {})", t.target, t.found);
+            }
             println!("report: {}", out.join("report.md").display());
             Ok(())
         }
