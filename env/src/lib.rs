@@ -20,6 +20,7 @@ pub mod bottle;
 pub mod cpu;
 pub mod deposit_crate;
 pub mod env_api;
+pub mod episode;
 pub mod error;
 pub mod lathe_hull;
 pub mod math;

@@ -21,6 +21,8 @@
 //!    into the cell, then a hold and the evaluation); or a short hold and the evaluation (`v0`).
 //!
 //! All motions are minimum-jerk; the crate is a free 2 kg body on the table, so contact can push it.
+//! The path is the gripper's, executed exactly (`paper`, `v0`), or the arm's flange's, with the
+//! hand following on the arm's compliance (`robot`: [`ComplianceConfig`](crate::scene_config::ComplianceConfig)).
 //! With `motion.protective_stop_n` (the `paper` preset: 150 N, §3.4) the arm stops as soon as the
 //! bottle-crate contact force exceeds it, and the action fails (`outcome.stopped`).
 //!
@@ -127,14 +129,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::bottle::{bead_chamfer_m, neck_radius_at};
 use crate::env_api::{Env, Step};
+use crate::episode::Episode;
+use crate::episode::Observed;
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::noise::{FrameNoise, NoiseModel};
 use crate::rng::{EpisodeSeeds, episode_rng};
-use crate::scene::{SceneAssets, add_bottle, add_crate, add_fork, add_grasp, add_gripper, add_squeeze, add_table};
-use crate::scene_config::GraspModel;
+use crate::scene::{
+    SceneAssets, add_bottle, add_compliant_gripper, add_crate, add_fork, add_grasp, add_gripper, add_squeeze, add_table,
+};
 use crate::scene_config::SceneConfig;
-use crate::sim_world::{Observed, SimWorld};
+use crate::scene_config::{ArmModel, GraspModel};
+use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::check_motion_timing;
@@ -335,9 +341,11 @@ impl Default for PegInHoleMotion {
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleSuccess {
     /// Least depth of the bottom centre below the hole plane: deep enough that releasing the
-    /// bottle drops it in (20 mm, a third of the cell's width).
+    /// bottle drops it in. EST: 15 mm, three times the heel radius: the cylindrical body, not only
+    /// its rounded heel, is inside the cell.
     pub min_depth_m: f64,
-    /// Greatest depth: beyond the deepest planned end (55 mm) the bottle slipped through the grasp.
+    /// Greatest depth: 65 mm, 10 mm beyond the deepest planned end (the 25 mm stroke from
+    /// Xpih = −30 mm: 55 mm); a bottle deeper than that slipped through the grasp.
     pub max_depth_m: f64,
     /// Largest distance of the bottom centre from the hole axis (twice the 2.5 mm clearance: a
     /// bottle beyond it is not in this cell).
@@ -467,12 +475,18 @@ struct Handles {
     crate_body: RigidBodyHandle,
     bottle: RigidBodyHandle,
     bottle_colliders: [ColliderHandle; 4],
+    /// The kinematic body that follows the path: the gripper, or the flange of a compliant arm.
     gripper: RigidBodyHandle,
+    /// The body that holds the bottle: `gripper` itself, or the hand on a compliant arm's spring.
+    hand: RigidBodyHandle,
+    /// The hand's rest pose in the gripper's frame (the identity for a rigid gripper; a compliant
+    /// arm sags by the bottle's weight over its stiffness).
+    hand_in_gripper: Iso,
     /// The fingers' squeeze of the `fork` grasp, when it has one.
     squeeze: Option<ImpulseJointHandle>,
 }
 
-struct Episode {
+struct DrawnEpisode {
     perception: PegInHolePerception,
     true_hole: Iso,
     perceived_hole: Iso,
@@ -493,7 +507,7 @@ pub struct PegInHole {
     action_space: BoxSpace,
     observation_space: BoxSpace,
     seeds: EpisodeSeeds,
-    episode: Option<Episode>,
+    episode: Option<DrawnEpisode>,
 }
 
 impl PegInHole {
@@ -659,10 +673,21 @@ impl PegInHole {
         let mut stopped = false;
         let gripper_at = |t: f64| perceived_hole * path.pose_at(t) * bottle_to_tcp;
 
+        let watched = [h.bottle, h.crate_body, h.hand];
+        // A rigid gripper is kinematic: nothing to watch.
+        let watch = if h.hand == h.gripper {
+            &watched[..2]
+        } else {
+            &watched[..]
+        };
         let mut world = self.template.clone();
         let g0 = gripper_at(0.0);
         world.place_kinematic(h.gripper, &g0);
+        if h.hand != h.gripper {
+            world.place_at_rest(h.hand, &(g0 * h.hand_in_gripper));
+        }
         world.place_at_rest(h.bottle, &(g0 * true_bottle));
+        let mut episode = Episode::new(world, std::mem::take(&mut self.pipeline), h.gripper, watch, max_speed);
 
         let steps = (path.duration_s() / dt).ceil() as u32;
         // With a release, the fingers open at the step where the insertion ends.
@@ -679,18 +704,14 @@ impl PegInHole {
             }
             if from > 0
                 && let Some(squeeze) = h.squeeze
-                && let Some(joint) = world.impulse_joints.get_mut(squeeze, true)
+                && let Some(joint) = episode.world_mut().impulse_joints.get_mut(squeeze, true)
             {
                 joint.data.set_enabled(false);
             }
             let t0 = f64::from(from) * dt;
-            let run = world.drive(
-                &mut self.pipeline,
-                h.gripper,
+            let run = episode.drive(
                 to - from,
                 |t| gripper_at(t0 + t),
-                &[h.bottle, h.crate_body],
-                max_speed,
                 |w, _, t| {
                     let force: f64 = h
                         .bottle_colliders
@@ -724,7 +745,9 @@ impl PegInHole {
             done += run.steps;
             diverged = run.diverged;
         }
-        self.evaluate(&world, max_force, diverged, stopped, done)
+        let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done);
+        self.pipeline = episode.into_parts().1;
+        outcome
     }
 
     fn evaluate(
@@ -789,7 +812,7 @@ impl PegInHole {
         }
     }
 
-    fn draw_episode(&self, seed: u64) -> Episode {
+    fn draw_episode(&self, seed: u64) -> DrawnEpisode {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_hole = self.true_hole();
@@ -802,7 +825,7 @@ impl PegInHole {
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
             .to_array()
             .to_vec();
-        Episode {
+        DrawnEpisode {
             perception: PegInHolePerception {
                 seed,
                 true_hole: PoseRecord::from(&true_hole),
@@ -880,19 +903,32 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
     add_table(&mut world, assets);
     let (crate_body, _) = add_crate(&mut world, assets, &assets.nominal_crate_pose());
     let park = Iso::translation(0.0, 0.0, 1.0);
-    let (gripper, bottle_in_tcp) = match cfg.grasp.model {
-        GraspModel::Joint => (
-            add_gripper(&mut world, &park),
-            Iso::translation(0.0, 0.0, -cfg.grasp.height_m),
-        ),
-        GraspModel::Fork => (add_fork(&mut world, assets, &park).0, fork_hang_guess(cfg)),
+    let fork = cfg.grasp.model == GraspModel::Fork;
+    let (gripper, hand) = match (cfg.compliance.model, fork) {
+        (ArmModel::Spring, _) => {
+            let g = add_compliant_gripper(&mut world, assets, &park, &cfg.compliance, fork);
+            (g.flange, g.hand)
+        }
+        (ArmModel::Rigid, true) => {
+            let g = add_fork(&mut world, assets, &park).0;
+            (g, g)
+        }
+        (ArmModel::Rigid, false) => {
+            let g = add_gripper(&mut world, &park);
+            (g, g)
+        }
+    };
+    let bottle_in_tcp = if fork {
+        fork_hang_guess(cfg)
+    } else {
+        Iso::translation(0.0, 0.0, -cfg.grasp.height_m)
     };
     let (bottle, colliders) = add_bottle(&mut world, assets, &(park * bottle_in_tcp));
     let bottle_colliders: [ColliderHandle; 4] = colliders.try_into().expect("the bottle has four convex pieces");
     let mut squeeze = None;
     let bottle_in_tcp = match cfg.grasp.model {
         GraspModel::Joint => {
-            add_grasp(&mut world, gripper, bottle, &cfg.grasp, &bottle_in_tcp.inverse());
+            add_grasp(&mut world, hand, bottle, &cfg.grasp, &bottle_in_tcp.inverse());
             bottle_in_tcp
         }
         GraspModel::Fork => {
@@ -904,7 +940,7 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
                 let neck_r = neck_radius_at(&cfg.bottle, -rest.translation.z);
                 squeeze = Some(add_squeeze(
                     &mut world,
-                    gripper,
+                    hand,
                     bottle,
                     &cfg.grasp.squeeze,
                     cfg.materials.pad_friction,
@@ -920,6 +956,7 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
     // step (0.1 mm) before its resting contacts return, which would show up as a crate
     // displacement; staying awake costs 4 % per step.
     world.settle(0.25);
+    let hand_in_gripper = park.inverse() * from_pose(world.bodies[hand].position());
     (
         world,
         Handles {
@@ -927,6 +964,8 @@ fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
             bottle,
             bottle_colliders,
             gripper,
+            hand,
+            hand_in_gripper,
             squeeze,
         },
         bottle_in_tcp,

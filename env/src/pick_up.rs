@@ -82,6 +82,8 @@ use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::env_api::{Env, Step};
+use crate::episode::Episode;
+use crate::episode::Observed;
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 use crate::math::{Iso, PoseRecord, Rot, Vec3, from_pose, tilt_between};
 use crate::noise::{FrameNoise, NoiseModel};
@@ -89,7 +91,7 @@ use crate::rng::{EpisodeSeeds, episode_rng};
 use crate::scene::{SceneAssets, add_bottle, add_fork, add_table};
 use crate::scene_config::SceneConfig;
 use crate::settling::Settling;
-use crate::sim_world::{Observed, SimWorld};
+use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::check_motion_timing;
@@ -150,6 +152,14 @@ impl PickUpConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
         self.scene.validate()?;
+        if self.scene.compliance.model != crate::scene_config::ArmModel::Rigid {
+            // Refused rather than ignored: the Pick-Up's fork is rigid on the arm.
+            return Err(config_error(
+                "scene.compliance.model",
+                "spring",
+                "must be \"rigid\": Pick-Up's fork is rigid on the arm (the compliant arm is Peg-in-Hole's)",
+            ));
+        }
         self.noise.gripper.validate("noise.gripper")?;
         self.noise.bottle.validate("noise.bottle")?;
         let m = &self.motion;
@@ -431,7 +441,7 @@ struct Handles {
     gripper: RigidBodyHandle,
 }
 
-struct Episode {
+struct DrawnEpisode {
     perception: PickUpPerception,
     perceived_bottle: Iso,
     gripper_error: Iso,
@@ -450,7 +460,7 @@ pub struct PickUp {
     action_space: BoxSpace,
     observation_space: BoxSpace,
     seeds: EpisodeSeeds,
-    episode: Option<Episode>,
+    episode: Option<DrawnEpisode>,
 }
 
 impl PickUp {
@@ -588,32 +598,33 @@ impl PickUp {
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
         let early_stop = self.config.early_stop && trace.is_none();
         let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
-        let run = world.drive(
-            &mut self.pipeline,
+        let mut episode = Episode::new(
+            world,
+            std::mem::take(&mut self.pipeline),
             h.gripper,
-            steps,
-            gripper_at,
             &[h.bottle],
             max_speed,
-            |w, k, t| {
-                let rb = &w.bodies[h.bottle];
-                let bottle = from_pose(rb.position());
-                max_lift = max_lift.max(clearance(&bottle));
-                if let Some(tr) = trace.as_deref_mut() {
-                    tr.push(PickUpTraceSample {
-                        t_s: t,
-                        bottle,
-                        gripper: from_pose(w.bodies[h.gripper].position()),
-                    });
-                }
-                if early_stop && settling.settled(rb, &bottle, max_lift, k, &gripper_at, dt) {
-                    Observed::Decided
-                } else {
-                    Observed::Continue
-                }
-            },
         );
-        self.evaluate(&world, max_lift, run.diverged, run.steps)
+        let run = episode.drive(steps, gripper_at, |w, k, t| {
+            let rb = &w.bodies[h.bottle];
+            let bottle = from_pose(rb.position());
+            max_lift = max_lift.max(clearance(&bottle));
+            if let Some(tr) = trace.as_deref_mut() {
+                tr.push(PickUpTraceSample {
+                    t_s: t,
+                    bottle,
+                    gripper: from_pose(w.bodies[h.gripper].position()),
+                });
+            }
+            if early_stop && settling.settled(rb, &bottle, max_lift, k, &gripper_at, dt) {
+                Observed::Decided
+            } else {
+                Observed::Continue
+            }
+        });
+        let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps);
+        self.pipeline = episode.into_parts().1;
+        outcome
     }
 
     fn evaluate(&self, world: &SimWorld, max_lift: f64, diverged: bool, steps: u32) -> PickUpOutcome {
@@ -676,7 +687,7 @@ impl PickUp {
         pos * rot
     }
 
-    fn draw_episode(&self, seed: u64) -> Episode {
+    fn draw_episode(&self, seed: u64) -> DrawnEpisode {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_bottle = self.true_bottle();
@@ -687,7 +698,7 @@ impl PickUp {
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_bottle))
             .to_array()
             .to_vec();
-        Episode {
+        DrawnEpisode {
             perception: PickUpPerception {
                 seed,
                 true_bottle: PoseRecord::from(&true_bottle),

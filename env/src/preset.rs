@@ -17,7 +17,7 @@ use toml::{Table, Value};
 use crate::error::{EnvError, Result};
 use crate::peg_in_hole::{EvaluationMoment, HoleErrorFrame, PegInHoleConfig};
 use crate::pick_up::PickUpConfig;
-use crate::scene_config::GraspModel;
+use crate::scene_config::{ArmModel, GraspModel};
 
 /// A named base configuration of both environments. The default is [`Preset::Paper`], the one
 /// the command line and the `*-v1` environments start from.
@@ -148,12 +148,14 @@ fn paper_peg_in_hole(cfg: &mut PegInHoleConfig) {
 ///   `motion.release_tilt_deg = 30` (EST: steeper than the 22° at which the bead slides on the
 ///   prongs, tan 22° = 0.4 = the glass-fork friction) and `motion.settle_s = 0.4` (EST: the
 ///   bottle's 120 mm drop to the cell's floor takes 0.16 s free fall after the slide), and the
-///   evaluation after it.
-///
-/// The arm's and wrist's compliance that the paper credits (§4.4) is not modelled (a finding of
-/// the fidelity study).
+///   evaluation after it;
+/// * the arm's compliance that the paper credits (§4.4, "the compliance and curved shape of the
+///   bottle"): `scene.compliance.model = "spring"` with the stiffness the UR5's harmonic drives
+///   give at the tool ([`ComplianceConfig`](crate::scene_config::ComplianceConfig), EST). The
+///   fidelity study measures what it does (little: 0.5 mm at 50 N).
 fn robot_peg_in_hole(cfg: &mut PegInHoleConfig) {
     held_in_the_fork(cfg);
+    cfg.scene.compliance.model = ArmModel::Spring;
     cfg.motion.release_tilt_deg = Some(30.0);
     cfg.motion.settle_s = 0.4;
 }

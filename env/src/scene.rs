@@ -11,7 +11,7 @@ use crate::bottle::BottleShapes;
 use crate::deposit_crate::CrateGeometry;
 use crate::error::Result;
 use crate::math::{Iso, to_pose};
-use crate::scene_config::{ForkConfig, GraspConfig, SceneConfig, SqueezeConfig};
+use crate::scene_config::{ComplianceConfig, ForkConfig, GraspConfig, SceneConfig, SqueezeConfig};
 use crate::sim_world::SimWorld;
 
 /// The configuration with its geometry built (hulls computed once). Shared between the
@@ -143,19 +143,85 @@ pub fn fork_parts(f: &ForkConfig) -> [(Iso, [f64; 3]); 3] {
 /// Adds the kinematic neck fork of `ForkConfig` (palm and two prongs, [`fork_parts`]) at `pose`
 /// (its TCP frame) and returns its body and colliders.
 pub fn add_fork(world: &mut SimWorld, assets: &SceneAssets, pose: &Iso) -> (RigidBodyHandle, Vec<ColliderHandle>) {
-    let f = &assets.config.fork;
     let body = add_gripper(world, pose);
-    let colliders = fork_parts(f)
+    let colliders = add_fork_colliders(world, assets, body, None);
+    (body, colliders)
+}
+
+/// Attaches the fork's cuboids to `body`, with `density` (`None`: the collider default, which a
+/// kinematic body ignores; a dynamic hand gets its mass elsewhere and passes 0).
+fn add_fork_colliders(
+    world: &mut SimWorld,
+    assets: &SceneAssets,
+    body: RigidBodyHandle,
+    density: Option<f64>,
+) -> Vec<ColliderHandle> {
+    fork_parts(&assets.config.fork)
         .iter()
         .map(|(at, [hx, hy, hz])| {
-            let c = ColliderBuilder::cuboid(*hx, *hy, *hz)
-                .position(to_pose(at))
-                .friction(f.friction)
+            let mut c = ColliderBuilder::cuboid(*hx, *hy, *hz).position(to_pose(at));
+            if let Some(d) = density {
+                c = c.density(d);
+            }
+            let c = c
+                .friction(assets.config.fork.friction)
                 .restitution(assets.config.materials.restitution);
             world.colliders.insert_with_parent(c, body, &mut world.bodies)
         })
-        .collect();
-    (body, colliders)
+        .collect()
+}
+
+/// The bodies of a gripper on a compliant arm ([`add_compliant_gripper`]).
+#[derive(Debug, Clone, Copy)]
+pub struct CompliantGripper {
+    /// The kinematic flange that follows the planned path.
+    pub flange: RigidBodyHandle,
+    /// The dynamic hand on the spring, which carries the fork's colliders (if any) and the grasp.
+    pub hand: RigidBodyHandle,
+}
+
+/// Adds a kinematic flange at `pose` and a dynamic hand in the same pose joined to it by the
+/// spring-dampers of `cfg`; with `fork`, the hand carries the neck fork's colliders.
+pub fn add_compliant_gripper(
+    world: &mut SimWorld,
+    assets: &SceneAssets,
+    pose: &Iso,
+    cfg: &ComplianceConfig,
+    fork: bool,
+) -> CompliantGripper {
+    let flange = add_gripper(world, pose);
+    // The hand's inertia: a solid 0.1 m cube of its mass about the TCP.
+    let inertia = cfg.hand_mass_kg * 0.1 * 0.1 / 6.0;
+    let hand = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(to_pose(pose))
+            .gravity_scale(0.0)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                cfg.hand_mass_kg,
+                Vector::splat(inertia),
+            ))
+            .can_sleep(false),
+    );
+    if fork {
+        add_fork_colliders(world, assets, hand, Some(0.0));
+    }
+    let critical = |k: f64, m: f64| 2.0 * cfg.damping_ratio * (k * m).sqrt();
+    let (kl, ka) = (cfg.linear_stiffness_n_per_m, cfg.angular_stiffness_nm_per_rad);
+    let (cl, ca) = (critical(kl, cfg.hand_mass_kg), critical(ka, inertia));
+    let mut b = GenericJointBuilder::new(JointAxesMask::empty()).contacts_enabled(false);
+    for (axis, k, c) in [
+        (JointAxis::LinX, kl, cl),
+        (JointAxis::LinY, kl, cl),
+        (JointAxis::LinZ, kl, cl),
+        (JointAxis::AngX, ka, ca),
+        (JointAxis::AngY, ka, ca),
+        (JointAxis::AngZ, ka, ca),
+    ] {
+        b = capped_spring(b, axis, k, c, f64::MAX);
+    }
+    world.impulse_joints.insert(flange, hand, b.build(), true);
+    CompliantGripper { flange, hand }
 }
 
 /// Joins `bottle` to `gripper` with the compliant grasp of `cfg` (see [`GraspConfig`]): the joint

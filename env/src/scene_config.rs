@@ -35,6 +35,9 @@ pub struct SceneConfig {
     pub grasp: GraspConfig,
     /// The neck fork that picks the bottle up in Pick-Up.
     pub fork: ForkConfig,
+    /// How the gripper sits on the arm in Peg-in-Hole: rigidly (the path is executed exactly) or
+    /// on the arm's compliance (the `robot` preset).
+    pub compliance: ComplianceConfig,
     /// Time step and solver settings.
     pub physics: PhysicsConfig,
 }
@@ -55,6 +58,7 @@ impl SceneConfig {
         self.materials.validate("scene.materials")?;
         self.grasp.validate("scene.grasp", &self.bottle)?;
         self.fork.validate("scene.fork", &self.bottle)?;
+        self.compliance.validate("scene.compliance")?;
         self.physics.validate("scene.physics")
     }
 }
@@ -346,6 +350,72 @@ impl MaterialConfig {
             check_range(&format!("{path}.{name}"), v, 0.0, 2.0)?;
         }
         check_range(&format!("{path}.restitution"), self.restitution, 0.0, 1.0)
+    }
+}
+
+/// The arm's compliance at the gripper: the hand is a dynamic body on a six-axis spring-damper
+/// to the flange, which follows the planned path; contact forces deflect it.
+///
+/// Why: "the compliance and curved shape of the bottle, which makes the insertion possible even
+/// if the edge of the hole is touched" (§4.4) on the real robot, whose UR5 is position
+/// controlled through harmonic drives. The stiffness is what those drives give at the tool (EST):
+/// torsional stiffness of a size-20 wrist drive ≈ 2.5·10⁴ N·m/rad and of a size-32
+/// shoulder/elbow drive ≈ 1.1·10⁵ N·m/rad, levers 0.3-0.5 m to the bottle, in series ≈ 10⁵ N/m
+/// and, for the three wrist drives in series, ≈ 8·10³ N·m/rad. The controller compensates the
+/// hand's own weight (it is not pulled by gravity); the bottle's weight loads the spring.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ComplianceConfig {
+    /// `rigid` (the default: the gripper is kinematic) or `spring` (the hand on the spring-dampers
+    /// below).
+    pub model: ArmModel,
+    /// Translational stiffness at the TCP, per axis. EST: ≈ 10⁵ N/m (see above).
+    pub linear_stiffness_n_per_m: f64,
+    /// Rotational stiffness about the TCP, per axis. EST: ≈ 8·10³ N·m/rad (see above).
+    pub angular_stiffness_nm_per_rad: f64,
+    /// Mass of the hand that moves on the spring. EST: a 1 kg two-finger hand.
+    pub hand_mass_kg: f64,
+    /// Damping as a fraction of each axis's critical damping. EST: 1, no ringing after a contact.
+    pub damping_ratio: f64,
+}
+
+/// How the gripper sits on the arm ([`ComplianceConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmModel {
+    /// The gripper follows the planned path exactly (a kinematic body).
+    #[default]
+    Rigid,
+    /// The hand is a dynamic body on six spring-dampers to the kinematic flange.
+    Spring,
+}
+
+impl Default for ComplianceConfig {
+    fn default() -> Self {
+        Self {
+            model: ArmModel::Rigid,
+            linear_stiffness_n_per_m: 1e5,
+            angular_stiffness_nm_per_rad: 8e3,
+            hand_mass_kg: 1.0,
+            damping_ratio: 1.0,
+        }
+    }
+}
+
+impl ComplianceConfig {
+    fn validate(&self, path: &str) -> Result<()> {
+        check_positive(
+            &format!("{path}.linear_stiffness_n_per_m"),
+            self.linear_stiffness_n_per_m,
+            1e7,
+        )?;
+        check_positive(
+            &format!("{path}.angular_stiffness_nm_per_rad"),
+            self.angular_stiffness_nm_per_rad,
+            1e6,
+        )?;
+        check_positive(&format!("{path}.hand_mass_kg"), self.hand_mass_kg, 20.0)?;
+        check_range(&format!("{path}.damping_ratio"), self.damping_ratio, 0.0, 10.0)
     }
 }
 

@@ -113,45 +113,6 @@ impl SimWorld {
         !finite || !v.is_finite() || !w.is_finite() || v > max_speed || w * 0.1 > max_speed
     }
 
-    /// Drives the kinematic body `gripper` along `pose_at(t)` for `steps` steps of `params.dt`
-    /// (each step is given the pose at its end, so rapier sees the path's velocity), calling
-    /// `observe(world, k, t)` after step `k` (0-based), which ends at time `t`. Stops early when one
-    /// of `watch` diverges (see [`SimWorld::body_diverged`]), when `observe` reports a non-finite
-    /// reading ([`Observed::Diverged`]) or when it finds the outcome settled
-    /// ([`Observed::Decided`]).
-    #[allow(clippy::too_many_arguments)]
-    pub fn drive(
-        &mut self,
-        pipeline: &mut PhysicsPipeline,
-        gripper: RigidBodyHandle,
-        steps: u32,
-        pose_at: impl Fn(f64) -> crate::math::Iso,
-        watch: &[RigidBodyHandle],
-        max_speed: f64,
-        mut observe: impl FnMut(&SimWorld, u32, f64) -> Observed,
-    ) -> Drive {
-        let dt = self.params.dt;
-        for k in 0..steps {
-            let t = (k + 1) as f64 * dt;
-            self.bodies[gripper].set_next_kinematic_position(crate::math::to_pose(&pose_at(t)));
-            self.step(pipeline);
-            let seen = observe(self, k, t);
-            if seen == Observed::Diverged || watch.iter().any(|&b| self.body_diverged(b, max_speed)) {
-                return Drive {
-                    steps: k + 1,
-                    diverged: true,
-                };
-            }
-            if seen == Observed::Decided {
-                return Drive {
-                    steps: k + 1,
-                    diverged: false,
-                };
-            }
-        }
-        Drive { steps, diverged: false }
-    }
-
     /// Steps the world for `seconds` (rounded up to whole steps) with a fresh pipeline, so that a
     /// template world starts its episodes from bodies at rest.
     pub fn settle(&mut self, seconds: f64) {
@@ -180,26 +141,6 @@ impl SimWorld {
     pub fn linvel(&self, body: RigidBodyHandle) -> Vec3 {
         crate::math::from_vector(self.bodies[body].linvel())
     }
-}
-
-/// What the observer of a [`SimWorld::drive`] makes of the step just taken.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Observed {
-    /// Go on driving.
-    Continue,
-    /// A reading is not finite: the physics diverged.
-    Diverged,
-    /// Nothing the rest of the path does can change the outcome any more: stop here.
-    Decided,
-}
-
-/// How a [`SimWorld::drive`] ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Drive {
-    /// Steps simulated.
-    pub steps: u32,
-    /// The run stopped because the physics diverged.
-    pub diverged: bool,
 }
 
 /// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction, no

@@ -215,20 +215,44 @@ fn bad_configurations_name_the_field() {
 
 #[test]
 fn divergence_ends_the_episode_with_a_flag_not_a_crash() {
-    // A divergence threshold below the arm's own speed makes every episode count as diverged:
-    // the plumbing must report it as truncation with a finite observation and zero reward.
-    let mut cfg = PegInHoleConfig {
-        noise: PegInHoleNoise::none(),
-        ..Default::default()
+    // The detector must tell a body moving faster than the threshold from one that does not:
+    // below the arm's own speed (0.1 m/s here) every episode counts as diverged, within its
+    // first steps, and the plumbing reports it as truncation with a finite observation, zero
+    // reward and no made-up readings; just above the fastest the bottle moves, none does.
+    let run = |threshold: f64| {
+        let mut cfg = PegInHoleConfig {
+            noise: PegInHoleNoise::none(),
+            ..Default::default()
+        };
+        cfg.scene.physics.divergence_speed_m_per_s = threshold;
+        let mut env = PegInHole::new(cfg).unwrap();
+        env.reset(Some(0)).unwrap();
+        env.step(&[0.0, 0.0]).unwrap()
     };
-    cfg.scene.physics.divergence_speed_m_per_s = 1e-4;
-    let mut env = PegInHole::new(cfg).unwrap();
-    env.reset(Some(0)).unwrap();
-    let s = env.step(&[0.0, 0.0]).unwrap();
-    assert!(s.info.outcome.diverged && s.truncated && !s.terminated);
-    assert!(!s.info.outcome.success);
+    let whole = run(10.0);
+    assert!(!whole.info.outcome.diverged && whole.terminated);
+    let s = run(1e-4);
+    let o = &s.info.outcome;
+    assert!(o.diverged && s.truncated && !s.terminated);
+    assert!(!o.success);
     assert_eq!(s.reward, 0.0);
     assert!(s.observation.iter().all(|v| v.is_finite()));
+    assert!(
+        o.steps < whole.info.outcome.steps / 10,
+        "stopped after {} of {} steps",
+        o.steps,
+        whole.info.outcome.steps
+    );
+    // The bottle's readings are unknown (NaN), not the last pose's; the crate's stay measured.
+    assert!(
+        o.bottle_depth_m.is_nan() && o.bottle_lateral_m.is_nan() && o.bottle_tilt_rad.is_nan(),
+        "{o:?}"
+    );
+    assert!(o.crate_displacement_m.is_finite(), "{o:?}");
+    // The path's fastest point is 0.1 m/s plus the turn's; twice that never trips the detector.
+    let calm = run(0.3);
+    assert!(!calm.info.outcome.diverged, "{:?}", calm.info.outcome);
+    assert_eq!(calm.info.outcome.steps, whole.info.outcome.steps);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every row of the fidelity study (README.md beside this file): the full Peg-in-Hole map
 # (13 x 46 sets x 5 repetitions, seed 0) of each hypothesis, then the seed spread of the two
-# presets, and writes rows/*.json and table.md. About 15 minutes on the 2-core machine.
+# presets, and writes rows/*.json and table.md. About 20 minutes on the 2-core machine.
 set -euo pipefail
 cd "$(dirname "$0")"
 root=../../..
@@ -21,6 +21,9 @@ row fork_squeeze_end v0 fork_squeeze_end.toml
 row fork_squeeze_stop_end v0 fork_squeeze_stop_end.toml
 row paper paper
 row robot robot
+row robot_rigid_arm robot robot_rigid_arm.toml
+row robot_soft_arm robot robot_soft_arm.toml
+row robot_stiff_arm robot robot_stiff_arm.toml
 row paper_cap paper paper_cap.toml
 row paper_wall_cell paper paper_wall_cell.toml
 row paper_heel_2mm paper paper_heel_2mm.toml

@@ -1,0 +1,369 @@
+//! A live episode: a world being stepped, with its pipeline, the kinematic body that follows a
+//! path, the bodies watched for divergence and the clock; and a read-only [`WorldView`] of it
+//! for renderers and loggers.
+//!
+//! The one-step environments drive a whole planned path through [`Episode::drive`]; a
+//! closed-loop environment calls [`Episode::step`] once per physics step with the pose its
+//! controller commands, and looks at the world between steps.
+//!
+//! ```
+//! use bottlegym_env::episode::{BodyRole, Episode};
+//! use bottlegym_env::math::Iso;
+//! use bottlegym_env::scene::{SceneAssets, add_fork, add_table};
+//! use bottlegym_env::scene_config::SceneConfig;
+//! use bottlegym_env::sim_world::SimWorld;
+//! use rapier3d::prelude::PhysicsPipeline;
+//!
+//! let assets = SceneAssets::build(SceneConfig::default()).unwrap();
+//! let mut world = SimWorld::new(&assets.config.physics);
+//! let table = add_table(&mut world, &assets);
+//! let (fork, _) = add_fork(&mut world, &assets, &Iso::translation(0.0, 0.0, 0.3));
+//! let mut episode = Episode::new(world, PhysicsPipeline::new(), fork, &[], 10.0)
+//!     .with_roles(&[(table, BodyRole::Table), (fork, BodyRole::Gripper)]);
+//! episode.step(&Iso::translation(0.0, 0.0, 0.299));
+//! let fork_z = episode.view().bodies().find(|b| b.role == BodyRole::Gripper).unwrap().pose.translation.z;
+//! assert!((fork_z - 0.299).abs() < 1e-12);
+//! assert_eq!(episode.steps(), 1);
+//! ```
+
+use rapier3d::prelude::*;
+
+use crate::math::{Iso, Vec3, from_pose, from_vector, to_pose};
+use crate::sim_world::SimWorld;
+
+/// What a body is in the scene, for whoever looks at it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BodyRole {
+    /// The fixed table.
+    Table,
+    /// The deposit crate.
+    Crate,
+    /// The bottle.
+    Bottle,
+    /// The body that follows the path: the gripper, or a compliant arm's flange.
+    Gripper,
+    /// A compliant arm's hand, on its spring behind the flange.
+    Hand,
+}
+
+/// A world being stepped. Owns the world and the pipeline (hand the pipeline back with
+/// [`Episode::into_parts`] to reuse its buffers).
+pub struct Episode {
+    world: SimWorld,
+    pipeline: PhysicsPipeline,
+    driven: RigidBodyHandle,
+    watch: Vec<RigidBodyHandle>,
+    max_speed: f64,
+    roles: Vec<(RigidBodyHandle, BodyRole)>,
+    steps: u32,
+    diverged: bool,
+}
+
+impl Episode {
+    /// An episode of `world`, whose kinematic body `driven` follows the commanded poses; it has
+    /// diverged when one of `watch` is no longer finite or faster than `max_speed` (see
+    /// [`SimWorld::body_diverged`]).
+    pub fn new(
+        world: SimWorld,
+        pipeline: PhysicsPipeline,
+        driven: RigidBodyHandle,
+        watch: &[RigidBodyHandle],
+        max_speed: f64,
+    ) -> Self {
+        Self {
+            world,
+            pipeline,
+            driven,
+            watch: watch.to_vec(),
+            max_speed,
+            roles: Vec::new(),
+            steps: 0,
+            diverged: false,
+        }
+    }
+
+    /// Names the bodies a [`WorldView`] reports; bodies without a role are left out of it.
+    pub fn with_roles(mut self, roles: &[(RigidBodyHandle, BodyRole)]) -> Self {
+        self.roles = roles.to_vec();
+        self
+    }
+
+    /// Steps the world once, the driven body moving to `next` by the step's end (so rapier sees
+    /// its velocity), and returns whether the episode has diverged (then or before).
+    pub fn step(&mut self, next: &Iso) -> bool {
+        self.advance(next);
+        self.diverged = self.diverged || self.watched_diverged();
+        self.diverged
+    }
+
+    fn advance(&mut self, next: &Iso) {
+        self.world.bodies[self.driven].set_next_kinematic_position(to_pose(next));
+        self.world.step(&mut self.pipeline);
+        self.steps += 1;
+    }
+
+    fn watched_diverged(&self) -> bool {
+        self.watch.iter().any(|&b| self.world.body_diverged(b, self.max_speed))
+    }
+
+    /// Drives the body along `pose_at(t)` for `steps` steps of `dt` (each step given the pose at
+    /// its end), calling `observe(world, k, t)` after step `k` (0-based) of this call, which ends
+    /// at `t = (k + 1)·dt`. Stops early when a watched body diverges, when `observe` reports a
+    /// non-finite reading ([`Observed::Diverged`]) or finds the outcome settled
+    /// ([`Observed::Decided`]).
+    pub fn drive(
+        &mut self,
+        steps: u32,
+        pose_at: impl Fn(f64) -> Iso,
+        mut observe: impl FnMut(&SimWorld, u32, f64) -> Observed,
+    ) -> Drive {
+        let dt = self.world.params.dt;
+        for k in 0..steps {
+            let t = (k + 1) as f64 * dt;
+            self.advance(&pose_at(t));
+            let seen = observe(&self.world, k, t);
+            if seen == Observed::Diverged || self.watched_diverged() {
+                self.diverged = true;
+                return Drive {
+                    steps: k + 1,
+                    diverged: true,
+                };
+            }
+            if seen == Observed::Decided {
+                return Drive {
+                    steps: k + 1,
+                    diverged: false,
+                };
+            }
+        }
+        Drive { steps, diverged: false }
+    }
+
+    /// Physics steps taken so far.
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
+    /// Simulated time so far, in s.
+    pub fn time_s(&self) -> f64 {
+        f64::from(self.steps) * self.world.params.dt
+    }
+
+    /// Whether a watched body has diverged (or an observer said so).
+    pub fn diverged(&self) -> bool {
+        self.diverged
+    }
+
+    /// The world, read-only.
+    pub fn world(&self) -> &SimWorld {
+        &self.world
+    }
+
+    /// The world, to change it between steps (open the fingers, push a body).
+    pub fn world_mut(&mut self) -> &mut SimWorld {
+        &mut self.world
+    }
+
+    /// A read-only view of the bodies with a role and of the contacts between them.
+    pub fn view(&self) -> WorldView<'_> {
+        WorldView {
+            world: &self.world,
+            roles: &self.roles,
+        }
+    }
+
+    /// The world and the pipeline back.
+    pub fn into_parts(self) -> (SimWorld, PhysicsPipeline) {
+        (self.world, self.pipeline)
+    }
+}
+
+/// A body as a [`WorldView`] shows it.
+#[derive(Debug, Clone)]
+pub struct BodyView<'a> {
+    /// What it is.
+    pub role: BodyRole,
+    /// Its frame in the world.
+    pub pose: Iso,
+    /// Its colliders: each one's shape and pose in the world.
+    pub shapes: Vec<(&'a SharedShape, Iso)>,
+}
+
+/// A contact point between two bodies with roles, as of the last step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactView {
+    /// The two bodies, in rapier's order.
+    pub between: (BodyRole, BodyRole),
+    /// The contact point in the world (on the first body's surface).
+    pub point: Vec3,
+    /// The contact normal in the world, from the first body towards the second.
+    pub normal: Vec3,
+    /// The normal force of the last step, in N.
+    pub force_n: f64,
+}
+
+/// What renderers and loggers may see of a live world: poses, shapes and contacts, no handles.
+pub struct WorldView<'a> {
+    world: &'a SimWorld,
+    roles: &'a [(RigidBodyHandle, BodyRole)],
+}
+
+impl<'a> WorldView<'a> {
+    /// The bodies with a role, in the order the roles were given.
+    pub fn bodies(&self) -> impl Iterator<Item = BodyView<'a>> + '_ {
+        let world = self.world;
+        self.roles.iter().filter_map(move |&(h, role)| {
+            let rb = world.bodies.get(h)?;
+            let shapes = rb
+                .colliders()
+                .iter()
+                .filter_map(|&c| world.colliders.get(c))
+                .map(|c| (c.shared_shape(), from_pose(c.position())))
+                .collect();
+            Some(BodyView {
+                role,
+                pose: from_pose(rb.position()),
+                shapes,
+            })
+        })
+    }
+
+    /// The solver's contact points of the last step between bodies with roles (the points that
+    /// carry force: see [`SimWorld::normal_force_between`] for why the others are left out).
+    pub fn contacts(&self) -> Vec<ContactView> {
+        let role_of = |c: ColliderHandle| {
+            let parent = self.world.colliders.get(c)?.parent()?;
+            self.roles.iter().find(|(h, _)| *h == parent).map(|&(_, r)| r)
+        };
+        let dt = self.world.params.dt;
+        let mut out = Vec::new();
+        for pair in self.world.narrow_phase.contact_pairs() {
+            let (Some(a), Some(b)) = (role_of(pair.collider1), role_of(pair.collider2)) else {
+                continue;
+            };
+            let Some(c1) = self.world.colliders.get(pair.collider1) else {
+                continue;
+            };
+            for m in pair.solver_manifolds() {
+                for sc in &m.data.solver_contacts {
+                    let idx = sc.contact_indices()[0] as usize;
+                    let Some(pt) = m.points.get(idx) else {
+                        continue;
+                    };
+                    let point = from_pose(c1.position()) * nalgebra::Point3::from(from_vector(pt.local_p1));
+                    out.push(ContactView {
+                        between: (a, b),
+                        point: point.coords,
+                        normal: from_vector(m.data.normal),
+                        force_n: pt.data.impulse / dt,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// What the observer of a [`Episode::drive`] makes of the step just taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Observed {
+    /// Go on driving.
+    Continue,
+    /// A reading is not finite: the physics diverged.
+    Diverged,
+    /// Nothing the rest of the path does can change the outcome any more: stop here.
+    Decided,
+}
+
+/// How a [`Episode::drive`] ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Drive {
+    /// Steps simulated.
+    pub steps: u32,
+    /// The run stopped because the physics diverged.
+    pub diverged: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{SceneAssets, add_bottle, add_gripper, add_table};
+    use crate::scene_config::SceneConfig;
+
+    /// A bottle standing on the table, a parked gripper driven by the episode.
+    fn standing_bottle() -> (Episode, f64, RigidBodyHandle) {
+        let assets = SceneAssets::build(SceneConfig::default()).unwrap();
+        let mut world = SimWorld::new(&assets.config.physics);
+        let table = add_table(&mut world, &assets);
+        let (bottle, _) = add_bottle(&mut world, &assets, &Iso::identity());
+        let gripper = add_gripper(&mut world, &Iso::translation(0.0, 0.0, 1.0));
+        let mass = assets.bottle.mass_properties.mass();
+        let episode = Episode::new(world, PhysicsPipeline::new(), gripper, &[bottle], 10.0).with_roles(&[
+            (table, BodyRole::Table),
+            (bottle, BodyRole::Bottle),
+            (gripper, BodyRole::Gripper),
+        ]);
+        (episode, mass, bottle)
+    }
+
+    #[test]
+    fn the_views_contact_forces_carry_the_standing_bottles_weight() {
+        let (mut ep, mass, _) = standing_bottle();
+        let parked = Iso::translation(0.0, 0.0, 1.0);
+        for _ in 0..120 {
+            assert!(!ep.step(&parked));
+        }
+        let contacts = ep.view().contacts();
+        assert!(!contacts.is_empty());
+        // Each normal points from the first body to the second: the table's push on the bottle
+        // is up whichever order rapier keeps the pair in.
+        let up: f64 = contacts
+            .iter()
+            .map(|c| {
+                let sign = if c.between.0 == BodyRole::Table { 1.0 } else { -1.0 };
+                assert!(matches!(
+                    c.between,
+                    (BodyRole::Table, BodyRole::Bottle) | (BodyRole::Bottle, BodyRole::Table)
+                ));
+                sign * c.force_n * c.normal.z
+            })
+            .sum();
+        let weight = mass * 9.81;
+        assert!(
+            (up - weight).abs() < 0.02 * weight,
+            "contacts carry {up:.3} N of a {weight:.3} N bottle"
+        );
+        // The contact points lie on the table top.
+        assert!(contacts.iter().all(|c| c.point.z.abs() < 1e-3), "{contacts:?}");
+    }
+
+    #[test]
+    fn the_view_shows_each_role_with_its_pose_and_shapes_and_the_clock_counts_steps() {
+        let (mut ep, _, _) = standing_bottle();
+        let to = Iso::translation(0.01, 0.0, 1.0);
+        ep.step(&to);
+        let bodies: Vec<_> = ep.view().bodies().collect();
+        assert_eq!(
+            bodies.iter().map(|b| b.role).collect::<Vec<_>>(),
+            [BodyRole::Table, BodyRole::Bottle, BodyRole::Gripper]
+        );
+        assert_eq!(bodies[2].pose.translation.vector, to.translation.vector);
+        assert_eq!(bodies[1].shapes.len(), 4, "the bottle's four convex pieces");
+        assert!(bodies[2].shapes.is_empty());
+        assert_eq!(ep.steps(), 1);
+        assert_eq!(ep.time_s(), ep.world().params.dt);
+    }
+
+    #[test]
+    fn a_watched_body_thrown_past_the_divergence_speed_ends_the_episode() {
+        let (mut ep, _, bottle) = standing_bottle();
+        let parked = Iso::translation(0.0, 0.0, 1.0);
+        assert!(!ep.step(&parked));
+        ep.world_mut().bodies[bottle].set_linvel(Vector::new(50.0, 0.0, 0.0), true);
+        assert!(ep.step(&parked));
+        assert!(ep.diverged());
+        // Diverged stays diverged, even once the body is calm again.
+        ep.world_mut().bodies[bottle].set_linvel(Vector::ZERO, true);
+        assert!(ep.step(&parked));
+    }
+}
