@@ -31,7 +31,6 @@ pub mod preset;
 pub mod rng;
 pub mod scene;
 pub mod scene_config;
-mod settling;
 pub mod sim_world;
 pub mod spaces;
 pub mod start_pose;

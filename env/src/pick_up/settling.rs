@@ -25,9 +25,9 @@
 
 use rapier3d::prelude::RigidBody;
 
+use super::PickUpOutcomeThresholds;
 use crate::bottle::BottleShapes;
 use crate::math::{Iso, Vec3, from_vector, tilt_between};
-use crate::pick_up::PickUpOutcomeThresholds;
 use crate::scene::{SceneAssets, fork_parts};
 
 /// How far the fork must stay above anything the bottle can reach: the speculative contact

@@ -1,0 +1,267 @@
+//! The Peg-in-Hole configuration: noise, motion, success thresholds and reward, with their
+//! accepted ranges.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{EnvError, Result, check_positive, check_range, config_error};
+use crate::noise::{FrameNoise, NoiseModel};
+use crate::scene_config::GraspModel;
+use crate::scene_config::SceneConfig;
+use crate::start_pose::StartPoseSpread;
+use crate::trajectory::check_motion_timing;
+
+/// Bounds of Xpih in metres (paper §3.3).
+pub const X_PIH_RANGE_M: [f64; 2] = [-0.03, 0.03];
+/// Bounds of Φpih in radians (±45°, paper §3.3).
+pub const PHI_PIH_RANGE_RAD: [f64; 2] = [-std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_4];
+
+/// Everything that defines a Peg-in-Hole environment. Partial TOML is accepted; unknown fields are
+/// errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleConfig {
+    /// The scene.
+    pub scene: SceneConfig,
+    /// Perception noise.
+    pub noise: PegInHoleNoise,
+    /// Timing and geometry of the four phases.
+    pub motion: PegInHoleMotion,
+    /// What counts as an insertion.
+    pub success: PegInHoleSuccess,
+    /// Reward shaping.
+    pub reward: PegInHoleReward,
+    /// How far the gripper's start pose varies between episodes, around the pose where an
+    /// upright bottle would hang `approach_height_m` above the nominal hole.
+    pub start_pose: StartPoseSpread,
+}
+
+impl PegInHoleConfig {
+    /// Parses a (partial) TOML document and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let cfg: Self = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        self.scene.validate()?;
+        self.noise.hole.validate("noise.hole")?;
+        self.noise.bottle.validate("noise.bottle")?;
+        let m = &self.motion;
+        check_range("motion.approach_height_m", m.approach_height_m, 0.0, 0.3)?;
+        let divider = self.scene.deposit_crate.divider_height_m;
+        if !(m.insertion_stroke_m.is_finite() && (0.0..=divider).contains(&m.insertion_stroke_m)) {
+            return Err(config_error(
+                "motion.insertion_stroke_m",
+                m.insertion_stroke_m,
+                format!("must be in [0, scene.deposit_crate.divider_height_m = {divider}]"),
+            ));
+        }
+        check_motion_timing(m.speed_m_per_s, m.angular_speed_deg_per_s, m.min_phase_s, m.settle_s)?;
+        if let Some(stop) = m.protective_stop_n {
+            check_positive("motion.protective_stop_n", stop, 1e4)?;
+        }
+        if let Some(tilt) = m.release_tilt_deg {
+            check_positive("motion.release_tilt_deg", tilt, 60.0)?;
+            if self.scene.grasp.model != GraspModel::Fork {
+                return Err(config_error(
+                    "motion.release_tilt_deg",
+                    tilt,
+                    "needs scene.grasp.model = \"fork\" (a joint grasp has no fingers to open)",
+                ));
+            }
+        }
+        let s = &self.success;
+        check_range("success.min_depth_m", s.min_depth_m, 0.0, 0.5)?;
+        if !(s.max_depth_m.is_finite() && s.max_depth_m > s.min_depth_m && s.max_depth_m <= 0.5) {
+            return Err(config_error(
+                "success.max_depth_m",
+                s.max_depth_m,
+                format!("must be in (success.min_depth_m = {}, 0.5]", s.min_depth_m),
+            ));
+        }
+        check_positive("success.max_lateral_m", s.max_lateral_m, 0.1)?;
+        check_positive("success.max_tilt_deg", s.max_tilt_deg, 90.0)?;
+        check_positive("reward.force_cap_n", self.reward.force_cap_n, 1e5)?;
+        check_range("reward.force_penalty", self.reward.force_penalty, 0.0, 100.0)?;
+        self.start_pose.validate("start_pose")
+    }
+}
+
+/// Perception noise of the Peg-in-Hole action (paper §3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleNoise {
+    /// The noise model.
+    pub model: NoiseModel,
+    /// Error of the perceived crate-hole frame. SRC: 3.5 mm and 3°.
+    pub hole: FrameNoise,
+    /// Error of the perceived bottle-in-gripper frame. SRC: 1 mm and 0.5°.
+    pub bottle: FrameNoise,
+    /// Which frame the hole's error perturbs: the hole frame itself (v0), or the crate's frame,
+    /// which carries the hole (see [`HoleErrorFrame`]).
+    pub hole_error_frame: HoleErrorFrame,
+}
+
+/// The frame whose perceived pose the hole's [`FrameNoise`] perturbs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HoleErrorFrame {
+    /// The hole frame: a rotation error turns the hole about its own centre and moves it nowhere
+    /// (v0).
+    #[default]
+    Hole,
+    /// The crate's frame (the centre of its underside): the marker the robot tracks is on the
+    /// crate, and the hole is found from it, so a rotation error also moves the hole by the lever
+    /// from the crate's origin to the hole (0.13 m for the default crate and cell: 0.8° moves
+    /// the hole by 1.8 mm).
+    Crate,
+}
+
+impl Default for PegInHoleNoise {
+    fn default() -> Self {
+        Self {
+            model: NoiseModel::Paper,
+            hole: FrameNoise {
+                position_sigma_m: 0.0035,
+                rotation_sigma_deg: 3.0,
+                fixed_error: [0.0; 6],
+            },
+            bottle: FrameNoise {
+                position_sigma_m: 0.001,
+                rotation_sigma_deg: 0.5,
+                fixed_error: [0.0; 6],
+            },
+            hole_error_frame: HoleErrorFrame::Hole,
+        }
+    }
+}
+
+impl PegInHoleNoise {
+    /// No perception error at all.
+    pub fn none() -> Self {
+        Self {
+            model: NoiseModel::None,
+            ..Self::default()
+        }
+    }
+}
+
+/// Geometry and timing of the four phases.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleMotion {
+    /// Height of the bottom centre above the hole plane in the initial position. SRC: 0.05 m.
+    pub approach_height_m: f64,
+    /// Length of the second linear motion (phase 4), straight down from where the rotation ended.
+    /// EST: the paper gives no length; a fixed stroke means a bottle that starts its descent too
+    /// high does not get into the hole before the robot lets go, which bounds Xpih from above as in
+    /// the paper's success map.
+    pub insertion_stroke_m: f64,
+    /// Average linear speed of the motions. EST: a careful robot arm.
+    /// Accepted: [`MIN_SPEED_M_PER_S`](crate::trajectory::MIN_SPEED_M_PER_S), 5 m/s.
+    pub speed_m_per_s: f64,
+    /// Average angular speed of the rotation. EST.
+    /// Accepted: [`MIN_ANGULAR_SPEED_DEG_PER_S`](crate::trajectory::MIN_ANGULAR_SPEED_DEG_PER_S), 1000 °/s.
+    pub angular_speed_deg_per_s: f64,
+    /// Shortest phase duration.
+    pub min_phase_s: f64,
+    /// Hold after phase 4 before the evaluation, so the bottle and crate come to rest (only with
+    /// `success.moment = "after_settle"`).
+    pub settle_s: f64,
+    /// A protective stop: the arm halts, and the action fails, as soon as the bottle-crate contact
+    /// force exceeds this (one reading of the paper's "the maximum allowed force is limited to
+    /// 150N", §3.4; the other is a cap on the recorded force, `reward.force_cap_n`). Off when
+    /// absent (v0).
+    pub protective_stop_n: Option<f64>,
+    /// The release (only with the `fork` grasp): after the second linear motion the fingers open,
+    /// the gripper turns its prongs' tips down by this angle about the TCP and draws back along
+    /// its x until the neck has left the slot, and the bottle drops into the cell ("a simple tilt
+    /// of the gripper would cause the bottle to slide from in-between the fingers into the hole",
+    /// §3.2); then the hold of `settle_s` and the evaluation, with the cell's floor as the depth's
+    /// upper bound. Neither the drop's contact force nor the protective stop counts after the
+    /// fingers open. Off when absent (the robot keeps the bottle in the fingers).
+    pub release_tilt_deg: Option<f64>,
+}
+
+impl Default for PegInHoleMotion {
+    fn default() -> Self {
+        Self {
+            approach_height_m: 0.05,
+            insertion_stroke_m: 0.025,
+            speed_m_per_s: 0.1,
+            angular_speed_deg_per_s: 60.0,
+            min_phase_s: 0.05,
+            settle_s: 0.1,
+            protective_stop_n: None,
+            release_tilt_deg: None,
+        }
+    }
+}
+
+/// The success thresholds, bounded on both sides.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleSuccess {
+    /// Least depth of the bottom centre below the hole plane: deep enough that releasing the
+    /// bottle drops it in. EST: 15 mm, three times the heel radius: the cylindrical body, not only
+    /// its rounded heel, is inside the cell.
+    pub min_depth_m: f64,
+    /// Greatest depth: 65 mm, 10 mm beyond the deepest planned end (the 25 mm stroke from
+    /// Xpih = −30 mm: 55 mm); a bottle deeper than that slipped through the grasp.
+    pub max_depth_m: f64,
+    /// Largest distance of the bottom centre from the hole axis (twice the 2.5 mm clearance: a
+    /// bottle beyond it is not in this cell).
+    pub max_lateral_m: f64,
+    /// Largest angle between the bottle's and the hole's axes. The default, 8°, is just above what
+    /// the cell's walls let a bottle at the default depth lean (≈ 7°): a bottle really in the cell
+    /// passes however it leans against a wall, one caught on an edge fails on depth.
+    pub max_tilt_deg: f64,
+    /// When the bottle is judged.
+    pub moment: EvaluationMoment,
+}
+
+/// When a Peg-in-Hole action is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EvaluationMoment {
+    /// After a hold of `motion.settle_s` at the end of the path, so bottle and crate come to rest
+    /// (v0).
+    #[default]
+    AfterSettle,
+    /// At the end of the second linear motion, the bottle still in the fingers: "After the second
+    /// linear motion, the PiH action is evaluated" (§3.2).
+    EndOfInsertion,
+}
+
+impl Default for PegInHoleSuccess {
+    fn default() -> Self {
+        Self {
+            min_depth_m: 0.015,
+            max_depth_m: 0.065,
+            max_lateral_m: 0.005,
+            max_tilt_deg: 8.0,
+            moment: EvaluationMoment::AfterSettle,
+        }
+    }
+}
+
+/// Reward shaping.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PegInHoleReward {
+    /// The cap on the recorded contact force. SRC: 150 N (paper §3.4).
+    pub force_cap_n: f64,
+    /// Weight of the force penalty: reward = success - force_penalty * min(F, cap) / cap.
+    pub force_penalty: f64,
+}
+
+impl Default for PegInHoleReward {
+    fn default() -> Self {
+        Self {
+            force_cap_n: 150.0,
+            force_penalty: 0.0,
+        }
+    }
+}

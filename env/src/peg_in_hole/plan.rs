@@ -1,0 +1,65 @@
+//! The Peg-in-Hole path (paper §3.2, Fig. 6): the bottle's planned motion in the perceived hole
+//! frame, from the approach through the two linear motions and the circular one, then the
+//! release or the hold the preset asks for.
+
+use crate::math::{Iso, Vec3};
+use crate::scene_config::ForkConfig;
+use crate::trajectory::{Path, Pivot};
+
+use super::{EvaluationMoment, PegInHoleMotion};
+
+/// A planned action.
+pub(super) struct Plan {
+    /// The bottle's path in the perceived hole frame.
+    pub path: Path,
+    /// When the insertion ends (and a release begins).
+    pub release_at: f64,
+}
+
+/// The path of the action `[x, phi]` for a bottle held at `perceived_bottle` in the TCP frame.
+pub(super) fn plan(
+    m: &PegInHoleMotion,
+    moment: EvaluationMoment,
+    fork: &ForkConfig,
+    x: f64,
+    phi: f64,
+    perceived_bottle: &Iso,
+) -> Plan {
+    let bottle_to_tcp = perceived_bottle.inverse();
+    let bottle_at = |z: f64, tilt: f64| Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
+    let (v, w, t_min) = (m.speed_m_per_s, m.angular_speed_deg_per_s.to_radians(), m.min_phase_s);
+    // The bottle's planned path in the perceived hole frame.
+    let insertion = Path::starting_at(bottle_at(m.approach_height_m, phi))
+        .move_at(bottle_at(x, phi), v, w, t_min)
+        .move_at(bottle_at(x, 0.0), v, w, t_min)
+        .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min);
+    let release_at = insertion.clone().build().duration_s();
+    let path = match (m.release_tilt_deg, moment) {
+        (Some(tilt), _) => {
+            // The fingers open and the gripper turns its prongs' tips down about the TCP, so
+            // that the bead slides off them (§3.2: "a simple tilt of the gripper").
+            let tcp = insertion.current() * bottle_to_tcp;
+            let tilted = insertion.pivot_at(
+                Pivot {
+                    point: tcp.translation.vector,
+                    axis: tcp.rotation * Vec3::y(),
+                    angle_rad: -tilt.to_radians(),
+                    lift: Vec3::zeros(),
+                },
+                v,
+                w,
+                t_min,
+            );
+            // Then it draws back along its own x until the neck has left the slot through
+            // its open side: the bottle's body in the cell keeps it from sliding out itself.
+            let back = Iso::translation(fork.prong_length_m + fork.gap_m, 0.0, 0.0);
+            let tcp_end = tilted.current() * bottle_to_tcp;
+            let retreat = tcp_end * back * perceived_bottle;
+            tilted.move_at(retreat, v, w, t_min).hold(m.settle_s)
+        }
+        (None, EvaluationMoment::AfterSettle) => insertion.hold(m.settle_s),
+        (None, EvaluationMoment::EndOfInsertion) => insertion,
+    }
+    .build();
+    Plan { path, release_at }
+}

@@ -1,0 +1,385 @@
+//! The Pick-Up environment (paper §3.2, Figs. 3-4, 7a): lift a standing bottle by its neck.
+//!
+//! ## Description
+//!
+//! A deposit bottle stands on the table. The gripper is a rigid neck fork (see
+//! [`ForkConfig`](crate::scene_config::ForkConfig) for why): a palm with two prongs whose slot is
+//! wider than the neck and narrower than the crown bead. One step executes the whole action,
+//! planned from the **perceived** bottle pose and executed by a gripper whose true TCP is off by
+//! its own perception error:
+//!
+//! 1. *Initial position*: the TCP 0.05 m horizontally from the neck axis, Hpu above the neck
+//!    plane (a horizontal plane `neck_plane_height_m` above the bottle's bottom). The transfer there
+//!    is collision-free and not simulated.
+//! 2. *First linear motion*: by Xpu along the TCP's x axis (Xpu ≤ 0 moves towards the bottle),
+//!    which puts the neck between the prongs.
+//! 3. *Circular motion*: up by 0.2 m while pitching to Φpu about the horizontal axis through the
+//!    perceived neck axis at the TCP's height (perpendicular to the approach): the palm moves on a
+//!    circle around the neck.
+//! 4. *Second linear motion*: up by another 0.1 m keeping Φpu. A tilted-back fork lets the bottle
+//!    slide towards the palm under its weight; then a 0.2 s hold and the evaluation.
+//!
+//! ## Frames and signs
+//!
+//! | frame | origin | axes |
+//! |---|---|---|
+//! | bottle | centre of the bottom | z up its axis |
+//! | gripper TCP (Fig. 7a) | back of the fork's slot, midway between the prongs, at mid-thickness | x horizontal from the bottle towards the gripper (the prongs point along −x), z up, y = z × x |
+//!
+//! ```text
+//!   top view                                  side view
+//!          y                                     z
+//!          ^      prong                          ^    Φpu > 0: tips down (towards the bottle)
+//!   _______|________                             |    Φpu < 0: tips up (the bottle slides back)
+//!  |palm|__|________|  <- slot   ( neck )       _|___
+//!  |    |  o-------------> -x  (towards bottle) |_o__|==== prongs   <- Hpu above the neck plane
+//!  |____|__ ________                             |
+//!         |________|                        ---------- neck plane
+//!    TCP o = back of the slot; Xpu moves it along x (≤ 0: towards the bottle)
+//! ```
+//!
+//! ## Action space
+//!
+//! | index | name | unit | min | max |
+//! |---|---|---|---|---|
+//! | 0 | `h_pu_m` (Hpu) | m | -0.02 | 0.02 |
+//! | 1 | `x_pu_m` (Xpu) | m | -0.06 | 0 |
+//! | 2 | `phi_pu_rad` (Φpu) | rad | -π/4 | π/4 |
+//!
+//! The bounds are the paper's (§3.3) and can be widened in [`PickUpConfig::action_bounds`].
+//!
+//! ## Observation space
+//!
+//! The perceived bottle pose in the gripper's TCP frame at the start of the episode: `[x, y, z]` in
+//! m then a rotation vector in rad. The start pose varies per episode (`start_pose`).
+//!
+//! ## Reward
+//!
+//! `1` when the bottle is in the gripper at the end, else `0`; with `reward.use_grasp_score`, the
+//! grasp score G instead.
+//!
+//! ## Outcome
+//!
+//! - success: at the end the bottle's lowest point is at least `min_lift_m` above the table
+//!   (nothing but the fork can hold it there);
+//! - grasp score G ∈ [0, 1]: 0 for a failure; otherwise
+//!   `G = max(0, 1 − d / prong_length) · max(0, 1 − θ / 45°)`, where d is the horizontal distance, in
+//!   the TCP frame, between the bottle's axis at the TCP's height and the ideal axis (a neck
+//!   resting against the palm, at x = −gap/2, y = 0), and θ the angle between the bottle's axis and
+//!   the TCP's z axis;
+//! - failure cause, the first that applies: `diverged`; `slipped` (the bottle was lifted at some
+//!   point but is not held at the end); `tipped` (it ends tilted more than `tipped_tilt_deg`);
+//!   `pushed_away` (it ends standing, moved more than `pushed_distance_m`); `missed`.
+//!
+//! ## Version history
+//!
+//! * v1: presets (`paper` default, see [`crate::preset`]).
+//! * v0: the original scene, reachable as preset `"v0"`.
+
+mod config;
+mod outcome;
+mod plan;
+mod settling;
+mod world;
+
+pub use config::*;
+pub use outcome::*;
+
+use std::sync::Arc;
+
+use rapier3d::prelude::*;
+
+use crate::env_api::{Env, Step};
+use crate::episode::Episode;
+use crate::episode::Observed;
+use crate::error::{EnvError, Result};
+use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
+use crate::rng::{EpisodeSeeds, episode_rng};
+use crate::scene::SceneAssets;
+use crate::sim_world::SimWorld;
+use crate::spaces::BoxSpace;
+use settling::Settling;
+
+use plan::{approach_frame, plan};
+use world::{Handles, build_template, clearance};
+struct DrawnEpisode {
+    perception: PickUpPerception,
+    perceived_bottle: Iso,
+    gripper_error: Iso,
+    observation: Vec<f64>,
+}
+
+/// The Pick-Up parameter environment: one step executes one whole pick-up.
+pub struct PickUp {
+    config: PickUpConfig,
+    assets: Arc<SceneAssets>,
+    template: SimWorld,
+    handles: Handles,
+    settling: Settling,
+    bottle_rest: Iso,
+    pipeline: PhysicsPipeline,
+    action_space: BoxSpace,
+    observation_space: BoxSpace,
+    seeds: EpisodeSeeds,
+    episode: Option<DrawnEpisode>,
+}
+
+impl PickUp {
+    /// Builds the environment: validates `config`, builds the hulls and a template world with the
+    /// bottle settled on the table.
+    pub fn new(config: PickUpConfig) -> Result<Self> {
+        config.validate()?;
+        let assets = SceneAssets::build(config.scene.clone())?;
+        let (template, handles) = build_template(&assets);
+        let bottle_rest = from_pose(template.bodies[handles.bottle].position());
+        let rest_com_z = template.bodies[handles.bottle].center_of_mass().z;
+        let settling = Settling::new(&assets, &config.outcome, &bottle_rest, rest_com_z);
+        let b = &config.action_bounds;
+        let pi = std::f64::consts::PI;
+        Ok(Self {
+            action_space: BoxSpace {
+                names: vec!["h_pu_m", "x_pu_m", "phi_pu_rad"],
+                low: vec![b.h_pu_m[0], b.x_pu_m[0], b.phi_pu_deg[0].to_radians()],
+                high: vec![b.h_pu_m[1], b.x_pu_m[1], b.phi_pu_deg[1].to_radians()],
+            },
+            observation_space: BoxSpace {
+                names: vec![
+                    "bottle_x_m",
+                    "bottle_y_m",
+                    "bottle_z_m",
+                    "bottle_rx_rad",
+                    "bottle_ry_rad",
+                    "bottle_rz_rad",
+                ],
+                low: vec![-1.0, -1.0, -1.0, -pi, -pi, -pi],
+                high: vec![1.0, 1.0, 1.0, pi, pi, pi],
+            },
+            config,
+            assets,
+            template,
+            handles,
+            settling,
+            bottle_rest,
+            pipeline: PhysicsPipeline::new(),
+            seeds: EpisodeSeeds::default(),
+            episode: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PickUpConfig {
+        &self.config
+    }
+
+    /// The scene's geometry.
+    pub fn assets(&self) -> &SceneAssets {
+        &self.assets
+    }
+
+    /// The true bottle frame in the world (standing at rest on the table).
+    pub fn true_bottle(&self) -> Iso {
+        self.bottle_rest
+    }
+
+    /// Runs the action `[h_pu_m, x_pu_m, phi_pu_rad]` with a given perceived bottle pose (world)
+    /// and gripper error (the true TCP in the commanded TCP's frame), outside the reset/step
+    /// cycle. Pass `trace` to record every step; an episode with a trace always runs its whole
+    /// path.
+    ///
+    /// With `early_stop` the simulation ends once the failure is settled (the rules are in
+    /// `settling.rs`): the fork stays clear of everything the bottle can reach for the rest of the
+    /// path, and the bottle's energy is too low to change the verdict. The verdict and the grasp
+    /// score are those of the whole path; the reported lift, tilt and displacement are the ones
+    /// at the stop, and `steps` counts the steps simulated.
+    pub fn simulate(
+        &mut self,
+        action: &[f64],
+        perceived_bottle: &Iso,
+        gripper_error: &Iso,
+        trace: Option<&mut Vec<PickUpTraceSample>>,
+    ) -> Result<PickUpOutcome> {
+        self.action_space.check(action)?;
+        Ok(self.execute(action, perceived_bottle, gripper_error, trace))
+    }
+
+    fn execute(
+        &mut self,
+        action: &[f64],
+        perceived_bottle: &Iso,
+        gripper_error: &Iso,
+        mut trace: Option<&mut Vec<PickUpTraceSample>>,
+    ) -> PickUpOutcome {
+        let h = self.handles;
+        let dt = self.assets.config.physics.dt_s;
+        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
+        let path = plan(&self.config.motion, action, perceived_bottle);
+        let gripper_at = |t: f64| path.pose_at(t) * gripper_error;
+
+        let mut world = self.template.clone();
+        world.place_kinematic(h.gripper, &gripper_at(0.0));
+        let steps = (path.duration_s() / dt).ceil() as u32;
+        let mut max_lift = 0.0f64;
+        let assets = Arc::clone(&self.assets);
+        let rest_z = self.bottle_rest.translation.z;
+        let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
+        let early_stop = self.config.early_stop && trace.is_none();
+        let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
+        let mut episode = Episode::new(
+            world,
+            std::mem::take(&mut self.pipeline),
+            h.gripper,
+            &[h.bottle],
+            max_speed,
+        );
+        let run = episode.drive(steps, gripper_at, |w, k, t| {
+            let rb = &w.bodies[h.bottle];
+            let bottle = from_pose(rb.position());
+            max_lift = max_lift.max(clearance(&bottle));
+            if let Some(tr) = trace.as_deref_mut() {
+                tr.push(PickUpTraceSample {
+                    t_s: t,
+                    bottle,
+                    gripper: from_pose(w.bodies[h.gripper].position()),
+                });
+            }
+            if early_stop && settling.settled(rb, &bottle, max_lift, k, &gripper_at, dt) {
+                Observed::Decided
+            } else {
+                Observed::Continue
+            }
+        });
+        let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps);
+        self.pipeline = episode.into_parts().1;
+        outcome
+    }
+
+    fn evaluate(&self, world: &SimWorld, max_lift: f64, diverged: bool, steps: u32) -> PickUpOutcome {
+        let h = self.handles;
+        let o = &self.config.outcome;
+        let bottle = from_pose(world.bodies[h.bottle].position());
+        let gripper = from_pose(world.bodies[h.gripper].position());
+        let finite = bottle.translation.vector.iter().all(|c| c.is_finite());
+        let lift = clearance(&self.assets.config.bottle, self.bottle_rest.translation.z, &bottle);
+        let tilt = tilt_between(&Iso::identity(), &bottle);
+        let displacement = (bottle.translation.vector.xy() - self.bottle_rest.translation.vector.xy()).norm();
+        let diverged = diverged || !finite;
+        let success = !diverged && lift >= o.min_lift_m;
+        let failure = if diverged {
+            FailureCause::Diverged
+        } else if success {
+            FailureCause::None
+        } else if max_lift > o.lifted_threshold_m {
+            FailureCause::Slipped
+        } else if tilt > o.tipped_tilt_deg.to_radians() {
+            FailureCause::Tipped
+        } else if displacement > o.pushed_distance_m {
+            FailureCause::PushedAway
+        } else {
+            FailureCause::Missed
+        };
+        let grasp_score = if success {
+            self.grasp_score(&gripper, &bottle)
+        } else {
+            0.0
+        };
+        let nan_if = |x: f64| if diverged { f64::NAN } else { x };
+        PickUpOutcome {
+            success,
+            grasp_score,
+            failure,
+            diverged,
+            bottle_lift_m: nan_if(lift),
+            max_lift_m: nan_if(max_lift),
+            bottle_tilt_rad: nan_if(tilt),
+            bottle_displacement_m: nan_if(displacement),
+            steps,
+        }
+    }
+
+    /// `G = max(0, 1 − d / prong_length) · max(0, 1 − θ / 45°)` (module docs).
+    fn grasp_score(&self, gripper: &Iso, bottle: &Iso) -> f64 {
+        let fork = &self.assets.config.fork;
+        let rel = gripper.inverse() * bottle;
+        let origin = rel.translation.vector;
+        let axis = rel.rotation * Vec3::z();
+        if axis.z < 1e-3 {
+            return 0.0;
+        }
+        let at_tcp_height = origin - axis * (origin.z / axis.z);
+        let d = ((at_tcp_height.x + fork.gap_m / 2.0).powi(2) + at_tcp_height.y.powi(2)).sqrt();
+        let theta = axis.z.clamp(-1.0, 1.0).acos();
+        let pos = (1.0 - d / fork.prong_length_m).max(0.0);
+        let rot = (1.0 - theta / std::f64::consts::FRAC_PI_4).max(0.0);
+        pos * rot
+    }
+
+    fn draw_episode(&self, seed: u64) -> DrawnEpisode {
+        let mut rng = episode_rng(seed);
+        let n = &self.config.noise;
+        let true_bottle = self.true_bottle();
+        let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
+        let gripper_error = n.gripper.sample(n.model, &mut rng);
+        let nominal_start = approach_frame(&self.config.motion, &true_bottle) * Iso::translation(0.1, 0.0, 0.0);
+        let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
+        let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_bottle))
+            .to_array()
+            .to_vec();
+        DrawnEpisode {
+            perception: PickUpPerception {
+                seed,
+                true_bottle: PoseRecord::from(&true_bottle),
+                perceived_bottle: PoseRecord::from(&perceived_bottle),
+                gripper_error: PoseRecord::from(&gripper_error),
+                gripper_start: PoseRecord::from(&gripper_start),
+            },
+            perceived_bottle,
+            gripper_error,
+            observation,
+        }
+    }
+}
+
+impl Env for PickUp {
+    type ResetInfo = PickUpPerception;
+    type StepInfo = PickUpInfo;
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, PickUpPerception)> {
+        let episode_seed = self.seeds.next(seed);
+        let ep = self.draw_episode(episode_seed);
+        let out = (ep.observation.clone(), ep.perception.clone());
+        self.episode = Some(ep);
+        Ok(out)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step<PickUpInfo>> {
+        self.action_space.check(action)?;
+        let ep = self.episode.take().ok_or(EnvError::ResetNeeded)?;
+        let outcome = self.execute(action, &ep.perceived_bottle, &ep.gripper_error, None);
+        let reward = if outcome.diverged {
+            0.0
+        } else if self.config.reward.use_grasp_score {
+            outcome.grasp_score
+        } else {
+            f64::from(u8::from(outcome.success))
+        };
+        Ok(Step {
+            observation: ep.observation,
+            reward,
+            terminated: !outcome.diverged,
+            truncated: outcome.diverged,
+            info: PickUpInfo {
+                action: [action[0], action[1], action[2]],
+                perception: ep.perception,
+                outcome,
+            },
+        })
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+}

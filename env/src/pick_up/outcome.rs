@@ -1,0 +1,98 @@
+//! What one Pick-Up episode reports: the failure cause, the perception, the physical outcome,
+//! the info and the trace.
+
+use serde::{Deserialize, Serialize};
+
+use crate::math::{Iso, PoseRecord};
+
+/// Why a Pick-Up failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureCause {
+    /// The bottle is in the gripper.
+    None,
+    /// The gripper never caught the bottle, which is still standing where it was.
+    Missed,
+    /// The bottle fell over.
+    Tipped,
+    /// The bottle was pushed across the table.
+    PushedAway,
+    /// The bottle was lifted but slipped through the fingers.
+    Slipped,
+    /// The physics diverged.
+    Diverged,
+}
+
+impl FailureCause {
+    /// The snake_case name used in JSON and Python.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Missed => "missed",
+            Self::Tipped => "tipped",
+            Self::PushedAway => "pushed_away",
+            Self::Slipped => "slipped",
+            Self::Diverged => "diverged",
+        }
+    }
+}
+
+/// What the robot perceived, and the truth, for one episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PickUpPerception {
+    /// Seed the episode's draws came from.
+    pub seed: u64,
+    /// The true bottle frame in the world.
+    pub true_bottle: PoseRecord,
+    /// The perceived bottle frame in the world.
+    pub perceived_bottle: PoseRecord,
+    /// The true TCP in the commanded TCP's frame (the gripper's own error).
+    pub gripper_error: PoseRecord,
+    /// The gripper's (commanded) start pose in the world.
+    pub gripper_start: PoseRecord,
+}
+
+/// The physical result of one executed action.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PickUpOutcome {
+    /// The bottle is in the gripper at the end.
+    pub success: bool,
+    /// Quality of the grasp in [0, 1] (0 for a failure; see the module docs).
+    pub grasp_score: f64,
+    /// Why it failed (`None` for a success).
+    pub failure: FailureCause,
+    /// The physics diverged; the episode was cut short.
+    pub diverged: bool,
+    /// Height of the bottle's lowest point above the table at the end.
+    pub bottle_lift_m: f64,
+    /// Largest height of the bottle's lowest point above the table during the episode.
+    pub max_lift_m: f64,
+    /// Angle between the bottle's axis and the vertical at the end.
+    pub bottle_tilt_rad: f64,
+    /// Horizontal distance the bottle moved.
+    pub bottle_displacement_m: f64,
+    /// Physics steps simulated (fewer than the path's when the episode was decided early).
+    pub steps: u32,
+}
+
+/// Everything [`PickUp::step`](crate::Env::step) reports besides observation and reward.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PickUpInfo {
+    /// The executed action `[h_pu_m, x_pu_m, phi_pu_rad]`.
+    pub action: [f64; 3],
+    /// Perceived and true poses.
+    pub perception: PickUpPerception,
+    /// The physical outcome.
+    pub outcome: PickUpOutcome,
+}
+
+/// A recorded sample of an episode, for plots and physics tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PickUpTraceSample {
+    /// Time at the end of the step.
+    pub t_s: f64,
+    /// Bottle frame in the world.
+    pub bottle: Iso,
+    /// True TCP in the world.
+    pub gripper: Iso,
+}
