@@ -25,6 +25,7 @@ pub mod error;
 pub mod lathe_hull;
 pub mod math;
 pub mod noise;
+pub mod param_env;
 pub mod peg_in_hole;
 pub mod pick_up;
 pub mod preset;

@@ -78,10 +78,10 @@ fn the_held_bottle_sags_the_hand_by_its_weight_over_the_stiffness() {
     let mut env = PegInHole::new(cfg).unwrap();
     env.reset(Some(0)).unwrap();
     // The bottle's rest pose in the flange's frame includes the hand's sag; the rigid arm's does not.
-    let soft = env.nominal_bottle_in_gripper();
+    let soft = env.task().nominal_bottle_in_gripper();
     let mut rigid_cfg = PegInHoleConfig::preset(Preset::Robot);
     rigid_cfg.scene.compliance.model = ArmModel::Rigid;
-    let rigid = PegInHole::new(rigid_cfg).unwrap().nominal_bottle_in_gripper();
+    let rigid = PegInHole::new(rigid_cfg).unwrap().task().nominal_bottle_in_gripper();
     let sag = rigid.translation.z - soft.translation.z;
     let hooke = mass * 9.81 / k;
     assert!(

@@ -62,7 +62,7 @@ fn the_hanging_bottle_is_carried_by_the_fork() {
     cfg.scene.fork.friction = 0.0;
     cfg.scene.grasp.squeeze.force_n = 0.0;
     let env = PegInHole::new(cfg.clone()).unwrap();
-    let rest = env.nominal_bottle_in_gripper();
+    let rest = env.task().nominal_bottle_in_gripper();
     // Hanging on the bead: the neck's axis plumb within 1°, the bead just above the prongs.
     assert!(tilt_between(&Iso::identity(), &rest) < 1f64.to_radians(), "{rest:?}");
     let bead_above_prongs =
@@ -98,7 +98,7 @@ fn the_hanging_bottle_is_carried_by_the_fork() {
 fn tilt_after_hanging(squeeze_n: f64, pitch_deg: f64, seconds: f64) -> f64 {
     let mut cfg = paper();
     cfg.scene.grasp.squeeze.force_n = squeeze_n;
-    let rest = PegInHole::new(cfg.clone()).unwrap().nominal_bottle_in_gripper();
+    let rest = PegInHole::new(cfg.clone()).unwrap().task().nominal_bottle_in_gripper();
     let assets = SceneAssets::build(cfg.scene.clone()).unwrap();
     let mut world = SimWorld::new(&cfg.scene.physics);
     let fork_pose = Iso::new(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, pitch_deg.to_radians(), 0.0));
@@ -148,7 +148,7 @@ fn the_fork_alone_cannot_carry_a_tilt_and_the_squeeze_holds_it_by_friction() {
     // squeeze alone would let it).
     let cfg = paper();
     let (b, mu) = (&cfg.scene.bottle, cfg.scene.materials.pad_friction);
-    let rest = PegInHole::new(cfg.clone()).unwrap().nominal_bottle_in_gripper();
+    let rest = PegInHole::new(cfg.clone()).unwrap().task().nominal_bottle_in_gripper();
     let lever = -rest.translation.z - b.com_height_m;
     let need = b.mass_kg * cfg.scene.physics.gravity_m_per_s2 * lever * 45f64.to_radians().sin();
     let least_n = need / (mu * cfg.scene.grasp.squeeze.pad_height_m / 2.0);
@@ -166,9 +166,12 @@ fn the_fork_alone_cannot_carry_a_tilt_and_the_squeeze_holds_it_by_friction() {
 #[test]
 fn an_aligned_insertion_without_noise_meets_almost_no_force() {
     let mut env = PegInHole::new(paper()).unwrap();
-    let (hole, b) = (env.true_hole(), env.nominal_bottle_in_gripper());
+    let (hole, b) = (env.task().true_hole(), env.task().nominal_bottle_in_gripper());
     for phi in [0.0f64, 5.0] {
-        let o = env.simulate(&[0.0035, phi.to_radians()], &hole, &b, None).unwrap();
+        let o = env
+            .task_mut()
+            .simulate(&[0.0035, phi.to_radians()], &hole, &b, None)
+            .unwrap();
         assert!(o.success && !o.stopped, "{o:?}");
         assert!(o.max_force_n < 3.0, "{phi}°: {} N", o.max_force_n);
     }
@@ -179,8 +182,11 @@ fn tilting_the_gripper_releases_the_inserted_bottle_into_the_cell() {
     let cfg = robot();
     let divider = cfg.scene.deposit_crate.divider_height_m;
     let mut env = PegInHole::new(cfg).unwrap();
-    let (hole, b) = (env.true_hole(), env.nominal_bottle_in_gripper());
-    let o = env.simulate(&[0.0035, 5f64.to_radians()], &hole, &b, None).unwrap();
+    let (hole, b) = (env.task().true_hole(), env.task().nominal_bottle_in_gripper());
+    let o = env
+        .task_mut()
+        .simulate(&[0.0035, 5f64.to_radians()], &hole, &b, None)
+        .unwrap();
     assert!(o.success, "{o:?}");
     // Standing on the cell's floor (the dividers' height below the hole plane), upright.
     assert!(
@@ -193,7 +199,10 @@ fn tilting_the_gripper_releases_the_inserted_bottle_into_the_cell() {
     let mut held = robot();
     held.motion.release_tilt_deg = None;
     let mut env = PegInHole::new(held).unwrap();
-    let o = env.simulate(&[0.0035, 5f64.to_radians()], &hole, &b, None).unwrap();
+    let o = env
+        .task_mut()
+        .simulate(&[0.0035, 5f64.to_radians()], &hole, &b, None)
+        .unwrap();
     assert!(o.bottle_depth_m < 0.03, "depth {} m", o.bottle_depth_m);
 }
 

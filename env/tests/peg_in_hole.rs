@@ -14,9 +14,9 @@ fn noiseless() -> PegInHole {
 
 /// Runs the action with the perceived hole offset by `dx` along the hole's x axis.
 fn with_lateral_error(env: &mut PegInHole, action: [f64; 2], dx: f64) -> bottlegym_env::PegInHoleOutcome {
-    let perceived = env.true_hole() * Iso::translation(dx, 0.0, 0.0);
-    let bottle = env.nominal_bottle_in_gripper();
-    env.simulate(&action, &perceived, &bottle, None).unwrap()
+    let perceived = env.task().true_hole() * Iso::translation(dx, 0.0, 0.0);
+    let bottle = env.task().nominal_bottle_in_gripper();
+    env.task_mut().simulate(&action, &perceived, &bottle, None).unwrap()
 }
 
 #[test]
@@ -70,10 +70,12 @@ fn the_peak_force_grows_with_the_lateral_error() {
 #[test]
 fn the_crate_rests_until_the_bottle_touches_it() {
     let mut env = noiseless();
-    let hole = env.true_hole();
-    let bottle = env.nominal_bottle_in_gripper();
+    let hole = env.task().true_hole();
+    let bottle = env.task().nominal_bottle_in_gripper();
     let mut trace: Vec<TraceSample> = Vec::new();
-    env.simulate(&[0.0, 0.0], &hole, &bottle, Some(&mut trace)).unwrap();
+    env.task_mut()
+        .simulate(&[0.0, 0.0], &hole, &bottle, Some(&mut trace))
+        .unwrap();
     let first = trace[0].crate_pose;
     for s in &trace {
         let drift = (s.crate_pose.translation.vector - first.translation.vector).norm();

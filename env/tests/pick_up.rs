@@ -16,8 +16,9 @@ fn noiseless() -> PickUp {
 }
 
 fn run(env: &mut PickUp, h: f64, x: f64, phi_deg: f64) -> PickUpOutcome {
-    let bottle = env.true_bottle();
-    env.simulate(&[h, x, phi_deg.to_radians()], &bottle, &Iso::identity(), None)
+    let bottle = env.task().true_bottle();
+    env.task_mut()
+        .simulate(&[h, x, phi_deg.to_radians()], &bottle, &Iso::identity(), None)
         .unwrap()
 }
 
@@ -84,7 +85,7 @@ fn a_large_overshoot_pushes_the_bottle() {
 #[test]
 fn the_bottle_rests_on_the_table_before_the_gripper_arrives() {
     let mut env = noiseless();
-    let rest = env.true_bottle();
+    let rest = env.task().true_bottle();
     // Settling in the template moved it by far less than 0.1 mm from where it was put.
     assert!(
         rest.translation.vector.norm() < 1e-4,
@@ -92,7 +93,8 @@ fn the_bottle_rests_on_the_table_before_the_gripper_arrives() {
         rest.translation.vector
     );
     let mut trace: Vec<PickUpTraceSample> = Vec::new();
-    env.simulate(&[0.0025, 0.0, 0.0], &rest, &Iso::identity(), Some(&mut trace))
+    env.task_mut()
+        .simulate(&[0.0025, 0.0, 0.0], &rest, &Iso::identity(), Some(&mut trace))
         .unwrap();
     for s in &trace {
         let drift = (s.bottle.translation.vector - rest.translation.vector).norm();

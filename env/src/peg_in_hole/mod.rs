@@ -134,29 +134,28 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::env_api::{Env, Step};
 use crate::episode::Episode;
 use crate::episode::Observed;
-use crate::error::{EnvError, Result};
+use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
-use crate::rng::{EpisodeSeeds, episode_rng};
+use crate::rng::episode_rng;
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 
+use crate::param_env::{ParamEnv, ParamTask};
 use plan::{Plan, plan};
 use world::{Handles, build_template};
-struct DrawnEpisode {
-    perception: PegInHolePerception,
+/// The frames of a drawn episode that the execution plans from and runs in.
+pub struct PegInHoleDraw {
     true_hole: Iso,
     perceived_hole: Iso,
     true_bottle: Iso,
     perceived_bottle: Iso,
-    observation: Vec<f64>,
 }
 
 /// The Peg-in-Hole parameter environment: one step executes one whole insertion.
-pub struct PegInHole {
+pub struct PegInHoleTask {
     config: PegInHoleConfig,
     assets: Arc<SceneAssets>,
     template: SimWorld,
@@ -166,13 +165,11 @@ pub struct PegInHole {
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
-    seeds: EpisodeSeeds,
-    episode: Option<DrawnEpisode>,
 }
 
-impl PegInHole {
-    /// Builds the environment: validates `config`, builds the hulls and a template world with the
-    /// crate settled on the table.
+impl PegInHoleTask {
+    /// Builds the task: validates `config`, builds the hulls and a template world with the crate
+    /// settled on the table.
     pub fn new(config: PegInHoleConfig) -> Result<Self> {
         config.validate()?;
         let assets = SceneAssets::build(config.scene.clone())?;
@@ -217,14 +214,7 @@ impl PegInHole {
                     std::f64::consts::PI,
                 ],
             },
-            seeds: EpisodeSeeds::default(),
-            episode: None,
         })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &PegInHoleConfig {
-        &self.config
     }
 
     /// The scene's geometry.
@@ -258,8 +248,8 @@ impl PegInHole {
 
     /// Runs the action `[x_pih_m, phi_pih_rad]` with the given perceived frames, outside the
     /// reset/step cycle: a what-if tool for known perception errors. `perceived_hole` is in the
-    /// world, `perceived_bottle_in_gripper` in the TCP frame; the truth is [`PegInHole::true_hole`]
-    /// and [`PegInHole::nominal_bottle_in_gripper`]. Pass `trace` to record every step.
+    /// world, `perceived_bottle_in_gripper` in the TCP frame; the truth is [`PegInHoleTask::true_hole`]
+    /// and [`PegInHoleTask::nominal_bottle_in_gripper`]. Pass `trace` to record every step.
     pub fn simulate(
         &mut self,
         action: &[f64],
@@ -269,7 +259,7 @@ impl PegInHole {
     ) -> Result<PegInHoleOutcome> {
         self.action_space.check(action)?;
         let true_bottle = self.nominal_bottle_in_gripper();
-        Ok(self.execute(
+        Ok(self.run(
             action[0],
             action[1],
             perceived_hole,
@@ -279,7 +269,7 @@ impl PegInHole {
         ))
     }
 
-    fn execute(
+    fn run(
         &mut self,
         x: f64,
         phi: f64,
@@ -443,8 +433,31 @@ impl PegInHole {
             steps,
         }
     }
+}
 
-    fn draw_episode(&self, seed: u64) -> DrawnEpisode {
+/// The Peg-in-Hole parameter environment: one step executes one whole insertion.
+pub type PegInHole = ParamEnv<PegInHoleTask>;
+
+impl PegInHole {
+    /// Builds the environment: validates `config`, builds the hulls and a template world with the
+    /// crate settled on the table.
+    pub fn new(config: PegInHoleConfig) -> Result<Self> {
+        Ok(Self::with_task(PegInHoleTask::new(config)?))
+    }
+}
+
+impl ParamTask for PegInHoleTask {
+    type Config = PegInHoleConfig;
+    type Perception = PegInHolePerception;
+    type Draw = PegInHoleDraw;
+    type Outcome = PegInHoleOutcome;
+    type Info = PegInHoleInfo;
+
+    fn config(&self) -> &PegInHoleConfig {
+        &self.config
+    }
+
+    fn draw(&self, seed: u64) -> (Vec<f64>, PegInHolePerception, PegInHoleDraw) {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_hole = self.true_hole();
@@ -457,67 +470,51 @@ impl PegInHole {
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
             .to_array()
             .to_vec();
-        DrawnEpisode {
-            perception: PegInHolePerception {
-                seed,
-                true_hole: PoseRecord::from(&true_hole),
-                perceived_hole: PoseRecord::from(&perceived_hole),
-                true_bottle_in_gripper: PoseRecord::from(&true_bottle),
-                perceived_bottle_in_gripper: PoseRecord::from(&perceived_bottle),
-                gripper_start: PoseRecord::from(&gripper_start),
-            },
+        let perception = PegInHolePerception {
+            seed,
+            true_hole: PoseRecord::from(&true_hole),
+            perceived_hole: PoseRecord::from(&perceived_hole),
+            true_bottle_in_gripper: PoseRecord::from(&true_bottle),
+            perceived_bottle_in_gripper: PoseRecord::from(&perceived_bottle),
+            gripper_start: PoseRecord::from(&gripper_start),
+        };
+        let draw = PegInHoleDraw {
             true_hole,
             perceived_hole,
             true_bottle,
             perceived_bottle,
-            observation,
-        }
-    }
-}
-
-impl Env for PegInHole {
-    type ResetInfo = PegInHolePerception;
-    type StepInfo = PegInHoleInfo;
-
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, PegInHolePerception)> {
-        let episode_seed = self.seeds.next(seed);
-        let ep = self.draw_episode(episode_seed);
-        let out = (ep.observation.clone(), ep.perception.clone());
-        self.episode = Some(ep);
-        Ok(out)
+        };
+        (observation, perception, draw)
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step<PegInHoleInfo>> {
-        self.action_space.check(action)?;
-        let ep = self.episode.take().ok_or(EnvError::ResetNeeded)?;
+    fn execute(&mut self, action: &[f64], ep: &PegInHoleDraw) -> PegInHoleOutcome {
         debug_assert_eq!(ep.true_hole, self.true_hole());
-        let outcome = self.execute(
+        self.run(
             action[0],
             action[1],
             &ep.perceived_hole,
             &ep.perceived_bottle,
             &ep.true_bottle,
             None,
-        );
-        let r = &self.config.reward;
-        let reward = if outcome.diverged {
-            0.0
-        } else {
-            f64::from(u8::from(outcome.success)) - r.force_penalty * outcome.max_force_n / r.force_cap_n
-        };
-        Ok(Step {
-            observation: ep.observation,
-            reward,
-            terminated: !outcome.diverged,
-            truncated: outcome.diverged,
-            info: PegInHoleInfo {
-                action: [action[0], action[1]],
-                perception: ep.perception,
-                outcome,
-            },
-        })
+        )
     }
 
+    fn diverged(outcome: &PegInHoleOutcome) -> bool {
+        outcome.diverged
+    }
+
+    fn reward(&self, outcome: &PegInHoleOutcome) -> f64 {
+        let r = &self.config.reward;
+        f64::from(u8::from(outcome.success)) - r.force_penalty * outcome.max_force_n / r.force_cap_n
+    }
+
+    fn info(action: &[f64], perception: PegInHolePerception, outcome: PegInHoleOutcome) -> PegInHoleInfo {
+        PegInHoleInfo {
+            action: [action[0], action[1]],
+            perception,
+            outcome,
+        }
+    }
     fn action_space(&self) -> &BoxSpace {
         &self.action_space
     }

@@ -31,7 +31,7 @@ pub struct PickUpConfig {
     pub start_pose: StartPoseSpread,
     /// End an episode's simulation once its failure is settled (default `true`): the rest of the
     /// path keeps the fork clear of everything the bottle could reach, and the bottle has too
-    /// little energy left to change the verdict (see [`PickUp::simulate`](super::PickUp::simulate)). Most failures are
+    /// little energy left to change the verdict (see [`PickUpTask::simulate`](super::PickUpTask::simulate)). Most failures are
     /// settled early in the circular motion, which saves a sweep much of its cost; the outcome is
     /// the one the whole path gives (`outcome_check` compares both on thousands of episodes).
     /// `false` always simulates the whole path.

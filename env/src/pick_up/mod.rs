@@ -89,28 +89,27 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::env_api::{Env, Step};
 use crate::episode::Episode;
 use crate::episode::Observed;
-use crate::error::{EnvError, Result};
+use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
-use crate::rng::{EpisodeSeeds, episode_rng};
+use crate::rng::episode_rng;
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use settling::Settling;
 
+use crate::param_env::{ParamEnv, ParamTask};
 use plan::{approach_frame, plan};
 use world::{Handles, build_template, clearance};
-struct DrawnEpisode {
-    perception: PickUpPerception,
+/// The frames of a drawn episode that the execution plans from and runs in.
+pub struct PickUpDraw {
     perceived_bottle: Iso,
     gripper_error: Iso,
-    observation: Vec<f64>,
 }
 
 /// The Pick-Up parameter environment: one step executes one whole pick-up.
-pub struct PickUp {
+pub struct PickUpTask {
     config: PickUpConfig,
     assets: Arc<SceneAssets>,
     template: SimWorld,
@@ -120,13 +119,11 @@ pub struct PickUp {
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
-    seeds: EpisodeSeeds,
-    episode: Option<DrawnEpisode>,
 }
 
-impl PickUp {
-    /// Builds the environment: validates `config`, builds the hulls and a template world with the
-    /// bottle settled on the table.
+impl PickUpTask {
+    /// Builds the task: validates `config`, builds the hulls and a template world with the bottle
+    /// settled on the table.
     pub fn new(config: PickUpConfig) -> Result<Self> {
         config.validate()?;
         let assets = SceneAssets::build(config.scene.clone())?;
@@ -161,14 +158,7 @@ impl PickUp {
             settling,
             bottle_rest,
             pipeline: PhysicsPipeline::new(),
-            seeds: EpisodeSeeds::default(),
-            episode: None,
         })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &PickUpConfig {
-        &self.config
     }
 
     /// The scene's geometry.
@@ -199,10 +189,10 @@ impl PickUp {
         trace: Option<&mut Vec<PickUpTraceSample>>,
     ) -> Result<PickUpOutcome> {
         self.action_space.check(action)?;
-        Ok(self.execute(action, perceived_bottle, gripper_error, trace))
+        Ok(self.run(action, perceived_bottle, gripper_error, trace))
     }
 
-    fn execute(
+    fn run(
         &mut self,
         action: &[f64],
         perceived_bottle: &Iso,
@@ -312,8 +302,31 @@ impl PickUp {
         let rot = (1.0 - theta / std::f64::consts::FRAC_PI_4).max(0.0);
         pos * rot
     }
+}
 
-    fn draw_episode(&self, seed: u64) -> DrawnEpisode {
+/// The Pick-Up parameter environment: one step executes one whole pick-up.
+pub type PickUp = ParamEnv<PickUpTask>;
+
+impl PickUp {
+    /// Builds the environment: validates `config`, builds the hulls and a template world with the
+    /// bottle standing settled on the table.
+    pub fn new(config: PickUpConfig) -> Result<Self> {
+        Ok(Self::with_task(PickUpTask::new(config)?))
+    }
+}
+
+impl ParamTask for PickUpTask {
+    type Config = PickUpConfig;
+    type Perception = PickUpPerception;
+    type Draw = PickUpDraw;
+    type Outcome = PickUpOutcome;
+    type Info = PickUpInfo;
+
+    fn config(&self) -> &PickUpConfig {
+        &self.config
+    }
+
+    fn draw(&self, seed: u64) -> (Vec<f64>, PickUpPerception, PickUpDraw) {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_bottle = self.true_bottle();
@@ -324,57 +337,43 @@ impl PickUp {
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_bottle))
             .to_array()
             .to_vec();
-        DrawnEpisode {
-            perception: PickUpPerception {
-                seed,
-                true_bottle: PoseRecord::from(&true_bottle),
-                perceived_bottle: PoseRecord::from(&perceived_bottle),
-                gripper_error: PoseRecord::from(&gripper_error),
-                gripper_start: PoseRecord::from(&gripper_start),
-            },
+        let perception = PickUpPerception {
+            seed,
+            true_bottle: PoseRecord::from(&true_bottle),
+            perceived_bottle: PoseRecord::from(&perceived_bottle),
+            gripper_error: PoseRecord::from(&gripper_error),
+            gripper_start: PoseRecord::from(&gripper_start),
+        };
+        let draw = PickUpDraw {
             perceived_bottle,
             gripper_error,
-            observation,
-        }
-    }
-}
-
-impl Env for PickUp {
-    type ResetInfo = PickUpPerception;
-    type StepInfo = PickUpInfo;
-
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, PickUpPerception)> {
-        let episode_seed = self.seeds.next(seed);
-        let ep = self.draw_episode(episode_seed);
-        let out = (ep.observation.clone(), ep.perception.clone());
-        self.episode = Some(ep);
-        Ok(out)
+        };
+        (observation, perception, draw)
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step<PickUpInfo>> {
-        self.action_space.check(action)?;
-        let ep = self.episode.take().ok_or(EnvError::ResetNeeded)?;
-        let outcome = self.execute(action, &ep.perceived_bottle, &ep.gripper_error, None);
-        let reward = if outcome.diverged {
-            0.0
-        } else if self.config.reward.use_grasp_score {
+    fn execute(&mut self, action: &[f64], ep: &PickUpDraw) -> PickUpOutcome {
+        self.run(action, &ep.perceived_bottle, &ep.gripper_error, None)
+    }
+
+    fn diverged(outcome: &PickUpOutcome) -> bool {
+        outcome.diverged
+    }
+
+    fn reward(&self, outcome: &PickUpOutcome) -> f64 {
+        if self.config.reward.use_grasp_score {
             outcome.grasp_score
         } else {
             f64::from(u8::from(outcome.success))
-        };
-        Ok(Step {
-            observation: ep.observation,
-            reward,
-            terminated: !outcome.diverged,
-            truncated: outcome.diverged,
-            info: PickUpInfo {
-                action: [action[0], action[1], action[2]],
-                perception: ep.perception,
-                outcome,
-            },
-        })
+        }
     }
 
+    fn info(action: &[f64], perception: PickUpPerception, outcome: PickUpOutcome) -> PickUpInfo {
+        PickUpInfo {
+            action: [action[0], action[1], action[2]],
+            perception,
+            outcome,
+        }
+    }
     fn action_space(&self) -> &BoxSpace {
         &self.action_space
     }

@@ -1,0 +1,123 @@
+//! The parameterised environment: one step executes one whole parameterised action of a
+//! [`ParamTask`] (the paper's primitives), the episode's perception drawn at reset.
+//!
+//! [`PegInHole`](crate::PegInHole) and [`PickUp`](crate::PickUp) are this environment over their
+//! tasks; everything they share (seeding, the reset/step cycle, the action check, the reward's
+//! divergence rule, the spaces) lives here once.
+
+use crate::env_api::{Env, Step};
+use crate::error::{EnvError, Result};
+use crate::rng::EpisodeSeeds;
+use crate::spaces::BoxSpace;
+
+/// One parameterised action on a scene: what it perceives at reset, how it executes and what its
+/// outcome is worth.
+pub trait ParamTask {
+    /// The task's configuration.
+    type Config;
+    /// What the robot perceived, and the truth, for one episode (reported by reset and step).
+    type Perception: Clone;
+    /// The drawn episode's frames the execution needs, beyond the perception record.
+    type Draw;
+    /// The physical result of one executed action.
+    type Outcome;
+    /// Everything a step reports besides observation and reward.
+    type Info;
+
+    /// The configuration.
+    fn config(&self) -> &Self::Config;
+    /// The valid actions, SI units.
+    fn action_space(&self) -> &BoxSpace;
+    /// The observations' space.
+    fn observation_space(&self) -> &BoxSpace;
+    /// Draws episode `seed`'s perception: the observation, its record and the frames to plan from.
+    fn draw(&self, seed: u64) -> (Vec<f64>, Self::Perception, Self::Draw);
+    /// Executes the (checked) `action` in a fresh world.
+    fn execute(&mut self, action: &[f64], draw: &Self::Draw) -> Self::Outcome;
+    /// Whether the physics diverged: the step is then truncated with reward 0.
+    fn diverged(outcome: &Self::Outcome) -> bool;
+    /// The reward of an outcome that did not diverge.
+    fn reward(&self, outcome: &Self::Outcome) -> f64;
+    /// The step's info.
+    fn info(action: &[f64], perception: Self::Perception, outcome: Self::Outcome) -> Self::Info;
+}
+
+/// A drawn episode waiting for its one step.
+struct Drawn<T: ParamTask> {
+    observation: Vec<f64>,
+    perception: T::Perception,
+    draw: T::Draw,
+}
+
+/// The environment of a [`ParamTask`]: `reset` draws the episode's perception, `step` executes
+/// the action and ends the episode (`terminated`, or `truncated` when the physics diverged).
+pub struct ParamEnv<T: ParamTask> {
+    task: T,
+    seeds: EpisodeSeeds,
+    episode: Option<Drawn<T>>,
+}
+
+impl<T: ParamTask> ParamEnv<T> {
+    /// The environment of `task`, with no episode running.
+    pub fn with_task(task: T) -> Self {
+        Self {
+            task,
+            seeds: EpisodeSeeds::default(),
+            episode: None,
+        }
+    }
+
+    /// The task (its scene, truth and what-if tools).
+    pub fn task(&self) -> &T {
+        &self.task
+    }
+
+    /// The task, mutably (to simulate actions outside the reset/step cycle).
+    pub fn task_mut(&mut self) -> &mut T {
+        &mut self.task
+    }
+
+    /// The configuration the environment was built from.
+    pub fn config(&self) -> &T::Config {
+        self.task.config()
+    }
+}
+
+impl<T: ParamTask> Env for ParamEnv<T> {
+    type ResetInfo = T::Perception;
+    type StepInfo = T::Info;
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, T::Perception)> {
+        let (observation, perception, draw) = self.task.draw(self.seeds.next(seed));
+        let out = (observation.clone(), perception.clone());
+        self.episode = Some(Drawn {
+            observation,
+            perception,
+            draw,
+        });
+        Ok(out)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step<T::Info>> {
+        self.task.action_space().check(action)?;
+        let ep = self.episode.take().ok_or(EnvError::ResetNeeded)?;
+        let outcome = self.task.execute(action, &ep.draw);
+        let diverged = T::diverged(&outcome);
+        let reward = if diverged { 0.0 } else { self.task.reward(&outcome) };
+        Ok(Step {
+            observation: ep.observation,
+            reward,
+            terminated: !diverged,
+            truncated: diverged,
+            info: T::info(action, ep.perception, outcome),
+        })
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        self.task.action_space()
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        self.task.observation_space()
+    }
+}
