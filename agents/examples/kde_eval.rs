@@ -27,8 +27,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use bottlegym_agents::kde::{
-    KdeError, Lattice, ProductGaussianKde, WeightedKde2dOptions, kde2d, kde2d_weighted, lattice_density,
+    KdeError, ProductGaussianKde, WeightedKde2dOptions, kde2d, kde2d_weighted, lattice_density,
 };
+use bottlegym_agents::lattice::Lattice;
 use serde::Deserialize;
 use serde_json::{Value, json};
 

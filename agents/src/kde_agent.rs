@@ -17,7 +17,8 @@
 
 use serde::Serialize;
 
-use crate::kde::{Kde2d, KdeError, Lattice, ProductGaussianKde, WeightedKde2dOptions, kde2d_weighted, lattice_density};
+use crate::kde::{Kde2d, KdeError, ProductGaussianKde, WeightedKde2dOptions, kde2d_weighted, lattice_density};
+use crate::lattice::Lattice;
 use crate::sweep::SetSummary;
 
 /// The Pick-Up KDE and its optimum.

@@ -57,7 +57,7 @@
 //! # Example
 //!
 //! ```
-//! use bottlegym_agents::kde::Lattice;
+//! use bottlegym_agents::lattice::Lattice;
 //! use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 //!
 //! // A 1-D lattice of 11 points; the success rate peaks at index 7.
@@ -84,7 +84,8 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64Mcg;
 
-use crate::kde::{KdeError, Lattice};
+use crate::kde::KdeError;
+use crate::lattice::Lattice;
 
 /// The kernel is cut off beyond this many bandwidths along any axis.
 pub const KERNEL_CUTOFF_BANDWIDTHS: f64 = 4.0;
@@ -130,7 +131,7 @@ impl Default for OnlineKdeOptions {
 /// # Example
 ///
 /// ```
-/// use bottlegym_agents::kde::Lattice;
+/// use bottlegym_agents::lattice::Lattice;
 /// use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 /// let lattice = Lattice::new(vec![0.0, 0.0], vec![1.0, 1.0], vec![3, 4]).unwrap();
 /// let mut learner = OnlineKde::new(lattice, OnlineKdeOptions::default()).unwrap();

@@ -21,22 +21,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::figures::{Heatmap, Mark, draw_panels};
-use crate::kde::Lattice;
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
+use crate::lattice::Lattice;
+use crate::scale::Scale;
 use crate::sweep::{PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
 use crate::targets::{Target, targets};
-
-/// How much of the paper's experiment to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Scale {
-    /// Coarser Pick-Up lattice, 3 repetitions: a few minutes on 2 cores.
-    Quick,
-    /// The paper's lattices and repetitions.
-    Full,
-    /// A few hundred episodes on a very coarse lattice: checks that the pipeline runs, for tests.
-    Smoke,
-}
 
 /// Arguments of [`reproduce`].
 #[derive(Debug, Clone)]

@@ -26,7 +26,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::kde::Lattice;
+use crate::lattice::Lattice;
 
 /// What can go wrong in a sweep.
 #[derive(Debug, thiserror::Error)]

@@ -10,9 +10,11 @@ use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig, Preset};
 use serde::Serialize;
 
 use crate::evaluate::{evaluate, run_episodes};
-use crate::kde::{KdeError, Lattice};
+use crate::kde::KdeError;
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
-use crate::reproduce::{Scale, lattices};
+use crate::lattice::Lattice;
+use crate::reproduce::lattices;
+use crate::scale::Scale;
 use crate::sweep::{self, EpisodeRecord, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
 
 /// A task, chosen at run time.

@@ -8,7 +8,8 @@
 //! BOTTLEGYM_REPIN=1 cargo test --release -p bottlegym-agents --test pinned_optima
 //! ```
 
-use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};
+use bottlegym_agents::scale::Scale;
 use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
 
 const PINNED: &str = concat!(

@@ -1,6 +1,7 @@
 //! The reproduction pipeline end to end at the smoke scale.
 
-use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};
+use bottlegym_agents::scale::Scale;
 use bottlegym_env::Preset;
 
 #[test]

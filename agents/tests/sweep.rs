@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use bottlegym_agents::kde::Lattice;
 use bottlegym_agents::kde_agent::{peg_in_hole_kde, pick_up_kde};
+use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::sweep::{CancelToken, PegInHoleTask, SetSummary, SweepError, SweepSpec, read_results, run_sweep};
 use bottlegym_env::PegInHoleConfig;
 

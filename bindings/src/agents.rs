@@ -7,10 +7,11 @@
 
 use std::path::PathBuf;
 
-use bottlegym_agents::kde::{KdeError, Lattice};
+use bottlegym_agents::kde::KdeError;
 use bottlegym_agents::kde_agent::Peak;
+use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
-use bottlegym_agents::reproduce::Scale;
+use bottlegym_agents::scale::Scale;
 use bottlegym_agents::sweep::{CAUSES, CancelToken, EpisodeRecord, SetSummary, SweepError, SweepSpec};
 use bottlegym_agents::task::{AnyKde, AnyTask};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};

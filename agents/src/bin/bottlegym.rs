@@ -4,7 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bottlegym_agents::cli_table::{demo_table, episode_report};
-use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};
+use bottlegym_agents::scale::Scale;
 use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
 use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};

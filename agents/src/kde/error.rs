@@ -65,6 +65,9 @@ pub enum KdeError {
         /// What is accepted, e.g. `must be in [2, 2048]`.
         expected: String,
     },
+    /// The lattice the estimate is on is not valid.
+    #[error(transparent)]
+    Lattice(#[from] crate::lattice::LatticeError),
     /// Botev's bandwidth equation `t = (t - τ(t))/τ(t)` has no root that the solver can find in
     /// `[0, 0.1]` (Matlab's `fzero` throws here; `kde_diffusion` raises `ValueError`).
     #[error(

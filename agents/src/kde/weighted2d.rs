@@ -106,7 +106,8 @@ pub const COLLAPSE_RATIO: f64 = 0.5;
 /// # Example
 ///
 /// ```
-/// use bottlegym_agents::kde::{kde2d_weighted, Lattice, WeightedKde2dOptions};
+/// use bottlegym_agents::kde::{kde2d_weighted, WeightedKde2dOptions};
+/// use bottlegym_agents::lattice::Lattice;
 /// let lattice = Lattice::from_ranges(&[(-2.0, 2.0, 0.4), (-10.0, 10.0, 2.0)]).unwrap();
 /// let points: Vec<[f64; 2]> = (0..lattice.len())
 ///     .map(|i| { let p = lattice.point(i); [p[0], p[1]] })

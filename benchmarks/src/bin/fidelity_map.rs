@@ -12,7 +12,8 @@
 
 use bottlegym_agents::evaluate::evaluate;
 use bottlegym_agents::kde_agent::peg_in_hole_kde;
-use bottlegym_agents::reproduce::{PAPER_PIH_ROBOT_SETS, Scale, lattices, peg_in_hole_report};
+use bottlegym_agents::reproduce::{PAPER_PIH_ROBOT_SETS, lattices, peg_in_hole_report};
+use bottlegym_agents::scale::Scale;
 use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, run_sweep};
 use bottlegym_benchmarks::{take_config_arg, take_flag};
 use bottlegym_env::PegInHoleConfig;

@@ -1,5 +1,6 @@
 use super::{Rng, max_rel_err, phi};
-use crate::kde::{KdeError, Lattice, ProductGaussianKde, lattice_density};
+use crate::kde::{KdeError, ProductGaussianKde, lattice_density};
+use crate::lattice::Lattice;
 use std::f64::consts::PI;
 
 /// The Pick-Up lattice of the paper: Hpu, Xpu by 2.5 mm, Φpu by 2.5°.
@@ -175,7 +176,7 @@ fn argmax_breaks_ties_in_matlab_order() {
     assert_eq!(lattice.argmax(&v).unwrap(), first_col_major);
     assert!(matches!(
         lattice.argmax(&[f64::NAN; 12]),
-        Err(KdeError::InvalidArgument { .. })
+        Err(crate::lattice::LatticeError::InvalidArgument { .. })
     ));
 }
 

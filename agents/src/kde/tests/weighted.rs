@@ -1,5 +1,6 @@
 use super::Rng;
-use crate::kde::{EffectiveN, Kde2dWeighting, KdeError, Lattice, WeightedKde2dOptions, kde2d, kde2d_weighted};
+use crate::kde::{EffectiveN, Kde2dWeighting, KdeError, WeightedKde2dOptions, kde2d, kde2d_weighted};
+use crate::lattice::Lattice;
 
 /// An 11 × 11 lattice with steps (0.4, 2) and a success bump peaking at the point (0.4, −2), as
 /// in the KDE reference's collapse study; the box is one step beyond the lattice.

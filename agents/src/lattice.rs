@@ -1,7 +1,50 @@
-//! Regular parameter lattices and the fast product-Gaussian KDE of a weight field on one.
+//! Regular parameter lattices: the grids the sweeps run over and the KDEs are computed on.
 
-use super::error::{KdeError, Result, check_bandwidth, check_finite, check_weights};
-use super::product_gaussian::INV_SQRT_2PI;
+/// What can be wrong with a lattice or with values given per lattice point; each message names
+/// the field and what it accepts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LatticeError {
+    /// A lattice without axes.
+    #[error("empty data: {field} must hold at least one point")]
+    NoAxes {
+        /// The input that is empty (`lattice origin`).
+        field: &'static str,
+    },
+    /// An input's length does not match the number of axes or of points.
+    #[error("length mismatch: {field} has {got} values, expected {expected}")]
+    LengthMismatch {
+        /// The input whose length is wrong, e.g. `lattice step` or `values`.
+        field: &'static str,
+        /// The length it should have.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("non-finite coordinate: {field}[{index}] = {value}: must be finite")]
+    NonFiniteCoordinate {
+        /// The input holding the coordinate (`lattice origin`).
+        field: &'static str,
+        /// The axis.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// An argument is outside its accepted range.
+    #[error("invalid argument: {field} = {value}: {expected}")]
+    InvalidArgument {
+        /// The argument, e.g. `lattice range`.
+        field: &'static str,
+        /// The value given, as text.
+        value: String,
+        /// What is accepted.
+        expected: String,
+    },
+}
+
+/// `Result` with [`LatticeError`].
+pub type Result<T> = std::result::Result<T, LatticeError>;
 
 /// A regular lattice in `d` dimensions: along axis `j` the coordinates are
 /// `origin[j] + k · step[j]` for `k = 0..shape[j]`.
@@ -13,7 +56,7 @@ use super::product_gaussian::INV_SQRT_2PI;
 /// # Example
 ///
 /// ```
-/// use bottlegym_agents::kde::Lattice;
+/// use bottlegym_agents::lattice::Lattice;
 /// // The Peg-in-Hole lattice of the paper: Xpih in [-0.03, 0.03] m by 5 mm, Φpih in
 /// // [-45°, 45°] by 2°.
 /// let pih = Lattice::from_ranges(&[
@@ -41,29 +84,35 @@ impl Lattice {
     pub fn new(origin: Vec<f64>, step: Vec<f64>, shape: Vec<usize>) -> Result<Self> {
         let dim = origin.len();
         if dim == 0 {
-            return Err(KdeError::EmptyData {
+            return Err(LatticeError::NoAxes {
                 field: "lattice origin",
             });
         }
         for (field, len) in [("lattice step", step.len()), ("lattice shape", shape.len())] {
             if len != dim {
-                return Err(KdeError::LengthMismatch {
+                return Err(LatticeError::LengthMismatch {
                     field,
                     expected: dim,
                     got: len,
                 });
             }
         }
-        check_finite("lattice origin", &origin)?;
+        if let Some(index) = origin.iter().position(|o| !o.is_finite()) {
+            return Err(LatticeError::NonFiniteCoordinate {
+                field: "lattice origin",
+                index,
+                value: origin[index],
+            });
+        }
         if let Some(j) = step.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(KdeError::InvalidArgument {
+            return Err(LatticeError::InvalidArgument {
                 field: "lattice step",
                 value: format!("step[{j}] = {}", step[j]),
                 expected: "every step must be a finite number > 0".to_owned(),
             });
         }
         if let Some(j) = shape.iter().position(|&s| s == 0) {
-            return Err(KdeError::InvalidArgument {
+            return Err(LatticeError::InvalidArgument {
                 field: "lattice shape",
                 value: format!("shape[{j}] = 0"),
                 expected: "every axis needs at least 1 point".to_owned(),
@@ -85,7 +134,7 @@ impl Lattice {
             let intervals = (hi - lo) / h;
             let whole = intervals.round();
             if !(intervals.is_finite() && whole >= 0.0 && (intervals - whole).abs() <= 1e-9) {
-                return Err(KdeError::InvalidArgument {
+                return Err(LatticeError::InvalidArgument {
                     field: "lattice range",
                     value: format!("({lo}, {hi}, {h})"),
                     expected: "(min, max, step) needs step > 0, max >= min and (max - min)/step \
@@ -182,7 +231,7 @@ impl Lattice {
     /// as Matlab's `max` does. Errors when `values` has the wrong length or holds only NaNs.
     pub fn argmax(&self, values: &[f64]) -> Result<usize> {
         if values.len() != self.len() {
-            return Err(KdeError::LengthMismatch {
+            return Err(LatticeError::LengthMismatch {
                 field: "values",
                 expected: self.len(),
                 got: values.len(),
@@ -205,73 +254,10 @@ impl Lattice {
                 *i = 0;
             }
         }
-        best.map(|(flat, _)| flat).ok_or(KdeError::InvalidArgument {
+        best.map(|(flat, _)| flat).ok_or(LatticeError::InvalidArgument {
             field: "values",
             value: "all NaN".to_owned(),
             expected: "at least one value must be a number".to_owned(),
         })
     }
-}
-
-/// The product-Gaussian KDE of a weight field on a lattice, evaluated at every lattice point.
-///
-/// The data are the lattice points themselves with `weights` (one per point, row-major), so this
-/// equals [`ProductGaussianKde`](super::ProductGaussianKde) built on
-/// [`lattice.points()`](Lattice::points) and evaluated there — Matlab's
-/// `mvksdensity(P, P, 'Bandwidth', h, 'Weights', w)` without its `4 h` cut-off. Because the
-/// kernel is a product and the points are regular, it is computed as one exact 1-D convolution
-/// per axis: `O(N · Σ_j n_j)` instead of `O(N²)`.
-///
-/// Errors when `weights` does not have one finite non-negative value per point, all are zero,
-/// or a bandwidth is not finite and positive.
-///
-/// # Example
-///
-/// ```
-/// use bottlegym_agents::kde::{Lattice, ProductGaussianKde, lattice_density};
-/// let lattice = Lattice::from_ranges(&[(0.0, 1.0, 0.25), (-1.0, 1.0, 0.5)]).unwrap();
-/// let w: Vec<f64> = (0..lattice.len()).map(|i| (i % 3) as f64).collect();
-/// let fast = lattice_density(&lattice, &w, &[0.25, 0.5]).unwrap();
-/// let exact = ProductGaussianKde::new(&lattice.points(), 2, Some(&w), &[0.25, 0.5])
-///     .unwrap()
-///     .evaluate_many(&lattice.points())
-///     .unwrap();
-/// for (a, b) in fast.iter().zip(&exact) {
-///     assert!((a - b).abs() <= 1e-12 * b);
-/// }
-/// ```
-pub fn lattice_density(lattice: &Lattice, weights: &[f64], bandwidth: &[f64]) -> Result<Vec<f64>> {
-    check_bandwidth(bandwidth, lattice.dim())?;
-    let total = check_weights(weights, lattice.len())?;
-    let mut field: Vec<f64> = weights.iter().map(|w| w / total).collect();
-    let mut scratch = vec![0.0; field.len()];
-    let mut inner = lattice.len();
-    for (j, &n) in lattice.shape.iter().enumerate() {
-        // Points along axis j are `inner` apart; `outer` blocks of `n · inner` points each.
-        inner /= n;
-        let outer = lattice.len() / (n * inner);
-        let ratio = lattice.step[j] / bandwidth[j];
-        let kernel: Vec<f64> = (0..n)
-            .map(|m| {
-                let z = m as f64 * ratio;
-                INV_SQRT_2PI * (-0.5 * z * z).exp() / bandwidth[j]
-            })
-            .collect();
-        scratch.fill(0.0);
-        for o in 0..outer {
-            let block = o * n * inner;
-            for a in 0..n {
-                let out = block + a * inner;
-                for b in 0..n {
-                    let c = kernel[a.abs_diff(b)];
-                    let src = block + b * inner;
-                    for (dst, s) in scratch[out..out + inner].iter_mut().zip(&field[src..src + inner]) {
-                        *dst += c * s;
-                    }
-                }
-            }
-        }
-        std::mem::swap(&mut field, &mut scratch);
-    }
-    Ok(field)
 }

@@ -1,0 +1,16 @@
+//! How much of the paper's experiment a reproduction runs; the lattices and repetitions of each
+//! scale are in [`paper`](crate::paper).
+
+use serde::Serialize;
+
+/// How much of the paper's experiment to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Coarser Pick-Up lattice, 3 repetitions: a few minutes on 2 cores.
+    Quick,
+    /// The paper's lattices and repetitions.
+    Full,
+    /// A few hundred episodes on a very coarse lattice: checks that the pipeline runs, for tests.
+    Smoke,
+}
