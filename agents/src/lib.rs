@@ -13,6 +13,7 @@ pub mod kde;
 pub mod kde_agent;
 pub mod lattice;
 pub mod online_kde;
+pub mod paper;
 pub mod reproduce;
 pub mod scale;
 pub mod sweep;

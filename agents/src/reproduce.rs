@@ -1,16 +1,9 @@
 //! The paper's experiment end to end: both sweeps, both KDEs, the parameter sets tried on the real
 //! robot, figures, `report.json` and `report.md`.
 //!
-//! | scale | Pick-Up lattice | reps | Peg-in-Hole lattice | reps | episodes |
-//! |---|---|---|---|---|---|
-//! | `quick` | Hpu, Xpu every 5 mm, Φpu every 5° (9 x 13 x 19) | 3 | Xpih every 5 mm, Φpih every 2° (13 x 46) | 3 | 8,463 + robot sets |
-//! | `full` | Hpu, Xpu every 2.5 mm, Φpu every 2.5° (17 x 25 x 37, §3.3) | 10 | the same 13 x 46 | 5 | 160,240 + robot sets |
-//! | `smoke` | 5 x 5 x 7 | 1 | 7 x 10 | 1 | 245 + robot sets (for tests) |
-//!
-//! The paper counts 2,925 Peg-in-Hole simulations, 585 sets x 5, i.e. 45 angle values; the closed
-//! range [-45°, 45°] in 2° steps has 46. We sweep the 46 (both ends included); the lattice is an
-//! argument of the sweep, so other choices are one line away. The KDE bandwidths are the steps
-//! of the lattice swept, as in the paper.
+//! The lattices, repetitions and robot-set episodes of each [`Scale`] are
+//! [`paper::grids`](crate::paper::grids). The KDE bandwidths are the steps of the lattice swept,
+//! as in the paper.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -23,6 +16,10 @@ use serde::Serialize;
 use crate::figures::{Heatmap, Mark, draw_panels};
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
+use crate::paper::{
+    PAPER_PIH_OPTIMUM, PAPER_PIH_ROBOT_SETS, PAPER_PIH_SECOND_PEAK, PAPER_PU_FIGURE_XS_M, PAPER_PU_OPTIMUM,
+    PAPER_PU_ROBOT_SET, PegInHoleParams, PickUpParams, ScaleGrids, ScaleLattices, grids, lattices,
+};
 use crate::scale::Scale;
 use crate::sweep::{PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
 use crate::targets::{Target, targets};
@@ -48,26 +45,6 @@ pub struct ReproduceOptions {
     pub peg_in_hole: PegInHoleConfig,
 }
 
-/// The Pick-Up optimum as reported.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PickUpParams {
-    /// Xpu in metres.
-    pub x_pu_m: f64,
-    /// Hpu in metres.
-    pub h_pu_m: f64,
-    /// Φpu in degrees.
-    pub phi_pu_deg: f64,
-}
-
-/// A Peg-in-Hole parameter set as reported.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PegInHoleParams {
-    /// Xpih in metres.
-    pub x_pih_m: f64,
-    /// Φpih in degrees.
-    pub phi_pih_deg: f64,
-}
-
 /// A peak of the Peg-in-Hole product surface as reported.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PegInHolePeak {
@@ -78,49 +55,6 @@ pub struct PegInHolePeak {
     /// The product surface there, relative to the optimum.
     pub relative_height: f64,
 }
-
-/// The paper's Peg-in-Hole optimum (§4.3).
-pub const PAPER_PIH_OPTIMUM: PegInHoleParams = PegInHoleParams {
-    x_pih_m: 0.0035,
-    phi_pih_deg: 5.0,
-};
-
-/// The paper's second Peg-in-Hole peak, "around the [−0.01m, −30°] parameter set" (§4.3).
-pub const PAPER_PIH_SECOND_PEAK: PegInHoleParams = PegInHoleParams {
-    x_pih_m: -0.01,
-    phi_pih_deg: -30.0,
-};
-
-/// The Peg-in-Hole parameter sets tried on the robot (§4.4): `(params, what the paper says, its
-/// real success rate where it gives one)`.
-pub const PAPER_PIH_ROBOT_SETS: [(PegInHoleParams, &str, Option<f64>); 4] = [
-    (
-        PAPER_PIH_OPTIMUM,
-        "the simulated optimum; 100 % on the robot (§4.4)",
-        Some(1.0),
-    ),
-    (
-        PAPER_PIH_SECOND_PEAK,
-        "the second peak; 70 % on the robot (§4.4)",
-        Some(0.7),
-    ),
-    (
-        PegInHoleParams {
-            x_pih_m: -0.0025,
-            phi_pih_deg: -15.0,
-        },
-        "good results on the robot (§4.4)",
-        None,
-    ),
-    (
-        PegInHoleParams {
-            x_pih_m: 0.005,
-            phi_pih_deg: 25.0,
-        },
-        "good results on the robot (§4.4)",
-        None,
-    ),
-];
 
 /// The Pick-Up part of the report.
 #[derive(Debug, Clone, Serialize)]
@@ -249,35 +183,6 @@ pub enum ReproduceError {
     },
 }
 
-/// The lattices and repetitions of a scale: `(pick-up lattice, reps, peg-in-hole lattice, reps)`.
-pub fn lattices(scale: Scale) -> (Lattice, u32, Lattice, u32) {
-    let deg = f64::to_radians;
-    let (pu_step, pu_phi_step, pu_reps, pih_reps) = match scale {
-        Scale::Quick => (0.005, 5.0, 3, 3),
-        Scale::Full => (0.0025, 2.5, 10, 5),
-        Scale::Smoke => (0.01, 15.0, 1, 1),
-    };
-    if scale == Scale::Smoke {
-        let pu = Lattice::from_ranges(&[
-            (-0.02, 0.02, 0.01),
-            (-0.06, 0.0, 0.015),
-            (deg(-45.0), deg(45.0), deg(15.0)),
-        ])
-        .expect("static lattice");
-        let pih =
-            Lattice::from_ranges(&[(-0.03, 0.03, 0.01), (deg(-45.0), deg(45.0), deg(10.0))]).expect("static lattice");
-        return (pu, pu_reps, pih, pih_reps);
-    }
-    let pu = Lattice::from_ranges(&[
-        (-0.02, 0.02, pu_step),
-        (-0.06, 0.0, pu_step),
-        (deg(-45.0), deg(45.0), deg(pu_phi_step)),
-    ])
-    .expect("static lattice");
-    let pih = Lattice::from_ranges(&[(-0.03, 0.03, 0.005), (deg(-45.0), deg(45.0), deg(2.0))]).expect("static lattice");
-    (pu, pu_reps, pih, pih_reps)
-}
-
 fn ranges(l: &Lattice) -> Vec<(f64, f64, f64)> {
     (0..l.dim())
         .map(|a| {
@@ -298,7 +203,16 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         path: out.clone(),
         source,
     })?;
-    let (pu_lattice, pu_reps, pih_lattice, pih_reps) = lattices(opts.scale);
+    let ScaleGrids {
+        pick_up_repetitions: pu_reps,
+        peg_in_hole_repetitions: pih_reps,
+        robot_episodes,
+        ..
+    } = grids(opts.scale);
+    let ScaleLattices {
+        pick_up: pu_lattice,
+        peg_in_hole: pih_lattice,
+    } = lattices(opts.scale);
     let threads = if opts.threads == 0 {
         rayon::current_num_threads()
     } else {
@@ -335,11 +249,6 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let pu_kde = pick_up_kde(&pu_lattice, &pu_sweep)?;
     let pih_kde = peg_in_hole_kde(&pih_lattice, &pih_sweep, opts.peg_in_hole.reward.force_cap_n)?;
 
-    let robot_episodes = match opts.scale {
-        Scale::Quick => 50,
-        Scale::Full => 200,
-        Scale::Smoke => 4,
-    };
     let real_robot_sets = robot_sets(&pu_task, &pih_task, robot_episodes, derive_seed(opts.seed, 3), threads)?;
     let figures = draw_figures(out, &pu_lattice, &pu_sweep, &pu_kde, &pih_lattice, &pih_sweep, &pih_kde)?;
 
@@ -376,11 +285,7 @@ fn write(path: &Path, text: &str) -> Result<(), ReproduceError> {
 
 fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &PickUpKde) -> PickUpReport {
     let [h, x, phi] = kde.optimum;
-    let paper = PickUpParams {
-        x_pu_m: -0.0275,
-        h_pu_m: 0.0025,
-        phi_pu_deg: -7.5,
-    };
+    let paper = PAPER_PU_OPTIMUM;
     let step = lattice.step();
     let at = &sweep[kde.optimum_index];
     let mut causes = [0u64; 6];
@@ -464,7 +369,6 @@ fn robot_sets(
     seed: u64,
     threads: usize,
 ) -> Result<Vec<RobotSet>, ReproduceError> {
-    let deg = f64::to_radians;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -473,28 +377,33 @@ fn robot_sets(
             reason: e.to_string(),
         })?;
     let mut sets = Vec::new();
-    let pu_params = [0.0025, -0.0275, deg(-7.5)];
-    let (s, g) = rate_at(&pool, pu, &pu_params, episodes, derive_seed(seed, 0), |r| r.grasp_score)?;
+    let (set, paper, real) = PAPER_PU_ROBOT_SET;
+    let (s, g) = rate_at(&pool, pu, &set.point(), episodes, derive_seed(seed, 0), |r| {
+        r.grasp_score
+    })?;
     sets.push(RobotSet {
         task: "pick_up",
-        paper: "the simulated optimum; 90 % on the robot, the failure a slip while lifting (§4.2)",
-        paper_real_success: Some(0.9),
-        params: serde_json::json!({"x_pu_m": -0.0275, "h_pu_m": 0.0025, "phi_pu_deg": -7.5}),
+        paper,
+        paper_real_success: real,
+        params: serde_json::to_value(set).expect("parameters serialise"),
         episodes,
         simulated_success: s,
         mean_force_n_or_grasp_score: g,
     });
     for (k, (set, paper, real)) in PAPER_PIH_ROBOT_SETS.into_iter().enumerate() {
-        let (x, phi) = (set.x_pih_m, set.phi_pih_deg);
-        let params = [x, deg(phi)];
-        let (s, f) = rate_at(&pool, pih, &params, episodes, derive_seed(seed, k as u64 + 1), |r| {
-            r.max_force_n
-        })?;
+        let (s, f) = rate_at(
+            &pool,
+            pih,
+            &set.point(),
+            episodes,
+            derive_seed(seed, k as u64 + 1),
+            |r| r.max_force_n,
+        )?;
         sets.push(RobotSet {
             task: "peg_in_hole",
             paper,
             paper_real_success: real,
-            params: serde_json::json!({"x_pih_m": x, "phi_pih_deg": phi}),
+            params: serde_json::to_value(set).expect("parameters serialise"),
             episodes,
             simulated_success: s,
             mean_force_n_or_grasp_score: f,
@@ -554,7 +463,7 @@ fn draw_figures(
     let hs_mm: Vec<f64> = pu_lattice.axis(0).iter().map(|h| 1e3 * h).collect();
     let phis_deg: Vec<f64> = pu_lattice.axis(2).iter().map(|p| p.to_degrees()).collect();
     let xs = pu_lattice.axis(1);
-    let slices: Vec<usize> = [0.0, -0.0275, -0.0475, -0.06]
+    let slices: Vec<usize> = PAPER_PU_FIGURE_XS_M
         .iter()
         .map(|target| {
             (0..xs.len())

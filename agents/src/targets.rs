@@ -9,6 +9,7 @@
 use bottlegym_env::Preset;
 use serde::Serialize;
 
+use crate::paper::{PAPER_PIH_ROBOT_SETS, PAPER_PU_ROBOT_SET, PegInHoleParams};
 use crate::reproduce::{PegInHoleReport, PickUpReport, RobotSet};
 
 /// Below this fraction of the lower peak, the product between the Peg-in-Hole peaks counts as
@@ -114,26 +115,41 @@ fn robot_targets(sets: &[RobotSet]) -> Vec<Target> {
         rate("peg_in_hole", 3),
     );
     let at_least = |v: Option<f64>, min: f64| v.is_some_and(|v| v >= min);
+    let real = |r: Option<f64>| r.map_or("—".to_owned(), |r| format!("{:.0} %", 100.0 * r));
+    let at = |p: &PegInHoleParams| format!("[{} mm, {}°]", 1e3 * p.x_pih_m, p.phi_pih_deg);
+    let [(o, _, o_real), (s, _, s_real), (ga, _, _), (gb, _, _)] = &PAPER_PIH_ROBOT_SETS;
     vec![
         Target {
-            target: "Pick-Up at the paper's optimum succeeds 80-100 % (the robot: 90 %, §4.2)".to_owned(),
+            target: format!(
+                "Pick-Up at the paper's optimum succeeds 80-100 % (the robot: {}, §4.2)",
+                real(PAPER_PU_ROBOT_SET.2)
+            ),
             found: pct(pu),
             met: at_least(pu, 0.8),
         },
         Target {
-            target: "Peg-in-Hole at [3.5 mm, 5°] succeeds ≥ 95 % (the robot: 100 %, §4.4)".to_owned(),
+            target: format!(
+                "Peg-in-Hole at {} succeeds ≥ 95 % (the robot: {}, §4.4)",
+                at(o),
+                real(*o_real)
+            ),
             found: pct(opt),
             met: at_least(opt, 0.95),
         },
         Target {
-            target: "Peg-in-Hole at [-10 mm, -30°] clearly lower than at [3.5 mm, 5°] (the robot: 70 %)".to_owned(),
+            target: format!(
+                "Peg-in-Hole at {} clearly lower than at {} (the robot: {})",
+                at(s),
+                at(o),
+                real(*s_real)
+            ),
             found: format!("{} vs {}", pct(second), pct(opt)),
             // "Clearly": by more than the two rates' sampling error at 200 episodes (~3.5 points
             // each near 90 %), so by at least 10 points.
             met: matches!((second, opt), (Some(s), Some(o)) if o - s >= 0.1),
         },
         Target {
-            target: "Peg-in-Hole at [-2.5 mm, -15°] and [5 mm, 25°] good (≥ 80 %, §4.4)".to_owned(),
+            target: format!("Peg-in-Hole at {} and {} good (≥ 80 %, §4.4)", at(ga), at(gb)),
             found: format!("{} and {}", pct(a), pct(b)),
             met: at_least(a, 0.8) && at_least(b, 0.8),
         },
@@ -143,7 +159,8 @@ fn robot_targets(sets: &[RobotSet]) -> Vec<Target> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reproduce::{PAPER_PIH_OPTIMUM, PAPER_PIH_SECOND_PEAK, PegInHoleParams, PegInHolePeak, PickUpParams};
+    use crate::paper::{PAPER_PIH_OPTIMUM, PAPER_PIH_SECOND_PEAK, PAPER_PU_OPTIMUM};
+    use crate::reproduce::PegInHolePeak;
 
     fn sets(rates: [f64; 5]) -> Vec<RobotSet> {
         rates
@@ -163,6 +180,20 @@ mod tests {
 
     fn met(t: &[Target]) -> Vec<bool> {
         t.iter().map(|t| t.met).collect()
+    }
+
+    #[test]
+    fn the_robot_targets_quote_the_papers_sets() {
+        let t: Vec<String> = robot_targets(&[]).into_iter().map(|t| t.target).collect();
+        assert_eq!(
+            t,
+            [
+                "Pick-Up at the paper's optimum succeeds 80-100 % (the robot: 90 %, §4.2)",
+                "Peg-in-Hole at [3.5 mm, 5°] succeeds ≥ 95 % (the robot: 100 %, §4.4)",
+                "Peg-in-Hole at [-10 mm, -30°] clearly lower than at [3.5 mm, 5°] (the robot: 70 %)",
+                "Peg-in-Hole at [-2.5 mm, -15°] and [5 mm, 25°] good (≥ 80 %, §4.4)",
+            ]
+        );
     }
 
     #[test]
@@ -188,11 +219,7 @@ mod tests {
         valley: Option<f64>,
         near: bool,
     ) -> (PickUpReport, PegInHoleReport) {
-        let paper = PickUpParams {
-            x_pu_m: -0.0275,
-            h_pu_m: 0.0025,
-            phi_pu_deg: -7.5,
-        };
+        let paper = PAPER_PU_OPTIMUM;
         let pu = PickUpReport {
             lattice: vec![],
             repetitions: 1,

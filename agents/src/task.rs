@@ -13,7 +13,7 @@ use crate::evaluate::{evaluate, run_episodes};
 use crate::kde::KdeError;
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
-use crate::reproduce::lattices;
+use crate::paper::{grids, lattices};
 use crate::scale::Scale;
 use crate::sweep::{self, EpisodeRecord, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
 
@@ -89,10 +89,10 @@ impl AnyTask {
     /// The lattice and repetitions per set the reproduction uses at `scale` (`Full` is the
     /// paper's).
     pub fn lattice(&self, scale: Scale) -> (Lattice, u32) {
-        let (pu, pu_reps, pih, pih_reps) = lattices(scale);
+        let (l, g) = (lattices(scale), grids(scale));
         match self {
-            Self::PickUp(_) => (pu, pu_reps),
-            Self::PegInHole(_) => (pih, pih_reps),
+            Self::PickUp(_) => (l.pick_up, g.pick_up_repetitions),
+            Self::PegInHole(_) => (l.peg_in_hole, g.peg_in_hole_repetitions),
         }
     }
 

@@ -409,13 +409,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 "{} episodes in {:.1} s on {} threads",
                 r.episodes, r.wall_time_s, r.threads
             );
+            let (pu_paper, pih_paper) = (&r.pick_up.paper_optimum, &r.peg_in_hole.paper_optimum);
             println!(
-                "Pick-Up optimum [Xpu, Hpu, Φpu] = [{:.4} m, {:.4} m, {:.1}°] (paper [-0.0275 m, 0.0025 m, -7.5°])",
-                pu.x_pu_m, pu.h_pu_m, pu.phi_pu_deg
+                "Pick-Up optimum [Xpu, Hpu, Φpu] = [{:.4} m, {:.4} m, {:.1}°] (paper [{:.4} m, {:.4} m, {:.1}°])",
+                pu.x_pu_m, pu.h_pu_m, pu.phi_pu_deg, pu_paper.x_pu_m, pu_paper.h_pu_m, pu_paper.phi_pu_deg
             );
             println!(
-                "Peg-in-Hole optimum [Xpih, Φpih] = [{:.4} m, {:.1}°] (paper [0.0035 m, 5°])",
-                pih.x_pih_m, pih.phi_pih_deg
+                "Peg-in-Hole optimum [Xpih, Φpih] = [{:.4} m, {:.1}°] (paper [{:.4} m, {}°])",
+                pih.x_pih_m, pih.phi_pih_deg, pih_paper.x_pih_m, pih_paper.phi_pih_deg
             );
             for set in &r.real_robot_sets {
                 println!(

@@ -6,18 +6,20 @@ use bottlegym_env::peg_in_hole::PegInHoleOutcome;
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PegInHole, PegInHoleConfig, Result};
 
-/// The parameter sets of the demo: the paper's optimum, its second peak, the two sets it found
-/// good on the robot (§4.4), and a few corners.
-pub const DEMO_SETS: [(f64, f64); 8] = [
-    (0.0035, 5.0),
-    (-0.01, -30.0),
-    (-0.0025, -15.0),
-    (0.005, 25.0),
-    (0.0, 0.0),
-    (0.03, 45.0),
-    (-0.03, -45.0),
-    (-0.03, 45.0),
-];
+use crate::paper::PAPER_PIH_ROBOT_SETS;
+
+/// The demo's corners of the Peg-in-Hole box, `(Xpih m, Φpih °)`, after the paper's robot sets.
+const DEMO_CORNERS: [(f64, f64); 4] = [(0.0, 0.0), (0.03, 45.0), (-0.03, -45.0), (-0.03, 45.0)];
+
+/// The parameter sets of the demo, `(Xpih m, Φpih °)`: the sets the paper tried on the robot
+/// (its optimum, its second peak, the two it found good, §4.4), then a few corners.
+pub fn demo_sets() -> Vec<(f64, f64)> {
+    PAPER_PIH_ROBOT_SETS
+        .iter()
+        .map(|(p, _, _)| (p.x_pih_m, p.phi_pih_deg))
+        .chain(DEMO_CORNERS)
+        .collect()
+}
 
 /// Runs every demo set `repetitions` times under the configured noise and renders a table with
 /// success rate, mean peak force and mean crate displacement per set.
@@ -31,7 +33,7 @@ pub fn demo_table(cfg: PegInHoleConfig, repetitions: u64, seed: u64) -> Result<S
     ));
     out.push_str("| Xpih [m] | Φpih [°] | success | mean max force [N] | mean crate displacement [mm] |\n");
     out.push_str("|---:|---:|---:|---:|---:|\n");
-    for (set, &(x, phi_deg)) in DEMO_SETS.iter().enumerate() {
+    for (set, (x, phi_deg)) in demo_sets().into_iter().enumerate() {
         let mut outcomes: Vec<PegInHoleOutcome> = Vec::new();
         for rep in 0..repetitions {
             env.reset(Some(derive_seed(seed, set as u64 * repetitions + rep)))?;

@@ -12,7 +12,8 @@
 
 use bottlegym_agents::evaluate::evaluate;
 use bottlegym_agents::kde_agent::peg_in_hole_kde;
-use bottlegym_agents::reproduce::{PAPER_PIH_ROBOT_SETS, lattices, peg_in_hole_report};
+use bottlegym_agents::paper::{PAPER_PIH_ROBOT_SETS, lattices};
+use bottlegym_agents::reproduce::peg_in_hole_report;
 use bottlegym_agents::scale::Scale;
 use bottlegym_agents::sweep::{PegInHoleTask, SweepSpec, run_sweep};
 use bottlegym_benchmarks::{take_config_arg, take_flag};
@@ -42,7 +43,7 @@ fn run() -> Result<(), String> {
     let config_text = config.unwrap_or_default();
     let config = PegInHoleConfig::from_toml_str_over(&config_text, preset).map_err(|e| e.to_string())?;
     let task = PegInHoleTask { config };
-    let (_, _, lattice, _) = lattices(Scale::Full);
+    let lattice = lattices(Scale::Full).peg_in_hole;
     let start = std::time::Instant::now();
     let spec = SweepSpec {
         repetitions: reps,
@@ -63,7 +64,7 @@ fn run() -> Result<(), String> {
     // The robot's sets on common random numbers, as `evaluate` runs them everywhere else.
     let sets: Vec<Vec<f64>> = PAPER_PIH_ROBOT_SETS
         .iter()
-        .map(|(set, _, _)| vec![set.x_pih_m, set.phi_pih_deg.to_radians()])
+        .map(|(set, _, _)| set.point().to_vec())
         .collect();
     let robot: Vec<serde_json::Value> = if robot_episodes == 0 {
         Vec::new()
