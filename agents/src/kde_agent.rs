@@ -99,7 +99,7 @@ pub fn peg_in_hole_kde(
         .collect();
     let step = [lattice.step()[0], lattice.step()[1]];
     let lo = [lattice.origin()[0], lattice.origin()[1]];
-    let hi = [0, 1].map(|a| lo[a] + step[a] * (lattice.shape()[a] - 1) as f64);
+    let hi = [lattice.end()[0], lattice.end()[1]];
     // An asymmetric margin keeps the lattice off the histogram's bin edges (a point exactly on an
     // edge would fall into one bin or the other with the last bit of rounding).
     let min_xy = [0, 1].map(|a| lo[a] - 0.55 * step[a]);

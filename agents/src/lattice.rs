@@ -47,7 +47,9 @@ pub enum LatticeError {
 pub type Result<T> = std::result::Result<T, LatticeError>;
 
 /// A regular lattice in `d` dimensions: along axis `j` the coordinates are
-/// `origin[j] + k · step[j]` for `k = 0..shape[j]`.
+/// `origin[j] + k · step[j]` for `k = 0..shape[j]`, except that the last one is the axis's end
+/// exactly (the `max` of [`from_ranges`](Self::from_ranges)) and no coordinate lies beyond it:
+/// `min + k · step` can overshoot `max` by an ulp, outside an action range that ends there.
 ///
 /// Points are numbered in row-major order (the **last** axis varies fastest, as NumPy's
 /// `meshgrid(..., indexing="ij").ravel()`); Matlab's `ndgrid(...)(:)` numbers them the other
@@ -74,6 +76,7 @@ pub struct Lattice {
     origin: Vec<f64>,
     step: Vec<f64>,
     shape: Vec<usize>,
+    end: Vec<f64>,
 }
 
 impl Lattice {
@@ -118,11 +121,19 @@ impl Lattice {
                 expected: "every axis needs at least 1 point".to_owned(),
             });
         }
-        Ok(Self { origin, step, shape })
+        let end = (0..dim).map(|j| origin[j] + (shape[j] - 1) as f64 * step[j]).collect();
+        Ok(Self {
+            origin,
+            step,
+            shape,
+            end,
+        })
     }
 
     /// A lattice from one `(min, max, step)` per axis, both ends included, as Matlab's
     /// `min:step:max`.
+    ///
+    /// The last point of each axis is `max` itself.
     ///
     /// Errors when `(max − min)/step` is not a whole number to within 1e-9, when `max < min`,
     /// or as [`new`](Self::new).
@@ -146,7 +157,9 @@ impl Lattice {
             step.push(h);
             shape.push(whole as usize + 1);
         }
-        Self::new(origin, step, shape)
+        let mut lattice = Self::new(origin, step, shape)?;
+        lattice.end = ranges.iter().map(|&(_, hi, _)| hi).collect();
+        Ok(lattice)
     }
 
     /// The number of dimensions.
@@ -179,11 +192,32 @@ impl Lattice {
         &self.origin
     }
 
+    /// One `(min, max, step)` per axis, as [`from_ranges`](Self::from_ranges) takes them.
+    pub fn ranges(&self) -> Vec<(f64, f64, f64)> {
+        (0..self.dim())
+            .map(|j| (self.origin[j], self.end[j], self.step[j]))
+            .collect()
+    }
+
+    /// Last point per axis.
+    pub fn end(&self) -> &[f64] {
+        &self.end
+    }
+
+    /// Coordinate `k` along axis `j` (both in range).
+    fn coordinate(&self, j: usize, k: usize) -> f64 {
+        if k + 1 == self.shape[j] {
+            self.end[j]
+        } else {
+            (self.origin[j] + k as f64 * self.step[j]).min(self.end[j])
+        }
+    }
+
     /// The coordinates along axis `axis` (empty when there is no such axis).
     pub fn axis(&self, axis: usize) -> Vec<f64> {
-        match (self.origin.get(axis), self.step.get(axis), self.shape.get(axis)) {
-            (Some(&o), Some(&s), Some(&n)) => (0..n).map(|k| o + k as f64 * s).collect(),
-            _ => Vec::new(),
+        match self.shape.get(axis) {
+            Some(&n) => (0..n).map(|k| self.coordinate(axis, k)).collect(),
+            None => Vec::new(),
         }
     }
 
@@ -215,7 +249,7 @@ impl Lattice {
         self.multi_index(flat)
             .iter()
             .enumerate()
-            .map(|(j, &k)| self.origin[j] + k as f64 * self.step[j])
+            .map(|(j, &k)| self.coordinate(j, k))
             .collect()
     }
 
@@ -259,5 +293,49 @@ impl Lattice {
             value: "all NaN".to_owned(),
             expected: "at least one value must be a number".to_owned(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::grids;
+    use crate::scale::Scale;
+    use std::f64::consts::FRAC_PI_4;
+
+    #[test]
+    fn the_last_point_is_the_range_end_and_no_point_leaves_the_range() {
+        // min + 15 · step overshoots π/4 by one ulp, outside the environment's action range.
+        let step = 6f64.to_radians();
+        let l = Lattice::from_ranges(&[(-FRAC_PI_4, FRAC_PI_4, step), (0.0, 0.3, 0.1)]).unwrap();
+        assert_eq!(l.shape(), &[16, 4]);
+        let phi = l.axis(0);
+        assert_eq!(phi[15], FRAC_PI_4);
+        assert_eq!(l.point(l.len() - 1), vec![FRAC_PI_4, 0.3]);
+        for i in 0..l.len() {
+            let p = l.point(i);
+            assert!(
+                (-FRAC_PI_4..=FRAC_PI_4).contains(&p[0]) && (0.0..=0.3).contains(&p[1]),
+                "{p:?}"
+            );
+        }
+        assert_eq!(l.ranges(), vec![(-FRAC_PI_4, FRAC_PI_4, step), (0.0, 0.3, 0.1)]);
+    }
+
+    #[test]
+    fn the_reproductions_lattices_keep_their_points_bit_for_bit() {
+        // The points as computed before the ends were exact, min + k · step: the recorded sweeps'
+        // CSVs depend on every bit of them.
+        for scale in [Scale::Quick, Scale::Full, Scale::Smoke] {
+            let g = grids(scale);
+            for ranges in [&g.pick_up[..], &g.peg_in_hole[..]] {
+                let l = Lattice::from_ranges(ranges).unwrap();
+                for (a, &(lo, _, step)) in ranges.iter().enumerate() {
+                    let old: Vec<u64> = (0..l.shape()[a]).map(|k| (lo + k as f64 * step).to_bits()).collect();
+                    let new: Vec<u64> = l.axis(a).iter().map(|v| v.to_bits()).collect();
+                    assert_eq!(new, old, "{scale:?} axis {a}");
+                }
+            }
+        }
     }
 }

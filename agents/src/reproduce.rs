@@ -183,18 +183,6 @@ pub enum ReproduceError {
     },
 }
 
-fn ranges(l: &Lattice) -> Vec<(f64, f64, f64)> {
-    (0..l.dim())
-        .map(|a| {
-            (
-                l.origin()[a],
-                l.origin()[a] + l.step()[a] * (l.shape()[a] - 1) as f64,
-                l.step()[a],
-            )
-        })
-        .collect()
-}
-
 /// Runs the whole reproduction and writes its outputs into `opts.out`.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let start = Instant::now();
@@ -295,7 +283,7 @@ fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &Pick
         }
     }
     PickUpReport {
-        lattice: ranges(lattice),
+        lattice: lattice.ranges(),
         repetitions: reps,
         optimum: PickUpParams {
             x_pu_m: x,
@@ -339,7 +327,7 @@ pub fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> P
         .iter()
         .min_by(|a, b| steps_from_second(a).total_cmp(&steps_from_second(b)));
     PegInHoleReport {
-        lattice: ranges(lattice),
+        lattice: lattice.ranges(),
         repetitions: reps,
         optimum: p(o.x_pih_m, o.phi_pih_rad),
         peaks: kde.peaks.iter().take(5).map(peak).collect(),
