@@ -6,10 +6,10 @@
 //! recommendations — meet exactly the same perception noise and their difference is not the luck
 //! of the draw (common random numbers). The results do not depend on the thread count.
 
-use bottlegym_env::rng::derive_seed;
-use rayon::prelude::*;
-
-use crate::sweep::{EpisodeRecord, Result, SetSummary, SweepError, SweepTask};
+use crate::run_sets::{ParamSet, RunControl, SeedStream, run_sets};
+use crate::set_summary::SetSummary;
+use crate::sweep_error::Result;
+use crate::sweep_task::SweepTask;
 
 /// Runs each of `params` (one parameter set each, SI units, in the task's lattice-axis order) on
 /// `episodes` episodes seeded `derive_seed(base_seed, 0..episodes)` and summarises each set.
@@ -18,14 +18,14 @@ use crate::sweep::{EpisodeRecord, Result, SetSummary, SweepError, SweepTask};
 /// with `index` the position in `params`.
 ///
 /// # Errors
-/// [`SweepError::InvalidArgument`] for `episodes = 0` or a set of the wrong length, the
+/// [`SweepError::InvalidArgument`](crate::sweep_error::SweepError::InvalidArgument) for `episodes = 0` or a set of the wrong length, the
 /// environment's error for a value outside its action range.
 ///
 /// # Example
 ///
 /// ```
 /// use bottlegym_agents::evaluate::evaluate;
-/// use bottlegym_agents::sweep::PegInHoleTask;
+/// use bottlegym_agents::sweep_task::PegInHoleTask;
 ///
 /// let task = PegInHoleTask { config: Default::default() };
 /// let sets = vec![vec![0.0035, 5f64.to_radians()], vec![0.03, 45f64.to_radians()]];
@@ -40,94 +40,31 @@ pub fn evaluate<T: SweepTask>(
     base_seed: u64,
     threads: usize,
 ) -> Result<Vec<SetSummary>> {
-    if episodes == 0 {
-        return Err(SweepError::InvalidArgument {
-            field: "episodes",
-            value: "0".into(),
-            expected: "must be at least 1",
-        });
-    }
-    check_lengths(task, params)?;
-    let per_set = episodes as usize;
-    let seeds: Vec<u64> = (0..per_set as u64).map(|e| derive_seed(base_seed, e)).collect();
-    let rows: Vec<&[f64]> = params
+    let sets: Vec<ParamSet<'_>> = params
         .iter()
-        .flat_map(|p| std::iter::repeat_n(p.as_slice(), per_set))
-        .collect();
-    let all_seeds: Vec<u64> = params.iter().flat_map(|_| seeds.iter().copied()).collect();
-    let records = run_episodes(task, &rows, &all_seeds, threads)?;
-    Ok(params
-        .iter()
-        .zip(records.chunks(per_set))
         .enumerate()
-        .map(|(i, (p, recs))| {
-            let columns = p.iter().enumerate().map(|(a, &v)| task.to_column_value(a, v)).collect();
-            SetSummary::from_records(i, columns, recs)
+        .map(|(i, p)| ParamSet {
+            index: i,
+            params: p,
+            seeds: SeedStream {
+                base: base_seed,
+                first: 0,
+            },
         })
+        .collect();
+    // Nothing cancels an evaluation, so every set comes back.
+    Ok(run_sets(task, &sets, episodes, RunControl::threads(threads))?
+        .into_iter()
+        .flatten()
         .collect())
-}
-
-/// Runs one episode per row: `params[k]` (SI units, lattice-axis order) seeded `seeds[k]`. The
-/// training-episode oracle of online learners; the records come back in row order and do not
-/// depend on the thread count (`0`: one worker per core).
-///
-/// # Errors
-/// [`SweepError::InvalidArgument`] when the lengths differ or a row has the wrong length, the
-/// environment's error for a value outside its action range.
-pub fn run_episodes<T: SweepTask, P: AsRef<[f64]> + Sync>(
-    task: &T,
-    params: &[P],
-    seeds: &[u64],
-    threads: usize,
-) -> Result<Vec<EpisodeRecord>> {
-    if params.len() != seeds.len() {
-        return Err(SweepError::InvalidArgument {
-            field: "seeds",
-            value: format!("{} seeds for {} parameter sets", seeds.len(), params.len()),
-            expected: "must give one seed per parameter set",
-        });
-    }
-    check_lengths(task, params)?;
-    task.make_env()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| SweepError::Threads {
-            threads,
-            reason: e.to_string(),
-        })?;
-    pool.install(|| {
-        params
-            .par_iter()
-            .zip(seeds)
-            .map_init(
-                || task.make_env(),
-                |env, (p, &seed)| -> Result<EpisodeRecord> {
-                    let env = env.as_mut().map_err(|e| SweepError::Env(e.clone()))?;
-                    Ok(task.run_episode(env, p.as_ref(), seed)?)
-                },
-            )
-            .collect()
-    })
-}
-
-/// Every parameter set has one value per parameter of the task.
-fn check_lengths<T: SweepTask, P: AsRef<[f64]>>(task: &T, params: &[P]) -> Result<()> {
-    let dim = task.parameter_columns().len();
-    match params.iter().position(|p| p.as_ref().len() != dim) {
-        Some(bad) => Err(SweepError::InvalidArgument {
-            field: "params",
-            value: format!("set {bad} has {} values", params[bad].as_ref().len()),
-            expected: "every parameter set needs one value per parameter of the task",
-        }),
-        None => Ok(()),
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::PickUpTask;
+    use crate::run_sets::run_episodes;
+    use crate::sweep_task::PickUpTask;
+    use bottlegym_env::rng::derive_seed;
 
     fn sets() -> Vec<Vec<f64>> {
         vec![

@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use crate::kde::{Kde2d, KdeError, ProductGaussianKde, WeightedKde2dOptions, kde2d_weighted, lattice_density};
 use crate::lattice::Lattice;
-use crate::sweep::SetSummary;
+use crate::set_summary::SetSummary;
 
 /// The Pick-Up KDE and its optimum.
 #[derive(Debug, Clone, PartialEq, Serialize)]

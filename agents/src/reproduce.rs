@@ -10,7 +10,6 @@ use std::time::Instant;
 
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::figures::{Heatmap, Mark, draw_panels};
@@ -20,8 +19,12 @@ use crate::paper::{
     PAPER_PIH_OPTIMUM, PAPER_PIH_ROBOT_SETS, PAPER_PIH_SECOND_PEAK, PAPER_PU_FIGURE_XS_M, PAPER_PU_OPTIMUM,
     PAPER_PU_ROBOT_SET, PegInHoleParams, PickUpParams, ScaleGrids, ScaleLattices, grids, lattices,
 };
+use crate::pool::worker_count;
+use crate::run_sets::{ParamSet, RunControl, SeedStream, run_sets};
 use crate::scale::Scale;
-use crate::sweep::{PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+use crate::set_summary::SetSummary;
+use crate::sweep::{SweepSpec, run_sweep};
+use crate::sweep_task::{PegInHoleTask, PickUpTask};
 use crate::targets::{Target, targets};
 
 /// Arguments of [`reproduce`].
@@ -163,7 +166,7 @@ pub struct Report {
 pub enum ReproduceError {
     /// A sweep failed.
     #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
+    Sweep(#[from] crate::sweep_error::SweepError),
     /// A KDE failed.
     #[error("KDE: {0}")]
     Kde(#[from] crate::kde::KdeError),
@@ -201,11 +204,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         pick_up: pu_lattice,
         peg_in_hole: pih_lattice,
     } = lattices(opts.scale);
-    let threads = if opts.threads == 0 {
-        rayon::current_num_threads()
-    } else {
-        opts.threads
-    };
+    let threads = worker_count(opts.threads);
     let spec = |reps, seed| SweepSpec {
         repetitions: reps,
         base_seed: seed,
@@ -349,7 +348,8 @@ pub fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> P
     }
 }
 
-/// Runs `episodes` episodes at each parameter set the paper tried on the robot.
+/// Runs `episodes` episodes at each parameter set the paper tried on the robot, robot set `k`
+/// (Pick-Up's first) on the seed stream `derive_seed(seed, k)`.
 fn robot_sets(
     pu: &PickUpTask,
     pih: &PegInHoleTask,
@@ -357,73 +357,54 @@ fn robot_sets(
     seed: u64,
     threads: usize,
 ) -> Result<Vec<RobotSet>, ReproduceError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| crate::sweep::SweepError::Threads {
-            threads,
-            reason: e.to_string(),
-        })?;
-    let mut sets = Vec::new();
-    let (set, paper, real) = PAPER_PU_ROBOT_SET;
-    let (s, g) = rate_at(&pool, pu, &set.point(), episodes, derive_seed(seed, 0), |r| {
-        r.grasp_score
-    })?;
-    sets.push(RobotSet {
-        task: "pick_up",
+    let stream = |k: usize| SeedStream {
+        base: derive_seed(seed, k as u64),
+        first: 0,
+    };
+    let (pu_set, pu_paper, pu_real) = PAPER_PU_ROBOT_SET;
+    let pu_point = pu_set.point();
+    let pu_run = [ParamSet {
+        index: 0,
+        params: &pu_point,
+        seeds: stream(0),
+    }];
+    let pih_points = PAPER_PIH_ROBOT_SETS.map(|(set, _, _)| set.point());
+    let pih_runs: Vec<ParamSet<'_>> = pih_points
+        .iter()
+        .enumerate()
+        .map(|(k, point)| ParamSet {
+            index: k + 1,
+            params: point,
+            seeds: stream(k + 1),
+        })
+        .collect();
+    let control = RunControl::threads(threads);
+    let pu_summary = run_sets(pu, &pu_run, episodes, control)?.into_iter().flatten();
+    let pih_summaries = run_sets(pih, &pih_runs, episodes, control)?.into_iter().flatten();
+    let robot_set = |task, paper, real, params, s: SetSummary, metric| RobotSet {
+        task,
         paper,
         paper_real_success: real,
-        params: serde_json::to_value(set).expect("parameters serialise"),
+        params,
         episodes,
-        simulated_success: s,
-        mean_force_n_or_grasp_score: g,
-    });
-    for (k, (set, paper, real)) in PAPER_PIH_ROBOT_SETS.into_iter().enumerate() {
-        let (s, f) = rate_at(
-            &pool,
-            pih,
-            &set.point(),
-            episodes,
-            derive_seed(seed, k as u64 + 1),
-            |r| r.max_force_n,
-        )?;
-        sets.push(RobotSet {
-            task: "peg_in_hole",
-            paper,
-            paper_real_success: real,
-            params: serde_json::to_value(set).expect("parameters serialise"),
-            episodes,
-            simulated_success: s,
-            mean_force_n_or_grasp_score: f,
-        });
-    }
+        simulated_success: s.success_rate,
+        mean_force_n_or_grasp_score: metric,
+    };
+    let mut sets: Vec<RobotSet> = pu_summary
+        .map(|s| {
+            let g = s.mean_grasp_score;
+            robot_set("pick_up", pu_paper, pu_real, json(&pu_set), s, g)
+        })
+        .collect();
+    sets.extend(pih_summaries.zip(PAPER_PIH_ROBOT_SETS).map(|(s, (set, paper, real))| {
+        let f = s.mean_max_force_n;
+        robot_set("peg_in_hole", paper, real, json(&set), s, f)
+    }));
     Ok(sets)
 }
 
-/// Success rate and mean `metric` of `episodes` episodes at `params`, episode `e` seeded with
-/// `derive_seed(seed, e)`.
-fn rate_at<T: SweepTask>(
-    pool: &rayon::ThreadPool,
-    task: &T,
-    params: &[f64],
-    episodes: u32,
-    seed: u64,
-    metric: impl Fn(&crate::sweep::EpisodeRecord) -> f64 + Sync,
-) -> bottlegym_env::Result<(f64, f64)> {
-    let records = pool.install(|| {
-        (0..u64::from(episodes))
-            .into_par_iter()
-            .map_init(
-                || task.make_env(),
-                |env, e| task.run_episode(env.as_mut().map_err(|e| e.clone())?, params, derive_seed(seed, e)),
-            )
-            .collect::<bottlegym_env::Result<Vec<_>>>()
-    })?;
-    let n = records.len().max(1) as f64;
-    Ok((
-        records.iter().filter(|r| r.success).count() as f64 / n,
-        records.iter().map(&metric).sum::<f64>() / n,
-    ))
+fn json(params: &impl Serialize) -> serde_json::Value {
+    serde_json::to_value(params).expect("parameters serialise")
 }
 
 /// Values of one lattice slice at fixed axis-1 (Xpu) index, laid out `[ih * n_phi + iphi]`.

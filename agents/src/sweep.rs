@@ -2,8 +2,8 @@
 //! in parallel, streamed to disk, resumable.
 //!
 //! - **Seeds.** Episode `r` of parameter set `i` is seeded with `derive_seed(base_seed, i * R + r)`
-//!   (R repetitions per set), so no result depends on the thread count or on which thread ran
-//!   what.
+//!   (R repetitions per set: [`run_sets`]' rule with `first = i * R`), so no result depends on
+//!   the thread count or on which thread ran what.
 //! - **Streaming.** Each finished set is appended to the CSV file as one line and flushed, so a
 //!   killed sweep loses at most the sets in flight.
 //! - **Resuming.** Started again with the same arguments, a sweep reads the lines already there
@@ -16,289 +16,22 @@
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::path::Path;
+use std::sync::Mutex;
 
-use bottlegym_env::rng::derive_seed;
-use bottlegym_env::{Env, FailureCause, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::lattice::Lattice;
-
-/// What can go wrong in a sweep.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum SweepError {
-    /// The environment rejected its configuration or an action.
-    #[error(transparent)]
-    Env(#[from] bottlegym_env::EnvError),
-    /// Reading or writing the results failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The results file exists but holds something else.
-    #[error("{path}: {reason}; delete it or choose another output directory")]
-    Mismatch {
-        /// The file.
-        path: PathBuf,
-        /// What does not match.
-        reason: String,
-    },
-    /// A sweep argument is out of range.
-    #[error("invalid sweep argument: {field} = {value}: {expected}")]
-    InvalidArgument {
-        /// The argument.
-        field: &'static str,
-        /// The value given.
-        value: String,
-        /// What is accepted.
-        expected: &'static str,
-    },
-    /// The sweep was cancelled through [`SweepSpec::cancel`] (e.g. Ctrl-C in Python).
-    #[error(
-        "the sweep was cancelled after {done} of {total} parameter sets{}",
-        if *saved { "; the finished sets are saved and a rerun with the same arguments resumes" } else { "" }
-    )]
-    Cancelled {
-        /// Sets finished, counting those of earlier runs.
-        done: usize,
-        /// Sets in the lattice.
-        total: usize,
-        /// The finished sets were streamed to a results file.
-        saved: bool,
-    },
-    /// The thread pool could not be built.
-    #[error("could not start {threads} worker threads: {reason}")]
-    Threads {
-        /// Threads asked for.
-        threads: usize,
-        /// Why not.
-        reason: String,
-    },
-}
-
-/// `Result` with [`SweepError`].
-pub type Result<T> = std::result::Result<T, SweepError>;
+use crate::run_sets::{CancelToken, ParamSet, RunControl, SeedStream, run_sets};
+use crate::set_summary::SetSummary;
+use crate::sweep_error::{Result, SweepError};
+use crate::sweep_task::{CAUSES, SweepTask};
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
     move |source| SweepError::Io {
         path: path.to_owned(),
         source,
-    }
-}
-
-/// The failure causes counted per set, in CSV column order.
-pub const CAUSES: [FailureCause; 6] = [
-    FailureCause::None,
-    FailureCause::Missed,
-    FailureCause::Tipped,
-    FailureCause::PushedAway,
-    FailureCause::Slipped,
-    FailureCause::Diverged,
-];
-
-/// The result of one episode, as far as a sweep keeps it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EpisodeRecord {
-    /// The action succeeded.
-    pub success: bool,
-    /// Pick-Up grasp score (0 for Peg-in-Hole).
-    pub grasp_score: f64,
-    /// Peg-in-Hole peak contact force, capped (0 for Pick-Up).
-    pub max_force_n: f64,
-    /// Peg-in-Hole crate displacement (0 for Pick-Up).
-    pub crate_displacement_m: f64,
-    /// Why it failed (`None` on success; Peg-in-Hole failures count as `Missed` unless diverged).
-    pub failure: FailureCause,
-}
-
-/// One environment kind as seen by the sweep engine.
-pub trait SweepTask: Sync {
-    /// The environment, one per worker thread.
-    type Env: Send;
-    /// `pick_up` or `peg_in_hole`.
-    fn name(&self) -> &'static str;
-    /// The CSV column names of the parameters, in lattice-axis order, with units.
-    fn parameter_columns(&self) -> &'static [&'static str];
-    /// Converts a lattice point into the value written in the CSV (degrees for angles).
-    fn to_column_value(&self, axis: usize, value: f64) -> f64;
-    /// A new environment.
-    fn make_env(&self) -> bottlegym_env::Result<Self::Env>;
-    /// Runs one episode of `params` (a lattice point, SI units) with `seed`.
-    fn run_episode(&self, env: &mut Self::Env, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord>;
-    /// The configuration as text, recorded in the metadata so that a resume with another
-    /// configuration is refused.
-    fn config_text(&self) -> String;
-}
-
-/// The Pick-Up task: lattice axes `[h_pu_m, x_pu_m, phi_pu_rad]`.
-pub struct PickUpTask {
-    /// The environment configuration.
-    pub config: PickUpConfig,
-}
-
-impl SweepTask for PickUpTask {
-    type Env = PickUp;
-    fn name(&self) -> &'static str {
-        "pick_up"
-    }
-    fn parameter_columns(&self) -> &'static [&'static str] {
-        &["h_pu_m", "x_pu_m", "phi_pu_deg"]
-    }
-    fn to_column_value(&self, axis: usize, value: f64) -> f64 {
-        if axis == 2 { value.to_degrees() } else { value }
-    }
-    fn make_env(&self) -> bottlegym_env::Result<PickUp> {
-        PickUp::new(self.config.clone())
-    }
-    fn run_episode(&self, env: &mut PickUp, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
-        env.reset(Some(seed))?;
-        let o = env.step(params)?.info.outcome;
-        Ok(EpisodeRecord {
-            success: o.success,
-            grasp_score: o.grasp_score,
-            max_force_n: 0.0,
-            crate_displacement_m: 0.0,
-            failure: o.failure,
-        })
-    }
-    fn config_text(&self) -> String {
-        toml::to_string(&self.config).unwrap_or_default()
-    }
-}
-
-/// The Peg-in-Hole task: lattice axes `[x_pih_m, phi_pih_rad]`.
-pub struct PegInHoleTask {
-    /// The environment configuration.
-    pub config: PegInHoleConfig,
-}
-
-impl SweepTask for PegInHoleTask {
-    type Env = PegInHole;
-    fn name(&self) -> &'static str {
-        "peg_in_hole"
-    }
-    fn parameter_columns(&self) -> &'static [&'static str] {
-        &["x_pih_m", "phi_pih_deg"]
-    }
-    fn to_column_value(&self, axis: usize, value: f64) -> f64 {
-        if axis == 1 { value.to_degrees() } else { value }
-    }
-    fn make_env(&self) -> bottlegym_env::Result<PegInHole> {
-        PegInHole::new(self.config.clone())
-    }
-    fn run_episode(&self, env: &mut PegInHole, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
-        env.reset(Some(seed))?;
-        let o = env.step(params)?.info.outcome;
-        let failure = match (o.success, o.diverged) {
-            (_, true) => FailureCause::Diverged,
-            (true, false) => FailureCause::None,
-            (false, false) => FailureCause::Missed,
-        };
-        Ok(EpisodeRecord {
-            success: o.success,
-            grasp_score: 0.0,
-            max_force_n: if o.max_force_n.is_finite() { o.max_force_n } else { 0.0 },
-            crate_displacement_m: if o.crate_displacement_m.is_finite() {
-                o.crate_displacement_m
-            } else {
-                0.0
-            },
-            failure,
-        })
-    }
-    fn config_text(&self) -> String {
-        toml::to_string(&self.config).unwrap_or_default()
-    }
-}
-
-/// The statistics of one parameter set over its repetitions.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SetSummary {
-    /// Index of the set in the lattice (row-major, last axis fastest).
-    pub index: usize,
-    /// The parameters in CSV units (degrees for angles).
-    pub params: Vec<f64>,
-    /// Episodes run.
-    pub episodes: u32,
-    /// Success rate S.
-    pub success_rate: f64,
-    /// Mean grasp score G over all episodes (failures count 0), Pick-Up.
-    pub mean_grasp_score: f64,
-    /// Mean of the per-episode peak contact forces (§3.4), Peg-in-Hole.
-    pub mean_max_force_n: f64,
-    /// Mean crate displacement, Peg-in-Hole.
-    pub mean_crate_displacement_m: f64,
-    /// Episodes per failure cause, in [`CAUSES`] order.
-    pub causes: [u32; 6],
-}
-
-impl SetSummary {
-    pub(crate) fn from_records(index: usize, params: Vec<f64>, records: &[EpisodeRecord]) -> Self {
-        let n = records.len() as f64;
-        let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| records.iter().map(f).sum::<f64>() / n;
-        let mut causes = [0u32; 6];
-        for r in records {
-            let k = CAUSES.iter().position(|c| *c == r.failure).unwrap_or(0);
-            causes[k] += 1;
-        }
-        Self {
-            index,
-            params,
-            episodes: records.len() as u32,
-            success_rate: mean(&|r| f64::from(u8::from(r.success))),
-            mean_grasp_score: mean(&|r| r.grasp_score),
-            mean_max_force_n: mean(&|r| r.max_force_n),
-            mean_crate_displacement_m: mean(&|r| r.crate_displacement_m),
-            causes,
-        }
-    }
-
-    fn csv_line(&self) -> String {
-        let mut fields: Vec<String> = vec![self.index.to_string()];
-        fields.extend(self.params.iter().map(|v| v.to_string()));
-        fields.push(self.episodes.to_string());
-        for v in [
-            self.success_rate,
-            self.mean_grasp_score,
-            self.mean_max_force_n,
-            self.mean_crate_displacement_m,
-        ] {
-            fields.push(v.to_string());
-        }
-        fields.extend(self.causes.iter().map(|c| c.to_string()));
-        fields.join(",")
-    }
-
-    fn parse(line: &str, n_params: usize) -> Option<Self> {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 1 + n_params + 5 + CAUSES.len() {
-            return None;
-        }
-        let num = |s: &str| s.parse::<f64>().ok();
-        let params = f[1..1 + n_params].iter().map(|s| num(s)).collect::<Option<Vec<_>>>()?;
-        let k = 1 + n_params;
-        let mut causes = [0u32; 6];
-        for (i, c) in causes.iter_mut().enumerate() {
-            *c = f[k + 5 + i].parse().ok()?;
-        }
-        Some(Self {
-            index: f[0].parse().ok()?,
-            params,
-            episodes: f[k].parse().ok()?,
-            success_rate: num(f[k + 1])?,
-            mean_grasp_score: num(f[k + 2])?,
-            mean_max_force_n: num(f[k + 3])?,
-            mean_crate_displacement_m: num(f[k + 4])?,
-            causes,
-        })
     }
 }
 
@@ -352,29 +85,6 @@ pub struct SweepSpec {
     pub cancel: Option<CancelToken>,
 }
 
-/// A flag that cancels a running sweep (cloned handles share it).
-#[derive(Debug, Clone, Default)]
-pub struct CancelToken(Arc<AtomicBool>);
-
-impl CancelToken {
-    /// Asks the sweep to stop.
-    pub fn cancel(&self) {
-        self.0.store(true, Ordering::Relaxed);
-    }
-
-    /// Whether [`cancel`](Self::cancel) was called.
-    pub fn is_cancelled(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
-    }
-}
-
-/// Two tokens are equal when they are handles of the same flag.
-impl PartialEq for CancelToken {
-    fn eq(&self, other: &Self) -> bool {
-        Arc::ptr_eq(&self.0, &other.0)
-    }
-}
-
 #[derive(Debug, Serialize, Deserialize, PartialEq)]
 struct Metadata {
     task: String,
@@ -411,7 +121,7 @@ pub fn run_sweep<T: SweepTask>(
             expected: "must have one axis per parameter of the task",
         });
     }
-    // Check the environment builds before starting threads, for a clear error.
+    // Check the environment builds before the results file is touched, for a clear error.
     task.make_env()?;
     let header = csv_header(task);
     let meta = Metadata {
@@ -459,45 +169,35 @@ pub fn run_sweep<T: SweepTask>(
         )),
         None => None,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(spec.threads)
-        .build()
-        .map_err(|e| SweepError::Threads {
-            threads: spec.threads,
-            reason: e.to_string(),
-        })?;
-    let reps = spec.repetitions as u64;
-    let fresh: Vec<Option<SetSummary>> = pool.install(|| {
-        todo.par_iter()
-            .map_init(
-                || task.make_env(),
-                |env, &i| -> Result<Option<SetSummary>> {
-                    if spec.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
-                        return Ok(None);
-                    }
-                    let env = env.as_mut().map_err(|e| SweepError::Env(e.clone()))?;
-                    let point = lattice.point(i);
-                    let records = (0..reps)
-                        .map(|r| task.run_episode(env, &point, derive_seed(spec.base_seed, i as u64 * reps + r)))
-                        .collect::<bottlegym_env::Result<Vec<_>>>()?;
-                    let params = point
-                        .iter()
-                        .enumerate()
-                        .map(|(a, &v)| task.to_column_value(a, v))
-                        .collect();
-                    let summary = SetSummary::from_records(i, params, &records);
-                    if let (Some(w), Some(path)) = (&writer, csv) {
-                        let mut f = w.lock().unwrap_or_else(|p| p.into_inner());
-                        writeln!(f, "{}", summary.csv_line())
-                            .and_then(|_| f.flush())
-                            .map_err(io_err(path))?;
-                    }
-                    bar.inc(1);
-                    Ok(Some(summary))
-                },
-            )
-            .collect::<Result<Vec<_>>>()
-    })?;
+    let points: Vec<Vec<f64>> = todo.iter().map(|&i| lattice.point(i)).collect();
+    let sets: Vec<ParamSet<'_>> = todo
+        .iter()
+        .zip(&points)
+        .map(|(&i, point)| ParamSet {
+            index: i,
+            params: point,
+            seeds: SeedStream {
+                base: spec.base_seed,
+                first: i as u64 * u64::from(spec.repetitions),
+            },
+        })
+        .collect();
+    let stream = |summary: &SetSummary| -> Result<()> {
+        if let (Some(w), Some(path)) = (&writer, csv) {
+            let mut f = w.lock().unwrap_or_else(|p| p.into_inner());
+            writeln!(f, "{}", summary.csv_line())
+                .and_then(|_| f.flush())
+                .map_err(io_err(path))?;
+        }
+        bar.inc(1);
+        Ok(())
+    };
+    let control = RunControl {
+        threads: spec.threads,
+        cancel: spec.cancel.as_ref(),
+        on_set: &stream,
+    };
+    let fresh = run_sets(task, &sets, spec.repetitions, control)?;
     bar.finish_and_clear();
     let skipped = fresh.iter().any(Option::is_none);
     done.extend(fresh.into_iter().flatten());

@@ -9,13 +9,17 @@ use std::path::Path;
 use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig, Preset};
 use serde::Serialize;
 
-use crate::evaluate::{evaluate, run_episodes};
+use crate::evaluate::evaluate;
 use crate::kde::KdeError;
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
 use crate::paper::{grids, lattices};
+use crate::run_sets::run_episodes;
 use crate::scale::Scale;
-use crate::sweep::{self, EpisodeRecord, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+use crate::set_summary::SetSummary;
+use crate::sweep::{SweepSpec, run_sweep};
+use crate::sweep_error::Result as RunResult;
+use crate::sweep_task::{EpisodeRecord, PegInHoleTask, PickUpTask, SweepTask};
 
 /// A task, chosen at run time.
 pub enum AnyTask {
@@ -97,7 +101,7 @@ impl AnyTask {
     }
 
     /// [`run_sweep`] on this task.
-    pub fn sweep(&self, lattice: &Lattice, spec: &SweepSpec, csv: Option<&Path>) -> sweep::Result<Vec<SetSummary>> {
+    pub fn sweep(&self, lattice: &Lattice, spec: &SweepSpec, csv: Option<&Path>) -> RunResult<Vec<SetSummary>> {
         match self {
             Self::PickUp(t) => run_sweep(t, lattice, spec, csv),
             Self::PegInHole(t) => run_sweep(t, lattice, spec, csv),
@@ -111,7 +115,7 @@ impl AnyTask {
         episodes: u32,
         base_seed: u64,
         threads: usize,
-    ) -> sweep::Result<Vec<SetSummary>> {
+    ) -> RunResult<Vec<SetSummary>> {
         match self {
             Self::PickUp(t) => evaluate(t, params, episodes, base_seed, threads),
             Self::PegInHole(t) => evaluate(t, params, episodes, base_seed, threads),
@@ -124,7 +128,7 @@ impl AnyTask {
         params: &[P],
         seeds: &[u64],
         threads: usize,
-    ) -> sweep::Result<Vec<EpisodeRecord>> {
+    ) -> RunResult<Vec<EpisodeRecord>> {
         match self {
             Self::PickUp(t) => run_episodes(t, params, seeds, threads),
             Self::PegInHole(t) => run_episodes(t, params, seeds, threads),

@@ -12,8 +12,14 @@ use bottlegym_agents::kde_agent::Peak;
 use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 use bottlegym_agents::scale::Scale;
-use bottlegym_agents::sweep::{CAUSES, CancelToken, EpisodeRecord, SetSummary, SweepError, SweepSpec};
 use bottlegym_agents::task::{AnyKde, AnyTask};
+use bottlegym_agents::{
+    run_sets::CancelToken,
+    set_summary::SetSummary,
+    sweep::SweepSpec,
+    sweep_error::SweepError,
+    sweep_task::{CAUSES, EpisodeRecord},
+};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;

@@ -446,6 +446,12 @@ fn run(cli: Cli) -> Result<(), String> {
             config,
         } => {
             let cfg = load_config(config.as_ref(), preset, &noise)?;
+            let repetitions = u32::try_from(repetitions).ok().filter(|&r| r >= 1).ok_or_else(|| {
+                format!(
+                    "--repetitions = {repetitions} is outside the accepted range [1, {}]",
+                    u32::MAX
+                )
+            })?;
             let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
             print!("{table}");
             Ok(())

@@ -2,11 +2,12 @@
 
 pub mod episode_report;
 
-use bottlegym_env::peg_in_hole::PegInHoleOutcome;
-use bottlegym_env::rng::derive_seed;
-use bottlegym_env::{Env, PegInHole, PegInHoleConfig, Result};
+use bottlegym_env::PegInHoleConfig;
 
 use crate::paper::PAPER_PIH_ROBOT_SETS;
+use crate::run_sets::{ParamSet, RunControl, SeedStream, run_sets};
+use crate::sweep_error::SweepError;
+use crate::sweep_task::PegInHoleTask;
 
 /// The demo's corners of the Peg-in-Hole box, `(Xpih m, Φpih °)`, after the paper's robot sets.
 const DEMO_CORNERS: [(f64, f64); 4] = [(0.0, 0.0), (0.03, 45.0), (-0.03, -45.0), (-0.03, 45.0)];
@@ -22,31 +23,41 @@ pub fn demo_sets() -> Vec<(f64, f64)> {
 }
 
 /// Runs every demo set `repetitions` times under the configured noise and renders a table with
-/// success rate, mean peak force and mean crate displacement per set.
-pub fn demo_table(cfg: PegInHoleConfig, repetitions: u64, seed: u64) -> Result<String> {
-    let mut env = PegInHole::new(cfg)?;
+/// success rate, mean peak force and mean crate displacement per set; set `i`'s episodes are on
+/// the seed stream a sweep would give it (`derive_seed(seed, i · repetitions + r)`).
+///
+/// # Errors
+/// The environment's error, or [`SweepError::InvalidArgument`] for `repetitions = 0`.
+pub fn demo_table(cfg: PegInHoleConfig, repetitions: u32, seed: u64) -> Result<String, SweepError> {
+    let noise = cfg.noise.model;
+    let task = PegInHoleTask { config: cfg };
+    let sets = demo_sets();
+    let points: Vec<[f64; 2]> = sets.iter().map(|&(x, phi_deg)| [x, phi_deg.to_radians()]).collect();
+    let runs: Vec<ParamSet<'_>> = points
+        .iter()
+        .enumerate()
+        .map(|(i, point)| ParamSet {
+            index: i,
+            params: point,
+            seeds: SeedStream {
+                base: seed,
+                first: i as u64 * u64::from(repetitions),
+            },
+        })
+        .collect();
+    let summaries = run_sets(&task, &runs, repetitions, RunControl::threads(0))?;
     let mut out = String::new();
     out.push_str(&format!(
-        "Peg-in-Hole, {} episodes per set, noise {:?}, base seed {seed}\n\n",
-        repetitions,
-        env.config().noise.model
+        "Peg-in-Hole, {repetitions} episodes per set, noise {noise:?}, base seed {seed}\n\n"
     ));
     out.push_str("| Xpih [m] | Φpih [°] | success | mean max force [N] | mean crate displacement [mm] |\n");
     out.push_str("|---:|---:|---:|---:|---:|\n");
-    for (set, (x, phi_deg)) in demo_sets().into_iter().enumerate() {
-        let mut outcomes: Vec<PegInHoleOutcome> = Vec::new();
-        for rep in 0..repetitions {
-            env.reset(Some(derive_seed(seed, set as u64 * repetitions + rep)))?;
-            outcomes.push(env.step(&[x, phi_deg.to_radians()])?.info.outcome);
-        }
-        let n = outcomes.len().max(1) as f64;
-        let success = outcomes.iter().filter(|o| o.success).count() as f64 / n;
-        let force = outcomes.iter().map(|o| o.max_force_n).sum::<f64>() / n;
-        let disp = outcomes.iter().map(|o| o.crate_displacement_m).sum::<f64>() / n;
+    for (&(x, phi_deg), s) in sets.iter().zip(summaries.into_iter().flatten()) {
         out.push_str(&format!(
-            "| {x:.4} | {phi_deg:.0} | {:.0} % | {force:.1} | {:.2} |\n",
-            100.0 * success,
-            1000.0 * disp
+            "| {x:.4} | {phi_deg:.0} | {:.0} % | {:.1} | {:.2} |\n",
+            100.0 * s.success_rate,
+            s.mean_max_force_n,
+            1000.0 * s.mean_crate_displacement_m
         ));
     }
     Ok(out)

@@ -1,0 +1,129 @@
+//! Either environment as the run engines see it: one episode at a parameter set, reduced to the
+//! record a sweep keeps.
+
+use bottlegym_env::{Env, FailureCause, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
+
+/// The failure causes counted per set, in CSV column order.
+pub const CAUSES: [FailureCause; 6] = [
+    FailureCause::None,
+    FailureCause::Missed,
+    FailureCause::Tipped,
+    FailureCause::PushedAway,
+    FailureCause::Slipped,
+    FailureCause::Diverged,
+];
+
+/// The result of one episode, as far as a sweep keeps it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeRecord {
+    /// The action succeeded.
+    pub success: bool,
+    /// Pick-Up grasp score (0 for Peg-in-Hole).
+    pub grasp_score: f64,
+    /// Peg-in-Hole peak contact force, capped (0 for Pick-Up).
+    pub max_force_n: f64,
+    /// Peg-in-Hole crate displacement (0 for Pick-Up).
+    pub crate_displacement_m: f64,
+    /// Why it failed (`None` on success; Peg-in-Hole failures count as `Missed` unless diverged).
+    pub failure: FailureCause,
+}
+
+/// One environment kind as seen by the sweep engine.
+pub trait SweepTask: Sync {
+    /// The environment, one per worker thread.
+    type Env: Send;
+    /// `pick_up` or `peg_in_hole`.
+    fn name(&self) -> &'static str;
+    /// The CSV column names of the parameters, in lattice-axis order, with units.
+    fn parameter_columns(&self) -> &'static [&'static str];
+    /// Converts a lattice point into the value written in the CSV (degrees for angles).
+    fn to_column_value(&self, axis: usize, value: f64) -> f64;
+    /// A new environment.
+    fn make_env(&self) -> bottlegym_env::Result<Self::Env>;
+    /// Runs one episode of `params` (a lattice point, SI units) with `seed`.
+    fn run_episode(&self, env: &mut Self::Env, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord>;
+    /// The configuration as text, recorded in the metadata so that a resume with another
+    /// configuration is refused.
+    fn config_text(&self) -> String;
+}
+
+/// The Pick-Up task: lattice axes `[h_pu_m, x_pu_m, phi_pu_rad]`.
+pub struct PickUpTask {
+    /// The environment configuration.
+    pub config: PickUpConfig,
+}
+
+impl SweepTask for PickUpTask {
+    type Env = PickUp;
+    fn name(&self) -> &'static str {
+        "pick_up"
+    }
+    fn parameter_columns(&self) -> &'static [&'static str] {
+        &["h_pu_m", "x_pu_m", "phi_pu_deg"]
+    }
+    fn to_column_value(&self, axis: usize, value: f64) -> f64 {
+        if axis == 2 { value.to_degrees() } else { value }
+    }
+    fn make_env(&self) -> bottlegym_env::Result<PickUp> {
+        PickUp::new(self.config.clone())
+    }
+    fn run_episode(&self, env: &mut PickUp, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
+        env.reset(Some(seed))?;
+        let o = env.step(params)?.info.outcome;
+        Ok(EpisodeRecord {
+            success: o.success,
+            grasp_score: o.grasp_score,
+            max_force_n: 0.0,
+            crate_displacement_m: 0.0,
+            failure: o.failure,
+        })
+    }
+    fn config_text(&self) -> String {
+        toml::to_string(&self.config).unwrap_or_default()
+    }
+}
+
+/// The Peg-in-Hole task: lattice axes `[x_pih_m, phi_pih_rad]`.
+pub struct PegInHoleTask {
+    /// The environment configuration.
+    pub config: PegInHoleConfig,
+}
+
+impl SweepTask for PegInHoleTask {
+    type Env = PegInHole;
+    fn name(&self) -> &'static str {
+        "peg_in_hole"
+    }
+    fn parameter_columns(&self) -> &'static [&'static str] {
+        &["x_pih_m", "phi_pih_deg"]
+    }
+    fn to_column_value(&self, axis: usize, value: f64) -> f64 {
+        if axis == 1 { value.to_degrees() } else { value }
+    }
+    fn make_env(&self) -> bottlegym_env::Result<PegInHole> {
+        PegInHole::new(self.config.clone())
+    }
+    fn run_episode(&self, env: &mut PegInHole, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
+        env.reset(Some(seed))?;
+        let o = env.step(params)?.info.outcome;
+        let failure = match (o.success, o.diverged) {
+            (_, true) => FailureCause::Diverged,
+            (true, false) => FailureCause::None,
+            (false, false) => FailureCause::Missed,
+        };
+        Ok(EpisodeRecord {
+            success: o.success,
+            grasp_score: 0.0,
+            max_force_n: if o.max_force_n.is_finite() { o.max_force_n } else { 0.0 },
+            crate_displacement_m: if o.crate_displacement_m.is_finite() {
+                o.crate_displacement_m
+            } else {
+                0.0
+            },
+            failure,
+        })
+    }
+    fn config_text(&self) -> String {
+        toml::to_string(&self.config).unwrap_or_default()
+    }
+}
