@@ -24,3 +24,4 @@ pub mod sweep_error;
 pub mod sweep_task;
 pub mod targets;
 pub mod task;
+pub mod task_kind;

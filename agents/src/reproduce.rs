@@ -24,7 +24,7 @@ use crate::run_sets::{ParamSet, RunControl, SeedStream, run_sets};
 use crate::scale::Scale;
 use crate::set_summary::SetSummary;
 use crate::sweep::{SweepSpec, run_sweep};
-use crate::sweep_task::{PegInHoleTask, PickUpTask};
+use crate::sweep_task::{PegInHoleTask, PickUpTask, SweepTask};
 use crate::targets::{Target, targets};
 
 /// Arguments of [`reproduce`].
@@ -393,12 +393,12 @@ fn robot_sets(
     let mut sets: Vec<RobotSet> = pu_summary
         .map(|s| {
             let g = s.mean_grasp_score;
-            robot_set("pick_up", pu_paper, pu_real, json(&pu_set), s, g)
+            robot_set(pu.name(), pu_paper, pu_real, json(&pu_set), s, g)
         })
         .collect();
     sets.extend(pih_summaries.zip(PAPER_PIH_ROBOT_SETS).map(|(s, (set, paper, real))| {
         let f = s.mean_max_force_n;
-        robot_set("peg_in_hole", paper, real, json(&set), s, f)
+        robot_set(pih.name(), paper, real, json(&set), s, f)
     }));
     Ok(sets)
 }

@@ -3,6 +3,8 @@
 
 use bottlegym_env::{Env, FailureCause, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
 
+use crate::task_kind::TaskKind;
+
 /// The failure causes counted per set, in CSV column order.
 pub const CAUSES: [FailureCause; 6] = [
     FailureCause::None,
@@ -56,7 +58,7 @@ pub struct PickUpTask {
 impl SweepTask for PickUpTask {
     type Env = PickUp;
     fn name(&self) -> &'static str {
-        "pick_up"
+        TaskKind::PickUp.name()
     }
     fn parameter_columns(&self) -> &'static [&'static str] {
         &["h_pu_m", "x_pu_m", "phi_pu_deg"]
@@ -92,7 +94,7 @@ pub struct PegInHoleTask {
 impl SweepTask for PegInHoleTask {
     type Env = PegInHole;
     fn name(&self) -> &'static str {
-        "peg_in_hole"
+        TaskKind::PegInHole.name()
     }
     fn parameter_columns(&self) -> &'static [&'static str] {
         &["x_pih_m", "phi_pih_deg"]

@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use crate::paper::{PAPER_PIH_ROBOT_SETS, PAPER_PU_ROBOT_SET, PegInHoleParams};
 use crate::reproduce::{PegInHoleReport, PickUpReport, RobotSet};
+use crate::task_kind::TaskKind;
 
 /// Below this fraction of the lower peak, the product between the Peg-in-Hole peaks counts as
 /// the paper's valley (§4.3: "the bottle gets stuck on the edge of the hole").
@@ -108,11 +109,11 @@ fn robot_targets(sets: &[RobotSet]) -> Vec<Target> {
     };
     let pct = |v: Option<f64>| v.map_or("not run".to_owned(), |v| format!("{:.0} %", 100.0 * v));
     let (pu, opt, second, a, b) = (
-        rate("pick_up", 0),
-        rate("peg_in_hole", 0),
-        rate("peg_in_hole", 1),
-        rate("peg_in_hole", 2),
-        rate("peg_in_hole", 3),
+        rate(TaskKind::PickUp.name(), 0),
+        rate(TaskKind::PegInHole.name(), 0),
+        rate(TaskKind::PegInHole.name(), 1),
+        rate(TaskKind::PegInHole.name(), 2),
+        rate(TaskKind::PegInHole.name(), 3),
     );
     let at_least = |v: Option<f64>, min: f64| v.is_some_and(|v| v >= min);
     let real = |r: Option<f64>| r.map_or("—".to_owned(), |r| format!("{:.0} %", 100.0 * r));
@@ -167,7 +168,7 @@ mod tests {
             .iter()
             .enumerate()
             .map(|(k, &r)| RobotSet {
-                task: if k == 0 { "pick_up" } else { "peg_in_hole" },
+                task: if k == 0 { TaskKind::PickUp } else { TaskKind::PegInHole }.name(),
                 paper: "",
                 paper_real_success: None,
                 params: serde_json::Value::Null,

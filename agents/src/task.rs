@@ -20,6 +20,7 @@ use crate::set_summary::SetSummary;
 use crate::sweep::{SweepSpec, run_sweep};
 use crate::sweep_error::Result as RunResult;
 use crate::sweep_task::{EpisodeRecord, PegInHoleTask, PickUpTask, SweepTask};
+use crate::task_kind::TaskKind;
 
 /// A task, chosen at run time.
 pub enum AnyTask {
@@ -50,7 +51,7 @@ impl AnyKde {
 
 impl AnyTask {
     /// The task names [`from_toml`](Self::from_toml) accepts.
-    pub const NAMES: [&'static str; 2] = ["pick_up", "peg_in_hole"];
+    pub const NAMES: [&'static str; 2] = [TaskKind::ALL[0].name(), TaskKind::ALL[1].name()];
 
     /// Builds task `name` from its (partial) configuration TOML merged over the complete
     /// configuration of `preset`, validated by the environment.
@@ -59,14 +60,14 @@ impl AnyTask {
     /// [`EnvError::InvalidConfig`] for an unknown name (listing the known ones), the
     /// configuration's own errors otherwise.
     pub fn from_toml(name: &str, toml: &str, preset: Preset) -> Result<Self, EnvError> {
-        match name {
-            "pick_up" => Ok(Self::PickUp(PickUpTask {
+        match TaskKind::from_name(name) {
+            Some(TaskKind::PickUp) => Ok(Self::PickUp(PickUpTask {
                 config: PickUpConfig::from_toml_str_over(toml, preset)?,
             })),
-            "peg_in_hole" => Ok(Self::PegInHole(PegInHoleTask {
+            Some(TaskKind::PegInHole) => Ok(Self::PegInHole(PegInHoleTask {
                 config: PegInHoleConfig::from_toml_str_over(toml, preset)?,
             })),
-            _ => Err(EnvError::InvalidConfig {
+            None => Err(EnvError::InvalidConfig {
                 field: "task".into(),
                 value: format!("{name:?}"),
                 expected: format!("one of {}", Self::NAMES.join(", ")),

@@ -33,11 +33,7 @@ use crate::errors::{bottlegym_error, catch_panic, config_error, internal_error, 
 
 /// The environment behind each task name.
 fn env_name(task: &str) -> Option<&'static str> {
-    match task {
-        "pick_up" => Some("PickUp"),
-        "peg_in_hole" => Some("PegInHole"),
-        _ => None,
-    }
+    bottlegym_agents::task_kind::TaskKind::from_name(task).map(|k| k.env_name())
 }
 
 /// Builds task `name` from configuration layers (as the environments' `config`) over `preset`.

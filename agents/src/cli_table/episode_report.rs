@@ -5,6 +5,8 @@ use bottlegym_env::peg_in_hole::PegInHoleInfo;
 use bottlegym_env::pick_up::PickUpInfo;
 use serde::Serialize;
 
+use crate::task_kind::TaskKind;
+
 /// The JSON document of one Peg-in-Hole episode.
 #[derive(Serialize)]
 struct EpisodeJson<'a> {
@@ -34,7 +36,7 @@ pub fn peg_in_hole_json(step: &Step<PegInHoleInfo>) -> serde_json::Result<String
     let i = &step.info;
     let o = &i.outcome;
     serde_json::to_string(&EpisodeJson {
-        task: "peg_in_hole",
+        task: TaskKind::PegInHole.name(),
         x_pih_m: i.action[0],
         phi_pih_deg: i.action[1].to_degrees(),
         seed: i.perception.seed,
@@ -124,7 +126,7 @@ pub fn pick_up_json(step: &Step<PickUpInfo>) -> serde_json::Result<String> {
     let i = &step.info;
     let o = &i.outcome;
     serde_json::to_string(&PickUpJson {
-        task: "pick_up",
+        task: TaskKind::PickUp.name(),
         h_pu_m: i.action[0],
         x_pu_m: i.action[1],
         phi_pu_deg: i.action[2].to_degrees(),
