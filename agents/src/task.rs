@@ -9,11 +9,18 @@ use std::path::Path;
 use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig, Preset};
 use serde::Serialize;
 
-use crate::evaluate::{evaluate, run_episodes};
-use crate::kde::{KdeError, Lattice};
+use crate::evaluate::evaluate;
+use crate::kde::KdeError;
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
-use crate::reproduce::{Scale, lattices};
-use crate::sweep::{self, EpisodeRecord, PegInHoleTask, PickUpTask, SetSummary, SweepSpec, SweepTask, run_sweep};
+use crate::lattice::Lattice;
+use crate::paper::{grids, lattices};
+use crate::run_sets::run_episodes;
+use crate::scale::Scale;
+use crate::set_summary::SetSummary;
+use crate::sweep::{SweepSpec, run_sweep};
+use crate::sweep_error::Result as RunResult;
+use crate::sweep_task::{EpisodeRecord, PegInHoleTask, PickUpTask, SweepTask};
+use crate::task_kind::TaskKind;
 
 /// A task, chosen at run time.
 pub enum AnyTask {
@@ -44,7 +51,7 @@ impl AnyKde {
 
 impl AnyTask {
     /// The task names [`from_toml`](Self::from_toml) accepts.
-    pub const NAMES: [&'static str; 2] = ["pick_up", "peg_in_hole"];
+    pub const NAMES: [&'static str; 2] = [TaskKind::ALL[0].name(), TaskKind::ALL[1].name()];
 
     /// Builds task `name` from its (partial) configuration TOML merged over the complete
     /// configuration of `preset`, validated by the environment.
@@ -53,14 +60,14 @@ impl AnyTask {
     /// [`EnvError::InvalidConfig`] for an unknown name (listing the known ones), the
     /// configuration's own errors otherwise.
     pub fn from_toml(name: &str, toml: &str, preset: Preset) -> Result<Self, EnvError> {
-        match name {
-            "pick_up" => Ok(Self::PickUp(PickUpTask {
+        match TaskKind::from_name(name) {
+            Some(TaskKind::PickUp) => Ok(Self::PickUp(PickUpTask {
                 config: PickUpConfig::from_toml_str_over(toml, preset)?,
             })),
-            "peg_in_hole" => Ok(Self::PegInHole(PegInHoleTask {
+            Some(TaskKind::PegInHole) => Ok(Self::PegInHole(PegInHoleTask {
                 config: PegInHoleConfig::from_toml_str_over(toml, preset)?,
             })),
-            _ => Err(EnvError::InvalidConfig {
+            None => Err(EnvError::InvalidConfig {
                 field: "task".into(),
                 value: format!("{name:?}"),
                 expected: format!("one of {}", Self::NAMES.join(", ")),
@@ -87,15 +94,15 @@ impl AnyTask {
     /// The lattice and repetitions per set the reproduction uses at `scale` (`Full` is the
     /// paper's).
     pub fn lattice(&self, scale: Scale) -> (Lattice, u32) {
-        let (pu, pu_reps, pih, pih_reps) = lattices(scale);
+        let (l, g) = (lattices(scale), grids(scale));
         match self {
-            Self::PickUp(_) => (pu, pu_reps),
-            Self::PegInHole(_) => (pih, pih_reps),
+            Self::PickUp(_) => (l.pick_up, g.pick_up_repetitions),
+            Self::PegInHole(_) => (l.peg_in_hole, g.peg_in_hole_repetitions),
         }
     }
 
     /// [`run_sweep`] on this task.
-    pub fn sweep(&self, lattice: &Lattice, spec: &SweepSpec, csv: Option<&Path>) -> sweep::Result<Vec<SetSummary>> {
+    pub fn sweep(&self, lattice: &Lattice, spec: &SweepSpec, csv: Option<&Path>) -> RunResult<Vec<SetSummary>> {
         match self {
             Self::PickUp(t) => run_sweep(t, lattice, spec, csv),
             Self::PegInHole(t) => run_sweep(t, lattice, spec, csv),
@@ -109,7 +116,7 @@ impl AnyTask {
         episodes: u32,
         base_seed: u64,
         threads: usize,
-    ) -> sweep::Result<Vec<SetSummary>> {
+    ) -> RunResult<Vec<SetSummary>> {
         match self {
             Self::PickUp(t) => evaluate(t, params, episodes, base_seed, threads),
             Self::PegInHole(t) => evaluate(t, params, episodes, base_seed, threads),
@@ -122,7 +129,7 @@ impl AnyTask {
         params: &[P],
         seeds: &[u64],
         threads: usize,
-    ) -> sweep::Result<Vec<EpisodeRecord>> {
+    ) -> RunResult<Vec<EpisodeRecord>> {
         match self {
             Self::PickUp(t) => run_episodes(t, params, seeds, threads),
             Self::PegInHole(t) => run_episodes(t, params, seeds, threads),

@@ -7,12 +7,19 @@
 
 use std::path::PathBuf;
 
-use bottlegym_agents::kde::{KdeError, Lattice};
+use bottlegym_agents::kde::KdeError;
 use bottlegym_agents::kde_agent::Peak;
+use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
-use bottlegym_agents::reproduce::Scale;
-use bottlegym_agents::sweep::{CAUSES, CancelToken, EpisodeRecord, SetSummary, SweepError, SweepSpec};
+use bottlegym_agents::scale::Scale;
 use bottlegym_agents::task::{AnyKde, AnyTask};
+use bottlegym_agents::{
+    run_sets::CancelToken,
+    set_summary::SetSummary,
+    sweep::SweepSpec,
+    sweep_error::SweepError,
+    sweep_task::{CAUSES, EpisodeRecord},
+};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
@@ -26,11 +33,7 @@ use crate::errors::{bottlegym_error, catch_panic, config_error, internal_error, 
 
 /// The environment behind each task name.
 fn env_name(task: &str) -> Option<&'static str> {
-    match task {
-        "pick_up" => Some("PickUp"),
-        "peg_in_hole" => Some("PegInHole"),
-        _ => None,
-    }
+    bottlegym_agents::task_kind::TaskKind::from_name(task).map(|k| k.env_name())
 }
 
 /// Builds task `name` from configuration layers (as the environments' `config`) over `preset`.

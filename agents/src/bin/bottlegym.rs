@@ -4,7 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bottlegym_agents::cli_table::{demo_table, episode_report};
-use bottlegym_agents::reproduce::{ReproduceOptions, Scale, reproduce};
+use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};
+use bottlegym_agents::scale::Scale;
 use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
 use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
@@ -408,13 +409,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 "{} episodes in {:.1} s on {} threads",
                 r.episodes, r.wall_time_s, r.threads
             );
+            let (pu_paper, pih_paper) = (&r.pick_up.paper_optimum, &r.peg_in_hole.paper_optimum);
             println!(
-                "Pick-Up optimum [Xpu, Hpu, Φpu] = [{:.4} m, {:.4} m, {:.1}°] (paper [-0.0275 m, 0.0025 m, -7.5°])",
-                pu.x_pu_m, pu.h_pu_m, pu.phi_pu_deg
+                "Pick-Up optimum [Xpu, Hpu, Φpu] = [{:.4} m, {:.4} m, {:.1}°] (paper [{:.4} m, {:.4} m, {:.1}°])",
+                pu.x_pu_m, pu.h_pu_m, pu.phi_pu_deg, pu_paper.x_pu_m, pu_paper.h_pu_m, pu_paper.phi_pu_deg
             );
             println!(
-                "Peg-in-Hole optimum [Xpih, Φpih] = [{:.4} m, {:.1}°] (paper [0.0035 m, 5°])",
-                pih.x_pih_m, pih.phi_pih_deg
+                "Peg-in-Hole optimum [Xpih, Φpih] = [{:.4} m, {:.1}°] (paper [{:.4} m, {}°])",
+                pih.x_pih_m, pih.phi_pih_deg, pih_paper.x_pih_m, pih_paper.phi_pih_deg
             );
             for set in &r.real_robot_sets {
                 println!(
@@ -444,6 +446,12 @@ fn run(cli: Cli) -> Result<(), String> {
             config,
         } => {
             let cfg = load_config(config.as_ref(), preset, &noise)?;
+            let repetitions = u32::try_from(repetitions).ok().filter(|&r| r >= 1).ok_or_else(|| {
+                format!(
+                    "--repetitions = {repetitions} is outside the accepted range [1, {}]",
+                    u32::MAX
+                )
+            })?;
             let table = demo_table(cfg, repetitions, seed).map_err(|e| e.to_string())?;
             print!("{table}");
             Ok(())

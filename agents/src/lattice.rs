@@ -1,10 +1,55 @@
-//! Regular parameter lattices and the fast product-Gaussian KDE of a weight field on one.
+//! Regular parameter lattices: the grids the sweeps run over and the KDEs are computed on.
 
-use super::error::{KdeError, Result, check_bandwidth, check_finite, check_weights};
-use super::product_gaussian::INV_SQRT_2PI;
+/// What can be wrong with a lattice or with values given per lattice point; each message names
+/// the field and what it accepts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LatticeError {
+    /// A lattice without axes.
+    #[error("empty data: {field} must hold at least one point")]
+    NoAxes {
+        /// The input that is empty (`lattice origin`).
+        field: &'static str,
+    },
+    /// An input's length does not match the number of axes or of points.
+    #[error("length mismatch: {field} has {got} values, expected {expected}")]
+    LengthMismatch {
+        /// The input whose length is wrong, e.g. `lattice step` or `values`.
+        field: &'static str,
+        /// The length it should have.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("non-finite coordinate: {field}[{index}] = {value}: must be finite")]
+    NonFiniteCoordinate {
+        /// The input holding the coordinate (`lattice origin`).
+        field: &'static str,
+        /// The axis.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// An argument is outside its accepted range.
+    #[error("invalid argument: {field} = {value}: {expected}")]
+    InvalidArgument {
+        /// The argument, e.g. `lattice range`.
+        field: &'static str,
+        /// The value given, as text.
+        value: String,
+        /// What is accepted.
+        expected: String,
+    },
+}
+
+/// `Result` with [`LatticeError`].
+pub type Result<T> = std::result::Result<T, LatticeError>;
 
 /// A regular lattice in `d` dimensions: along axis `j` the coordinates are
-/// `origin[j] + k · step[j]` for `k = 0..shape[j]`.
+/// `origin[j] + k · step[j]` for `k = 0..shape[j]`, except that the last one is the axis's end
+/// exactly (the `max` of [`from_ranges`](Self::from_ranges)) and no coordinate lies beyond it:
+/// `min + k · step` can overshoot `max` by an ulp, outside an action range that ends there.
 ///
 /// Points are numbered in row-major order (the **last** axis varies fastest, as NumPy's
 /// `meshgrid(..., indexing="ij").ravel()`); Matlab's `ndgrid(...)(:)` numbers them the other
@@ -13,7 +58,7 @@ use super::product_gaussian::INV_SQRT_2PI;
 /// # Example
 ///
 /// ```
-/// use bottlegym_agents::kde::Lattice;
+/// use bottlegym_agents::lattice::Lattice;
 /// // The Peg-in-Hole lattice of the paper: Xpih in [-0.03, 0.03] m by 5 mm, Φpih in
 /// // [-45°, 45°] by 2°.
 /// let pih = Lattice::from_ranges(&[
@@ -31,6 +76,7 @@ pub struct Lattice {
     origin: Vec<f64>,
     step: Vec<f64>,
     shape: Vec<usize>,
+    end: Vec<f64>,
 }
 
 impl Lattice {
@@ -41,39 +87,53 @@ impl Lattice {
     pub fn new(origin: Vec<f64>, step: Vec<f64>, shape: Vec<usize>) -> Result<Self> {
         let dim = origin.len();
         if dim == 0 {
-            return Err(KdeError::EmptyData {
+            return Err(LatticeError::NoAxes {
                 field: "lattice origin",
             });
         }
         for (field, len) in [("lattice step", step.len()), ("lattice shape", shape.len())] {
             if len != dim {
-                return Err(KdeError::LengthMismatch {
+                return Err(LatticeError::LengthMismatch {
                     field,
                     expected: dim,
                     got: len,
                 });
             }
         }
-        check_finite("lattice origin", &origin)?;
+        if let Some(index) = origin.iter().position(|o| !o.is_finite()) {
+            return Err(LatticeError::NonFiniteCoordinate {
+                field: "lattice origin",
+                index,
+                value: origin[index],
+            });
+        }
         if let Some(j) = step.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(KdeError::InvalidArgument {
+            return Err(LatticeError::InvalidArgument {
                 field: "lattice step",
                 value: format!("step[{j}] = {}", step[j]),
                 expected: "every step must be a finite number > 0".to_owned(),
             });
         }
         if let Some(j) = shape.iter().position(|&s| s == 0) {
-            return Err(KdeError::InvalidArgument {
+            return Err(LatticeError::InvalidArgument {
                 field: "lattice shape",
                 value: format!("shape[{j}] = 0"),
                 expected: "every axis needs at least 1 point".to_owned(),
             });
         }
-        Ok(Self { origin, step, shape })
+        let end = (0..dim).map(|j| origin[j] + (shape[j] - 1) as f64 * step[j]).collect();
+        Ok(Self {
+            origin,
+            step,
+            shape,
+            end,
+        })
     }
 
     /// A lattice from one `(min, max, step)` per axis, both ends included, as Matlab's
     /// `min:step:max`.
+    ///
+    /// The last point of each axis is `max` itself.
     ///
     /// Errors when `(max − min)/step` is not a whole number to within 1e-9, when `max < min`,
     /// or as [`new`](Self::new).
@@ -85,7 +145,7 @@ impl Lattice {
             let intervals = (hi - lo) / h;
             let whole = intervals.round();
             if !(intervals.is_finite() && whole >= 0.0 && (intervals - whole).abs() <= 1e-9) {
-                return Err(KdeError::InvalidArgument {
+                return Err(LatticeError::InvalidArgument {
                     field: "lattice range",
                     value: format!("({lo}, {hi}, {h})"),
                     expected: "(min, max, step) needs step > 0, max >= min and (max - min)/step \
@@ -97,7 +157,9 @@ impl Lattice {
             step.push(h);
             shape.push(whole as usize + 1);
         }
-        Self::new(origin, step, shape)
+        let mut lattice = Self::new(origin, step, shape)?;
+        lattice.end = ranges.iter().map(|&(_, hi, _)| hi).collect();
+        Ok(lattice)
     }
 
     /// The number of dimensions.
@@ -130,11 +192,32 @@ impl Lattice {
         &self.origin
     }
 
+    /// One `(min, max, step)` per axis, as [`from_ranges`](Self::from_ranges) takes them.
+    pub fn ranges(&self) -> Vec<(f64, f64, f64)> {
+        (0..self.dim())
+            .map(|j| (self.origin[j], self.end[j], self.step[j]))
+            .collect()
+    }
+
+    /// Last point per axis.
+    pub fn end(&self) -> &[f64] {
+        &self.end
+    }
+
+    /// Coordinate `k` along axis `j` (both in range).
+    fn coordinate(&self, j: usize, k: usize) -> f64 {
+        if k + 1 == self.shape[j] {
+            self.end[j]
+        } else {
+            (self.origin[j] + k as f64 * self.step[j]).min(self.end[j])
+        }
+    }
+
     /// The coordinates along axis `axis` (empty when there is no such axis).
     pub fn axis(&self, axis: usize) -> Vec<f64> {
-        match (self.origin.get(axis), self.step.get(axis), self.shape.get(axis)) {
-            (Some(&o), Some(&s), Some(&n)) => (0..n).map(|k| o + k as f64 * s).collect(),
-            _ => Vec::new(),
+        match self.shape.get(axis) {
+            Some(&n) => (0..n).map(|k| self.coordinate(axis, k)).collect(),
+            None => Vec::new(),
         }
     }
 
@@ -166,7 +249,7 @@ impl Lattice {
         self.multi_index(flat)
             .iter()
             .enumerate()
-            .map(|(j, &k)| self.origin[j] + k as f64 * self.step[j])
+            .map(|(j, &k)| self.coordinate(j, k))
             .collect()
     }
 
@@ -182,7 +265,7 @@ impl Lattice {
     /// as Matlab's `max` does. Errors when `values` has the wrong length or holds only NaNs.
     pub fn argmax(&self, values: &[f64]) -> Result<usize> {
         if values.len() != self.len() {
-            return Err(KdeError::LengthMismatch {
+            return Err(LatticeError::LengthMismatch {
                 field: "values",
                 expected: self.len(),
                 got: values.len(),
@@ -205,7 +288,7 @@ impl Lattice {
                 *i = 0;
             }
         }
-        best.map(|(flat, _)| flat).ok_or(KdeError::InvalidArgument {
+        best.map(|(flat, _)| flat).ok_or(LatticeError::InvalidArgument {
             field: "values",
             value: "all NaN".to_owned(),
             expected: "at least one value must be a number".to_owned(),
@@ -213,65 +296,46 @@ impl Lattice {
     }
 }
 
-/// The product-Gaussian KDE of a weight field on a lattice, evaluated at every lattice point.
-///
-/// The data are the lattice points themselves with `weights` (one per point, row-major), so this
-/// equals [`ProductGaussianKde`](super::ProductGaussianKde) built on
-/// [`lattice.points()`](Lattice::points) and evaluated there — Matlab's
-/// `mvksdensity(P, P, 'Bandwidth', h, 'Weights', w)` without its `4 h` cut-off. Because the
-/// kernel is a product and the points are regular, it is computed as one exact 1-D convolution
-/// per axis: `O(N · Σ_j n_j)` instead of `O(N²)`.
-///
-/// Errors when `weights` does not have one finite non-negative value per point, all are zero,
-/// or a bandwidth is not finite and positive.
-///
-/// # Example
-///
-/// ```
-/// use bottlegym_agents::kde::{Lattice, ProductGaussianKde, lattice_density};
-/// let lattice = Lattice::from_ranges(&[(0.0, 1.0, 0.25), (-1.0, 1.0, 0.5)]).unwrap();
-/// let w: Vec<f64> = (0..lattice.len()).map(|i| (i % 3) as f64).collect();
-/// let fast = lattice_density(&lattice, &w, &[0.25, 0.5]).unwrap();
-/// let exact = ProductGaussianKde::new(&lattice.points(), 2, Some(&w), &[0.25, 0.5])
-///     .unwrap()
-///     .evaluate_many(&lattice.points())
-///     .unwrap();
-/// for (a, b) in fast.iter().zip(&exact) {
-///     assert!((a - b).abs() <= 1e-12 * b);
-/// }
-/// ```
-pub fn lattice_density(lattice: &Lattice, weights: &[f64], bandwidth: &[f64]) -> Result<Vec<f64>> {
-    check_bandwidth(bandwidth, lattice.dim())?;
-    let total = check_weights(weights, lattice.len())?;
-    let mut field: Vec<f64> = weights.iter().map(|w| w / total).collect();
-    let mut scratch = vec![0.0; field.len()];
-    let mut inner = lattice.len();
-    for (j, &n) in lattice.shape.iter().enumerate() {
-        // Points along axis j are `inner` apart; `outer` blocks of `n · inner` points each.
-        inner /= n;
-        let outer = lattice.len() / (n * inner);
-        let ratio = lattice.step[j] / bandwidth[j];
-        let kernel: Vec<f64> = (0..n)
-            .map(|m| {
-                let z = m as f64 * ratio;
-                INV_SQRT_2PI * (-0.5 * z * z).exp() / bandwidth[j]
-            })
-            .collect();
-        scratch.fill(0.0);
-        for o in 0..outer {
-            let block = o * n * inner;
-            for a in 0..n {
-                let out = block + a * inner;
-                for b in 0..n {
-                    let c = kernel[a.abs_diff(b)];
-                    let src = block + b * inner;
-                    for (dst, s) in scratch[out..out + inner].iter_mut().zip(&field[src..src + inner]) {
-                        *dst += c * s;
-                    }
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::grids;
+    use crate::scale::Scale;
+    use std::f64::consts::FRAC_PI_4;
+
+    #[test]
+    fn the_last_point_is_the_range_end_and_no_point_leaves_the_range() {
+        // min + 15 · step overshoots π/4 by one ulp, outside the environment's action range.
+        let step = 6f64.to_radians();
+        let l = Lattice::from_ranges(&[(-FRAC_PI_4, FRAC_PI_4, step), (0.0, 0.3, 0.1)]).unwrap();
+        assert_eq!(l.shape(), &[16, 4]);
+        let phi = l.axis(0);
+        assert_eq!(phi[15], FRAC_PI_4);
+        assert_eq!(l.point(l.len() - 1), vec![FRAC_PI_4, 0.3]);
+        for i in 0..l.len() {
+            let p = l.point(i);
+            assert!(
+                (-FRAC_PI_4..=FRAC_PI_4).contains(&p[0]) && (0.0..=0.3).contains(&p[1]),
+                "{p:?}"
+            );
+        }
+        assert_eq!(l.ranges(), vec![(-FRAC_PI_4, FRAC_PI_4, step), (0.0, 0.3, 0.1)]);
+    }
+
+    #[test]
+    fn the_reproductions_lattices_keep_their_points_bit_for_bit() {
+        // The points as computed before the ends were exact, min + k · step: the recorded sweeps'
+        // CSVs depend on every bit of them.
+        for scale in [Scale::Quick, Scale::Full, Scale::Smoke] {
+            let g = grids(scale);
+            for ranges in [&g.pick_up[..], &g.peg_in_hole[..]] {
+                let l = Lattice::from_ranges(ranges).unwrap();
+                for (a, &(lo, _, step)) in ranges.iter().enumerate() {
+                    let old: Vec<u64> = (0..l.shape()[a]).map(|k| (lo + k as f64 * step).to_bits()).collect();
+                    let new: Vec<u64> = l.axis(a).iter().map(|v| v.to_bits()).collect();
+                    assert_eq!(new, old, "{scale:?} axis {a}");
                 }
             }
         }
-        std::mem::swap(&mut field, &mut scratch);
     }
-    Ok(field)
 }
