@@ -1,10 +1,8 @@
-//! numpy arrays in and out, and the linear map between normalized and physical actions.
+//! numpy arrays in and out.
 //!
-//! Actions cross the boundary normalized: each component in `[-1, 1]`, mapped linearly onto the
-//! component's range in the environment's action space (`-1` → low, `1` → high), so that a policy
-//! sees the same box whatever the units. Every check names the component and its unit.
+//! Actions cross the boundary normalized (each component in `[-1, 1]`); the map onto the physical
+//! range and its checks are `bottlegym_env::BoxSpace::to_physical` and `to_normalized`.
 
-use bottlegym_env::BoxSpace;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
@@ -61,57 +59,6 @@ pub fn float_array(obj: &Bound<'_, PyAny>, shape: &[usize], what: &str, names: &
     let converted = array.call_method1("astype", ("float64",))?;
     let a = converted.cast::<PyArrayDyn<f64>>()?;
     Ok(a.readonly().as_array().iter().copied().collect())
-}
-
-/// Maps a normalized action (each component in `[-1, 1]`) onto `space`, checking every value.
-///
-/// `label(i)` names component `i` in messages, e.g. `action[1]` or `actions[3, 1]`.
-pub fn to_physical(
-    py: Python<'_>,
-    space: &BoxSpace,
-    normalized: &[f64],
-    label: impl Fn(usize) -> String,
-) -> PyResult<Vec<f64>> {
-    debug_assert_eq!(normalized.len(), space.dim());
-    normalized
-        .iter()
-        .enumerate()
-        .map(|(i, &a)| {
-            let (lo, hi) = (space.low[i], space.high[i]);
-            if !(a.is_finite() && (-1.0..=1.0).contains(&a)) {
-                let problem = if a.is_nan() {
-                    "is NaN".to_owned()
-                } else {
-                    format!("= {} is outside [-1, 1]", bottlegym_env::short_number(a))
-                };
-                return Err(raise(
-                    invalid_action(py),
-                    format!(
-                        "{} ({}) {problem}: actions are normalized, -1 and 1 map to {lo} and {hi}",
-                        label(i),
-                        space.names[i]
-                    ),
-                ));
-            }
-            // Midpoint plus half-width keeps symmetric ranges exact at ±1; the clamp only
-            // absorbs rounding.
-            let physical = 0.5 * (lo + hi) + a * 0.5 * (hi - lo);
-            Ok(physical.clamp(lo, hi))
-        })
-        .collect()
-}
-
-/// The inverse of [`to_physical`]: a physical action (SI units) as a normalized one.
-pub fn to_normalized(py: Python<'_>, space: &BoxSpace, physical: &[f64]) -> PyResult<Vec<f64>> {
-    space.check(physical).map_err(|e| crate::errors::map_env_err(py, e))?;
-    Ok(physical
-        .iter()
-        .enumerate()
-        .map(|(i, &x)| {
-            let (lo, hi) = (space.low[i], space.high[i]);
-            ((2.0 * x - (lo + hi)) / (hi - lo)).clamp(-1.0, 1.0)
-        })
-        .collect())
 }
 
 /// An observation as a `float32` vector (the observation space's dtype).

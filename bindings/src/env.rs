@@ -5,9 +5,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::config::merge_layers;
-use crate::conv::{float_array, observation_f32, to_normalized, to_physical, vector};
+use crate::conv::{float_array, observation_f32, vector};
 use crate::envs::{DynEnv, EnvKind, kind};
-use crate::errors::{Failure, config_error, guarded, raise};
+use crate::errors::{Failure, config_error, guarded, map_env_err, raise};
 use crate::info::to_dict;
 
 /// Builds environment `name` from configuration layers over preset `preset`, with the GIL
@@ -18,14 +18,25 @@ pub fn build_env(
     layers: Option<&Bound<'_, PyAny>>,
     preset: Option<&str>,
 ) -> PyResult<(EnvKind, Box<dyn DynEnv>)> {
-    let kind = kind(name).ok_or_else(|| unknown_env(py, name))?;
-    let base =
-        (kind.preset_toml)(crate::config::preset(py, preset)?).map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
-    let toml = merge_layers(py, &base, layers)?;
+    let (kind, toml) = env_config(py, name, layers, preset)?;
     let env = py
         .detach(|| guarded(|| (kind.build)(&toml)))
         .map_err(|f| f.into_pyerr(py, ""))?;
     Ok((kind, env))
+}
+
+/// Environment `name`'s kind and its configuration from layers over preset `preset`, as TOML
+/// (not yet validated: building the environment does that).
+pub fn env_config(
+    py: Python<'_>,
+    name: &str,
+    layers: Option<&Bound<'_, PyAny>>,
+    preset: Option<&str>,
+) -> PyResult<(EnvKind, String)> {
+    let kind = kind(name).ok_or_else(|| unknown_env(py, name))?;
+    let base =
+        (kind.preset_toml)(crate::config::preset(py, preset)?).map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
+    Ok((kind, merge_layers(py, &base, layers)?))
 }
 
 /// The error for an environment name the bindings do not know.
@@ -158,7 +169,10 @@ impl NativeEnv {
     fn to_normalized<'py>(&self, py: Python<'py>, physical: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let space = self.inner.action_space();
         let values = float_array(physical, &[space.dim()], "physical action", &space.names)?;
-        Ok(vector(py, to_normalized(py, space, &values)?))
+        Ok(vector(
+            py,
+            space.to_normalized(&values).map_err(|e| map_env_err(py, e))?,
+        ))
     }
 
     fn __repr__(&self) -> String {
@@ -170,6 +184,6 @@ impl NativeEnv {
     fn physical(&self, py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         let space = self.inner.action_space();
         let normalized = float_array(action, &[space.dim()], "action", &space.names)?;
-        to_physical(py, space, &normalized, |i| format!("action[{i}]"))
+        space.to_physical(&normalized).map_err(|e| map_env_err(py, e))
     }
 }

@@ -19,6 +19,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use bottlegym_env::EnvError;
+use bottlegym_env::vector_env::{VectorEnvError, panic_message};
 use pyo3::exceptions::{PyException, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -143,12 +144,31 @@ pub fn raise(class: &Bound<'_, PyType>, message: impl Into<String>) -> PyErr {
 pub fn map_env_err(py: Python<'_>, err: EnvError) -> PyErr {
     let message = err.to_string();
     let class = match err {
-        EnvError::InvalidAction { .. } | EnvError::ActionShape { .. } => invalid_action(py),
+        EnvError::InvalidAction { .. } | EnvError::NormalizedAction { .. } | EnvError::ActionShape { .. } => {
+            invalid_action(py)
+        }
         EnvError::ResetNeeded => reset_needed(py),
         EnvError::InvalidConfig { .. } | EnvError::ConfigParse(_) | EnvError::Geometry(_) => config_error(py),
         _ => bottlegym_error(py),
     };
     raise(class, message)
+}
+
+/// Maps a vector environment's error to its Python exception: a sub-environment's error as
+/// [`map_env_err`] maps it, naming the sub-environment; a panic as `InternalError`.
+pub fn map_vector_err(py: Python<'_>, err: VectorEnvError) -> PyErr {
+    match err {
+        VectorEnvError::Build(e) => map_env_err(py, e),
+        VectorEnvError::SubEnv { index, source } => {
+            Failure::Env(source).into_pyerr(py, &format!("sub-environment {index}: "))
+        }
+        VectorEnvError::Panicked { index, message } => {
+            Failure::Panic(message).into_pyerr(py, &format!("sub-environment {index}: "))
+        }
+        VectorEnvError::ResetNeeded { .. } => raise(reset_needed(py), err.to_string()),
+        VectorEnvError::ActionsShape { .. } => raise(invalid_action(py), err.to_string()),
+        _ => raise(config_error(py), err.to_string()),
+    }
 }
 
 /// Why a call into an environment failed, without touching Python (it is built on Rust threads
@@ -198,11 +218,5 @@ pub fn guarded<T>(f: impl FnOnce() -> Result<T, EnvError>) -> Result<T, Failure>
 
 /// Runs `f`, returning a panic's message instead of unwinding.
 pub fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
-    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
-        payload
-            .downcast_ref::<&str>()
-            .map(|s| (*s).to_owned())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown panic payload".to_owned())
-    })
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| panic_message(payload.as_ref()))
 }

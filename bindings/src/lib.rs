@@ -1,20 +1,20 @@
 //! Python bindings of bottlegym: the native module `bottlegym._bottlegym`.
 //!
-//! The logic lives in `bottlegym-env`; this crate only converts (numpy arrays, configuration
-//! dicts, info records), threads (a vector environment steps its sub-environments on rayon's
-//! threads with the GIL released) and maps errors to Python exceptions. The gymnasium classes
+//! The logic lives in `bottlegym-env` and `bottlegym-agents`; this crate only converts (numpy
+//! arrays, configuration dicts, info records), releases the GIL around the work and maps errors to
+//! Python exceptions. The gymnasium classes
 //! are Python, in `python/bottlegym/`.
 //!
 //! | module | what it holds |
 //! |---|---|
 //! | [`agents`] | sweeps, the KDE grid search and evaluations (`bottlegym-agents`) |
 //! | [`errors`] | the exception classes and the Rust → Python error mapping |
-//! | [`conv`] | numpy in and out, normalized ↔ physical actions |
+//! | [`conv`] | numpy in and out |
 //! | [`config`] | configuration layers (dicts, TOML strings) merged into one TOML document |
 //! | [`info`] | info records and their dict / vector-info conversion |
 //! | [`envs`] | the environments behind one object-safe interface, one file per environment |
 //! | [`env`] | `NativeEnv` |
-//! | [`vector`] | `NativeVectorEnv` |
+//! | [`vector`] | `NativeVectorEnv` (`bottlegym_env::vector_env::VectorEnv`) |
 
 pub mod agents;
 pub mod config;
@@ -27,11 +27,18 @@ pub mod vector;
 
 use pyo3::prelude::*;
 
-/// The seed of sub-environment `index` of a vector environment reset with base seed `base`
-/// (splitmix64 of both; the same function seeds the episodes of one environment).
+/// The seed of run `index` of base seed `base` (splitmix64 of both): episode `index` of an
+/// environment seeded `base`, and the episodes of sweeps and evaluations.
 #[pyfunction]
 fn derive_seed(base: u64, index: u64) -> u64 {
     bottlegym_env::rng::derive_seed(base, index)
+}
+
+/// The seeds of the sub-environments of a vector environment of `num_envs` reset with base seed
+/// `base`: `base + i`, as gymnasium's vector environments seed theirs.
+#[pyfunction]
+fn vector_seeds(py: Python<'_>, base: u64, num_envs: usize) -> PyResult<Vec<u64>> {
+    bottlegym_env::vector_env::base_seeds(base, num_envs).map_err(|e| errors::map_vector_err(py, e))
 }
 
 /// The names of the native environments, e.g. `PegInHole`.
@@ -72,7 +79,7 @@ mod _bottlegym {
     const __version__: &str = env!("CARGO_PKG_VERSION");
 
     #[pymodule_export]
-    use super::{_check_panic_guard, derive_seed, env_names};
+    use super::{_check_panic_guard, derive_seed, env_names, vector_seeds};
 
     #[pymodule_export]
     use crate::agents::{NativeOnlineKde, evaluate, grid_search, run_episodes, task_names, task_parameter_names};

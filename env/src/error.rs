@@ -17,6 +17,24 @@ pub enum EnvError {
         /// The accepted range, e.g. `[-0.03, 0.03]`.
         range: String,
     },
+    /// A normalized action component (see [`crate::BoxSpace::to_physical`]) is NaN, infinite or
+    /// outside `[-1, 1]`.
+    #[error(
+        "action[{component}] ({field}) {}: actions are normalized, -1 and 1 map to {low} and {high}",
+        normalized_problem(*value)
+    )]
+    NormalizedAction {
+        /// The component's index in the action.
+        component: usize,
+        /// The component's name, e.g. `x_pih_m`.
+        field: String,
+        /// The value given.
+        value: f64,
+        /// The physical value `-1` maps to.
+        low: f64,
+        /// The physical value `1` maps to.
+        high: f64,
+    },
     /// The action has the wrong number of components.
     #[error("invalid action: expected {expected} values [{fields}], got {got}")]
     ActionShape {
@@ -59,6 +77,15 @@ pub fn short_number(value: f64) -> String {
         format!("{value:e}")
     } else {
         value.to_string()
+    }
+}
+
+/// What is wrong with a normalized action component, for [`EnvError::NormalizedAction`].
+fn normalized_problem(value: f64) -> String {
+    if value.is_nan() {
+        "is NaN".to_owned()
+    } else {
+        format!("= {} is outside [-1, 1]", short_number(value))
     }
 }
 

@@ -36,6 +36,7 @@ pub mod sim_world;
 pub mod spaces;
 pub mod start_pose;
 pub mod trajectory;
+pub mod vector_env;
 
 pub use env_api::{Env, Step};
 pub use error::{EnvError, Result, short_number};

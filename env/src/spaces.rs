@@ -34,13 +34,7 @@ impl BoxSpace {
 
     /// Like [`BoxSpace::contains`], with an error naming the first offending component.
     pub fn check(&self, x: &[f64]) -> Result<()> {
-        if x.len() != self.dim() {
-            return Err(EnvError::ActionShape {
-                expected: self.dim(),
-                got: x.len(),
-                fields: self.names.join(", "),
-            });
-        }
+        self.check_len(x)?;
         for (i, &v) in x.iter().enumerate() {
             if !(v.is_finite() && v >= self.low[i] && v <= self.high[i]) {
                 return Err(EnvError::InvalidAction {
@@ -51,6 +45,65 @@ impl BoxSpace {
             }
         }
         Ok(())
+    }
+
+    /// The point a normalized one maps to: component `i` in `[-1, 1]` goes linearly onto
+    /// `[low[i], high[i]]`, `-1` to `low`, `1` to `high`, so that a policy sees the same box
+    /// whatever the units.
+    ///
+    /// # Errors
+    /// [`EnvError::ActionShape`] for a wrong length, [`EnvError::NormalizedAction`] (naming the
+    /// component and the range it maps to) for a NaN, infinite or out-of-range component.
+    pub fn to_physical(&self, normalized: &[f64]) -> Result<Vec<f64>> {
+        self.check_len(normalized)?;
+        normalized
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| {
+                let (lo, hi) = (self.low[i], self.high[i]);
+                if !(a.is_finite() && (-1.0..=1.0).contains(&a)) {
+                    return Err(EnvError::NormalizedAction {
+                        component: i,
+                        field: self.names[i].to_owned(),
+                        value: a,
+                        low: lo,
+                        high: hi,
+                    });
+                }
+                // Midpoint plus half-width keeps symmetric ranges exact at ±1; the clamp only
+                // absorbs rounding.
+                let physical = 0.5 * (lo + hi) + a * 0.5 * (hi - lo);
+                Ok(physical.clamp(lo, hi))
+            })
+            .collect()
+    }
+
+    /// The inverse of [`BoxSpace::to_physical`]: a point of the box as a normalized one.
+    ///
+    /// # Errors
+    /// As [`BoxSpace::check`], for a point outside the box.
+    pub fn to_normalized(&self, physical: &[f64]) -> Result<Vec<f64>> {
+        self.check(physical)?;
+        Ok(physical
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                let (lo, hi) = (self.low[i], self.high[i]);
+                ((2.0 * x - (lo + hi)) / (hi - lo)).clamp(-1.0, 1.0)
+            })
+            .collect())
+    }
+
+    fn check_len(&self, x: &[f64]) -> Result<()> {
+        if x.len() == self.dim() {
+            Ok(())
+        } else {
+            Err(EnvError::ActionShape {
+                expected: self.dim(),
+                got: x.len(),
+                fields: self.names.join(", "),
+            })
+        }
     }
 }
 
@@ -80,5 +133,65 @@ mod tests {
             })
         ));
         assert!(!s.contains(&[f64::INFINITY, 0.0]));
+    }
+
+    fn space() -> BoxSpace {
+        BoxSpace {
+            names: vec!["x_m", "phi_rad"],
+            low: vec![-0.03, -std::f64::consts::FRAC_PI_4],
+            high: vec![0.03, std::f64::consts::FRAC_PI_4],
+        }
+    }
+
+    #[test]
+    fn normalized_ends_and_centre_map_exactly_onto_the_range() {
+        let s = space();
+        assert_eq!(s.to_physical(&[-1.0, 1.0]).unwrap(), vec![s.low[0], s.high[1]]);
+        assert_eq!(s.to_physical(&[1.0, -1.0]).unwrap(), vec![s.high[0], s.low[1]]);
+        assert_eq!(s.to_physical(&[0.0, 0.0]).unwrap(), vec![0.0, 0.0]);
+        let asymmetric = BoxSpace {
+            names: vec!["d_m"],
+            low: vec![0.01],
+            high: vec![0.05],
+        };
+        assert_eq!(asymmetric.to_physical(&[0.5]).unwrap(), vec![0.04]);
+        approx::assert_abs_diff_eq!(asymmetric.to_normalized(&[0.04]).unwrap()[0], 0.5, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn normalizing_inverts_the_map() {
+        let s = space();
+        for a in [-1.0, -0.3, 0.0, 0.25, 1.0] {
+            let x = s.to_physical(&[a, -a]).unwrap();
+            let back = s.to_normalized(&x).unwrap();
+            approx::assert_abs_diff_eq!(back[0], a, epsilon = 1e-12);
+            approx::assert_abs_diff_eq!(back[1], -a, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn normalized_errors_name_the_component_and_what_it_maps_to() {
+        let s = space();
+        let e = s.to_physical(&[0.0, f64::NAN]).unwrap_err();
+        assert!(matches!(e, EnvError::NormalizedAction { component: 1, .. }), "{e:?}");
+        let text = e.to_string();
+        assert!(text.starts_with("action[1] (phi_rad) is NaN"), "{text}");
+        assert!(text.contains("map to -0.785") && text.contains("and 0.785"), "{text}");
+        let text = s.to_physical(&[1.0001, 0.0]).unwrap_err().to_string();
+        assert!(
+            text.starts_with("action[0] (x_m) = 1.0001 is outside [-1, 1]"),
+            "{text}"
+        );
+        assert!(s.to_physical(&[f64::INFINITY, 0.0]).is_err());
+        assert!(matches!(
+            s.to_physical(&[0.0]),
+            Err(EnvError::ActionShape {
+                expected: 2,
+                got: 1,
+                ..
+            })
+        ));
+        let e = s.to_normalized(&[0.031, 0.0]).unwrap_err().to_string();
+        assert!(e.contains("x_m") && e.contains("[-0.03, 0.03]"), "{e}");
     }
 }

@@ -160,7 +160,7 @@ def test_vector_action_errors_name_the_sub_environment(env_id: str, envs: bottle
         envs.step(np.zeros((3, dim), np.int64))
     bad = np.zeros((3, dim), np.float32)
     bad[2, 1] = np.nan
-    with pytest.raises(bottlegym.InvalidAction, match=r"actions\[2, 1\] \(\w+\) is NaN"):
+    with pytest.raises(bottlegym.InvalidAction, match=r"sub-environment 2: action\[1\] \(\w+\) is NaN"):
         envs.step(bad)
     envs.step(np.zeros((3, dim), np.float32))  # nothing was stepped before
 

@@ -376,20 +376,26 @@ def test_valid_vector_actions_step_every_sub_env(env_id: str, data: st.DataObjec
 @pytest.mark.parametrize("env_id", ENV_IDS)
 @given(data=st.data())
 def test_vector_seeds(env_id: str, data: st.DataObject) -> None:
-    """Vector reset seeds: ints and numpy ints in [0, 2**64) (each sub-env gets
-    ``derive_seed(s, i)``), lists of one int-or-None per sub-env, and the documented
-    ``ConfigError`` for anything else."""
+    """Vector reset seeds: ints and numpy ints in [0, 2**64 - num_envs] (each sub-env gets
+    ``s + i``), lists of one int-or-None per sub-env, and the documented ``ConfigError`` for
+    anything else (an int whose ``s + i`` would not fit a u64 included)."""
     envs = vector(env_id)
     n = NUM_ENVS
     u64 = st.integers(0, 2**64 - 1)
-    kind = data.draw(st.sampled_from(["int", "numpy", "list", "too_big", "negative", "list_len", "list_bad", "type"]))
+    kind = data.draw(
+        st.sampled_from(["int", "numpy", "list", "overflow", "too_big", "negative", "list_len", "list_bad", "type"])
+    )
     if kind in ("int", "numpy"):
-        seed = data.draw(u64)
+        seed = data.draw(st.integers(0, 2**64 - n))
         arg = int(seed) if kind == "int" else np.uint64(seed)
         _, info = envs.reset(seed=arg)
-        # Sub-env i runs the episodes of a single env reset with derive_seed(seed, i).
-        expected = [single(env_id).reset(seed=bottlegym.derive_seed(seed, i))[1]["seed"] for i in range(n)]
+        # Sub-env i runs the episodes of a single env reset with seed + i.
+        expected = [single(env_id).reset(seed=seed + i)[1]["seed"] for i in range(n)]
         assert info["seed"].tolist() == expected
+        return
+    if kind == "overflow":
+        seed = data.draw(st.integers(2**64 - n + 1, 2**64 - 1))
+        expect_error(lambda: envs.reset(seed=seed), bottlegym.ConfigError, r"must stay below 2\*\*64")
         return
     if kind == "list":
         seeds = data.draw(st.lists(st.one_of(st.none(), u64), min_size=n, max_size=n))

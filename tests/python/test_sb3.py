@@ -18,7 +18,7 @@ from bottlegym.sb3 import Sb3VecEnv, evaluate, make_sb3_vec_env
 
 def test_adapter_follows_sb3_conventions(env_id: str) -> None:
     venv = make_sb3_vec_env(env_id, n_envs=3, seed=4)
-    assert venv.seed(4) == [bottlegym.derive_seed(4, i) for i in range(3)]
+    assert venv.seed(4) == [4, 5, 6]  # as SB3's own vector envs seed theirs
     obs = venv.reset()
     assert obs.shape == (3, 6) and obs.dtype == np.float32
     venv.step_async(np.stack([venv.action_space.sample() for _ in range(3)]))

@@ -52,7 +52,7 @@ def test_vector_env_equals_n_single_envs_next_step(env_id: str) -> None:
     singles = _singles(env_id)
     obs, info = envs.reset(seed=base)
     for i, env in enumerate(singles):
-        o, inf = env.reset(seed=bottlegym.derive_seed(base, i))
+        o, inf = env.reset(seed=base + i)
         np.testing.assert_array_equal(obs[i], o)
         _assert_info_row(info, i, inf)
     pending_reset = np.zeros(N, np.bool_)
@@ -78,7 +78,7 @@ def test_vector_env_equals_n_single_envs_same_step(env_id: str) -> None:
     singles = _singles(env_id)
     envs.reset(seed=base)
     for i, env in enumerate(singles):
-        env.reset(seed=bottlegym.derive_seed(base, i))
+        env.reset(seed=base + i)
     for actions in random_actions(3 * N, ACT_DIM[env_id], seed=3).reshape(3, N, -1):
         obs, rewards, terminated, truncated, info = envs.step(actions)
         done = terminated | truncated
@@ -143,7 +143,7 @@ def test_reset_mask_resets_only_the_masked(env_id: str) -> None:
     np.testing.assert_array_equal(info["_seed"], mask)
     np.testing.assert_array_equal(obs[1], step_obs[1], err_msg="not reset: its last observation")
     single = gym.make(env_id).unwrapped
-    single.reset(seed=bottlegym.derive_seed(0, 2))
+    single.reset(seed=0 + 2)
     single.step(np.zeros(ACT_DIM[env_id], np.float32))
     o, _ = single.reset()
     np.testing.assert_array_equal(obs[2], o)
@@ -200,3 +200,43 @@ def test_gymnasium_vectorizers_work_too(env_id: str, mode: str) -> None:
         assert (terminated | truncated).all() and info["_success"].all()
     finally:
         envs.close()
+
+
+def _assert_vector_infos_equal(native: dict, sync: dict, path: str = "info") -> None:
+    """Two vector infos have the same keys, masks and values (recursing into ``final_info``)."""
+    assert native.keys() == sync.keys(), (path, sorted(native.keys() ^ sync.keys()))
+    for key, value in sync.items():
+        where = f"{path}[{key!r}]"
+        if isinstance(value, dict):
+            _assert_vector_infos_equal(native[key], value, where)
+        elif value.dtype == object:  # final_obs: one array per sub-environment, or None
+            assert native[key].dtype == object, where
+            for i, (a, b) in enumerate(zip(native[key], value, strict=True)):
+                if b is None:
+                    assert a is None, (where, i)
+                else:
+                    np.testing.assert_array_equal(a, b, err_msg=f"{where}[{i}]")
+        else:
+            np.testing.assert_array_equal(native[key], value, err_msg=where)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_native_and_sync_vector_envs_give_the_same_episodes(env_id: str, mode: AutoresetMode) -> None:
+    """``reset(seed=s)`` seeds sub-environment i with s + i, as gymnasium's own vector envs do, so
+    that the native vector env and ``vectorization_mode="sync"`` over the single environments give
+    the same episodes, autoresets included."""
+    native = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", autoreset_mode=mode)
+    sync = gym.make_vec(env_id, num_envs=N, vectorization_mode="sync", vector_kwargs={"autoreset_mode": mode})
+    try:
+        obs_n, info_n = native.reset(seed=42)
+        obs_s, info_s = sync.reset(seed=42)
+        np.testing.assert_array_equal(obs_n, obs_s)
+        _assert_vector_infos_equal(info_n, info_s)
+        for step, actions in enumerate(random_actions(5 * N, ACT_DIM[env_id], seed=11).reshape(5, N, -1)):
+            out_n, out_s = native.step(actions), sync.step(actions)
+            for name, a, b in zip(("obs", "rewards", "terminated", "truncated"), out_n[:4], out_s[:4], strict=True):
+                np.testing.assert_array_equal(a, b, err_msg=f"step {step}: {name}")
+            _assert_vector_infos_equal(out_n[4], out_s[4], f"step {step}: info")
+    finally:
+        native.close()
+        sync.close()

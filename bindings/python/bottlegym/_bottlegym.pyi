@@ -30,6 +30,7 @@ __all__ = [
     "run_episodes",
     "task_names",
     "task_parameter_names",
+    "vector_seeds",
 ]
 
 __version__: str
@@ -56,7 +57,10 @@ class InternalError(BottlegymError, RuntimeError):
     """A bug inside bottlegym (a Rust panic, caught before it could reach the interpreter)."""
 
 def derive_seed(base: int, index: int) -> int:
-    """The seed of sub-environment ``index`` of a vector environment reset with seed ``base``."""
+    """The seed of run ``index`` of base seed ``base``: an environment's episodes, a sweep's."""
+
+def vector_seeds(base: int, num_envs: int) -> list[int]:
+    """The sub-environments' seeds of a vector environment reset with seed ``base``: ``base + i``."""
 
 def env_names() -> list[str]:
     """The names of the native environments, e.g. ``PegInHole``."""
@@ -210,6 +214,7 @@ class NativeVectorEnv:
         config: Sequence[_Layer] | None = None,
         num_threads: int | None = None,
         preset: str | None = None,
+        autoreset_mode: str = "NextStep",
     ) -> NativeVectorEnv:
         """Builds ``num_envs`` copies of environment ``name``."""
     @property
@@ -218,6 +223,9 @@ class NativeVectorEnv:
     @property
     def num_envs(self) -> int:
         """The number of sub-environments."""
+    @property
+    def autoreset_mode(self) -> str:
+        """The autoreset mode, as gymnasium's ``AutoresetMode`` value."""
     @property
     def num_threads(self) -> int:
         """The number of threads the sub-environments are stepped on."""
@@ -251,8 +259,6 @@ class NativeVectorEnv:
     def step(
         self,
         actions: NDArray[np.floating[Any]],
-        reset_mask: NDArray[np.bool_] | None = None,
-        reset_done: bool = False,
     ) -> tuple[
         NDArray[np.float32],
         NDArray[np.float64],
@@ -260,4 +266,4 @@ class NativeVectorEnv:
         NDArray[np.bool_],
         dict[str, Any],
     ]:
-        """Steps every sub-environment (resetting those in ``reset_mask`` instead)."""
+        """Steps every sub-environment, autoresetting by the mode."""

@@ -27,7 +27,7 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-from bottlegym._bottlegym import ConfigError, derive_seed
+from bottlegym._bottlegym import ConfigError, vector_seeds
 from bottlegym.vector import BottlegymVectorEnv
 
 __all__ = ["FixedAction", "Sb3VecEnv", "evaluate", "make_sb3_vec_env"]
@@ -66,7 +66,7 @@ class Sb3VecEnv(VecEnv):
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
-        """Seeds the next ``reset``: sub-environment ``i`` gets ``derive_seed(seed, i)``.
+        """Seeds the next ``reset``: sub-environment ``i`` gets ``seed + i`` (as in SB3's own).
 
         Returns:
             The sub-environments' seeds.
@@ -74,7 +74,7 @@ class Sb3VecEnv(VecEnv):
         if seed is None:
             seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
         self._seed = seed
-        return [derive_seed(seed, i) for i in range(self.num_envs)]
+        return vector_seeds(seed, self.num_envs)
 
     def reset(self) -> VecEnvObs:
         """Resets every sub-environment, with the seed and options set before, if any."""
@@ -168,7 +168,7 @@ def make_sb3_vec_env(
         env_id: a bottlegym id, e.g. ``"bottlegym/PegInHole-v0"``.
         n_envs: the number of sub-environments.
         seed: the base seed of the first ``reset`` (sub-environment ``i`` gets
-            ``derive_seed(seed, i)``); ``None`` for a random one.
+            ``seed + i``); ``None`` for a random one.
         wrapper: applied to the ``Sb3VecEnv``, e.g. ``stable_baselines3.common.vec_env.VecMonitor``.
         **kwargs: the environment's keywords (``config``, ``noise_model``, ``noise``,
             ``num_threads``).

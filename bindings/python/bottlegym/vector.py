@@ -1,10 +1,11 @@
 """Native vector environments: N Rust environments stepped on Rust threads with the GIL released.
 
-``gymnasium.make_vec("bottlegym/PegInHole-v0", num_envs=8)`` builds one. Every call steps all
-sub-environments in one native call and returns whole numpy arrays; the Python code here only
-decides, with masks, which sub-environments reset (the autoreset mode). Sub-environment ``i`` of
-a reset with seed ``s`` is seeded with ``bottlegym.derive_seed(s, i)``: stepped with the same
-actions, it gives exactly what a single environment reset with that seed gives.
+``gymnasium.make_vec("bottlegym/PegInHole-v1", num_envs=8)`` builds one. The vector environment
+is ``bottlegym_env::vector_env::VectorEnv`` (Rust): every call steps all sub-environments in one
+native call, autoresetting them as gymnasium's ``SyncVectorEnv`` does in the same mode, and
+returns whole numpy arrays; the class here speaks gymnasium's ``VectorEnv`` protocol. A reset
+with seed ``s`` seeds sub-environment ``i`` with ``s + i``, as gymnasium's own vector envs do, so
+that ``vectorization_mode="vector_entry_point"`` and ``"sync"`` give the same episodes.
 """
 
 from __future__ import annotations
@@ -112,15 +113,8 @@ class BottlegymVectorEnv(
         self._base_layers = config_layers(config, noise_model, noise, frame_errors)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
-        self._native = NativeVectorEnv(
-            self.native_name,
-            self.num_envs,
-            self._base_layers,
-            self._num_threads,
-            self._preset,
-        )
+        self._native = self._build(self._base_layers)
         self._native_seeded = False
-        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         n = len(self._native.action_names)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
         self.single_observation_space = spaces.Box(
@@ -143,9 +137,10 @@ class BottlegymVectorEnv(
 
         Args:
             seed: ``None`` continues each sub-environment's seed (the first reset of an
-                environment never seeded draws a base seed from ``np_random``); an int ``s``
-                reseeds ``np_random`` and sub-environment ``i`` with ``derive_seed(s, i)``; a
-                list gives one seed (or ``None``) per sub-environment.
+                environment never seeded draws one seed per sub-environment from
+                ``np_random``); an int ``s`` reseeds ``np_random`` and sub-environment ``i``
+                with ``s + i`` (as gymnasium's vector envs do); a list gives one seed (or
+                ``None``) per sub-environment.
             options: ``reset_mask`` (a bool array of shape ``(num_envs,)``: reset only those),
                 and ``config``, ``noise_model``, ``noise`` as for the single environments
                 (they rebuild every sub-environment, so they cannot be combined with
@@ -174,24 +169,16 @@ class BottlegymVectorEnv(
                     "options config, noise_model and noise rebuild every sub-environment and "
                     "cannot be combined with reset_mask"
                 )
-            self._native = NativeVectorEnv(
-                self.native_name,
-                self.num_envs,
-                self._base_layers + layers,
-                self._num_threads,
-                self._preset,
-            )
+            self._native = self._build(self._base_layers + layers)
             self._option_layers = layers
             self._native_seeded = False
         if seed is None and not self._native_seeded:
-            seed = draw_seed(self.np_random)
+            # One draw per sub-environment, as gymnasium's sub-environments each draw their own.
+            seed = [draw_seed(self.np_random) for _ in range(self.num_envs)]
         native_seed = list(seed) if isinstance(seed, (list, tuple)) else seed
         observations, info = self._native.reset(native_seed, reset_mask)
         if reset_mask is None:
-            self._autoreset[:] = False
             self._native_seeded = True
-        else:
-            self._autoreset[np.asarray(reset_mask, dtype=np.bool_)] = False
         return observations, info
 
     def step(
@@ -219,16 +206,17 @@ class BottlegymVectorEnv(
             ResetNeeded: a sub-environment has no running episode (``DISABLED`` mode, or no
                 ``reset`` yet).
         """
-        actions = as_action_array(actions)
-        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
-            mask = self._autoreset if self._autoreset.any() else None
-            result = self._native.step(actions, mask)
-            self._autoreset = np.logical_or(result[2], result[3])
-        elif self.autoreset_mode is AutoresetMode.SAME_STEP:
-            result = self._native.step(actions, None, True)
-        else:
-            result = self._native.step(actions)
-        return result
+        return self._native.step(as_action_array(actions))
+
+    def _build(self, layers: list[Mapping[str, Any] | str]) -> NativeVectorEnv:
+        return NativeVectorEnv(
+            self.native_name,
+            self.num_envs,
+            layers,
+            self._num_threads,
+            self._preset,
+            self.autoreset_mode.value,
+        )
 
     @property
     def action_names(self) -> list[str]:

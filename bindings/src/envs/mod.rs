@@ -8,7 +8,7 @@
 mod peg_in_hole;
 mod pick_up;
 
-use bottlegym_env::{BoxSpace, Env, EnvError, Preset};
+use bottlegym_env::{BoxSpace, Env, EnvError, Preset, Step};
 
 use crate::info::{Info, ToInfo};
 
@@ -22,27 +22,12 @@ pub trait BindableEnv: Env<ResetInfo: ToInfo, StepInfo: ToInfo> + Send + Sync + 
     fn preset_config_toml(preset: Preset) -> Result<String, EnvError>;
 }
 
-/// What one step produced, with the info flattened.
-#[derive(Debug, Clone)]
-pub struct StepOut {
-    /// The observation after the step.
-    pub observation: Vec<f64>,
-    /// The reward.
-    pub reward: f64,
-    /// The episode ended in a terminal state.
-    pub terminated: bool,
-    /// The episode was cut short.
-    pub truncated: bool,
-    /// The step info.
-    pub info: Info,
-}
-
 /// An environment of any kind, as the Python classes drive it.
 pub trait DynEnv: Send + Sync {
     /// [`Env::reset`] with the info flattened.
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Info), EnvError>;
     /// [`Env::step`] with a physical action and the info flattened.
-    fn step(&mut self, action: &[f64]) -> Result<StepOut, EnvError>;
+    fn step(&mut self, action: &[f64]) -> Result<Step<Info>, EnvError>;
     /// The physical action space.
     fn action_space(&self) -> &BoxSpace;
     /// The observation space.
@@ -57,9 +42,9 @@ impl<E: BindableEnv> DynEnv for E {
         Ok((observation, info.to_info()))
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<StepOut, EnvError> {
+    fn step(&mut self, action: &[f64]) -> Result<Step<Info>, EnvError> {
         let step = Env::step(self, action)?;
-        Ok(StepOut {
+        Ok(Step {
             observation: step.observation,
             reward: step.reward,
             terminated: step.terminated,
@@ -78,6 +63,29 @@ impl<E: BindableEnv> DynEnv for E {
 
     fn config_toml(&self) -> Result<String, EnvError> {
         BindableEnv::config_toml(self)
+    }
+}
+
+/// An environment of any kind is an [`Env`] with flat infos, so that
+/// `bottlegym_env::vector_env::VectorEnv` steps it.
+impl Env for Box<dyn DynEnv> {
+    type ResetInfo = Info;
+    type StepInfo = Info;
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Info), EnvError> {
+        (**self).reset(seed)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step<Info>, EnvError> {
+        (**self).step(action)
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        (**self).action_space()
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        (**self).observation_space()
     }
 }
 
