@@ -9,6 +9,7 @@
 pub mod cli_table;
 pub mod evaluate;
 pub mod figures;
+pub mod grid;
 pub mod kde;
 pub mod kde_agent;
 pub mod lattice;

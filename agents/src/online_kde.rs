@@ -206,6 +206,12 @@ impl fmt::Debug for OnlineKde {
     }
 }
 
+/// The argument of a tell that is out of range.
+enum TellArg {
+    Index,
+    Outcome,
+}
+
 fn invalid(field: &'static str, value: impl fmt::Display, expected: &str) -> KdeError {
     KdeError::InvalidArgument {
         field,
@@ -328,17 +334,61 @@ impl OnlineKde {
     /// `index` is out of range or `outcome` is not in `[0, 1]` (NaN included); the learner is
     /// then unchanged.
     pub fn tell(&mut self, index: usize, outcome: f64) -> Result<(), KdeError> {
+        match self.tell_problem(index, outcome) {
+            Some((TellArg::Index, expected)) => Err(invalid("index", index, &expected)),
+            Some((TellArg::Outcome, expected)) => Err(invalid("outcome", outcome, &expected)),
+            None => {
+                self.apply(index, outcome);
+                Ok(())
+            }
+        }
+    }
+
+    /// [`OnlineKde::tell`] for each pair of `indices` and `outcomes`, in order. All are checked
+    /// before any is applied, so an error ([`KdeError::LengthMismatch`], or
+    /// [`KdeError::InvalidEntry`] naming `indices[k]` or `outcomes[k]`) leaves the learner
+    /// unchanged.
+    pub fn tell_batch(&mut self, indices: &[usize], outcomes: &[f64]) -> Result<(), KdeError> {
+        if indices.len() != outcomes.len() {
+            return Err(KdeError::LengthMismatch {
+                field: "outcomes",
+                expected: indices.len(),
+                got: outcomes.len(),
+            });
+        }
+        for (k, (&index, &outcome)) in indices.iter().zip(outcomes).enumerate() {
+            let (field, value, expected) = match self.tell_problem(index, outcome) {
+                None => continue,
+                Some((TellArg::Index, expected)) => ("indices", index.to_string(), expected),
+                Some((TellArg::Outcome, expected)) => ("outcomes", outcome.to_string(), expected),
+            };
+            return Err(KdeError::InvalidEntry {
+                field,
+                index: k,
+                value,
+                expected,
+            });
+        }
+        for (&index, &outcome) in indices.iter().zip(outcomes) {
+            self.apply(index, outcome);
+        }
+        Ok(())
+    }
+
+    /// Which argument of a tell is out of range, and what it accepts.
+    fn tell_problem(&self, index: usize, outcome: f64) -> Option<(TellArg, String)> {
         let len = self.lattice.len();
         if index >= len {
-            return Err(invalid(
-                "index",
-                index,
-                &format!("must be a lattice index in [0, {len})"),
-            ));
+            Some((TellArg::Index, format!("must be a lattice index in [0, {len})")))
+        } else if !(0.0..=1.0).contains(&outcome) {
+            Some((TellArg::Outcome, "must be a number in [0, 1]".to_owned()))
+        } else {
+            None
         }
-        if !(0.0..=1.0).contains(&outcome) {
-            return Err(invalid("outcome", outcome, "must be a number in [0, 1]"));
-        }
+    }
+
+    /// A checked tell.
+    fn apply(&mut self, index: usize, outcome: f64) {
         self.episodes += 1;
         self.told[index] += 1;
         self.pending[index] = self.pending[index].saturating_sub(1);
@@ -372,7 +422,7 @@ impl OnlineKde {
             if self.below_initial == 0 {
                 self.start_eliminating();
             }
-            return Ok(());
+            return;
         }
         if best_dropped {
             self.rescan_best();
@@ -396,7 +446,6 @@ impl OnlineKde {
                 }
             }
         }
-        Ok(())
     }
 
     /// The recommended lattice index: the surviving point of largest **lower** confidence bound

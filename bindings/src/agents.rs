@@ -7,11 +7,11 @@
 
 use std::path::PathBuf;
 
+use bottlegym_agents::grid::{self, GridSpec};
 use bottlegym_agents::kde::KdeError;
 use bottlegym_agents::kde_agent::Peak;
 use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
-use bottlegym_agents::scale::Scale;
 use bottlegym_agents::task::{AnyKde, AnyTask};
 use bottlegym_agents::{
     run_sets::CancelToken,
@@ -60,84 +60,46 @@ fn build_task(
 }
 
 /// The lattice of `grid` (a scale name or a mapping parameter name → `(min, max, step)`) and the
-/// repetitions that go with it.
+/// repetitions that go with it (`bottlegym_agents::grid::lattice_of`).
 fn lattice_of(py: Python<'_>, task: &AnyTask, grid: &Bound<'_, PyAny>) -> PyResult<(Lattice, u32)> {
-    let names = task.parameter_names();
-    if let Ok(text) = grid.cast::<PyString>() {
-        let scale = match &*crate::config::utf8(text, "grid")? {
-            "paper" | "full" => Scale::Full,
-            "quick" => Scale::Quick,
-            "smoke" => Scale::Smoke,
-            other => {
-                return Err(raise(
+    let spec = if let Ok(text) = grid.cast::<PyString>() {
+        GridSpec::Named(crate::config::utf8(text, "grid")?.into_owned())
+    } else {
+        let mapping = grid.cast::<PyMapping>().map_err(|_| {
+            raise(
+                config_error(py),
+                format!(
+                    "grid must be a grid name or a dict {{name: (min, max, step)}}, got {}",
+                    type_name(grid)
+                ),
+            )
+        })?;
+        let mut ranges = Vec::new();
+        for item in mapping.items()?.iter() {
+            let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let name: String = key.extract().map_err(|_| {
+                raise(
+                    config_error(py),
+                    format!("grid keys must be parameter names, got {}", type_name(&key)),
+                )
+            })?;
+            let range: (f64, f64, f64) = value.extract().map_err(|_| {
+                raise(
                     config_error(py),
                     format!(
-                        "grid {other:?} is not a grid: use \"paper\" (alias \"full\"), \"quick\", \"smoke\" or a \
-                         dict {{name: (min, max, step)}} over {}",
-                        names.join(", ")
+                        "grid[{name:?}] must be a (min, max, step) tuple of numbers, got {}",
+                        value
+                            .repr()
+                            .map(|r| r.to_string())
+                            .unwrap_or_else(|_| type_name(&value))
                     ),
-                ));
-            }
-        };
-        return Ok(task.lattice(scale));
-    }
-    let mapping = grid.cast::<PyMapping>().map_err(|_| {
-        raise(
-            config_error(py),
-            format!(
-                "grid must be a grid name or a dict {{name: (min, max, step)}}, got {}",
-                type_name(grid)
-            ),
-        )
-    })?;
-    let mut keys: Vec<String> = Vec::new();
-    for key in mapping.keys()?.iter() {
-        keys.push(key.extract().map_err(|_| {
-            raise(
-                config_error(py),
-                format!("grid keys must be parameter names, got {}", type_name(&key)),
-            )
-        })?);
-    }
-    if let Some(unknown) = keys.iter().find(|k| !names.contains(&k.as_str())) {
-        return Err(raise(
-            config_error(py),
-            format!(
-                "grid has unknown parameter {unknown:?}: the {} parameters are {} (SI units)",
-                task.name(),
-                names.join(", ")
-            ),
-        ));
-    }
-    let mut ranges = Vec::with_capacity(names.len());
-    for name in names {
-        let value = mapping.get_item(*name).map_err(|_| {
-            raise(
-                config_error(py),
-                format!(
-                    "grid is missing parameter {name:?}: give every one of {}",
-                    names.join(", ")
-                ),
-            )
-        })?;
-        let range: (f64, f64, f64) = value.extract().map_err(|_| {
-            raise(
-                config_error(py),
-                format!(
-                    "grid[{name:?}] must be a (min, max, step) tuple of numbers, got {}",
-                    value
-                        .repr()
-                        .map(|r| r.to_string())
-                        .unwrap_or_else(|_| type_name(&value))
-                ),
-            )
-        })?;
-        ranges.push(range);
-    }
-    let lattice = Lattice::from_ranges(&ranges)
-        .map_err(|e| raise(config_error(py), format!("grid over {}: {e}", names.join(", "))))?;
-    let (_, paper_repetitions) = task.lattice(Scale::Full);
-    Ok((lattice, paper_repetitions))
+                )
+            })?;
+            ranges.push((name, range));
+        }
+        GridSpec::Ranges(ranges)
+    };
+    grid::lattice_of(task, &spec).map_err(|e| raise(config_error(py), e.to_string()))
 }
 
 /// The Python exception of a sweep error.
@@ -513,38 +475,10 @@ impl NativeOnlineKde {
 
     /// Reports the outcomes (each in [0, 1]) of episodes run at grid `indices`. All are checked
     /// before any is applied, so a bad value leaves the learner unchanged.
-    fn tell(&mut self, py: Python<'_>, indices: Vec<u64>, outcomes: Vec<f64>) -> PyResult<()> {
-        if indices.len() != outcomes.len() {
-            return Err(raise(
-                config_error(py),
-                format!(
-                    "tell got {} indices and {} outcomes: give one outcome per index",
-                    indices.len(),
-                    outcomes.len()
-                ),
-            ));
-        }
-        let n = self.inner.lattice().len();
-        for (k, (&i, &o)) in indices.iter().zip(&outcomes).enumerate() {
-            if i as usize >= n {
-                return Err(raise(
-                    config_error(py),
-                    format!("indices[{k}] = {i} is outside the grid of {n} points"),
-                ));
-            }
-            if !(0.0..=1.0).contains(&o) {
-                return Err(raise(
-                    config_error(py),
-                    format!("outcomes[{k}] = {o} must be in [0, 1]"),
-                ));
-            }
-        }
-        for (&i, &o) in indices.iter().zip(&outcomes) {
-            self.inner
-                .tell(i as usize, o)
-                .map_err(|e| raise(config_error(py), e.to_string()))?;
-        }
-        Ok(())
+    fn tell(&mut self, py: Python<'_>, indices: Vec<usize>, outcomes: Vec<f64>) -> PyResult<()> {
+        self.inner
+            .tell_batch(&indices, &outcomes)
+            .map_err(|e| raise(config_error(py), e.to_string()))
     }
 
     /// The parameters (SI units) of grid point `index`.

@@ -246,11 +246,11 @@ def test_online_kde_finds_the_optimum_of_a_known_field_and_eliminates() -> None:
 def test_online_kde_rejects_bad_tells_without_applying_any() -> None:
     learner = agents.OnlineKde("pick_up", grid="smoke")
     indices, _ = learner.ask(2)
-    with pytest.raises(bottlegym.ConfigError, match=r"outcomes\[1\] = 1.5 must be in \[0, 1\]"):
+    with pytest.raises(bottlegym.ConfigError, match=r"outcomes\[1\] = 1.5: must be a number in \[0, 1\]"):
         learner.tell(indices, [0.5, 1.5])
-    with pytest.raises(bottlegym.ConfigError, match="outside the grid of 175 points"):
+    with pytest.raises(bottlegym.ConfigError, match=r"indices\[0\] = 175: must be a lattice index in \[0, 175\)"):
         learner.tell([175], [0.0])
-    with pytest.raises(bottlegym.ConfigError, match="2 indices and 1 outcomes"):
+    with pytest.raises(bottlegym.ConfigError, match="outcomes has 1 values, expected 2"):
         learner.tell(indices, [0.0])
     assert learner.episodes == 0
     with pytest.raises(bottlegym.ConfigError, match="confidence_z"):

@@ -65,6 +65,18 @@ pub enum KdeError {
         /// What is accepted, e.g. `must be in [2, 2048]`.
         expected: String,
     },
+    /// An entry of a batch argument is outside its accepted range.
+    #[error("invalid argument: {field}[{index}] = {value}: {expected}")]
+    InvalidEntry {
+        /// The argument, e.g. `outcomes`.
+        field: &'static str,
+        /// The entry's position.
+        index: usize,
+        /// The value given, as text.
+        value: String,
+        /// What is accepted, e.g. `must be a number in [0, 1]`.
+        expected: String,
+    },
     /// The lattice the estimate is on is not valid.
     #[error(transparent)]
     Lattice(#[from] crate::lattice::LatticeError),

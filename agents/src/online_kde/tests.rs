@@ -685,3 +685,37 @@ fn the_recommendation_prefers_a_well_supported_point_to_a_lucky_single_sample() 
     let lower = learner.lower();
     assert!(lower[best] > lower[0]);
 }
+
+#[test]
+fn a_batch_tell_is_checked_whole_then_applied_in_order() {
+    let lattice = grid(&[4, 5]);
+    let mut batched = OnlineKde::new(lattice.clone(), OnlineKdeOptions::default()).unwrap();
+    let mut one_by_one = batched.clone();
+    let err = batched.tell_batch(&[1, 2, 3], &[0.5, 1.5, 0.0]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "invalid argument: outcomes[1] = 1.5: must be a number in [0, 1]"
+    );
+    let err = batched.tell_batch(&[1, 20], &[0.5, 0.5]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "invalid argument: indices[1] = 20: must be a lattice index in [0, 20)"
+    );
+    assert!(matches!(
+        batched.tell_batch(&[1, 2], &[0.5]),
+        Err(KdeError::LengthMismatch {
+            field: "outcomes",
+            expected: 2,
+            got: 1
+        })
+    ));
+    assert_eq!(batched.episodes(), 0, "nothing applied");
+    let (indices, outcomes) = ([3, 0, 3, 19, 7], [1.0, 0.0, 0.25, 1.0, 0.5]);
+    batched.tell_batch(&indices, &outcomes).unwrap();
+    for (&i, &o) in indices.iter().zip(&outcomes) {
+        one_by_one.tell(i, o).unwrap();
+    }
+    assert_eq!(batched.counts(), one_by_one.counts());
+    assert_eq!(batched.lower(), one_by_one.lower());
+    assert_eq!(batched.alive(), one_by_one.alive());
+}
