@@ -2,11 +2,11 @@
 beside the same work called from Rust directly, at N = 1, 2, 8, 32 sub-environments.
 
 Each measurement runs the same episodes on both sides: sub-environment ``i`` seeded
-``derive_seed(seed, i)``, every call one step of each sub-environment with the action at the
+``seed + i``, every call one step of each sub-environment with the action at the
 centre of the box followed by its reset (Python: ``gymnasium.make_vec(...,
-vectorization_mode="vector_entry_point", autoreset_mode=SAME_STEP)``; Rust:
-``benchmarks/src/bin/vector_throughput.rs``). Rust and Python runs alternate, ``--rounds``
-times, and the best round of each counts, so that a machine shared with other work hurts both
+vectorization_mode="vector_entry_point", autoreset_mode=SAME_STEP)``; Rust: the same
+``bottlegym_env::vector_env::VectorEnv`` called directly,
+``benchmarks/src/bin/vector_throughput.rs``). Rust and Python runs alternate, ``--rounds`` times, and the best round of each counts, so that a machine shared with other work hurts both
 alike. Run from the repository after ``pip install ./bindings``::
 
     python3 benchmarks/python_overhead.py               # PegInHole, ~2 minutes

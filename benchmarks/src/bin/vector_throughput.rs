@@ -1,9 +1,10 @@
 //! The Rust side of the Python-overhead benchmark: what a bottlegym vector env step costs
-//! without Python. N environments stepped together on rayon's pool (one thread per core), each
-//! call one step of every sub-environment followed by its reset, exactly the work
+//! without Python. `bottlegym_env::vector_env::VectorEnv`, the vector env the Python class runs,
+//! with N sub-environments on rayon's pool (one thread per core) in `SameStep` mode: each call one
+//! step of every sub-environment followed by its reset, exactly the work
 //! `gymnasium.make_vec(..., vectorization_mode="vector_entry_point", autoreset_mode=SAME_STEP)`
-//! does per `step` (sub-environment `i` seeded `derive_seed(seed, i)`, later episodes continuing
-//! its seed).
+//! does per `step` without the numpy and info conversions (sub-environment `i` seeded `seed + i`,
+//! later episodes continuing its seed).
 //!
 //! `cargo run --release -p bottlegym-benchmarks --bin vector_throughput -- ENV N CALLS [SEED]`
 //! with ENV `PegInHole` or `PickUp`; prints `env steps/s: X`. `benchmarks/python_overhead.py`
@@ -12,34 +13,24 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use bottlegym_env::rng::derive_seed;
-use bottlegym_env::{Env, PegInHole, PickUp};
-use rayon::prelude::*;
+use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv};
+use bottlegym_env::{Env, EnvError, PegInHole, PickUp};
 
-/// The action every sub-environment takes, normalized: the centre of the action box (Python
-/// sends the same).
-fn centre<E: Env>(env: &E) -> Vec<f64> {
-    let s = env.action_space();
-    s.low.iter().zip(&s.high).map(|(l, h)| 0.5 * (l + h)).collect()
-}
-
-fn run<E: Env + Send>(make: impl Fn() -> E + Sync, n: usize, calls: usize, seed: u64) -> (f64, u64) {
-    let mut envs: Vec<E> = (0..n).into_par_iter().map(|_| make()).collect();
-    let action = centre(&envs[0]);
-    envs.par_iter_mut().enumerate().for_each(|(i, e)| {
-        e.reset(Some(derive_seed(seed, i as u64))).expect("reset");
-    });
+fn run<E>(make: impl Fn() -> Result<E, EnvError> + Sync, n: usize, calls: usize, seed: u64) -> (f64, u64)
+where
+    E: Env + Send,
+    E::ResetInfo: Send,
+    E::StepInfo: Send,
+{
+    let mut envs = VectorEnv::build(n, AutoresetMode::SameStep, None, make).expect("build");
+    envs.reset(&Seeds::Base(seed), None).expect("reset");
+    // Normalized 0 is the centre of the action box (Python sends the same).
+    let actions = vec![0.0; n * envs.action_space().dim()];
     let start = Instant::now();
     let mut successes = 0u64;
     for _ in 0..calls {
-        successes += envs
-            .par_iter_mut()
-            .map(|e| {
-                let s = e.step(&action).expect("step");
-                e.reset(None).expect("reset");
-                u64::from(s.reward > 0.0)
-            })
-            .sum::<u64>();
+        let step = envs.step_normalized(&actions).expect("step");
+        successes += step.rewards.iter().filter(|&&r| r > 0.0).count() as u64;
     }
     (start.elapsed().as_secs_f64(), successes)
 }
@@ -53,8 +44,8 @@ fn main() -> ExitCode {
     };
     let seed = parse(4).unwrap_or(0) as u64;
     let (secs, successes) = match env.as_str() {
-        "PegInHole" => run(|| PegInHole::new(Default::default()).expect("default"), n, calls, seed),
-        "PickUp" => run(|| PickUp::new(Default::default()).expect("default"), n, calls, seed),
+        "PegInHole" => run(|| PegInHole::new(Default::default()), n, calls, seed),
+        "PickUp" => run(|| PickUp::new(Default::default()), n, calls, seed),
         other => {
             eprintln!("error: unknown ENV {other:?}: use PegInHole or PickUp");
             return ExitCode::from(2);
