@@ -41,7 +41,7 @@ fn a_peg_in_hole_episode_prints_its_outcome_as_json() {
     let b = episode_json(&PIH, &["--seed", "4"]);
     let c = episode_json(&PIH, &["--seed", "5"]);
     assert_eq!(a, b);
-    assert_ne!(a["perception"]["perceived_hole"], c["perception"]["perceived_hole"]);
+    assert_ne!(a["perceived_hole"], c["perceived_hole"]);
 }
 
 #[test]
@@ -60,7 +60,7 @@ fn a_pick_up_episode_prints_its_outcome_as_json() {
         "--json",
     ]);
     assert_eq!(v["success"], false);
-    assert_eq!(v["failure"], "missed");
+    assert_eq!(v["failure_cause"], "missed");
     assert_eq!(v["grasp_score"], 0.0);
     let v = episode_json(&PICK_UP, &["--noise", "none"]);
     assert_eq!(v["success"], true);
@@ -138,9 +138,10 @@ fn a_fixed_perception_error_is_applied_as_given() {
         &PIH,
         &["--seed", "3", "--noise", "fixed", "--hole-error", "0.01,0,0,0,0,0"],
     );
-    let (p, t) = (&off["perception"]["perceived_hole"], &off["perception"]["true_hole"]);
+    // Poses are [x, y, z, rx, ry, rz] (m, rad), as in the Python info.
+    let (p, t) = (&off["perceived_hole"], &off["true_hole"]);
     let d: f64 = (0..3)
-        .map(|i| p["translation_m"][i].as_f64().unwrap() - t["translation_m"][i].as_f64().unwrap())
+        .map(|i| p[i].as_f64().unwrap() - t[i].as_f64().unwrap())
         .map(|d| d * d)
         .sum::<f64>()
         .sqrt();

@@ -1,7 +1,7 @@
 //! Step and reset infos as flat records, and their conversion to Python dicts.
 //!
-//! Each environment writes its info into an [`Info`]: named scalars, vectors and strings (see the
-//! environment modules in `envs/`). A single environment turns it into a dict of Python scalars
+//! Each environment's infos are [`Record`]s (`bottlegym_env::record`, the one schema the command
+//! line's JSON shares): named scalars, vectors and strings. A single environment turns it into a dict of Python scalars
 //! and 1-D `float64` arrays; a vector environment stacks the records of its sub-environments into
 //! gymnasium's vector-info layout, `info[key]` an array over the sub-environments and
 //! `info["_" + key]` the mask of those that have the key, without a Python loop.
@@ -13,91 +13,13 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString};
 
+use bottlegym_env::record::{Record, Value};
+
 use crate::conv::vector;
 use crate::errors::{internal_error, raise};
 
-/// One value of an info record.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    /// A flag, e.g. `success`.
-    Bool(bool),
-    /// A count, e.g. the number of physics steps.
-    Int(i64),
-    /// A seed (the full `u64` range).
-    UInt(u64),
-    /// A measurement in SI units, e.g. `max_force_n`.
-    Float(f64),
-    /// A fixed-length vector, e.g. a pose `[x, y, z, rx, ry, rz]` (m, rad) or the action.
-    Vector(Vec<f64>),
-    /// A name, e.g. a failure cause.
-    Text(&'static str),
-}
-
-/// An info record: values in the order they were written.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Info {
-    fields: Vec<(&'static str, Value)>,
-}
-
-impl Info {
-    /// Adds a flag.
-    pub fn bool(&mut self, key: &'static str, v: bool) -> &mut Self {
-        self.push(key, Value::Bool(v))
-    }
-    /// Adds a count.
-    pub fn int(&mut self, key: &'static str, v: i64) -> &mut Self {
-        self.push(key, Value::Int(v))
-    }
-    /// Adds a seed.
-    pub fn uint(&mut self, key: &'static str, v: u64) -> &mut Self {
-        self.push(key, Value::UInt(v))
-    }
-    /// Adds a measurement.
-    pub fn float(&mut self, key: &'static str, v: f64) -> &mut Self {
-        self.push(key, Value::Float(v))
-    }
-    /// Adds a vector.
-    pub fn vector(&mut self, key: &'static str, v: &[f64]) -> &mut Self {
-        self.push(key, Value::Vector(v.to_vec()))
-    }
-    /// Adds a pose as `[x, y, z, rx, ry, rz]` (m, rotation vector in rad), like the observations.
-    pub fn pose(&mut self, key: &'static str, p: &bottlegym_env::math::PoseRecord) -> &mut Self {
-        self.vector(key, &p.to_array())
-    }
-    /// Adds a name.
-    pub fn text(&mut self, key: &'static str, v: &'static str) -> &mut Self {
-        self.push(key, Value::Text(v))
-    }
-    fn push(&mut self, key: &'static str, v: Value) -> &mut Self {
-        debug_assert!(self.fields.iter().all(|(k, _)| *k != key), "duplicate key {key}");
-        self.fields.push((key, v));
-        self
-    }
-    /// The fields, in order.
-    pub fn fields(&self) -> &[(&'static str, Value)] {
-        &self.fields
-    }
-    /// The value of `key`, if the record has it.
-    pub fn get(&self, key: &str) -> Option<&Value> {
-        self.fields.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
-    }
-}
-
-/// What an environment's info types implement: write their fields into a record.
-pub trait ToInfo {
-    /// Appends this info's fields to `info`.
-    fn write_info(&self, info: &mut Info);
-
-    /// This info as a new record.
-    fn to_info(&self) -> Info {
-        let mut info = Info::default();
-        self.write_info(&mut info);
-        info
-    }
-}
-
 /// One record as a dict of Python scalars, strings and 1-D `float64` arrays.
-pub fn to_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py, PyDict>> {
+pub fn to_dict<'py>(py: Python<'py>, info: &Record) -> PyResult<Bound<'py, PyDict>> {
     let dict = PyDict::new(py);
     for (key, value) in info.fields() {
         match value {
@@ -125,7 +47,7 @@ fn uint64(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
 /// The records of `n` sub-environments (`None`: nothing to report) in gymnasium's vector-info
 /// layout. Missing entries are 0, `False`, a zero row or `None` (for strings), as in gymnasium's
 /// `VectorEnv._add_info`.
-pub fn batch_to_dict<'py>(py: Python<'py>, infos: &[Option<&Info>]) -> PyResult<Bound<'py, PyDict>> {
+pub fn batch_to_dict<'py>(py: Python<'py>, infos: &[Option<&Record>]) -> PyResult<Bound<'py, PyDict>> {
     let n = infos.len();
     let dict = PyDict::new(py);
     // Keys in the order they first appear.

@@ -17,7 +17,9 @@ use crate::conv::{float_array, matrix, shape_text, to_physical, type_name, vecto
 use crate::env::build_env;
 use crate::envs::{DynEnv, StepOut};
 use crate::errors::{Failure, config_error, guarded, raise, reset_needed};
-use crate::info::{Info, batch_to_dict, object_rows};
+use bottlegym_env::record::Record;
+
+use crate::info::{batch_to_dict, object_rows};
 
 /// What one sub-environment does in a call.
 enum Op {
@@ -34,9 +36,9 @@ enum Op {
 /// What one sub-environment did.
 enum Done {
     Idle,
-    Reset(Vec<f64>, Info),
+    Reset(Vec<f64>, Record),
     Stepped(StepOut),
-    SteppedThenReset(StepOut, Vec<f64>, Info),
+    SteppedThenReset(StepOut, Vec<f64>, Record),
 }
 
 fn run_op(env: &mut Box<dyn DynEnv>, op: Op) -> Result<Done, Failure> {
@@ -224,7 +226,7 @@ impl NativeVectorEnv {
             .map(|i| if mask[i] { Op::Reset(seeds[i]) } else { Op::Idle })
             .collect();
         let done = self.run(py, ops)?;
-        let mut infos: Vec<Option<&Info>> = vec![None; n];
+        let mut infos: Vec<Option<&Record>> = vec![None; n];
         for (i, d) in done.iter().enumerate() {
             if let Done::Reset(obs, info) = d {
                 self.set_observation(i, obs);
@@ -294,8 +296,8 @@ impl NativeVectorEnv {
         let mut truncated = vec![false; n];
         let mut final_mask = vec![false; n];
         let mut final_observations = vec![0.0f32; n * self.obs_dim()];
-        let mut infos: Vec<Option<&Info>> = vec![None; n];
-        let mut final_infos: Vec<Option<&Info>> = vec![None; n];
+        let mut infos: Vec<Option<&Record>> = vec![None; n];
+        let mut final_infos: Vec<Option<&Record>> = vec![None; n];
         for (i, d) in done.iter().enumerate() {
             match d {
                 Done::Idle => {}

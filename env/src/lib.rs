@@ -29,6 +29,7 @@ pub mod param_env;
 pub mod peg_in_hole;
 pub mod pick_up;
 pub mod preset;
+pub mod record;
 pub mod rng;
 pub mod scene;
 pub mod scene_config;

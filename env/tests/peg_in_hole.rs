@@ -273,3 +273,44 @@ fn the_force_penalty_lowers_the_reward_of_a_forceful_success() {
     }
     assert!(seen, "no forceful success among 20 noisy episodes");
 }
+
+#[test]
+fn each_failure_names_the_first_success_condition_it_missed() {
+    use bottlegym_env::peg_in_hole::PegInHoleFailure as F;
+    use std::collections::BTreeSet;
+    let mut seen = BTreeSet::new();
+    for preset in [bottlegym_env::Preset::Paper, bottlegym_env::Preset::V0] {
+        let mut env = PegInHole::new(PegInHoleConfig::preset(preset)).unwrap();
+        let s = env.config().success;
+        for (k, action) in [[0.0035, 0.09], [-0.03, -0.7], [0.03, 0.7], [-0.01, -0.5], [0.02, 0.0]]
+            .iter()
+            .enumerate()
+        {
+            for seed in 0..8 {
+                env.reset(Some(100 * k as u64 + seed)).unwrap();
+                let o = env.step(action).unwrap().info.outcome;
+                assert_eq!(o.success, o.failure == F::None, "{o:?}");
+                let deep_enough = o.bottle_depth_m >= s.min_depth_m;
+                match o.failure {
+                    F::None | F::Diverged => {}
+                    F::Stopped => assert!(o.stopped, "{o:?}"),
+                    F::Stuck => assert!(!o.stopped && !deep_enough, "{o:?}"),
+                    // Neither preset releases the bottle, so the depth bound is `max_depth_m`.
+                    F::TooDeep => assert!(!o.stopped && o.bottle_depth_m > s.max_depth_m, "{o:?}"),
+                    F::OffAxis => assert!(deep_enough && o.bottle_lateral_m > s.max_lateral_m, "{o:?}"),
+                    F::Tilted => assert!(
+                        deep_enough
+                            && o.bottle_lateral_m <= s.max_lateral_m
+                            && o.bottle_tilt_rad > s.max_tilt_deg.to_radians(),
+                        "{o:?}"
+                    ),
+                }
+                seen.insert(o.failure.as_str());
+            }
+        }
+    }
+    // The cases above reach success, the stop and a bottle stuck on the edge at least.
+    for cause in ["none", "stopped", "stuck"] {
+        assert!(seen.contains(cause), "{cause} never occurred: {seen:?}");
+    }
+}

@@ -1,8 +1,8 @@
 //! The environments the bindings know, behind one object-safe interface.
 //!
 //! Adding an environment takes three things: a `BindableEnv` impl (its name and how it is built
-//! from TOML), `ToInfo` impls for its reset and step infos (one file here, like
-//! `peg_in_hole.rs`), and a line in [`ENVS`]. Everything else (single and vector environments,
+//! from TOML; one file here, like `peg_in_hole.rs`), `ToRecord` impls for its reset and step
+//! infos (in `bottlegym-env`, beside the info types), and a line in [`ENVS`]. Everything else (single and vector environments,
 //! conversion, threading, errors) is shared.
 
 mod peg_in_hole;
@@ -10,10 +10,10 @@ mod pick_up;
 
 use bottlegym_env::{BoxSpace, Env, EnvError, Preset};
 
-use crate::info::{Info, ToInfo};
+use bottlegym_env::record::{Record, ToRecord};
 
 /// What the bindings need of an environment beyond the [`Env`] trait.
-pub trait BindableEnv: Env<ResetInfo: ToInfo, StepInfo: ToInfo> + Send + Sync + Sized + 'static {
+pub trait BindableEnv: Env<ResetInfo: ToRecord, StepInfo: ToRecord> + Send + Sync + Sized + 'static {
     /// Builds the environment from a (partial) TOML configuration, validated by the environment.
     fn from_toml(text: &str) -> Result<Self, EnvError>;
     /// The whole configuration in force, as TOML.
@@ -34,13 +34,13 @@ pub struct StepOut {
     /// The episode was cut short.
     pub truncated: bool,
     /// The step info.
-    pub info: Info,
+    pub info: Record,
 }
 
 /// An environment of any kind, as the Python classes drive it.
 pub trait DynEnv: Send + Sync {
     /// [`Env::reset`] with the info flattened.
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Info), EnvError>;
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Record), EnvError>;
     /// [`Env::step`] with a physical action and the info flattened.
     fn step(&mut self, action: &[f64]) -> Result<StepOut, EnvError>;
     /// The physical action space.
@@ -52,9 +52,9 @@ pub trait DynEnv: Send + Sync {
 }
 
 impl<E: BindableEnv> DynEnv for E {
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Info), EnvError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Record), EnvError> {
         let (observation, info) = Env::reset(self, seed)?;
-        Ok((observation, info.to_info()))
+        Ok((observation, info.to_record()))
     }
 
     fn step(&mut self, action: &[f64]) -> Result<StepOut, EnvError> {
@@ -64,7 +64,7 @@ impl<E: BindableEnv> DynEnv for E {
             reward: step.reward,
             terminated: step.terminated,
             truncated: step.truncated,
-            info: step.info.to_info(),
+            info: step.info.to_record(),
         })
     }
 

@@ -388,6 +388,7 @@ impl PegInHoleTask {
         if diverged || !bottle_end.translation.vector.iter().all(|c| c.is_finite()) {
             return PegInHoleOutcome {
                 success: false,
+                failure: PegInHoleFailure::Diverged,
                 max_force_n: max_force.min(cap),
                 max_force_uncapped_n: max_force,
                 crate_displacement_m: finite(
@@ -414,6 +415,21 @@ impl PegInHoleTask {
             Some(_) => self.assets.config.deposit_crate.divider_height_m + 0.005,
             None => s.max_depth_m,
         };
+        let failure = if stopped {
+            PegInHoleFailure::Stopped
+        } else if depth < s.min_depth_m {
+            PegInHoleFailure::Stuck
+        } else if depth > max_depth {
+            PegInHoleFailure::TooDeep
+        } else if lateral > s.max_lateral_m {
+            PegInHoleFailure::OffAxis
+        } else if tilt > s.max_tilt_deg.to_radians() {
+            PegInHoleFailure::Tilted
+        } else {
+            PegInHoleFailure::None
+        };
+        // Written as the success rule itself rather than `failure == None`, so that a NaN reading
+        // (which no comparison passes) can never count as a success.
         let success = !stopped
             && depth >= s.min_depth_m
             && depth <= max_depth
@@ -421,6 +437,7 @@ impl PegInHoleTask {
             && tilt <= s.max_tilt_deg.to_radians();
         PegInHoleOutcome {
             success,
+            failure: if success { PegInHoleFailure::None } else { failure },
             max_force_n: max_force.min(cap),
             max_force_uncapped_n: max_force,
             crate_displacement_m: (crate_end.translation.vector - self.crate_rest.translation.vector).norm(),

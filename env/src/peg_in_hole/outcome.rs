@@ -4,9 +4,57 @@
 use serde::Serialize;
 
 use crate::math::{Iso, PoseRecord};
+use crate::record::{Record, ToRecord};
+
+/// Why a Peg-in-Hole action failed: the first success condition (module docs) it missed, in
+/// this order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PegInHoleFailure {
+    /// The bottle is in the hole.
+    None,
+    /// The physics diverged.
+    Diverged,
+    /// The protective stop halted the arm (`motion.protective_stop_n`).
+    Stopped,
+    /// The bottle is not deep enough: stuck on an edge of the hole or beside it (§3.2, §4.3).
+    Stuck,
+    /// The bottle went deeper than `success.max_depth_m`: it slipped through the grasp.
+    TooDeep,
+    /// The bottom centre is further than `success.max_lateral_m` from the hole axis.
+    OffAxis,
+    /// The bottle's axis leans more than `success.max_tilt_deg` from the hole's.
+    Tilted,
+}
+
+impl PegInHoleFailure {
+    /// Every cause, in the order above (the sweep's `n_*` columns).
+    pub const ALL: [Self; 7] = [
+        Self::None,
+        Self::Diverged,
+        Self::Stopped,
+        Self::Stuck,
+        Self::TooDeep,
+        Self::OffAxis,
+        Self::Tilted,
+    ];
+
+    /// The snake_case name used in JSON, Python and the sweep's columns.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Diverged => "diverged",
+            Self::Stopped => "stopped",
+            Self::Stuck => "stuck",
+            Self::TooDeep => "too_deep",
+            Self::OffAxis => "off_axis",
+            Self::Tilted => "tilted",
+        }
+    }
+}
 
 /// What the robot perceived, and the truth, for one episode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PegInHolePerception {
     /// Seed the episode's draws came from.
     pub seed: u64,
@@ -23,10 +71,12 @@ pub struct PegInHolePerception {
 }
 
 /// The physical result of one executed action.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PegInHoleOutcome {
     /// The bottle ended in the hole (see the module docs).
     pub success: bool,
+    /// Why it did not: the first success condition missed.
+    pub failure: PegInHoleFailure,
     /// Largest bottle-crate normal contact force over the episode, capped at `force_cap_n`.
     pub max_force_n: f64,
     /// The same without the cap.
@@ -50,7 +100,7 @@ pub struct PegInHoleOutcome {
 }
 
 /// Everything [`PegInHole::step`](crate::Env::step) reports besides observation and reward.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PegInHoleInfo {
     /// The executed action `[x_pih_m, phi_pih_rad]`.
     pub action: [f64; 2],
@@ -72,3 +122,38 @@ pub struct TraceSample {
     /// Bottle-crate normal force during the step.
     pub force_n: f64,
 }
+
+/// The reset info: the episode's seed and its true and perceived poses.
+impl ToRecord for PegInHolePerception {
+    fn write_record(&self, r: &mut Record) {
+        r.uint("seed", self.seed)
+            .pose("true_hole", &self.true_hole)
+            .pose("perceived_hole", &self.perceived_hole)
+            .pose("true_bottle_in_gripper", &self.true_bottle_in_gripper)
+            .pose("perceived_bottle_in_gripper", &self.perceived_bottle_in_gripper)
+            .pose("gripper_start", &self.gripper_start);
+    }
+}
+
+/// The step info: the physical action, the outcome, then the reset info's poses.
+impl ToRecord for PegInHoleInfo {
+    fn write_record(&self, r: &mut Record) {
+        let o = &self.outcome;
+        r.vector("params", &self.action)
+            .bool("success", o.success)
+            .text("failure_cause", o.failure.as_str())
+            .float("max_force_n", o.max_force_n)
+            .float("max_force_uncapped_n", o.max_force_uncapped_n)
+            .float("crate_displacement_m", o.crate_displacement_m)
+            .float("crate_rotation_rad", o.crate_rotation_rad)
+            .bool("diverged", o.diverged)
+            .bool("stopped", o.stopped)
+            .float("bottle_depth_m", o.bottle_depth_m)
+            .float("bottle_lateral_m", o.bottle_lateral_m)
+            .float("bottle_tilt_rad", o.bottle_tilt_rad)
+            .int("physics_steps", i64::from(o.steps));
+        self.perception.write_record(r);
+    }
+}
+
+crate::record::serialize_as_record!(PegInHolePerception, PegInHoleInfo);

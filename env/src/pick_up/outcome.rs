@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::math::{Iso, PoseRecord};
+use crate::record::{Record, ToRecord};
 
 /// Why a Pick-Up failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -38,7 +39,7 @@ impl FailureCause {
 }
 
 /// What the robot perceived, and the truth, for one episode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PickUpPerception {
     /// Seed the episode's draws came from.
     pub seed: u64,
@@ -53,7 +54,7 @@ pub struct PickUpPerception {
 }
 
 /// The physical result of one executed action.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PickUpOutcome {
     /// The bottle is in the gripper at the end.
     pub success: bool,
@@ -76,7 +77,7 @@ pub struct PickUpOutcome {
 }
 
 /// Everything [`PickUp::step`](crate::Env::step) reports besides observation and reward.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PickUpInfo {
     /// The executed action `[h_pu_m, x_pu_m, phi_pu_rad]`.
     pub action: [f64; 3],
@@ -96,3 +97,34 @@ pub struct PickUpTraceSample {
     /// True TCP in the world.
     pub gripper: Iso,
 }
+
+/// The reset info: the episode's seed and its true and perceived poses.
+impl ToRecord for PickUpPerception {
+    fn write_record(&self, r: &mut Record) {
+        r.uint("seed", self.seed)
+            .pose("true_bottle", &self.true_bottle)
+            .pose("perceived_bottle", &self.perceived_bottle)
+            .pose("gripper_error", &self.gripper_error)
+            .pose("gripper_start", &self.gripper_start);
+    }
+}
+
+/// The step info: the physical action, the outcome, then the reset info's poses.
+impl ToRecord for PickUpInfo {
+    fn write_record(&self, r: &mut Record) {
+        let o = &self.outcome;
+        r.vector("params", &self.action)
+            .bool("success", o.success)
+            .float("grasp_score", o.grasp_score)
+            .text("failure_cause", o.failure.as_str())
+            .bool("diverged", o.diverged)
+            .float("bottle_lift_m", o.bottle_lift_m)
+            .float("max_lift_m", o.max_lift_m)
+            .float("bottle_tilt_rad", o.bottle_tilt_rad)
+            .float("bottle_displacement_m", o.bottle_displacement_m)
+            .int("physics_steps", i64::from(o.steps));
+        self.perception.write_record(r);
+    }
+}
+
+crate::record::serialize_as_record!(PickUpPerception, PickUpInfo);
