@@ -4,6 +4,7 @@
 //! `bottlegym-env`'s; this module converts its arguments and results (numpy arrays, gymnasium's
 //! vector-info layout) and runs each call with the GIL released and a panic guard.
 
+use bottlegym_env::record::Record;
 use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv, VectorEnvError};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -13,7 +14,7 @@ use crate::conv::{float_array, matrix, shape_text, type_name, vector};
 use crate::env::env_config;
 use crate::envs::DynEnv;
 use crate::errors::{Failure, catch_panic, config_error, internal_error, map_env_err, map_vector_err, raise};
-use crate::info::{Info, batch_to_dict, object_rows};
+use crate::info::{batch_to_dict, object_rows};
 
 type StepBatch<'py> = (
     Bound<'py, PyArray2<f32>>,
@@ -152,7 +153,7 @@ impl NativeVectorEnv {
         let mask = self.mask(py, mask, "reset_mask")?;
         let inner = &mut self.inner;
         let out = detached(py, || inner.reset(&seeds, mask.as_deref()))?;
-        let infos: Vec<Option<&Info>> = out.infos.iter().map(Option::as_ref).collect();
+        let infos: Vec<Option<&Record>> = out.infos.iter().map(Option::as_ref).collect();
         Ok((self.observations(py, &out.observations), batch_to_dict(py, &infos)?))
     }
 
@@ -166,7 +167,7 @@ impl NativeVectorEnv {
         let normalized = float_array(actions, &[n, space.dim()], "actions", &space.names)?;
         let inner = &mut self.inner;
         let out = detached(py, || inner.step_normalized(&normalized))?;
-        let infos: Vec<Option<&Info>> = out.infos.iter().map(|i| Some(i.info())).collect();
+        let infos: Vec<Option<&Record>> = out.infos.iter().map(|i| Some(i.info())).collect();
         let info = batch_to_dict(py, &infos)?;
         let final_mask: Vec<bool> = out.finals.iter().map(Option::is_some).collect();
         if final_mask.contains(&true) {
@@ -177,7 +178,7 @@ impl NativeVectorEnv {
                     row.iter_mut().zip(&last.observation).for_each(|(d, &s)| *d = s as f32);
                 }
             }
-            let final_infos: Vec<Option<&Info>> = out.finals.iter().map(|f| f.as_ref().map(|f| &f.info)).collect();
+            let final_infos: Vec<Option<&Record>> = out.finals.iter().map(|f| f.as_ref().map(|f| &f.info)).collect();
             info.set_item("final_obs", object_rows(py, &final_observations, dim, &final_mask))?;
             info.set_item("_final_obs", vector(py, final_mask.clone()))?;
             info.set_item("final_info", batch_to_dict(py, &final_infos)?)?;

@@ -341,7 +341,7 @@ def invalid_batches(draw: st.DrawFn, dim: int, names: list[str]) -> tuple[Any, t
     batch[i, j] = draw(BAD_VALUES)
     problem = _bad_value_problem(batch[i, j])
     # The first bad component in C order is named (only one here).
-    return batch, bottlegym.InvalidAction, rf"actions\[{i}, {j}\] \({names[j]}\) {problem}"
+    return batch, bottlegym.InvalidAction, rf"sub-environment {i}: action\[{j}\] \({names[j]}\) {problem}"
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -721,7 +721,7 @@ def test_next_step_reset_call_ignores_nan_actions(env_id: str) -> None:
     _, rewards, terminated, truncated, _ = envs.step(nan)  # the reset call: accepted
     assert not terminated.any() and not truncated.any() and (rewards == 0).all()
     expect_error(lambda: envs.step(np.zeros((3, dim), np.float32)), bottlegym.InvalidAction, r"must have shape \(2,")
-    expect_error(lambda: envs.step(nan), bottlegym.InvalidAction, r"actions\[0, 0\] \(\w+\) is NaN")
+    expect_error(lambda: envs.step(nan), bottlegym.InvalidAction, r"sub-environment 0: action\[0\] \(\w+\) is NaN")
 
 
 # --- regression tests of the bugs the fuzzer found (all fixed) ----------------------------------
