@@ -277,7 +277,7 @@ fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &Pick
     let at = &sweep[kde.optimum_index];
     let mut causes = [0u64; 6];
     for s in sweep {
-        for (c, n) in causes.iter_mut().zip(s.causes) {
+        for (c, &n) in causes.iter_mut().zip(&s.causes) {
             *c += u64::from(n);
         }
     }

@@ -126,7 +126,7 @@ pub fn run_sets<T: SweepTask>(
                 .enumerate()
                 .map(|(a, &v)| task.to_column_value(a, v))
                 .collect();
-            let summary = SetSummary::from_records(set.index, columns, &recs);
+            let summary = SetSummary::from_records(set.index, columns, &recs, task.summary_columns().causes.len());
             (control.on_set)(&summary)?;
             let _ = done[j].set(summary);
         }
@@ -259,12 +259,12 @@ mod tests {
         let one_by_one = run_episodes(&task, &[&a[..], &a, &b, &b], &seeds, 1).unwrap();
         assert_eq!(
             summaries[0],
-            SetSummary::from_records(4, vec![0.0035, 0.1f64.to_degrees()], &one_by_one[..2])
+            SetSummary::from_records(4, vec![0.0035, 0.1f64.to_degrees()], &one_by_one[..2], 7)
         );
         assert_eq!(summaries[1].index, 7);
         assert_eq!(
             summaries[1].mean_max_force_n,
-            SetSummary::from_records(7, vec![], &one_by_one[2..]).mean_max_force_n
+            SetSummary::from_records(7, vec![], &one_by_one[2..], 7).mean_max_force_n
         );
 
         let cancel = CancelToken::default();

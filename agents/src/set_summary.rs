@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep_task::{CAUSES, EpisodeRecord};
+use crate::sweep_task::{EpisodeRecord, SummaryColumns};
 
 /// The statistics of one parameter set over its repetitions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -15,24 +15,24 @@ pub struct SetSummary {
     pub episodes: u32,
     /// Success rate S.
     pub success_rate: f64,
-    /// Mean grasp score G over all episodes (failures count 0), Pick-Up.
+    /// Mean grasp score G over all episodes (failures count 0), Pick-Up (0 for Peg-in-Hole).
     pub mean_grasp_score: f64,
-    /// Mean of the per-episode peak contact forces (§3.4), Peg-in-Hole.
+    /// Mean of the per-episode peak contact forces (§3.4), Peg-in-Hole (0 for Pick-Up).
     pub mean_max_force_n: f64,
-    /// Mean crate displacement, Peg-in-Hole.
+    /// Mean crate displacement, Peg-in-Hole (0 for Pick-Up).
     pub mean_crate_displacement_m: f64,
-    /// Episodes per failure cause, in [`CAUSES`] order.
-    pub causes: [u32; 6],
+    /// Episodes per failure cause, in the order of the task's
+    /// [`SummaryColumns::causes`](crate::sweep_task::SummaryColumns).
+    pub causes: Vec<u32>,
 }
 
 impl SetSummary {
-    pub(crate) fn from_records(index: usize, params: Vec<f64>, records: &[EpisodeRecord]) -> Self {
+    pub(crate) fn from_records(index: usize, params: Vec<f64>, records: &[EpisodeRecord], n_causes: usize) -> Self {
         let n = records.len() as f64;
         let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| records.iter().map(f).sum::<f64>() / n;
-        let mut causes = [0u32; 6];
+        let mut causes = vec![0u32; n_causes];
         for r in records {
-            let k = CAUSES.iter().position(|c| *c == r.failure).unwrap_or(0);
-            causes[k] += 1;
+            causes[r.cause.min(n_causes - 1)] += 1;
         }
         Self {
             index,
@@ -46,43 +46,44 @@ impl SetSummary {
         }
     }
 
-    pub(crate) fn csv_line(&self) -> String {
+    /// The row: set, parameters, episodes, success rate, the task's means, its cause counts.
+    pub(crate) fn csv_line(&self, cols: &SummaryColumns) -> String {
         let mut fields: Vec<String> = vec![self.index.to_string()];
         fields.extend(self.params.iter().map(|v| v.to_string()));
         fields.push(self.episodes.to_string());
-        for v in [
-            self.success_rate,
-            self.mean_grasp_score,
-            self.mean_max_force_n,
-            self.mean_crate_displacement_m,
-        ] {
-            fields.push(v.to_string());
-        }
+        fields.push(self.success_rate.to_string());
+        fields.extend(cols.metrics.iter().map(|m| m.of(self).to_string()));
         fields.extend(self.causes.iter().map(|c| c.to_string()));
         fields.join(",")
     }
 
-    pub(crate) fn parse(line: &str, n_params: usize) -> Option<Self> {
+    /// A row written by [`SetSummary::csv_line`] with the same columns.
+    pub(crate) fn parse(line: &str, n_params: usize, cols: &SummaryColumns) -> Option<Self> {
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 1 + n_params + 5 + CAUSES.len() {
+        let (n_metrics, n_causes) = (cols.metrics.len(), cols.causes.len());
+        if f.len() != 1 + n_params + 2 + n_metrics + n_causes {
             return None;
         }
         let num = |s: &str| s.parse::<f64>().ok();
         let params = f[1..1 + n_params].iter().map(|s| num(s)).collect::<Option<Vec<_>>>()?;
         let k = 1 + n_params;
-        let mut causes = [0u32; 6];
-        for (i, c) in causes.iter_mut().enumerate() {
-            *c = f[k + 5 + i].parse().ok()?;
-        }
-        Some(Self {
+        let causes = f[k + 2 + n_metrics..]
+            .iter()
+            .map(|s| s.parse().ok())
+            .collect::<Option<Vec<u32>>>()?;
+        let mut s = Self {
             index: f[0].parse().ok()?,
             params,
             episodes: f[k].parse().ok()?,
             success_rate: num(f[k + 1])?,
-            mean_grasp_score: num(f[k + 2])?,
-            mean_max_force_n: num(f[k + 3])?,
-            mean_crate_displacement_m: num(f[k + 4])?,
+            mean_grasp_score: 0.0,
+            mean_max_force_n: 0.0,
+            mean_crate_displacement_m: 0.0,
             causes,
-        })
+        };
+        for (m, v) in cols.metrics.iter().zip(&f[k + 2..k + 2 + n_metrics]) {
+            m.set(&mut s, num(v)?);
+        }
+        Some(s)
     }
 }

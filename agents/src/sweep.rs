@@ -26,7 +26,7 @@ use crate::lattice::Lattice;
 use crate::run_sets::{CancelToken, ParamSet, RunControl, SeedStream, run_sets};
 use crate::set_summary::SetSummary;
 use crate::sweep_error::{Result, SweepError};
-use crate::sweep_task::{CAUSES, SweepTask};
+use crate::sweep_task::{SummaryColumns, SweepTask};
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
     move |source| SweepError::Io {
@@ -35,34 +35,32 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
     }
 }
 
-/// The CSV header for a task.
+/// The CSV header for a task: `set`, its parameters, `episodes`, `success_rate`, its means and
+/// one `n_<cause>` per failure cause of the task.
 pub fn csv_header(task: &dyn SweepTaskColumns) -> String {
-    let mut cols = vec!["set".to_owned()];
-    cols.extend(task.columns().iter().map(|c| c.to_string()));
-    cols.extend(
-        [
-            "episodes",
-            "success_rate",
-            "mean_grasp_score",
-            "mean_max_force_n",
-            "mean_crate_displacement_m",
-        ]
-        .iter()
-        .map(|c| c.to_string()),
-    );
-    cols.extend(CAUSES.iter().map(|c| format!("n_{}", c.as_str())));
-    cols.join(",")
+    let cols = task.summary_columns();
+    let mut names = vec!["set".to_owned()];
+    names.extend(task.columns().iter().map(|c| c.to_string()));
+    names.extend(["episodes", "success_rate"].map(str::to_owned));
+    names.extend(cols.metrics.iter().map(|m| m.name().to_owned()));
+    names.extend(cols.causes.iter().map(|c| format!("n_{c}")));
+    names.join(",")
 }
 
 /// The column names of a task (object-safe part of [`SweepTask`]).
 pub trait SweepTaskColumns {
     /// Parameter column names.
     fn columns(&self) -> &'static [&'static str];
+    /// The means and failure causes of its rows.
+    fn summary_columns(&self) -> SummaryColumns;
 }
 
 impl<T: SweepTask> SweepTaskColumns for T {
     fn columns(&self) -> &'static [&'static str] {
         self.parameter_columns()
+    }
+    fn summary_columns(&self) -> SummaryColumns {
+        SweepTask::summary_columns(self)
     }
 }
 
@@ -124,6 +122,7 @@ pub fn run_sweep<T: SweepTask>(
     // Check the environment builds before the results file is touched, for a clear error.
     task.make_env()?;
     let header = csv_header(task);
+    let cols = SweepTask::summary_columns(task);
     let meta = Metadata {
         task: task.name().to_owned(),
         columns: header.split(',').map(str::to_owned).collect(),
@@ -136,7 +135,7 @@ pub fn run_sweep<T: SweepTask>(
         bottlegym_version: env!("CARGO_PKG_VERSION").to_owned(),
     };
     let mut done: Vec<SetSummary> = match csv {
-        Some(path) => open_results(path, &header, &meta, task.parameter_columns().len())?,
+        Some(path) => open_results(path, &header, &meta, task.parameter_columns().len(), cols)?,
         None => Vec::new(),
     };
     let mut is_done = vec![false; lattice.len()];
@@ -185,7 +184,7 @@ pub fn run_sweep<T: SweepTask>(
     let stream = |summary: &SetSummary| -> Result<()> {
         if let (Some(w), Some(path)) = (&writer, csv) {
             let mut f = w.lock().unwrap_or_else(|p| p.into_inner());
-            writeln!(f, "{}", summary.csv_line())
+            writeln!(f, "{}", summary.csv_line(&cols))
                 .and_then(|_| f.flush())
                 .map_err(io_err(path))?;
         }
@@ -213,13 +212,19 @@ pub fn run_sweep<T: SweepTask>(
     if let Some(path) = csv
         && done.len() == lattice.len()
     {
-        rewrite_in_order(path, &header, &done)?;
+        rewrite_in_order(path, &header, &done, &cols)?;
     }
     Ok(done)
 }
 
 /// Opens (creating if needed) the results file and its metadata, and reads the sets already done.
-fn open_results(path: &Path, header: &str, meta: &Metadata, n_params: usize) -> Result<Vec<SetSummary>> {
+fn open_results(
+    path: &Path,
+    header: &str,
+    meta: &Metadata,
+    n_params: usize,
+    cols: SummaryColumns,
+) -> Result<Vec<SetSummary>> {
     let meta_path = path.with_extension("meta.json");
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
@@ -264,7 +269,7 @@ fn open_results(path: &Path, header: &str, meta: &Metadata, n_params: usize) -> 
     let mut done = Vec::new();
     for (k, line) in lines.enumerate() {
         let line = line.map_err(io_err(path))?;
-        let s = SetSummary::parse(&line, n_params).ok_or_else(|| SweepError::Mismatch {
+        let s = SetSummary::parse(&line, n_params, &cols).ok_or_else(|| SweepError::Mismatch {
             path: path.to_owned(),
             reason: format!("line {} is not a result row", k + 2),
         })?;
@@ -275,13 +280,13 @@ fn open_results(path: &Path, header: &str, meta: &Metadata, n_params: usize) -> 
 
 /// Rewrites the results in set order through a temporary file, so the final file does not depend
 /// on the order the sets finished in.
-fn rewrite_in_order(path: &Path, header: &str, rows: &[SetSummary]) -> Result<()> {
+fn rewrite_in_order(path: &Path, header: &str, rows: &[SetSummary], cols: &SummaryColumns) -> Result<()> {
     let tmp = path.with_extension("csv.tmp");
     {
         let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
         writeln!(f, "{header}").map_err(io_err(&tmp))?;
         for r in rows {
-            writeln!(f, "{}", r.csv_line()).map_err(io_err(&tmp))?;
+            writeln!(f, "{}", r.csv_line(cols)).map_err(io_err(&tmp))?;
         }
         f.sync_all().map_err(io_err(&tmp))?;
     }
@@ -289,13 +294,13 @@ fn rewrite_in_order(path: &Path, header: &str, rows: &[SetSummary]) -> Result<()
 }
 
 /// Reads a finished results file (as written by [`run_sweep`]).
-pub fn read_results(path: &Path, n_params: usize) -> Result<Vec<SetSummary>> {
+pub fn read_results(path: &Path, n_params: usize, cols: SummaryColumns) -> Result<Vec<SetSummary>> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
     text.lines()
         .skip(1)
         .enumerate()
         .map(|(k, l)| {
-            SetSummary::parse(l, n_params).ok_or_else(|| SweepError::Mismatch {
+            SetSummary::parse(l, n_params, &cols).ok_or_else(|| SweepError::Mismatch {
                 path: path.to_owned(),
                 reason: format!("line {} is not a result row", k + 2),
             })

@@ -1,19 +1,89 @@
 //! Either environment as the run engines see it: one episode at a parameter set, reduced to the
 //! record a sweep keeps.
 
+use bottlegym_env::peg_in_hole::PegInHoleFailure;
 use bottlegym_env::{Env, FailureCause, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
 
+use crate::set_summary::SetSummary;
 use crate::task_kind::TaskKind;
 
-/// The failure causes counted per set, in CSV column order.
-pub const CAUSES: [FailureCause; 6] = [
-    FailureCause::None,
-    FailureCause::Missed,
-    FailureCause::Tipped,
-    FailureCause::PushedAway,
-    FailureCause::Slipped,
-    FailureCause::Diverged,
-];
+/// A mean over a set's episodes that a task's sweep rows carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// `mean_grasp_score` (Pick-Up; failures count 0).
+    GraspScore,
+    /// `mean_max_force_n` (Peg-in-Hole).
+    MaxForce,
+    /// `mean_crate_displacement_m` (Peg-in-Hole).
+    CrateDisplacement,
+}
+
+impl Metric {
+    /// The CSV column.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::GraspScore => "mean_grasp_score",
+            Self::MaxForce => "mean_max_force_n",
+            Self::CrateDisplacement => "mean_crate_displacement_m",
+        }
+    }
+
+    /// Its value in a summary.
+    pub fn of(self, s: &SetSummary) -> f64 {
+        match self {
+            Self::GraspScore => s.mean_grasp_score,
+            Self::MaxForce => s.mean_max_force_n,
+            Self::CrateDisplacement => s.mean_crate_displacement_m,
+        }
+    }
+
+    /// Sets its value in a summary.
+    pub fn set(self, s: &mut SetSummary, v: f64) {
+        match self {
+            Self::GraspScore => s.mean_grasp_score = v,
+            Self::MaxForce => s.mean_max_force_n = v,
+            Self::CrateDisplacement => s.mean_crate_displacement_m = v,
+        }
+    }
+}
+
+/// What a task's sweep rows carry besides its parameters: its means and its failure causes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SummaryColumns {
+    /// The means, in column order.
+    pub metrics: &'static [Metric],
+    /// The failure causes' names (`none` first: the successes), in column order.
+    pub causes: &'static [&'static str],
+}
+
+/// The names of a task's failure causes, from the environment's own enum (one home for them).
+macro_rules! cause_names {
+    ($all:expr, $n:expr) => {{
+        let mut names = [""; $n];
+        let mut i = 0;
+        while i < $n {
+            names[i] = $all[i].as_str();
+            i += 1;
+        }
+        names
+    }};
+}
+
+const PICK_UP_CAUSE_NAMES: [&str; FailureCause::ALL.len()] = cause_names!(FailureCause::ALL, FailureCause::ALL.len());
+const PEG_IN_HOLE_CAUSE_NAMES: [&str; PegInHoleFailure::ALL.len()] =
+    cause_names!(PegInHoleFailure::ALL, PegInHoleFailure::ALL.len());
+
+/// Pick-Up's rows.
+pub const PICK_UP_COLUMNS: SummaryColumns = SummaryColumns {
+    metrics: &[Metric::GraspScore],
+    causes: &PICK_UP_CAUSE_NAMES,
+};
+
+/// Peg-in-Hole's rows.
+pub const PEG_IN_HOLE_COLUMNS: SummaryColumns = SummaryColumns {
+    metrics: &[Metric::MaxForce, Metric::CrateDisplacement],
+    causes: &PEG_IN_HOLE_CAUSE_NAMES,
+};
 
 /// The result of one episode, as far as a sweep keeps it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,8 +96,8 @@ pub struct EpisodeRecord {
     pub max_force_n: f64,
     /// Peg-in-Hole crate displacement (0 for Pick-Up).
     pub crate_displacement_m: f64,
-    /// Why it failed (`None` on success; Peg-in-Hole failures count as `Missed` unless diverged).
-    pub failure: FailureCause,
+    /// Why it failed: the index of its cause in the task's [`SummaryColumns::causes`] (0: none).
+    pub cause: usize,
 }
 
 /// One environment kind as seen by the sweep engine.
@@ -38,6 +108,8 @@ pub trait SweepTask: Sync {
     fn name(&self) -> &'static str;
     /// The CSV column names of the parameters, in lattice-axis order, with units.
     fn parameter_columns(&self) -> &'static [&'static str];
+    /// The means and failure causes of its rows.
+    fn summary_columns(&self) -> SummaryColumns;
     /// Converts a lattice point into the value written in the CSV (degrees for angles).
     fn to_column_value(&self, axis: usize, value: f64) -> f64;
     /// A new environment.
@@ -63,6 +135,9 @@ impl SweepTask for PickUpTask {
     fn parameter_columns(&self) -> &'static [&'static str] {
         &["h_pu_m", "x_pu_m", "phi_pu_deg"]
     }
+    fn summary_columns(&self) -> SummaryColumns {
+        PICK_UP_COLUMNS
+    }
     fn to_column_value(&self, axis: usize, value: f64) -> f64 {
         if axis == 2 { value.to_degrees() } else { value }
     }
@@ -77,7 +152,7 @@ impl SweepTask for PickUpTask {
             grasp_score: o.grasp_score,
             max_force_n: 0.0,
             crate_displacement_m: 0.0,
-            failure: o.failure,
+            cause: FailureCause::ALL.iter().position(|&c| c == o.failure).unwrap_or(0),
         })
     }
     fn config_text(&self) -> String {
@@ -99,6 +174,9 @@ impl SweepTask for PegInHoleTask {
     fn parameter_columns(&self) -> &'static [&'static str] {
         &["x_pih_m", "phi_pih_deg"]
     }
+    fn summary_columns(&self) -> SummaryColumns {
+        PEG_IN_HOLE_COLUMNS
+    }
     fn to_column_value(&self, axis: usize, value: f64) -> f64 {
         if axis == 1 { value.to_degrees() } else { value }
     }
@@ -108,11 +186,6 @@ impl SweepTask for PegInHoleTask {
     fn run_episode(&self, env: &mut PegInHole, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
         env.reset(Some(seed))?;
         let o = env.step(params)?.info.outcome;
-        let failure = match (o.success, o.diverged) {
-            (_, true) => FailureCause::Diverged,
-            (true, false) => FailureCause::None,
-            (false, false) => FailureCause::Missed,
-        };
         Ok(EpisodeRecord {
             success: o.success,
             grasp_score: 0.0,
@@ -122,7 +195,7 @@ impl SweepTask for PegInHoleTask {
             } else {
                 0.0
             },
-            failure,
+            cause: PegInHoleFailure::ALL.iter().position(|&c| c == o.failure).unwrap_or(0),
         })
     }
     fn config_text(&self) -> String {

@@ -83,6 +83,14 @@ impl AnyTask {
         }
     }
 
+    /// The means and failure causes of the task's sweep rows.
+    pub fn summary_columns(&self) -> crate::sweep_task::SummaryColumns {
+        match self {
+            Self::PickUp(t) => t.summary_columns(),
+            Self::PegInHole(t) => t.summary_columns(),
+        }
+    }
+
     /// The parameter names in lattice-axis order, SI units (`phi_pu_rad`, not the CSV's degrees).
     pub fn parameter_names(&self) -> &'static [&'static str] {
         match self {

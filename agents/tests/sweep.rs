@@ -8,7 +8,7 @@ use bottlegym_agents::run_sets::CancelToken;
 use bottlegym_agents::set_summary::SetSummary;
 use bottlegym_agents::sweep::{SweepSpec, read_results, run_sweep};
 use bottlegym_agents::sweep_error::SweepError;
-use bottlegym_agents::sweep_task::PegInHoleTask;
+use bottlegym_agents::sweep_task::{PEG_IN_HOLE_COLUMNS, PegInHoleTask};
 use bottlegym_env::PegInHoleConfig;
 
 fn lattice() -> Lattice {
@@ -44,7 +44,7 @@ fn results_do_not_depend_on_the_thread_count() {
     let two = run_sweep(&task, &lattice(), &spec(2, None), Some(&b)).unwrap();
     assert_eq!(one, two);
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
-    assert_eq!(read_results(&a, 2).unwrap(), one);
+    assert_eq!(read_results(&a, 2, PEG_IN_HOLE_COLUMNS).unwrap(), one);
     // Rows are in set order with the parameters in CSV units (degrees for the angle).
     assert_eq!(
         one.iter().map(|s| s.index).collect::<Vec<_>>(),
@@ -114,7 +114,7 @@ fn summary(index: usize, params: Vec<f64>, success: f64, grasp: f64, force: f64)
         mean_grasp_score: grasp,
         mean_max_force_n: force,
         mean_crate_displacement_m: 0.0,
-        causes: [0; 6],
+        causes: vec![0; 6],
     }
 }
 
@@ -201,7 +201,7 @@ fn a_cancelled_sweep_keeps_its_finished_sets_and_resumes_to_the_same_result() {
         panic!("expected Cancelled, got {err}");
     };
     assert!(saved && total == 9 && (1..9).contains(&done), "{done} of {total}");
-    assert_eq!(read_results(&path, 2).unwrap().len(), done);
+    assert_eq!(read_results(&path, 2, PEG_IN_HOLE_COLUMNS).unwrap().len(), done);
     let resumed = run_sweep(&task, &lattice(), &spec(2, None), Some(&path)).unwrap();
     let whole = run_sweep(&task, &lattice(), &spec(2, None), Some(&reference)).unwrap();
     assert_eq!(resumed, whole);

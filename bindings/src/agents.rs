@@ -18,7 +18,7 @@ use bottlegym_agents::{
     set_summary::SetSummary,
     sweep::SweepSpec,
     sweep_error::SweepError,
-    sweep_task::{CAUSES, EpisodeRecord},
+    sweep_task::{EpisodeRecord, SummaryColumns},
 };
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyOSError;
@@ -218,6 +218,7 @@ fn write_summaries(
     summaries: &[SetSummary],
     params: Vec<f64>,
     dim: usize,
+    cols: SummaryColumns,
 ) -> PyResult<()> {
     let n = summaries.len();
     let column = |f: fn(&SetSummary) -> f64| vector(py, summaries.iter().map(f).collect());
@@ -232,9 +233,14 @@ fn write_summaries(
     out.set_item("mean_crate_displacement_m", column(|s| s.mean_crate_displacement_m))?;
     out.set_item(
         "failure_counts",
-        matrix(py, summaries.iter().flat_map(|s| s.causes).collect(), n, CAUSES.len()),
+        matrix(
+            py,
+            summaries.iter().flat_map(|s| s.causes.clone()).collect(),
+            n,
+            cols.causes.len(),
+        ),
     )?;
-    out.set_item("failure_causes", CAUSES.map(|c| c.as_str()).to_vec())?;
+    out.set_item("failure_causes", cols.causes.to_vec())?;
     Ok(())
 }
 
@@ -328,7 +334,7 @@ pub fn grid_search<'py>(
     out.set_item("grid_shape", lattice.shape().to_vec())?;
     out.set_item("repetitions", spec.repetitions)?;
     let params: Vec<f64> = (0..lattice.len()).flat_map(|i| lattice.point(i)).collect();
-    write_summaries(py, &out, &summaries, params, lattice.dim())?;
+    write_summaries(py, &out, &summaries, params, lattice.dim(), task.summary_columns())?;
     if let Some(estimate) = &estimate {
         write_kde(py, &out, estimate)?;
     }
@@ -386,7 +392,7 @@ pub fn evaluate<'py>(
     out.set_item("parameter_names", names.to_vec())?;
     out.set_item("episodes", episodes)?;
     let flat = sets.concat();
-    write_summaries(py, &out, &summaries, flat, names.len())?;
+    write_summaries(py, &out, &summaries, flat, names.len(), task.summary_columns())?;
     Ok(out)
 }
 
@@ -464,7 +470,10 @@ pub fn run_episodes<'py>(
     out.set_item("crate_displacement_m", column(|r| r.crate_displacement_m))?;
     out.set_item(
         "failure_cause",
-        records.iter().map(|r| r.failure.as_str()).collect::<Vec<_>>(),
+        records
+            .iter()
+            .map(|r| task.summary_columns().causes[r.cause])
+            .collect::<Vec<_>>(),
     )?;
     Ok(out)
 }

@@ -40,7 +40,7 @@ impl PegInHoleFailure {
     ];
 
     /// The snake_case name used in JSON, Python and the sweep's columns.
-    pub fn as_str(&self) -> &'static str {
+    pub const fn as_str(&self) -> &'static str {
         match self {
             Self::None => "none",
             Self::Diverged => "diverged",

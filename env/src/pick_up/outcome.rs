@@ -25,8 +25,18 @@ pub enum FailureCause {
 }
 
 impl FailureCause {
-    /// The snake_case name used in JSON and Python.
-    pub fn as_str(&self) -> &'static str {
+    /// Every cause, in the order above (the sweep's `n_*` columns).
+    pub const ALL: [Self; 6] = [
+        Self::None,
+        Self::Missed,
+        Self::Tipped,
+        Self::PushedAway,
+        Self::Slipped,
+        Self::Diverged,
+    ];
+
+    /// The snake_case name used in JSON, Python and the sweep's columns.
+    pub const fn as_str(&self) -> &'static str {
         match self {
             Self::None => "none",
             Self::Missed => "missed",
