@@ -30,7 +30,7 @@ pub struct ProfilePoint {
 pub struct BottleShapes {
     /// The convex pieces, bottom to top: body with heel and shoulder, neck, bead, cap.
     pub pieces: Vec<SharedShape>,
-    /// The same pieces as the colliders use them: wrapped in [`LatheHull`], which answers
+    /// The same pieces as the colliders use them: wrapped in a lathe hull (`lathe_hull.rs`), which answers
     /// rapier's support and bounding-box queries identically and several times faster.
     pub collision_pieces: Vec<SharedShape>,
     /// The profile sections the pieces were built from, for inspection and tests.

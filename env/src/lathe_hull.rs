@@ -241,11 +241,6 @@ impl LatheHull {
         (groups.len() <= MAX_GROUPS).then_some(Self { hull, groups, extent })
     }
 
-    /// The wrapped hull.
-    pub fn hull(&self) -> &ConvexPolyhedron {
-        &self.hull
-    }
-
     /// The azimuth of `dir` (in [-π, π]), or `None` when its horizontal part is less than
     /// `axial_tolerance` of it (or it is not finite): too close to the axis for the rings to tell.
     fn azimuth(dir: Vector, axial_tolerance: f64) -> Option<f64> {

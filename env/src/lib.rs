@@ -6,7 +6,7 @@
 //! bottle into a crate cell).
 //!
 //! ```
-//! use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
+//! use bottlegym_env::prelude::*;
 //! let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
 //! let (_obs, _info) = env.reset(Some(0)).unwrap();
 //! let step = env.step(&[0.0035, 5f64.to_radians()]).unwrap();
@@ -18,11 +18,11 @@
 
 pub mod bottle;
 pub mod cpu;
-pub mod deposit_crate;
-pub mod env_api;
+mod deposit_crate;
+mod env_api;
 pub mod episode;
-pub mod error;
-pub mod lathe_hull;
+mod error;
+mod lathe_hull;
 pub mod math;
 pub mod noise;
 pub mod param_env;
@@ -34,8 +34,8 @@ pub mod rng;
 pub mod scene;
 pub mod scene_config;
 pub mod sim_world;
-pub mod spaces;
-pub mod start_pose;
+mod spaces;
+mod start_pose;
 pub mod trajectory;
 
 pub use env_api::{Env, Step};
@@ -46,3 +46,17 @@ pub use pick_up::{FailureCause, PickUp, PickUpConfig, PickUpInfo, PickUpOutcome}
 pub use preset::Preset;
 pub use scene_config::SceneConfig;
 pub use spaces::BoxSpace;
+pub use start_pose::StartPoseSpread;
+
+/// What most programs need: `use bottlegym_env::prelude::*;`.
+pub mod prelude {
+    pub use crate::episode::{BodyRole, Episode, WorldView};
+    pub use crate::param_env::{ParamEnv, ParamTask};
+    pub use crate::peg_in_hole::{PegInHoleFailure, PegInHoleTask};
+    pub use crate::pick_up::PickUpTask;
+    pub use crate::record::{Record, ToRecord};
+    pub use crate::{
+        BoxSpace, Env, EnvError, FailureCause, NoiseModel, PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome,
+        PickUp, PickUpConfig, PickUpInfo, PickUpOutcome, Preset, Result, SceneConfig, Step,
+    };
+}

@@ -6,34 +6,72 @@ use crate::math::Vec3;
 use crate::scene_config::PhysicsConfig;
 
 /// Every rapier set of one world, cloneable so that a reset is a copy of a template
-/// (5-9 µs) rather than a rebuild (0.4-0.5 ms, mostly convex hulls).
+/// (5-9 µs) rather than a rebuild (0.4-0.5 ms, mostly convex hulls). The sets are reached through
+/// accessors; the pipeline's other state (islands, broad phase, CCD) stays inside.
 #[derive(Clone)]
 pub struct SimWorld {
     /// Solver settings.
-    pub params: IntegrationParameters,
+    pub(crate) params: IntegrationParameters,
     /// Gravity.
-    pub gravity: Vector,
+    pub(crate) gravity: Vector,
     /// Sleeping and awake islands.
-    pub islands: IslandManager,
+    pub(crate) islands: IslandManager,
     /// Broad phase.
-    pub broad_phase: BroadPhaseBvh,
+    pub(crate) broad_phase: BroadPhaseBvh,
     /// Narrow phase, holding the contact pairs.
-    pub narrow_phase: NarrowPhase,
+    pub(crate) narrow_phase: NarrowPhase,
     /// Bodies.
-    pub bodies: RigidBodySet,
+    pub(crate) bodies: RigidBodySet,
     /// Colliders.
-    pub colliders: ColliderSet,
+    pub(crate) colliders: ColliderSet,
     /// Impulse joints.
-    pub impulse_joints: ImpulseJointSet,
+    pub(crate) impulse_joints: ImpulseJointSet,
     /// Multibody joints (unused, required by the pipeline).
-    pub multibody_joints: MultibodyJointSet,
+    pub(crate) multibody_joints: MultibodyJointSet,
     /// Soft bodies (unused, required by the pipeline).
-    pub soft_bodies: SoftBodySet,
+    pub(crate) soft_bodies: SoftBodySet,
     /// Continuous collision detection.
-    pub ccd_solver: CCDSolver,
+    pub(crate) ccd_solver: CCDSolver,
 }
 
 impl SimWorld {
+    /// The bodies.
+    pub fn bodies(&self) -> &RigidBodySet {
+        &self.bodies
+    }
+    /// The bodies, to move or push one between steps.
+    pub fn bodies_mut(&mut self) -> &mut RigidBodySet {
+        &mut self.bodies
+    }
+    /// The colliders.
+    pub fn colliders(&self) -> &ColliderSet {
+        &self.colliders
+    }
+    /// The colliders, to build a scene (insert them with [`SimWorld::insert_collider`]).
+    pub fn colliders_mut(&mut self) -> &mut ColliderSet {
+        &mut self.colliders
+    }
+    /// Inserts `collider` attached to `body`.
+    pub fn insert_collider(&mut self, collider: impl Into<Collider>, body: RigidBodyHandle) -> ColliderHandle {
+        self.colliders.insert_with_parent(collider, body, &mut self.bodies)
+    }
+    /// The impulse joints.
+    pub fn impulse_joints(&self) -> &ImpulseJointSet {
+        &self.impulse_joints
+    }
+    /// The impulse joints, to add one or to switch one off (a release).
+    pub fn impulse_joints_mut(&mut self) -> &mut ImpulseJointSet {
+        &mut self.impulse_joints
+    }
+    /// The contact pairs of the last step.
+    pub fn narrow_phase(&self) -> &NarrowPhase {
+        &self.narrow_phase
+    }
+    /// The solver settings.
+    pub fn params(&self) -> &IntegrationParameters {
+        &self.params
+    }
+
     /// An empty world with the solver settings of `cfg`.
     pub fn new(cfg: &PhysicsConfig) -> Self {
         Self {

@@ -24,12 +24,12 @@ fn loaded_hand(cfg: &ComplianceConfig, force: Vec3, torque: Vec3, steps: usize) 
     let park = Iso::translation(0.0, 0.0, 1.0);
     let g = add_compliant_gripper(&mut world, &assets, &park, cfg, false);
     let mut pipeline = PhysicsPipeline::new();
-    world.bodies[g.hand].add_force(Vector::new(force.x, force.y, force.z), true);
-    world.bodies[g.hand].add_torque(Vector::new(torque.x, torque.y, torque.z), true);
+    world.bodies_mut()[g.hand].add_force(Vector::new(force.x, force.y, force.z), true);
+    world.bodies_mut()[g.hand].add_torque(Vector::new(torque.x, torque.y, torque.z), true);
     (0..steps)
         .map(|_| {
             world.step(&mut pipeline);
-            let at = park.inverse() * from_pose(world.bodies[g.hand].position());
+            let at = park.inverse() * from_pose(world.bodies()[g.hand].position());
             (at.translation.vector, at.rotation.scaled_axis())
         })
         .collect()

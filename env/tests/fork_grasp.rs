@@ -28,14 +28,14 @@ fn noiseless(preset: Preset) -> PegInHoleConfig {
 /// the last step.
 fn contact_force(world: &SimWorld, on: RigidBodyHandle, from: RigidBodyHandle) -> Vec3 {
     let mut f = Vec3::zeros();
-    for &c in world.bodies[on].colliders() {
-        for pair in world.narrow_phase.contact_pairs_with(c) {
+    for &c in world.bodies()[on].colliders() {
+        for pair in world.narrow_phase().contact_pairs_with(c) {
             let (other, sign) = if pair.collider1 == c {
                 (pair.collider2, -1.0)
             } else {
                 (pair.collider1, 1.0)
             };
-            if world.colliders[other].parent() != Some(from) {
+            if world.colliders()[other].parent() != Some(from) {
                 continue;
             }
             for m in pair.solver_manifolds() {
@@ -45,7 +45,7 @@ fn contact_force(world: &SimWorld, on: RigidBodyHandle, from: RigidBodyHandle) -
                 for sc in &m.data.solver_contacts {
                     let idx = sc.contact_indices()[0] as usize;
                     if let Some(pt) = m.points.get(idx) {
-                        f += n * (sign * pt.data.impulse / world.params.dt);
+                        f += n * (sign * pt.data.impulse / world.params().dt);
                     }
                 }
             }
@@ -117,10 +117,10 @@ fn tilt_after_hanging(squeeze_n: f64, pitch_deg: f64, seconds: f64) -> f64 {
         );
     }
     let mut pipeline = PhysicsPipeline::new();
-    for _ in 0..(seconds / world.params.dt).ceil() as usize {
+    for _ in 0..(seconds / world.params().dt).ceil() as usize {
         world.step(&mut pipeline);
     }
-    tilt_between(&Iso::identity(), &from_pose(world.bodies[bottle].position())).to_degrees()
+    tilt_between(&Iso::identity(), &from_pose(world.bodies()[bottle].position())).to_degrees()
 }
 
 #[test]

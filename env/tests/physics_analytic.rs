@@ -27,7 +27,7 @@ fn a_bottle_standing_on_the_table_stays_put_and_weighs_m_g() {
     let mut forces = Vec::new();
     for k in 0..steps {
         world.step(&mut pipeline);
-        let p = from_pose(world.bodies[bottle].position());
+        let p = from_pose(world.bodies()[bottle].position());
         max_drift = max_drift.max((p.translation.vector - start.translation.vector).norm());
         if k >= steps / 2 {
             forces.push(
@@ -59,24 +59,23 @@ fn slide_distance(angle: f64, mu: f64) -> f64 {
     let assets = assets();
     let mut world = SimWorld::new(&assets.config.physics);
     let tilt = Iso::new(Vec3::zeros(), Vec3::new(0.0, angle, 0.0));
-    let plate = world.bodies.insert(RigidBodyBuilder::fixed().pose(to_pose(&tilt)));
-    world.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(1.0, 0.5, 0.02).friction(mu),
-        plate,
-        &mut world.bodies,
-    );
+    let plate = world
+        .bodies_mut()
+        .insert(RigidBodyBuilder::fixed().pose(to_pose(&tilt)));
+    world.insert_collider(ColliderBuilder::cuboid(1.0, 0.5, 0.02).friction(mu), plate);
     let start = tilt * Iso::translation(0.0, 0.0, 0.02 + 0.05);
-    let cube = world.bodies.insert(RigidBodyBuilder::dynamic().pose(to_pose(&start)));
-    world.colliders.insert_with_parent(
+    let cube = world
+        .bodies_mut()
+        .insert(RigidBodyBuilder::dynamic().pose(to_pose(&start)));
+    world.insert_collider(
         ColliderBuilder::cuboid(0.05, 0.05, 0.05).density(1000.0).friction(mu),
         cube,
-        &mut world.bodies,
     );
     let mut pipeline = PhysicsPipeline::new();
     for _ in 0..240 {
         world.step(&mut pipeline);
     }
-    let end = from_pose(world.bodies[cube].position());
+    let end = from_pose(world.bodies()[cube].position());
     (end.translation.vector - start.translation.vector).norm()
 }
 
@@ -110,7 +109,7 @@ fn free_fall_matches_half_g_t_squared() {
     for _ in 0..steps {
         world.step(&mut pipeline);
     }
-    let drop = 2.0 - from_pose(world.bodies[bottle].position()).translation.z;
+    let drop = 2.0 - from_pose(world.bodies()[bottle].position()).translation.z;
     let expected = cfg.gravity_m_per_s2 * t * t / 2.0;
     assert!(
         (drop - expected).abs() < 0.01 * expected,
