@@ -15,6 +15,7 @@ pub mod lattice;
 pub mod online_kde;
 pub mod paper;
 pub mod pool;
+pub mod report;
 pub mod reproduce;
 pub mod run_sets;
 pub mod scale;

@@ -15,9 +15,10 @@ use bottlegym_env::rng::derive_seed;
 use rayon::prelude::*;
 
 use crate::pool::thread_pool;
+use crate::set_summary::EpisodeRecord;
 use crate::set_summary::SetSummary;
 use crate::sweep_error::{Result, SweepError};
-use crate::sweep_task::{EpisodeRecord, SweepTask};
+use crate::sweep_task::SweepTask;
 
 /// The seeds of one set's episodes: episode `r` gets `derive_seed(base, first + r)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,8 +1,103 @@
-//! The statistics of one parameter set over its episodes, and its CSV row.
+//! The statistics of one parameter set over its episodes, and its CSV row: what a sweep keeps of
+//! an episode, the columns of each task's rows and the row itself.
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep_task::{EpisodeRecord, SummaryColumns};
+use bottlegym_env::FailureCause;
+use bottlegym_env::peg_in_hole::PegInHoleFailure;
+
+/// A mean over a set's episodes that a task's sweep rows carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// `mean_grasp_score` (Pick-Up; failures count 0).
+    GraspScore,
+    /// `mean_max_force_n` (Peg-in-Hole).
+    MaxForce,
+    /// `mean_crate_displacement_m` (Peg-in-Hole).
+    CrateDisplacement,
+}
+
+impl Metric {
+    /// The CSV column.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::GraspScore => "mean_grasp_score",
+            Self::MaxForce => "mean_max_force_n",
+            Self::CrateDisplacement => "mean_crate_displacement_m",
+        }
+    }
+
+    /// Its value in a summary.
+    pub fn of(self, s: &SetSummary) -> f64 {
+        match self {
+            Self::GraspScore => s.mean_grasp_score,
+            Self::MaxForce => s.mean_max_force_n,
+            Self::CrateDisplacement => s.mean_crate_displacement_m,
+        }
+    }
+
+    /// Sets its value in a summary.
+    pub fn set(self, s: &mut SetSummary, v: f64) {
+        match self {
+            Self::GraspScore => s.mean_grasp_score = v,
+            Self::MaxForce => s.mean_max_force_n = v,
+            Self::CrateDisplacement => s.mean_crate_displacement_m = v,
+        }
+    }
+}
+
+/// What a task's sweep rows carry besides its parameters: its means and its failure causes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SummaryColumns {
+    /// The means, in column order.
+    pub metrics: &'static [Metric],
+    /// The failure causes' names (`none` first: the successes), in column order.
+    pub causes: &'static [&'static str],
+}
+
+/// The names of a task's failure causes, from the environment's own enum (one home for them).
+macro_rules! cause_names {
+    ($all:expr, $n:expr) => {{
+        let mut names = [""; $n];
+        let mut i = 0;
+        while i < $n {
+            names[i] = $all[i].as_str();
+            i += 1;
+        }
+        names
+    }};
+}
+
+const PICK_UP_CAUSE_NAMES: [&str; FailureCause::ALL.len()] = cause_names!(FailureCause::ALL, FailureCause::ALL.len());
+const PEG_IN_HOLE_CAUSE_NAMES: [&str; PegInHoleFailure::ALL.len()] =
+    cause_names!(PegInHoleFailure::ALL, PegInHoleFailure::ALL.len());
+
+/// Pick-Up's rows.
+pub const PICK_UP_COLUMNS: SummaryColumns = SummaryColumns {
+    metrics: &[Metric::GraspScore],
+    causes: &PICK_UP_CAUSE_NAMES,
+};
+
+/// Peg-in-Hole's rows.
+pub const PEG_IN_HOLE_COLUMNS: SummaryColumns = SummaryColumns {
+    metrics: &[Metric::MaxForce, Metric::CrateDisplacement],
+    causes: &PEG_IN_HOLE_CAUSE_NAMES,
+};
+
+/// The result of one episode, as far as a sweep keeps it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeRecord {
+    /// The action succeeded.
+    pub success: bool,
+    /// Pick-Up grasp score (0 for Peg-in-Hole).
+    pub grasp_score: f64,
+    /// Peg-in-Hole peak contact force, capped (0 for Pick-Up).
+    pub max_force_n: f64,
+    /// Peg-in-Hole crate displacement (0 for Pick-Up).
+    pub crate_displacement_m: f64,
+    /// Why it failed: the index of its cause in the task's [`SummaryColumns::causes`] (0: none).
+    pub cause: usize,
+}
 
 /// The statistics of one parameter set over its repetitions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -22,7 +117,7 @@ pub struct SetSummary {
     /// Mean crate displacement, Peg-in-Hole (0 for Pick-Up).
     pub mean_crate_displacement_m: f64,
     /// Episodes per failure cause, in the order of the task's
-    /// [`SummaryColumns::causes`](crate::sweep_task::SummaryColumns).
+    /// [`SummaryColumns::causes`](SummaryColumns).
     pub causes: Vec<u32>,
 }
 

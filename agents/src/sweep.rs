@@ -25,8 +25,9 @@ use serde::{Deserialize, Serialize};
 use crate::lattice::Lattice;
 use crate::run_sets::{CancelToken, ParamSet, RunControl, SeedStream, run_sets};
 use crate::set_summary::SetSummary;
+use crate::set_summary::SummaryColumns;
 use crate::sweep_error::{Result, SweepError};
-use crate::sweep_task::{SummaryColumns, SweepTask};
+use crate::sweep_task::SweepTask;
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
     move |source| SweepError::Io {

@@ -10,7 +10,7 @@ use bottlegym_env::Preset;
 use serde::Serialize;
 
 use crate::paper::{PAPER_PIH_ROBOT_SETS, PAPER_PU_ROBOT_SET, PegInHoleParams};
-use crate::reproduce::{PegInHoleReport, PickUpReport, RobotSet};
+use crate::report::{PegInHoleReport, PickUpReport, RobotSet};
 use crate::task_kind::TaskKind;
 
 /// Below this fraction of the lower peak, the product between the Peg-in-Hole peaks counts as
@@ -161,7 +161,7 @@ fn robot_targets(sets: &[RobotSet]) -> Vec<Target> {
 mod tests {
     use super::*;
     use crate::paper::{PAPER_PIH_OPTIMUM, PAPER_PIH_SECOND_PEAK, PAPER_PU_OPTIMUM};
-    use crate::reproduce::PegInHolePeak;
+    use crate::report::PegInHolePeak;
 
     fn sets(rates: [f64; 5]) -> Vec<RobotSet> {
         rates

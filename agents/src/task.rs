@@ -16,10 +16,11 @@ use crate::lattice::Lattice;
 use crate::paper::{grids, lattices};
 use crate::run_sets::run_episodes;
 use crate::scale::Scale;
+use crate::set_summary::EpisodeRecord;
 use crate::set_summary::SetSummary;
 use crate::sweep::{SweepSpec, run_sweep};
 use crate::sweep_error::Result as RunResult;
-use crate::sweep_task::{EpisodeRecord, PegInHoleTask, PickUpTask, SweepTask};
+use crate::sweep_task::{PegInHoleTask, PickUpTask, SweepTask};
 use crate::task_kind::TaskKind;
 
 /// A task, chosen at run time.
@@ -84,7 +85,7 @@ impl AnyTask {
     }
 
     /// The means and failure causes of the task's sweep rows.
-    pub fn summary_columns(&self) -> crate::sweep_task::SummaryColumns {
+    pub fn summary_columns(&self) -> crate::set_summary::SummaryColumns {
         match self {
             Self::PickUp(t) => t.summary_columns(),
             Self::PegInHole(t) => t.summary_columns(),

@@ -5,10 +5,11 @@ use std::path::PathBuf;
 use bottlegym_agents::kde_agent::{peg_in_hole_kde, pick_up_kde};
 use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::run_sets::CancelToken;
+use bottlegym_agents::set_summary::PEG_IN_HOLE_COLUMNS;
 use bottlegym_agents::set_summary::SetSummary;
 use bottlegym_agents::sweep::{SweepSpec, read_results, run_sweep};
 use bottlegym_agents::sweep_error::SweepError;
-use bottlegym_agents::sweep_task::{PEG_IN_HOLE_COLUMNS, PegInHoleTask};
+use bottlegym_agents::sweep_task::PegInHoleTask;
 use bottlegym_env::PegInHoleConfig;
 
 fn lattice() -> Lattice {

@@ -15,10 +15,9 @@ use bottlegym_agents::scale::Scale;
 use bottlegym_agents::task::{AnyKde, AnyTask};
 use bottlegym_agents::{
     run_sets::CancelToken,
-    set_summary::SetSummary,
+    set_summary::{EpisodeRecord, SetSummary, SummaryColumns},
     sweep::SweepSpec,
     sweep_error::SweepError,
-    sweep_task::{EpisodeRecord, SummaryColumns},
 };
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyOSError;
