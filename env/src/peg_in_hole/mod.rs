@@ -258,26 +258,25 @@ impl PegInHoleTask {
         trace: Option<&mut Vec<TraceSample>>,
     ) -> Result<PegInHoleOutcome> {
         self.action_space.check(action)?;
-        let true_bottle = self.nominal_bottle_in_gripper();
-        Ok(self.run(
-            action[0],
-            action[1],
-            perceived_hole,
-            perceived_bottle_in_gripper,
-            &true_bottle,
-            trace,
-        ))
+        let frames = PegInHoleDraw {
+            true_hole: self.true_hole(),
+            perceived_hole: *perceived_hole,
+            true_bottle: self.nominal_bottle_in_gripper(),
+            perceived_bottle: *perceived_bottle_in_gripper,
+        };
+        Ok(self.run(action, &frames, trace))
     }
 
+    /// Runs `[x, phi]` planned from the perceived frames of `frames` in its true world.
     fn run(
         &mut self,
-        x: f64,
-        phi: f64,
-        perceived_hole: &Iso,
-        perceived_bottle: &Iso,
-        true_bottle: &Iso,
+        action: &[f64],
+        frames: &PegInHoleDraw,
         mut trace: Option<&mut Vec<TraceSample>>,
     ) -> PegInHoleOutcome {
+        let (x, phi) = (action[0], action[1]);
+        let (perceived_hole, perceived_bottle, true_bottle) =
+            (&frames.perceived_hole, &frames.perceived_bottle, &frames.true_bottle);
         let m = &self.config.motion;
         let h = self.handles;
         let dt = self.assets.config.physics.dt_s;
@@ -506,14 +505,7 @@ impl ParamTask for PegInHoleTask {
 
     fn execute(&mut self, action: &[f64], ep: &PegInHoleDraw) -> PegInHoleOutcome {
         debug_assert_eq!(ep.true_hole, self.true_hole());
-        self.run(
-            action[0],
-            action[1],
-            &ep.perceived_hole,
-            &ep.perceived_bottle,
-            &ep.true_bottle,
-            None,
-        )
+        self.run(action, ep, None)
     }
 
     fn diverged(outcome: &PegInHoleOutcome) -> bool {
