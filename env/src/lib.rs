@@ -56,6 +56,7 @@ pub mod prelude {
     pub use crate::peg_in_hole::{PegInHoleFailure, PegInHoleTask};
     pub use crate::pick_up::PickUpTask;
     pub use crate::record::{Record, ToRecord};
+    pub use crate::vector_env::{AutoresetMode, VectorEnv};
     pub use crate::{
         BoxSpace, Env, EnvError, FailureCause, NoiseModel, PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome,
         PickUp, PickUpConfig, PickUpInfo, PickUpOutcome, Preset, Result, SceneConfig, Step,

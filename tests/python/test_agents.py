@@ -214,7 +214,8 @@ def test_run_episodes_seeds_each_row_and_matches_the_native_env() -> None:
         info = native_episodes("PegInHole", params[k], [seeds[k]])[0]
         assert batch.success[k] == info["success"]
         assert batch.max_force_n[k] == pytest.approx(info["max_force_n"], rel=1e-12)
-        assert batch.failure_cause[k] == ("none" if info["success"] else "missed")
+        # The sweep names the same cause as the environment's own info.
+        assert batch.failure_cause[k] == info["failure_cause"]
     with pytest.raises(bottlegym.ConfigError, match="2 seeds for 3 parameter sets"):
         agents.run_episodes("peg_in_hole", params, seeds[:2])
     with pytest.raises(bottlegym.ConfigError, match=r"seed must be in \[0, 2\*\*64\)"):
