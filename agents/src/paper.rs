@@ -103,6 +103,12 @@ pub const PAPER_PIH_ROBOT_SETS: [RobotTrial<PegInHoleParams>; 4] = [
     ),
 ];
 
+/// The paper's simulation counts (§3.3: "a total number of 157250 individual simulations for the
+/// Pick-Up action and 2925 simulations for PiH"): the budgets sample efficiency is measured against.
+pub const PAPER_PU_EPISODES: u64 = 157_250;
+/// See [`PAPER_PU_EPISODES`].
+pub const PAPER_PIH_EPISODES: u64 = 2_925;
+
 /// The Xpu values of the paper's Pick-Up maps (Figs. 8 and 10), one panel each.
 pub const PAPER_PU_FIGURE_XS_M: [f64; 4] = [0.0, -0.0275, -0.0475, -0.06];
 

@@ -52,7 +52,7 @@ def pih_sets(quick: bool) -> list[tuple[float, float]]:
         xs, phis = xs[[2, 6, 8, 12]], phis[[0, 4, 6, 10]]
     sets = [(float(x), math.radians(float(p))) for x in xs for p in phis]
     if quick:
-        sets.append((0.0035, math.radians(5.0)))
+        sets.append(bottlegym.agents.paper_facts("peg_in_hole")["optimum"])
     return sets
 
 
@@ -66,7 +66,7 @@ def pu_sets(quick: bool) -> list[tuple[float, float, float]]:
         hs, xs, phis = hs[[2, 4]], xs[[0, 2, 3]], phis[[1, 3, 5]]
     sets = [(float(h), float(x), math.radians(float(p))) for h in hs for x in xs for p in phis]
     if quick:
-        sets.append((0.0025, -0.0275, math.radians(-7.5)))
+        sets.append(bottlegym.agents.paper_facts("pick_up")["optimum"])
     return sets
 
 

@@ -61,8 +61,9 @@ REPO = Path(__file__).resolve().parents[2]
 DEFAULT_REPORT = REPO / "benchmarks" / "results" / "reproduce_full" / "report.json"
 DEFAULT_OUT = REPO / "benchmarks" / "results" / "sample_efficiency"
 
-#: The paper's budgets (Pick-Up 17 × 25 × 37 × 10; Peg-in-Hole 585 sets × 5) and the targets.
-PAPER_BUDGET = {"pick_up": 157_250, "peg_in_hole": 2_925}
+#: The paper's budgets (its simulation counts, §3.3: Pick-Up 17 × 25 × 37 × 10; Peg-in-Hole 585
+#: sets × 5) and the targets.
+PAPER_BUDGET = {t: bottlegym.agents.paper_facts(t)["episodes"] for t in ("pick_up", "peg_in_hole")}
 TARGET_FRACTION = {"pick_up": 0.01, "peg_in_hole": 0.05}
 TARGET_BUDGET = {t: int(PAPER_BUDGET[t] * TARGET_FRACTION[t] + 0.5) for t in PAPER_BUDGET}  # 1,573 / 146
 #: 95 % of the reference's true success is "reached".

@@ -34,10 +34,7 @@ ENV_IDS = {"peg_in_hole": "bottlegym/PegInHole-v0", "pick_up": "bottlegym/PickUp
 
 #: The paper's lattice steps per task in SI units (Pick-Up 2.5 mm, 2.5 mm, 2.5°; Peg-in-Hole
 #: 5 mm, 2°), used as kernel bandwidths by the smoothed recommendation rule.
-PAPER_STEPS = {
-    "pick_up": (0.0025, 0.0025, math.radians(2.5)),
-    "peg_in_hole": (0.005, math.radians(2.0)),
-}
+PAPER_STEPS = {t: tuple(axis[2] for axis in agents.paper_facts(t)["lattice"]) for t in ("pick_up", "peg_in_hole")}
 
 
 class BudgetExceeded(RuntimeError):

@@ -401,6 +401,36 @@ pub fn task_names() -> Vec<&'static str> {
     AnyTask::NAMES.to_vec()
 }
 
+/// The paper's facts about `task` (`bottlegym_agents::paper`, their one home), SI units in
+/// lattice-axis order: `optimum`, `lattice` (`(min, max, step)` per axis, the full scale's),
+/// `repetitions`, `episodes` (the paper's own simulation count) and, for Peg-in-Hole,
+/// `second_peak`.
+#[pyfunction]
+pub fn paper_facts<'py>(py: Python<'py>, task: &str) -> PyResult<Bound<'py, PyDict>> {
+    use bottlegym_agents::paper::{
+        PAPER_PIH_EPISODES, PAPER_PIH_OPTIMUM, PAPER_PIH_SECOND_PEAK, PAPER_PU_EPISODES, PAPER_PU_OPTIMUM, grids,
+    };
+    use bottlegym_agents::scale::Scale;
+    let g = grids(Scale::Full);
+    let out = PyDict::new(py);
+    match build_task(py, task, None, None)? {
+        AnyTask::PickUp(_) => {
+            out.set_item("optimum", PAPER_PU_OPTIMUM.point().to_vec())?;
+            out.set_item("lattice", g.pick_up.to_vec())?;
+            out.set_item("repetitions", g.pick_up_repetitions)?;
+            out.set_item("episodes", PAPER_PU_EPISODES)?;
+        }
+        AnyTask::PegInHole(_) => {
+            out.set_item("optimum", PAPER_PIH_OPTIMUM.point().to_vec())?;
+            out.set_item("second_peak", PAPER_PIH_SECOND_PEAK.point().to_vec())?;
+            out.set_item("lattice", g.peg_in_hole.to_vec())?;
+            out.set_item("repetitions", g.peg_in_hole_repetitions)?;
+            out.set_item("episodes", PAPER_PIH_EPISODES)?;
+        }
+    }
+    Ok(out)
+}
+
 /// The parameter names of `task`, SI units, in the order sweeps and evaluations use.
 #[pyfunction]
 pub fn task_parameter_names(py: Python<'_>, task: &str) -> PyResult<Vec<&'static str>> {

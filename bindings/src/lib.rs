@@ -82,7 +82,9 @@ mod _bottlegym {
     use super::{_check_panic_guard, derive_seed, env_names, vector_seeds};
 
     #[pymodule_export]
-    use crate::agents::{NativeOnlineKde, evaluate, grid_search, run_episodes, task_names, task_parameter_names};
+    use crate::agents::{
+        NativeOnlineKde, evaluate, grid_search, paper_facts, run_episodes, task_names, task_parameter_names,
+    };
 
     #[pymodule_export]
     use crate::env::NativeEnv;

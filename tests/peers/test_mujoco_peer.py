@@ -5,7 +5,6 @@ the comparison script's quick mode writes sane results. Skipped without ``mujoco
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -23,8 +22,8 @@ sys.path.insert(0, str(PEERS))
 
 from mujoco_peer import Iso, PegInHolePeer, PickUpPeer  # noqa: E402
 
-PIH_OPTIMUM = (0.0035, math.radians(5.0))
-PU_OPTIMUM = (0.0025, -0.0275, math.radians(-7.5))
+PIH_OPTIMUM = bottlegym.agents.paper_facts("peg_in_hole")["optimum"]
+PU_OPTIMUM = bottlegym.agents.paper_facts("pick_up")["optimum"]
 
 
 @pytest.fixture(scope="module")

@@ -271,3 +271,19 @@ def test_ctrl_c_stops_a_long_sweep_and_keeps_the_finished_sets(tmp_path: Path) -
     rows = path.read_text().splitlines()[1:]
     assert 0 < len(rows) < 598
     assert all(len(row.split(",")) == len(rows[0].split(",")) for row in rows)
+
+
+def test_the_papers_facts_are_read_from_the_rust_crate() -> None:
+    pu, pih = agents.paper_facts("pick_up"), agents.paper_facts("peg_in_hole")
+    # §3.3: "157250 individual simulations for the Pick-Up action and 2925 simulations for PiH".
+    assert (pu["episodes"], pih["episodes"]) == (157_250, 2_925)
+    # §4.1 and §4.3.
+    assert pu["optimum"] == pytest.approx((0.0025, -0.0275, np.radians(-7.5)), abs=1e-15)
+    assert pih["optimum"] == pytest.approx((0.0035, np.radians(5.0)), abs=1e-15)
+    assert pih["second_peak"] == pytest.approx((-0.01, np.radians(-30.0)), abs=1e-15)
+    # The paper's grid: 17 x 25 x 37 Pick-Up sets (x 10 = 157,250), Peg-in-Hole by 5 mm and 2°.
+    sizes = [round((hi - lo) / step) + 1 for lo, hi, step in pu["lattice"]]
+    assert sizes == [17, 25, 37] and np.prod(sizes) * pu["repetitions"] == pu["episodes"]
+    assert [axis[2] for axis in pih["lattice"]] == pytest.approx([0.005, np.radians(2.0)])
+    with pytest.raises(bottlegym.ConfigError, match="task"):
+        agents.paper_facts("juggle")

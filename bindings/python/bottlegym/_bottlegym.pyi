@@ -27,6 +27,7 @@ __all__ = [
     "env_names",
     "evaluate",
     "grid_search",
+    "paper_facts",
     "run_episodes",
     "task_names",
     "task_parameter_names",
@@ -67,6 +68,9 @@ def env_names() -> list[str]:
 
 def task_names() -> list[str]:
     """The task names of the agents, e.g. ``peg_in_hole``."""
+
+def paper_facts(task: str) -> dict[str, Any]:
+    """The paper's optimum, lattice, repetitions and simulation count of ``task`` (SI units)."""
 
 def task_parameter_names(task: str) -> list[str]:
     """The parameter names of ``task``, SI units, in the order sweeps and evaluations use."""

@@ -53,6 +53,7 @@ __all__ = [
     "OnlineKde",
     "SweepResult",
     "evaluate",
+    "paper_facts",
     "run_episodes",
     "sweep",
 ]
@@ -63,6 +64,24 @@ TASKS: tuple[str, ...] = tuple(_bottlegym.task_names())
 #: A grid: ``"paper"`` (alias ``"full"``: the paper's lattices), ``"quick"``, ``"smoke"``, or a
 #: dict ``{parameter name: (min, max, step)}`` in SI units, both ends included.
 GridLike = str | Mapping[str, tuple[float, float, float]]
+
+
+def paper_facts(task: str) -> dict[str, Any]:
+    """The paper's facts about ``task`` (``"pick_up"`` or ``"peg_in_hole"``), read from the Rust
+    crate that holds them (``bottlegym_agents::paper``), SI units in the parameter order of
+    :func:`sweep`: ``optimum``, ``lattice`` (``(min, max, step)`` per axis, the paper's grid),
+    ``repetitions``, ``episodes`` (the paper's own simulation count, §3.3) and, for Peg-in-Hole,
+    ``second_peak``.
+
+    >>> paper_facts("peg_in_hole")["episodes"]
+    2925
+    """
+    facts = _bottlegym.paper_facts(task)
+    for key in ("optimum", "second_peak"):
+        if key in facts:
+            facts[key] = tuple(facts[key])
+    facts["lattice"] = [tuple(axis) for axis in facts["lattice"]]
+    return facts
 
 
 def _check_count(name: str, value: Any, minimum: int) -> int:
