@@ -314,3 +314,21 @@ fn each_failure_names_the_first_success_condition_it_missed() {
         assert!(seen.contains(cause), "{cause} never occurred: {seen:?}");
     }
 }
+
+#[test]
+fn the_template_world_is_public_and_at_rest() {
+    // Every episode starts from a copy of it: the crate settled, the bottle hanging still.
+    for preset in [bottlegym_env::Preset::Paper, bottlegym_env::Preset::V0] {
+        let env = PegInHole::new(PegInHoleConfig::preset(preset)).unwrap();
+        let world = env.task().template();
+        let dynamic: Vec<_> = world.bodies().iter().filter(|(_, b)| b.is_dynamic()).collect();
+        assert!(dynamic.len() >= 2, "crate and bottle: {}", dynamic.len());
+        for (_, b) in dynamic {
+            assert!(
+                b.linvel().length() < 1e-3 && b.angvel().length() < 1e-2,
+                "{:?}",
+                b.linvel()
+            );
+        }
+    }
+}

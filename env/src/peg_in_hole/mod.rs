@@ -222,6 +222,12 @@ impl PegInHoleTask {
         &self.assets
     }
 
+    /// The template world every episode starts from (a copy of it): the crate settled on the table and the gripper parked 1 m up with the bottle in its grasp. For renderers,
+    /// loggers and what-if studies that want to step a world of their own.
+    pub fn template(&self) -> &SimWorld {
+        &self.template
+    }
+
     /// The true hole frame in the world (the crate at rest on the table).
     pub fn true_hole(&self) -> Iso {
         self.crate_rest * self.assets.crate_geometry.hole_in_crate

@@ -166,6 +166,12 @@ impl PickUpTask {
         &self.assets
     }
 
+    /// The template world every episode starts from (a copy of it): the bottle standing settled on the table and the fork parked 1 m up. For renderers,
+    /// loggers and what-if studies that want to step a world of their own.
+    pub fn template(&self) -> &SimWorld {
+        &self.template
+    }
+
     /// The true bottle frame in the world (standing at rest on the table).
     pub fn true_bottle(&self) -> Iso {
         self.bottle_rest
