@@ -420,29 +420,25 @@ impl PegInHoleTask {
             Some(_) => self.assets.config.deposit_crate.divider_height_m + 0.005,
             None => s.max_depth_m,
         };
+        // Each condition is written as "not passed" (`!(x <= bound)`), so that a NaN reading, which
+        // no comparison passes, is a failure rather than a success.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let failure = if stopped {
             PegInHoleFailure::Stopped
-        } else if depth < s.min_depth_m {
+        } else if !(depth >= s.min_depth_m) {
             PegInHoleFailure::Stuck
-        } else if depth > max_depth {
+        } else if !(depth <= max_depth) {
             PegInHoleFailure::TooDeep
-        } else if lateral > s.max_lateral_m {
+        } else if !(lateral <= s.max_lateral_m) {
             PegInHoleFailure::OffAxis
-        } else if tilt > s.max_tilt_deg.to_radians() {
+        } else if !(tilt <= s.max_tilt_deg.to_radians()) {
             PegInHoleFailure::Tilted
         } else {
             PegInHoleFailure::None
         };
-        // Written as the success rule itself rather than `failure == None`, so that a NaN reading
-        // (which no comparison passes) can never count as a success.
-        let success = !stopped
-            && depth >= s.min_depth_m
-            && depth <= max_depth
-            && lateral <= s.max_lateral_m
-            && tilt <= s.max_tilt_deg.to_radians();
         PegInHoleOutcome {
-            success,
-            failure: if success { PegInHoleFailure::None } else { failure },
+            success: failure == PegInHoleFailure::None,
+            failure,
             max_force_n: max_force.min(cap),
             max_force_uncapped_n: max_force,
             crate_displacement_m: (crate_end.translation.vector - self.crate_rest.translation.vector).norm(),
