@@ -17,6 +17,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bottle;
+pub mod control;
 pub mod cpu;
 mod deposit_crate;
 mod env_api;
@@ -51,6 +52,7 @@ pub use start_pose::StartPoseSpread;
 
 /// What most programs need: `use bottlegym_env::prelude::*;`.
 pub mod prelude {
+    pub use crate::control::{ControlConfig, ControlEnv, PaperPrimitive, PegInHoleControl, PickUpControl};
     pub use crate::episode::{BodyRole, Episode, WorldView};
     pub use crate::param_env::{ParamEnv, ParamTask};
     pub use crate::peg_in_hole::{PegInHoleFailure, PegInHoleTask};

@@ -40,6 +40,11 @@ pub fn from_vector(v: Vector) -> Vec3 {
     v.into()
 }
 
+/// Converts rapier's 3×3 matrix (an inertia tensor) into ours.
+pub fn from_matrix(m: rapier3d::math::Matrix) -> na::Matrix3<f64> {
+    na::Matrix3::from_columns(&[from_vector(m.x_axis), from_vector(m.y_axis), from_vector(m.z_axis)])
+}
+
 /// The angle (rad, in `[0, π]`) between the z axes of two frames: the tilt of one relative to the
 /// other, whatever the rotation about the axis.
 pub fn tilt_between(a: &Iso, b: &Iso) -> f64 {
@@ -47,6 +52,43 @@ pub fn tilt_between(a: &Iso, b: &Iso) -> f64 {
     let zb = b.rotation * Vec3::z();
     za.dot(&zb).clamp(-1.0, 1.0).acos()
 }
+
+/// The names of poses' six numbers in observations and records, each with its prefix:
+/// `pose_names!("hole")` is `["hole_x_m", "hole_y_m", "hole_z_m", "hole_rx_rad", "hole_ry_rad",
+/// "hole_rz_rad"]`; several prefixes give their names one pose after the other.
+macro_rules! pose_names {
+    ($($p:literal),+) => {
+        [$(
+            concat!($p, "_x_m"),
+            concat!($p, "_y_m"),
+            concat!($p, "_z_m"),
+            concat!($p, "_rx_rad"),
+            concat!($p, "_ry_rad"),
+            concat!($p, "_rz_rad"),
+        )+]
+    };
+}
+pub(crate) use pose_names;
+
+/// The bounds of a relative pose in an observation: within a metre, and a rotation vector's
+/// components within ±π.
+pub(crate) const POSE_LOW: [f64; 6] = [
+    -1.0,
+    -1.0,
+    -1.0,
+    -std::f64::consts::PI,
+    -std::f64::consts::PI,
+    -std::f64::consts::PI,
+];
+/// See [`POSE_LOW`].
+pub(crate) const POSE_HIGH: [f64; 6] = [
+    1.0,
+    1.0,
+    1.0,
+    std::f64::consts::PI,
+    std::f64::consts::PI,
+    std::f64::consts::PI,
+];
 
 /// A pose as plain numbers for logs, JSON and observations: translation in metres and rotation
 /// as a rotation vector (axis times angle) in radians.

@@ -126,7 +126,7 @@ pub trait ToRecord {
 macro_rules! serialize_as_record {
     ($($t:ty),*) => {
         $(impl serde::Serialize for $t {
-            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
                 crate::record::ToRecord::to_record(self).serialize(s)
             }
         })*

@@ -138,6 +138,61 @@ impl SimWorld {
         impulse / self.params.dt
     }
 
+    /// The solver's contacts of the last step on collider `on`, as `(other collider, point,
+    /// normal, normal impulse)` in the world: the normal points away from `on` and the impulse
+    /// (N·s over the whole step) pushes `on` along `−normal`; plus, once per manifold, the
+    /// friction on `on` as a force (N) at the centre of the manifold's points.
+    ///
+    /// Only solver contacts (see [`SimWorld::normal_force_between`]). rapier's "simplified"
+    /// friction model keeps one friction row per manifold, and stores its impulse of the last
+    /// substep only: the force is that impulse over the substep, exact for steady contact.
+    pub(crate) fn solver_contacts_on(&self, on: ColliderHandle) -> Vec<SolverContactOn> {
+        let mut out = Vec::new();
+        let substep = self.params.dt / self.params.num_solver_iterations as f64;
+        for pair in self.narrow_phase.contact_pairs_with(on) {
+            let flip = pair.collider1 != on;
+            let other = if flip { pair.collider1 } else { pair.collider2 };
+            let Some(c1) = self.colliders.get(pair.collider1) else {
+                continue;
+            };
+            let pose1 = crate::math::from_pose(c1.position());
+            let sign = if flip { -1.0 } else { 1.0 };
+            for m in pair.solver_manifolds() {
+                let normal = crate::math::from_vector(m.data.normal) * sign;
+                let (mut friction, mut centre, mut count) = (None, Vec3::zeros(), 0.0);
+                for sc in &m.data.solver_contacts {
+                    let idx = sc.contact_indices()[0] as usize;
+                    let Some(pt) = m.points.get(idx) else {
+                        continue;
+                    };
+                    let point = (pose1 * nalgebra::Point3::from(crate::math::from_vector(pt.local_p1))).coords;
+                    // The friction impulse is stored as applied to the pair's first body, the
+                    // same on every point of the manifold; it acts at the points' centre.
+                    friction.get_or_insert(crate::math::from_vector(pt.data.warmstart_tangent_world));
+                    centre += point;
+                    count += 1.0;
+                    out.push(SolverContactOn {
+                        other,
+                        point,
+                        normal,
+                        impulse: pt.data.impulse,
+                        friction_n: Vec3::zeros(),
+                    });
+                }
+                if let Some(tangent) = friction {
+                    out.push(SolverContactOn {
+                        other,
+                        point: centre / count,
+                        normal,
+                        impulse: 0.0,
+                        friction_n: tangent * (sign / substep),
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// Whether a body's state is no longer trustworthy: non-finite, or faster than `max_speed`.
     pub fn body_diverged(&self, body: RigidBodyHandle, max_speed: f64) -> bool {
         let Some(rb) = self.bodies.get(body) else {
@@ -179,6 +234,21 @@ impl SimWorld {
     pub fn linvel(&self, body: RigidBodyHandle) -> Vec3 {
         crate::math::from_vector(self.bodies[body].linvel())
     }
+}
+
+/// One solver contact on a collider, from [`SimWorld::solver_contacts_on`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SolverContactOn {
+    /// The collider on the other side.
+    pub other: ColliderHandle,
+    /// The contact point in the world.
+    pub point: Vec3,
+    /// The contact normal in the world, pointing away from the collider asked about.
+    pub normal: Vec3,
+    /// The normal impulse of the step (N·s); the force on the collider is `−impulse/dt · normal`.
+    pub impulse: f64,
+    /// The friction force on the collider (N), on one entry per manifold (0 on the others).
+    pub friction_n: Vec3,
 }
 
 /// Rapier's parameters for `cfg`: stiff contacts, small recycle window, simplified friction, no

@@ -196,7 +196,7 @@ impl PathBuilder {
     }
 }
 
-fn interpolate(a: &Iso, b: &Iso, s: f64) -> Iso {
+pub(crate) fn interpolate(a: &Iso, b: &Iso, s: f64) -> Iso {
     let t = a.translation.vector.lerp(&b.translation.vector, s);
     let r = a.rotation.try_slerp(&b.rotation, s, 1e-12).unwrap_or(a.rotation);
     Iso::from_parts(t.into(), r)

@@ -123,6 +123,7 @@
 //! * v0: the original scene, reachable as preset `"v0"`.
 
 mod config;
+mod control;
 mod outcome;
 mod plan;
 mod world;
@@ -134,8 +135,7 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::Episode;
-use crate::episode::Observed;
+use crate::episode::{BodyRole, Episode, Observed};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
 use crate::rng::episode_rng;
@@ -189,30 +189,9 @@ impl PegInHoleTask {
                 high: vec![X_PIH_RANGE_M[1], PHI_PIH_RANGE_RAD[1]],
             },
             observation_space: BoxSpace {
-                names: vec![
-                    "hole_x_m",
-                    "hole_y_m",
-                    "hole_z_m",
-                    "hole_rx_rad",
-                    "hole_ry_rad",
-                    "hole_rz_rad",
-                ],
-                low: vec![
-                    -1.0,
-                    -1.0,
-                    -1.0,
-                    -std::f64::consts::PI,
-                    -std::f64::consts::PI,
-                    -std::f64::consts::PI,
-                ],
-                high: vec![
-                    1.0,
-                    1.0,
-                    1.0,
-                    std::f64::consts::PI,
-                    std::f64::consts::PI,
-                    std::f64::consts::PI,
-                ],
+                names: crate::math::pose_names!("hole").to_vec(),
+                low: crate::math::POSE_LOW.to_vec(),
+                high: crate::math::POSE_HIGH.to_vec(),
             },
         })
     }
@@ -283,13 +262,12 @@ impl PegInHoleTask {
         let (x, phi) = (action[0], action[1]);
         let (perceived_hole, perceived_bottle, true_bottle) =
             (&frames.perceived_hole, &frames.perceived_bottle, &frames.true_bottle);
-        let m = &self.config.motion;
+        let m = self.config.motion;
         let h = self.handles;
         let dt = self.assets.config.physics.dt_s;
-        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
         let bottle_to_tcp = perceived_bottle.inverse();
         let Plan { path, release_at } = plan(
-            m,
+            &m,
             self.config.success.moment,
             &self.assets.config.fork,
             x,
@@ -300,21 +278,7 @@ impl PegInHoleTask {
         let mut stopped = false;
         let gripper_at = |t: f64| perceived_hole * path.pose_at(t) * bottle_to_tcp;
 
-        let watched = [h.bottle, h.crate_body, h.hand];
-        // A rigid gripper is kinematic: nothing to watch.
-        let watch = if h.hand == h.gripper {
-            &watched[..2]
-        } else {
-            &watched[..]
-        };
-        let mut world = self.template.clone();
-        let g0 = gripper_at(0.0);
-        world.place_kinematic(h.gripper, &g0);
-        if h.hand != h.gripper {
-            world.place_at_rest(h.hand, &(g0 * h.hand_in_gripper));
-        }
-        world.place_at_rest(h.bottle, &(g0 * true_bottle));
-        let mut episode = Episode::new(world, std::mem::take(&mut self.pipeline), h.gripper, watch, max_speed);
+        let mut episode = self.start_episode(&gripper_at(0.0), true_bottle);
 
         let steps = (path.duration_s() / dt).ceil() as u32;
         // With a release, the fingers open at the step where the insertion ends.
@@ -375,6 +339,36 @@ impl PegInHoleTask {
         let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done);
         self.pipeline = episode.into_parts().1;
         outcome
+    }
+
+    /// A fresh episode of the template with the (true) gripper at `g0` and the bottle at
+    /// `g0 * true_bottle`, everything at rest.
+    fn start_episode(&mut self, g0: &Iso, true_bottle: &Iso) -> Episode {
+        let h = self.handles;
+        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
+        let watched = [h.bottle, h.crate_body, h.hand];
+        // A rigid gripper is kinematic: nothing to watch.
+        let watch = if h.hand == h.gripper {
+            &watched[..2]
+        } else {
+            &watched[..]
+        };
+        let mut world = self.template.clone();
+        world.place_kinematic(h.gripper, g0);
+        if h.hand != h.gripper {
+            world.place_at_rest(h.hand, &(g0 * h.hand_in_gripper));
+        }
+        world.place_at_rest(h.bottle, &(g0 * true_bottle));
+        let mut roles = vec![
+            (h.table, BodyRole::Table),
+            (h.crate_body, BodyRole::Crate),
+            (h.bottle, BodyRole::Bottle),
+            (h.gripper, BodyRole::Gripper),
+        ];
+        if h.hand != h.gripper {
+            roles.push((h.hand, BodyRole::Hand));
+        }
+        Episode::new(world, std::mem::take(&mut self.pipeline), h.gripper, watch, max_speed).with_roles(&roles)
     }
 
     fn evaluate(

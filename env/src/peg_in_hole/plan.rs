@@ -4,7 +4,7 @@
 
 use crate::math::{Iso, Vec3};
 use crate::scene_config::ForkConfig;
-use crate::trajectory::{Path, Pivot};
+use crate::trajectory::{Path, PathBuilder, Pivot};
 
 use super::{EvaluationMoment, PegInHoleMotion};
 
@@ -14,6 +14,22 @@ pub(super) struct Plan {
     pub path: Path,
     /// When the insertion ends (and a release begins).
     pub release_at: f64,
+}
+
+/// The bottle's pose in the hole frame with its bottom centre `z` above the hole plane on the
+/// hole axis, tilted by `tilt` about the hole's y.
+pub(super) fn bottle_at(z: f64, tilt: f64) -> Iso {
+    Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0))
+}
+
+/// The insertion of the action `[x, phi]` (phases 1-4): the bottle's planned path in the
+/// perceived hole frame, up to the end of the second linear motion.
+pub(super) fn insertion(m: &PegInHoleMotion, x: f64, phi: f64) -> PathBuilder {
+    let (v, w, t_min) = (m.speed_m_per_s, m.angular_speed_deg_per_s.to_radians(), m.min_phase_s);
+    Path::starting_at(bottle_at(m.approach_height_m, phi))
+        .move_at(bottle_at(x, phi), v, w, t_min)
+        .move_at(bottle_at(x, 0.0), v, w, t_min)
+        .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min)
 }
 
 /// The path of the action `[x, phi]` for a bottle held at `perceived_bottle` in the TCP frame.
@@ -26,13 +42,8 @@ pub(super) fn plan(
     perceived_bottle: &Iso,
 ) -> Plan {
     let bottle_to_tcp = perceived_bottle.inverse();
-    let bottle_at = |z: f64, tilt: f64| Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
     let (v, w, t_min) = (m.speed_m_per_s, m.angular_speed_deg_per_s.to_radians(), m.min_phase_s);
-    // The bottle's planned path in the perceived hole frame.
-    let insertion = Path::starting_at(bottle_at(m.approach_height_m, phi))
-        .move_at(bottle_at(x, phi), v, w, t_min)
-        .move_at(bottle_at(x, 0.0), v, w, t_min)
-        .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min);
+    let insertion = insertion(m, x, phi);
     let release_at = insertion.clone().build().duration_s();
     let path = match (m.release_tilt_deg, moment) {
         (Some(tilt), _) => {

@@ -13,6 +13,7 @@ use crate::sim_world::SimWorld;
 
 #[derive(Clone, Copy)]
 pub(super) struct Handles {
+    pub(super) table: RigidBodyHandle,
     pub(super) crate_body: RigidBodyHandle,
     pub(super) bottle: RigidBodyHandle,
     pub(super) bottle_colliders: [ColliderHandle; 4],
@@ -32,7 +33,7 @@ pub(super) struct Handles {
 pub(super) fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
     let cfg = &assets.config;
     let mut world = SimWorld::new(&cfg.physics);
-    add_table(&mut world, assets);
+    let table = add_table(&mut world, assets);
     let (crate_body, _) = add_crate(&mut world, assets, &assets.nominal_crate_pose());
     let park = Iso::translation(0.0, 0.0, 1.0);
     let fork = cfg.grasp.model == GraspModel::Fork;
@@ -92,6 +93,7 @@ pub(super) fn build_template(assets: &SceneAssets) -> (SimWorld, Handles, Iso) {
     (
         world,
         Handles {
+            table,
             crate_body,
             bottle,
             bottle_colliders,

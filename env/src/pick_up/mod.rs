@@ -77,6 +77,7 @@
 //! * v0: the original scene, reachable as preset `"v0"`.
 
 mod config;
+mod control;
 mod outcome;
 mod plan;
 mod settling;
@@ -89,8 +90,7 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::Episode;
-use crate::episode::Observed;
+use crate::episode::{BodyRole, Episode, Observed};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::rng::episode_rng;
@@ -132,7 +132,6 @@ impl PickUpTask {
         let rest_com_z = template.bodies[handles.bottle].center_of_mass().z;
         let settling = Settling::new(&assets, &config.outcome, &bottle_rest, rest_com_z);
         let b = &config.action_bounds;
-        let pi = std::f64::consts::PI;
         Ok(Self {
             action_space: BoxSpace {
                 names: vec!["h_pu_m", "x_pu_m", "phi_pu_rad"],
@@ -140,16 +139,9 @@ impl PickUpTask {
                 high: vec![b.h_pu_m[1], b.x_pu_m[1], b.phi_pu_deg[1].to_radians()],
             },
             observation_space: BoxSpace {
-                names: vec![
-                    "bottle_x_m",
-                    "bottle_y_m",
-                    "bottle_z_m",
-                    "bottle_rx_rad",
-                    "bottle_ry_rad",
-                    "bottle_rz_rad",
-                ],
-                low: vec![-1.0, -1.0, -1.0, -pi, -pi, -pi],
-                high: vec![1.0, 1.0, 1.0, pi, pi, pi],
+                names: crate::math::pose_names!("bottle").to_vec(),
+                low: crate::math::POSE_LOW.to_vec(),
+                high: crate::math::POSE_HIGH.to_vec(),
             },
             config,
             assets,
@@ -207,12 +199,12 @@ impl PickUpTask {
     ) -> PickUpOutcome {
         let h = self.handles;
         let dt = self.assets.config.physics.dt_s;
-        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
         let path = plan(&self.config.motion, action, perceived_bottle);
         let gripper_at = |t: f64| path.pose_at(t) * gripper_error;
 
         let mut world = self.template.clone();
         world.place_kinematic(h.gripper, &gripper_at(0.0));
+        let mut episode = self.start_episode(world);
         let steps = (path.duration_s() / dt).ceil() as u32;
         let mut max_lift = 0.0f64;
         let assets = Arc::clone(&self.assets);
@@ -220,13 +212,6 @@ impl PickUpTask {
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
         let early_stop = self.config.early_stop && trace.is_none();
         let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
-        let mut episode = Episode::new(
-            world,
-            std::mem::take(&mut self.pipeline),
-            h.gripper,
-            &[h.bottle],
-            max_speed,
-        );
         let run = episode.drive(steps, gripper_at, |w, k, t| {
             let rb = &w.bodies[h.bottle];
             let bottle = from_pose(rb.position());
@@ -247,6 +232,24 @@ impl PickUpTask {
         let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps);
         self.pipeline = episode.into_parts().1;
         outcome
+    }
+
+    /// An episode of `world` (a copy of the template with the fork placed).
+    fn start_episode(&mut self, world: SimWorld) -> Episode {
+        let h = self.handles;
+        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
+        Episode::new(
+            world,
+            std::mem::take(&mut self.pipeline),
+            h.gripper,
+            &[h.bottle],
+            max_speed,
+        )
+        .with_roles(&[
+            (h.table, BodyRole::Table),
+            (h.bottle, BodyRole::Bottle),
+            (h.gripper, BodyRole::Gripper),
+        ])
     }
 
     fn evaluate(&self, world: &SimWorld, max_lift: f64, diverged: bool, steps: u32) -> PickUpOutcome {

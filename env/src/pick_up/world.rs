@@ -9,6 +9,7 @@ use crate::sim_world::SimWorld;
 
 #[derive(Clone, Copy)]
 pub(super) struct Handles {
+    pub(super) table: RigidBodyHandle,
     pub(super) bottle: RigidBodyHandle,
     pub(super) gripper: RigidBodyHandle,
 }
@@ -28,9 +29,9 @@ pub(super) fn clearance(b: &crate::scene_config::BottleConfig, rest_z: f64, bott
 pub(super) fn build_template(assets: &SceneAssets) -> (SimWorld, Handles) {
     let cfg = &assets.config;
     let mut world = SimWorld::new(&cfg.physics);
-    add_table(&mut world, assets);
+    let table = add_table(&mut world, assets);
     let (bottle, _) = add_bottle(&mut world, assets, &Iso::identity());
     let (gripper, _) = add_fork(&mut world, assets, &Iso::translation(0.0, 0.0, 1.0));
     world.settle(0.25);
-    (world, Handles { bottle, gripper })
+    (world, Handles { table, bottle, gripper })
 }

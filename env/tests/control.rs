@@ -1,0 +1,323 @@
+//! The closed-loop environments against physics and against the one-step environments.
+
+use bottlegym_env::control::{ControlConfig, PaperPrimitive, PegInHoleControl, PickUpControl};
+use bottlegym_env::prelude::*;
+use bottlegym_env::scene_config::ArmModel;
+use rand::{Rng, SeedableRng};
+
+fn pih(preset: Preset, toml: &str) -> PegInHoleControl {
+    let base = ControlConfig::with_task(PegInHoleConfig::preset(preset));
+    PegInHoleControl::new(ControlConfig::from_toml_str_over(toml, &base).unwrap()).unwrap()
+}
+
+fn pick_up(preset: Preset, toml: &str) -> PickUpControl {
+    let base = ControlConfig::with_task(PickUpConfig::preset(preset));
+    PickUpControl::new(ControlConfig::from_toml_str_over(toml, &base).unwrap()).unwrap()
+}
+
+/// Runs the paper's primitive with `params` to the episode's end; returns whether it succeeded.
+fn run_primitive<T: bottlegym_env::control::ControlTask>(
+    env: &mut bottlegym_env::control::ControlEnv<T>,
+    seed: u64,
+    params: &[f64],
+) -> (bool, &'static str) {
+    env.reset(Some(seed)).unwrap();
+    let mut policy = PaperPrimitive::new(params);
+    policy.plan(env).unwrap();
+    loop {
+        let step = env.step(&policy.act()).unwrap();
+        if step.terminated || step.truncated {
+            return (step.info.success, step.info.failure_cause);
+        }
+    }
+}
+
+/// The two rates differ by less than two standard errors of their difference (paired episodes:
+/// the standard error of the mean of the per-seed differences).
+fn assert_same_rate(one: &[bool], control: &[bool], what: &str) {
+    let n = one.len() as f64;
+    let d: Vec<f64> = one
+        .iter()
+        .zip(control)
+        .map(|(a, b)| f64::from(u8::from(*a)) - f64::from(u8::from(*b)))
+        .collect();
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    // At least one episode's worth, so that perfect agreement on a sample is not a zero bound.
+    let bound = (2.0 * (var / n).sqrt()).max(1.0 / n);
+    let (a, b) = (
+        one.iter().filter(|x| **x).count(),
+        control.iter().filter(|x| **x).count(),
+    );
+    assert!(
+        mean.abs() <= bound,
+        "{what}: one-step {a}/{n}, control {b}/{n}: difference {mean:.3} beyond {bound:.3}"
+    );
+    // And they are the same episodes, not only the same rate: most seeds agree.
+    let agree = d.iter().filter(|x| **x == 0.0).count() as f64;
+    assert!(agree >= 0.9 * n, "{what}: only {agree} of {n} seeds agree");
+}
+
+#[test]
+fn the_paper_primitive_in_the_control_env_succeeds_as_often_as_the_one_step_action() {
+    // Peg-in-Hole at the paper's optimum under its noise: about half succeed, so the test sees
+    // both outcomes; and at a setting of the success map's edge.
+    for params in [[0.0035, 5f64.to_radians()], [-0.01, (-30f64).to_radians()]] {
+        let mut one = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();
+        let mut ctl = pih(Preset::Paper, "");
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for seed in 0..120 {
+            one.reset(Some(seed)).unwrap();
+            a.push(one.step(&params).unwrap().info.outcome.success);
+            b.push(run_primitive(&mut ctl, seed, &params).0);
+        }
+        let k = a.iter().filter(|x| **x).count();
+        assert!(
+            k > 10 && k < 110,
+            "{params:?}: {k} of 120 one-step successes: not a test of both outcomes"
+        );
+        assert_same_rate(&a, &b, &format!("Peg-in-Hole {params:?}"));
+    }
+    // Pick-Up near the paper's optimum and at a setting where many fail.
+    for params in [
+        [0.0025, -0.0275, (-7.5f64).to_radians()],
+        [0.015, -0.01, 30f64.to_radians()],
+    ] {
+        let mut one = PickUp::new(PickUpConfig::preset(Preset::Paper)).unwrap();
+        let mut ctl = pick_up(Preset::Paper, "");
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for seed in 0..60 {
+            one.reset(Some(seed)).unwrap();
+            a.push(one.step(&params).unwrap().info.outcome.success);
+            b.push(run_primitive(&mut ctl, seed, &params).0);
+        }
+        assert_same_rate(&a, &b, &format!("Pick-Up {params:?}"));
+    }
+}
+
+const QUIET: &str = "[noise]\nmodel = 'none'\n[control.jitter]\nposition_sigma_m = 0.0\nrotation_sigma_deg = 0.0\n\
+                     [control.ft_noise]\nforce_sigma_n = 0.0\ntorque_sigma_nm = 0.0\n[control]\nobs_mode = 'state+ft'\n";
+
+/// The index of observation component `name`.
+fn index(env: &impl Env, name: &str) -> usize {
+    env.observation_space().names.iter().position(|n| *n == name).unwrap()
+}
+
+#[test]
+fn a_zero_action_keeps_the_bottle_still_and_the_wrist_reads_its_weight() {
+    let mut env = pih(Preset::Paper, QUIET);
+    let (obs0, _) = env.reset(Some(0)).unwrap();
+    let mass = env.task().assets().bottle.mass_properties.mass();
+    let weight = mass * 9.81;
+    let fz = index(&env, "ft_fz_n");
+    let mut last = obs0.clone();
+    for _ in 0..40 {
+        let step = env.step(&[0.0; 6]).unwrap();
+        assert!(!step.terminated && !step.truncated);
+        last = step.observation;
+    }
+    // The hole as seen from the TCP has not moved: neither has the TCP, and noise is off.
+    assert!(
+        (0..3).all(|i| (last[i] - obs0[i]).abs() < 1e-12),
+        "{:?} vs {:?}",
+        &last[..3],
+        &obs0[..3]
+    );
+    // The bottle in the TCP frame (true) stays within 0.2 mm of where it hung.
+    let ep = env.episode().unwrap();
+    let bottle = ep.view().bodies().find(|b| b.role == BodyRole::Bottle).unwrap().pose;
+    let grip = ep.view().bodies().find(|b| b.role == BodyRole::Gripper).unwrap().pose;
+    let rel = grip.inverse() * bottle;
+    let nominal = env.task().nominal_bottle_in_gripper();
+    assert!(
+        (rel.translation.vector - nominal.translation.vector).norm() < 2e-4,
+        "the bottle moved by {:?} in the hand",
+        rel.translation.vector - nominal.translation.vector
+    );
+    // The upright TCP carries the bottle's weight straight down, and nothing else.
+    let ft = &last[fz - 2..fz + 1];
+    assert!(
+        (ft[2] + weight).abs() < 0.01 * weight,
+        "F = {ft:?}, weight {weight:.3} N"
+    );
+    assert!(ft[0].hypot(ft[1]) < 0.01 * weight, "F = {ft:?}");
+}
+
+#[test]
+fn a_push_into_a_divider_trips_the_protective_stop_and_reports_the_force() {
+    let mut env = pih(Preset::Paper, QUIET);
+    env.reset(Some(0)).unwrap();
+    // Half a cell pitch along the hole's x: the bottle's axis above the divider.
+    let pitch = env
+        .task()
+        .assets()
+        .config
+        .deposit_crate
+        .pitch_m(&env.task().assets().config.bottle);
+    let mut moved = 0.0;
+    while moved < pitch / 2.0 - 1e-12 {
+        let dx = (pitch / 2.0 - moved).min(0.005);
+        let step = env.step(&[dx, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+        assert!(!step.terminated, "{:?}", step.info);
+        moved += dx;
+    }
+    let mut last = None;
+    for _ in 0..40 {
+        let step = env.step(&[0.0, 0.0, -0.01, 0.0, 0.0, 0.0]).unwrap();
+        if step.terminated || step.truncated {
+            last = Some(step);
+            break;
+        }
+    }
+    let step = last.expect("the push never ended");
+    assert!(step.terminated && !step.info.success);
+    assert_eq!(step.info.failure_cause, "stopped");
+    assert!(step.info.max_force_n > 150.0, "{}", step.info.max_force_n);
+    // The bottle did not get past the divider's top: it stands on it.
+    assert_eq!(step.info.state_cause, "stuck");
+    assert!(env.step(&[0.0; 6]).is_err(), "the episode is over");
+}
+
+#[test]
+fn the_wrist_reading_agrees_with_the_force_in_the_compliant_arms_springs() {
+    // The `robot` preset's hand hangs on spring-damper motors behind the flange: under a steady
+    // push, the force they apply to the hand (the joint solver's motor impulses) is the force
+    // through the wrist, measured independently of the sensor's contacts and momenta.
+    // (A success threshold no bottle reaches keeps the episode going on the floor.)
+    let mut env = pih(
+        Preset::Robot,
+        &format!("{QUIET}[success]\nmin_depth_m = 0.45\nmax_depth_m = 0.5\n"),
+    );
+    assert_eq!(env.task().config().scene.compliance.model, ArmModel::Spring);
+    env.reset(Some(0)).unwrap();
+    let fz = index(&env, "ft_fz_n");
+    // Lower the bottle straight into the hole (perception is exact) in 1 mm steps until it
+    // stands on the cell's floor and pushes, then hold still: a flat, static contact.
+    let mut pushing = false;
+    for _ in 0..190 {
+        let s = env.step(&[0.0, 0.0, -0.001, 0.0, 0.0, 0.0]).unwrap();
+        assert!(!s.terminated, "{:?}", s.info);
+        if s.info.max_force_n > 20.0 {
+            pushing = true;
+            break;
+        }
+    }
+    assert!(pushing, "never touched");
+    let mut obs = Vec::new();
+    for _ in 0..10 {
+        obs = env.step(&[0.0; 6]).unwrap().observation;
+    }
+    let world = env.episode().unwrap().world();
+    let view = env.episode().unwrap().view();
+    let flange = view.bodies().find(|b| b.role == BodyRole::Gripper).unwrap();
+    let flange_body = world
+        .bodies()
+        .iter()
+        .find(|(_, rb)| rb.is_kinematic() && bottlegym_env::math::from_pose(rb.position()) == flange.pose)
+        .map(|(h, _)| h)
+        .unwrap();
+    let (_, spring) = world
+        .impulse_joints()
+        .iter()
+        .find(|(_, j)| j.body1() == flange_body)
+        .expect("the arm's springs");
+    // Each motor's impulse is its last substep's, in the flange's (= the TCP's) frame.
+    let substep = world.params().dt / world.params().num_solver_iterations as f64;
+    let motor = |axis| spring.data.motor(axis).unwrap().impulse / substep;
+    use rapier3d::prelude::JointAxis;
+    let springs = [motor(JointAxis::LinX), motor(JointAxis::LinY), motor(JointAxis::LinZ)];
+    let sensor = &obs[fz - 2..=fz];
+    assert!(sensor[2] > 15.0, "the bottle pushes the hand up: {sensor:?}");
+    for (s, m) in sensor.iter().zip(springs) {
+        assert!(
+            (s - m).abs() < 0.02 * sensor[2],
+            "sensor {sensor:?} N, springs {springs:?} N"
+        );
+    }
+}
+
+#[test]
+fn bad_actions_raise_typed_errors_and_leave_the_episode_steppable() {
+    let mut env = pih(Preset::Paper, "");
+    assert!(matches!(env.step(&[0.0; 6]), Err(EnvError::ResetNeeded)));
+    env.reset(Some(1)).unwrap();
+    let e = env.step(&[f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap_err();
+    assert!(
+        matches!(&e, EnvError::InvalidAction { field, .. } if field == "dx_m"),
+        "{e}"
+    );
+    let e = env.step(&[0.0; 5]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EnvError::ActionShape {
+                expected: 6,
+                got: 5,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = env.step(&[0.0, 0.0, 0.0, 0.0, 0.2, 0.0]).unwrap_err();
+    assert!(e.to_string().contains("ry_rad"), "{e}");
+    let step = env.step(&[0.0; 6]).unwrap();
+    assert_eq!(step.info.control_steps, 1);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_trajectory_bit_for_bit() {
+    let run = |seed: u64| {
+        let mut env = pick_up(
+            Preset::Paper,
+            "[control]\nobs_mode = 'state+ft'\nreward_mode = 'dense'\n",
+        );
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+        let (mut out, _) = env.reset(Some(seed)).unwrap();
+        let high = env.action_space().high.clone();
+        for _ in 0..60 {
+            let a: Vec<f64> = high.iter().map(|h| rng.random_range(-1.0..=1.0) * h).collect();
+            let s = env.step(&a).unwrap();
+            out.extend(s.observation);
+            out.push(s.reward);
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        out.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6));
+}
+
+#[test]
+fn the_time_limit_truncates_and_says_what_the_state_is() {
+    let mut env = pih(Preset::Paper, "[control]\ntime_limit_s = 0.5\n");
+    env.reset(Some(0)).unwrap();
+    let mut steps = 0;
+    let last = loop {
+        let s = env.step(&[0.0; 6]).unwrap();
+        steps += 1;
+        if s.terminated || s.truncated {
+            break s;
+        }
+    };
+    assert_eq!(steps, 10);
+    assert!(last.truncated && !last.terminated && !last.info.success);
+    assert_eq!(last.info.failure_cause, "stuck", "held above the hole, not in it");
+    assert_eq!(last.observation[index(&env, "elapsed_fraction")], 1.0);
+}
+
+#[test]
+fn a_pick_up_that_drives_the_fork_into_the_table_ends_there() {
+    let mut env = pick_up(Preset::Paper, "");
+    env.reset(Some(0)).unwrap();
+    // Away from the bottle first, then straight down.
+    for _ in 0..5 {
+        env.step(&[0.02, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    }
+    let end = (0..40)
+        .map(|_| env.step(&[0.0, 0.0, -0.02, 0.0, 0.0, 0.0]).unwrap())
+        .find(|s| s.terminated || s.truncated)
+        .unwrap();
+    assert_eq!(end.info.failure_cause, "hit_table");
+}
