@@ -175,6 +175,31 @@ impl NativeEnv {
         ))
     }
 
+    /// The names of `info["privileged"]`'s components (control environments; empty for the
+    /// one-step ones).
+    #[getter]
+    fn privileged_names(&self) -> Vec<&'static str> {
+        self.inner.privileged_names()
+    }
+
+    /// The normalized actions (`float64`, shape `(steps, 6)`) with which the paper's primitive,
+    /// with the physical one-step action `params` (SI units), executes the current episode from
+    /// its start (control environments only, right after a reset).
+    fn primitive_actions<'py>(
+        &self,
+        py: Python<'py>,
+        params: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let params = float_array(params, &[params.len()?], "params", &[])?;
+        let actions = self.inner.primitive_actions(&params).map_err(|e| map_env_err(py, e))?;
+        let space = self.inner.action_space();
+        let mut rows = Vec::with_capacity(actions.len());
+        for a in &actions {
+            rows.push(space.to_normalized(a).map_err(|e| map_env_err(py, e))?);
+        }
+        numpy::PyArray2::from_vec2(py, &rows).map_err(|e| raise(crate::errors::internal_error(py), e.to_string()))
+    }
+
     fn __repr__(&self) -> String {
         format!("NativeEnv({:?})", self.name)
     }

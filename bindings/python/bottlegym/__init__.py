@@ -7,13 +7,16 @@ whole parameterised action per step on rapier3d physics with the paper's percept
 
 * ``bottlegym/PegInHole-v1`` (``PegInHoleEnv``, ``PegInHoleVectorEnv``),
 * ``bottlegym/PickUp-v1`` (``PickUpEnv``, ``PickUpVectorEnv``),
+* ``bottlegym/PegInHoleControl-v0`` and ``bottlegym/PickUpControl-v0`` (``bottlegym.control``),
+  the closed-loop versions: TCP deltas at 20 Hz with optional wrist force/torque,
 
 over the ``"paper"`` preset by default (``preset=`` picks ``"robot"`` or ``"v0"``), and
 ``bottlegym/PegInHole-v0`` and ``bottlegym/PickUp-v0``, the original scene (``preset="v0"``),
 
 each with an ``entry_point`` for ``gymnasium.make`` and a native ``vector_entry_point`` for
 ``gymnasium.make_vec``. ``bottlegym.sb3`` adapts the vector environments to stable-baselines3;
-``bottlegym.agents`` runs the paper's KDE grid search, sweeps and held-out evaluations.
+``bottlegym.agents`` runs the paper's KDE grid search, sweeps and held-out evaluations;
+``bottlegym.policies.PaperPrimitive`` runs the one-step action in a control environment.
 """
 
 from bottlegym._bottlegym import (
@@ -27,9 +30,17 @@ from bottlegym._bottlegym import (
     derive_seed,
 )
 from bottlegym import agents
+from bottlegym.control import (
+    ControlEnv,
+    PegInHoleControlEnv,
+    PegInHoleControlVectorEnv,
+    PickUpControlEnv,
+    PickUpControlVectorEnv,
+)
 from bottlegym.envs import BottlegymEnv, PegInHoleEnv, PickUpEnv
 from bottlegym.registration import ENV_IDS, register_envs
 from bottlegym.vector import BottlegymVectorEnv, PegInHoleVectorEnv, PickUpVectorEnv
+from bottlegym import policies
 
 __all__ = [
     "ENV_IDS",
@@ -37,11 +48,16 @@ __all__ = [
     "BottlegymError",
     "BottlegymVectorEnv",
     "ConfigError",
+    "ControlEnv",
     "InternalError",
     "InvalidAction",
     "InvalidActionType",
+    "PegInHoleControlEnv",
+    "PegInHoleControlVectorEnv",
     "PegInHoleEnv",
     "PegInHoleVectorEnv",
+    "PickUpControlEnv",
+    "PickUpControlVectorEnv",
     "PickUpEnv",
     "PickUpVectorEnv",
     "ResetNeeded",

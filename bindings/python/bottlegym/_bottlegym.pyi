@@ -202,6 +202,11 @@ class NativeEnv:
         self, action: NDArray[np.floating[Any]]
     ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Executes a normalized action."""
+    @property
+    def privileged_names(self) -> list[str]:
+        """The names of ``info["privileged"]`` (control environments)."""
+    def primitive_actions(self, params: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
+        """The normalized actions of the paper's primitive over the current episode."""
     def to_physical(self, action: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
         """The physical action a normalized action maps to."""
     def to_normalized(self, physical: NDArray[np.floating[Any]]) -> NDArray[np.float64]:

@@ -32,6 +32,7 @@ def config_layers(
     noise_model: str | None,
     noise: Mapping[str, Any] | None,
     frame_errors: Mapping[str, Any] | None = None,
+    control: Mapping[str, Any] | None = None,
 ) -> list[Mapping[str, Any] | str]:
     """The configuration layers of the environment keywords, in the order they apply.
 
@@ -45,6 +46,8 @@ def config_layers(
             hole_error, ...}``; ``None`` values are left out), each 6 numbers ``[x, y, z, rx, ry,
             rz]`` in m and degrees; they become ``noise.<frame>.fixed_error`` and override
             ``noise``.
+        control: the control environments' keywords (``obs_mode``, ``reward_mode``, ...; ``None``
+            values are left out): the ``control`` table, overriding ``config``'s.
 
     Returns:
         The layers, later ones overriding earlier ones.
@@ -93,6 +96,9 @@ def config_layers(
         noise_layer[frame] = frame_layer
     if noise_layer:
         layers.append({"noise": noise_layer})
+    control_layer = {k: v for k, v in (control or {}).items() if v is not None}
+    if control_layer:
+        layers.append({"control": control_layer})
     return layers
 
 

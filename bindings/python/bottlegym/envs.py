@@ -62,6 +62,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         render_mode: must be ``None``: nothing renders.
         frame_errors: the fixed errors by frame, from the subclasses' keywords (``hole_error``,
             ``gripper_error``, ``bottle_error``).
+        control: the ``control`` table of the control environments, from their keywords.
 
     Raises:
         ConfigError: an invalid preset, override, noise setting or render mode.
@@ -81,10 +82,11 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         noise: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
         frame_errors: Mapping[str, Any] | None = None,
+        control: Mapping[str, Any] | None = None,
     ) -> None:
         check_render_mode(render_mode)
         self.render_mode = None
-        self._base_layers = config_layers(config, noise_model, noise, frame_errors)
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
         self._native = NativeEnv(self.native_name, self._base_layers, preset)

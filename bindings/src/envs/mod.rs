@@ -5,6 +5,7 @@
 //! infos (in `bottlegym-env`, beside the info types), and a line in [`ENVS`]. Everything else (single and vector environments,
 //! conversion, threading, errors) is shared.
 
+mod control;
 mod peg_in_hole;
 mod pick_up;
 
@@ -20,6 +21,25 @@ pub trait BindableEnv: Env<ResetInfo: ToRecord, StepInfo: ToRecord> + Send + Syn
     fn config_toml(&self) -> Result<String, EnvError>;
     /// The complete configuration of `preset`, as TOML.
     fn preset_config_toml(preset: Preset) -> Result<String, EnvError>;
+    /// The physical actions of the paper's primitive with one-step action `params` over the
+    /// current episode (control environments only).
+    fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError> {
+        let _ = params;
+        Err(not_a_control_env())
+    }
+    /// The names of `info["privileged"]` (control environments only; empty otherwise).
+    fn privileged_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+}
+
+/// The error for a control environment's method called on a one-step environment.
+fn not_a_control_env() -> EnvError {
+    EnvError::InvalidConfig {
+        field: "env".into(),
+        value: "a one-step environment".into(),
+        expected: "the paper's primitive runs in a control environment (PegInHoleControl, PickUpControl)".into(),
+    }
 }
 
 /// An environment of any kind, as the Python classes drive it.
@@ -34,6 +54,10 @@ pub trait DynEnv: Send + Sync {
     fn observation_space(&self) -> &BoxSpace;
     /// The configuration in force, as TOML.
     fn config_toml(&self) -> Result<String, EnvError>;
+    /// [`BindableEnv::primitive_actions`].
+    fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError>;
+    /// [`BindableEnv::privileged_names`].
+    fn privileged_names(&self) -> Vec<&'static str>;
 }
 
 impl<E: BindableEnv> DynEnv for E {
@@ -63,6 +87,14 @@ impl<E: BindableEnv> DynEnv for E {
 
     fn config_toml(&self) -> Result<String, EnvError> {
         BindableEnv::config_toml(self)
+    }
+
+    fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError> {
+        BindableEnv::primitive_actions(self, params)
+    }
+
+    fn privileged_names(&self) -> Vec<&'static str> {
+        BindableEnv::privileged_names(self)
     }
 }
 
@@ -121,6 +153,8 @@ fn build<E: BindableEnv>(toml: &str) -> Result<Box<dyn DynEnv>, EnvError> {
 pub const ENVS: &[EnvKind] = &[
     EnvKind::of::<bottlegym_env::PegInHole>("PegInHole"),
     EnvKind::of::<bottlegym_env::PickUp>("PickUp"),
+    EnvKind::of::<bottlegym_env::control::PegInHoleControl>("PegInHoleControl"),
+    EnvKind::of::<bottlegym_env::control::PickUpControl>("PickUpControl"),
 ];
 
 /// Environment kind `name`, if there is one.

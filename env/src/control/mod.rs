@@ -203,6 +203,10 @@ crate::record::serialize_as_record!(ControlInfo);
 const ACTION_NAMES: [&str; 6] = ["dx_m", "dy_m", "dz_m", "rx_rad", "ry_rad", "rz_rad"];
 const PREV_NAMES: [&str; 6] = ["prev_dx", "prev_dy", "prev_dz", "prev_rx", "prev_ry", "prev_rz"];
 const FT_NAMES: [&str; 6] = ["ft_fx_n", "ft_fy_n", "ft_fz_n", "ft_tx_nm", "ft_ty_nm", "ft_tz_nm"];
+/// The wrist reading's bounds in the observation space, N and N·m: far beyond anything a step
+/// that the protective stop ends can reach (the stop fires at 150 N; a reading this large means
+/// the physics diverged, and the episode is truncated).
+const FT_BOUNDS: [f64; 6] = [1e4, 1e4, 1e4, 1e3, 1e3, 1e3];
 const WRIST_NAMES: [&str; 6] = [
     "wrist_fx_n",
     "wrist_fy_n",
@@ -253,8 +257,8 @@ where
         *high.last_mut().expect("elapsed") = 1.0;
         if s.obs_mode == ObsMode::StateFt {
             names.extend(FT_NAMES);
-            low.extend([f64::NEG_INFINITY; 6]);
-            high.extend([f64::INFINITY; 6]);
+            low.extend(FT_BOUNDS.map(|b| -b));
+            high.extend(FT_BOUNDS);
         }
         let mut privileged_names = T::TRUE_TARGET_NAMES.to_vec();
         privileged_names.extend(WRIST_NAMES);

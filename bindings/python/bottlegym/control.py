@@ -1,0 +1,283 @@
+"""Closed-loop control environments: the one-step tasks' scenes, stepped by the policy at 20 Hz.
+
+``bottlegym/PegInHoleControl-v0`` and ``bottlegym/PickUpControl-v0`` are the Rust environments of
+``bottlegym_env::control`` (their docs hold every rule): the same scenes, presets (``"paper"`` by
+default), perception noise and evaluation as ``PegInHoleEnv`` and ``PickUpEnv``, but each step
+moves the TCP by a small delta and the policy sees the world again, with an optional wrist
+force/torque reading. ``bottlegym.policies.PaperPrimitive`` runs the one-step action as a policy
+of these environments.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bottlegym.envs import BottlegymEnv
+from bottlegym.vector import BottlegymVectorEnv
+
+__all__ = [
+    "ControlEnv",
+    "PegInHoleControlEnv",
+    "PegInHoleControlVectorEnv",
+    "PickUpControlEnv",
+    "PickUpControlVectorEnv",
+]
+
+_CONTROL_DOC = """
+
+    ## The loop
+
+    Every step (``control_hz``, 20 Hz by default; 12 physics steps of 1/240 s) the policy commands
+    a change of the TCP's pose; the arm moves the TCP from the old command to the new one over the
+    step, linearly in position and by slerp in rotation. When the task's contact force exceeds
+    ``control.protective_stop_n`` (150 N) the arm halts and the episode ends as a failure
+    (``failure_cause = "stopped"``).
+
+    ## Action Space
+
+    ``Box(-1, 1, (6,), float32)``: ``[dx, dy, dz, rx, ry, rz]`` in the TCP's own frame, scaled
+    to ``control.max_step_m`` (2 cm) and ``control.max_step_deg`` (6°) per step: a translation,
+    then a rotation vector (``action_names`` has the physical names ``dx_m`` ... ``rz_rad``).
+
+    ## Observation Space
+
+    ``Box(float32)``, names in ``observation_names``:
+
+    | Components | Observation | Unit |
+    |------------|-------------|------|
+    | 6 per target | the perceived target in the TCP frame, ``[x, y, z]`` then a rotation vector: the episode's perception error (a bias) plus a per-step jitter (``control.jitter``: 0.2 mm, 0.1°) | m, rad |
+    | 6 | ``prev_dx`` ... ``prev_rz``: the previous action, normalized | 1 |
+    | 1 | ``elapsed_fraction``: simulated time over ``time_limit_s`` | 1 |
+    | 6 (``obs_mode="state+ft"``) | ``ft_fx_n`` ... ``ft_tz_nm``: the wrist's force/torque in the TCP frame (what the bottle exerts on the hand), with sensor noise (``control.ft_noise``: 1 N, 0.05 N·m) | N, N·m |
+
+    ## Rewards
+
+    ``reward_mode="sparse"``: 1 on the step that succeeds, else 0. ``"dense"``: per step
+    ``-10·d - 1·θ - 0.5·max(0, F - 20 N)/20 N`` (d, θ: the distance in m and misalignment in rad
+    from the task's goal; F: the step's largest contact force), plus 50 on the step that
+    succeeds (``control.dense``).
+
+    ## Episode End
+
+    ``terminated`` with ``info["success"]`` once the success conditions have held for 0.2 s, or
+    on a failure nothing can undo (``info["failure_cause"]``: ``stopped``, ``dropped``,
+    ``tipped``, ``hit_table``, ``out_of_reach``); ``truncated`` at ``time_limit_s`` (10 s), with
+    ``failure_cause`` what the one-step evaluation says of the state, or when the physics
+    diverged (``diverged``).
+
+    ## Info
+
+    ``success``, ``failure_cause``, ``state_cause`` (the one-step evaluation of the state now),
+    ``max_force_n`` (the step's), ``elapsed_s``, ``control_steps``, ``physics_steps`` and
+    ``privileged`` (the truth for asymmetric critics: each target's true pose in the true TCP
+    frame, the noiseless wrist reading, the step's largest contact force; names in
+    ``privileged_names``). ``reset`` reports the episode's seed and poses, as the one-step
+    environment's.
+
+    ## Arguments
+
+    ``obs_mode`` (``"state"`` or ``"state+ft"``), ``reward_mode`` (``"sparse"`` or
+    ``"dense"``), ``control_hz``, ``time_limit_s``, and those of ``BottlegymEnv`` (``preset``,
+    ``config``: every ``control.*`` field is in the ``control`` table, ``noise_model``,
+    ``noise``).
+
+    ## Version History
+
+    * v0: this environment.
+    """
+
+
+def _control_table(
+    obs_mode: str | None,
+    reward_mode: str | None,
+    control_hz: float | None,
+    time_limit_s: float | None,
+) -> dict[str, Any]:
+    """The keywords' ``control`` table (``None``: the configuration's value)."""
+    return {
+        "obs_mode": obs_mode,
+        "reward_mode": reward_mode,
+        "control_hz": control_hz,
+        "time_limit_s": time_limit_s,
+    }
+
+
+class ControlEnv(BottlegymEnv):
+    """The gymnasium interface of the closed-loop environments (see the subclasses).
+
+    Args:
+        obs_mode: ``"state"`` (default) or ``"state+ft"`` (adds the wrist's force/torque).
+        reward_mode: ``"sparse"`` (default) or ``"dense"``.
+        control_hz: policy steps per simulated second (20; must divide the 240 Hz physics).
+        time_limit_s: simulated seconds before ``truncated`` (10).
+        **kwargs: as for ``BottlegymEnv``.
+
+    Raises:
+        ConfigError: an invalid argument, naming the field and its accepted values.
+    """
+
+    def __init__(
+        self,
+        *,
+        obs_mode: str | None = None,
+        reward_mode: str | None = None,
+        control_hz: float | None = None,
+        time_limit_s: float | None = None,
+        **kwargs: Any,
+    ) -> None:
+        control = _control_table(obs_mode, reward_mode, control_hz, time_limit_s)
+        super().__init__(control=control, **kwargs)
+
+    @property
+    def privileged_names(self) -> list[str]:
+        """The names of ``info["privileged"]``'s components."""
+        return self._native.privileged_names
+
+    def primitive_actions(self, params: Sequence[float]) -> NDArray[np.float64]:
+        """The normalized actions (``(steps, 6)``) with which the paper's primitive, with the
+        physical one-step action ``params`` (SI units, e.g. ``[x_pih_m, phi_pih_rad]``), executes
+        the current episode; call it right after ``reset``. See
+        ``bottlegym.policies.PaperPrimitive``.
+
+        Raises:
+            InvalidAction: ``params`` outside the one-step action space.
+            ResetNeeded: no fresh episode.
+        """
+        return self._native.primitive_actions(np.asarray(params, dtype=np.float64))
+
+
+class PegInHoleControlEnv(ControlEnv):
+    __doc__ = (
+        """Peg-in-Hole, closed loop: lower the held bottle into a crate cell by TCP deltas.
+
+    ## Description
+
+    The scene, presets and noise of ``PegInHoleEnv``. The episode starts where the paper's
+    primitive starts: the bottle upright in the fingers, its bottom centre 0.05 m above the
+    *perceived* hole (±5 mm, ±2° of yaw). The targets in the observation are the perceived hole
+    (``hole_*``) and the perceived bottle-in-TCP (``bottle_*``). Success: the one-step
+    environment's conditions (the bottom centre 15-65 mm deep, within 5 mm of the axis, tilt
+    within 8°), held for 0.2 s, the bottle still in the fingers. The stop watches the crate's
+    contact force with the bottle and the fingers. Dense reward: d is the bottom centre's
+    distance from the hole axis at 15 mm depth (zero once deeper), θ the bottle's tilt from
+    the hole axis. ``dropped``: the bottle moved 3 cm or turned 30° in the hand.
+
+    >>> import gymnasium as gym
+    >>> import bottlegym
+    >>> env = gym.make("bottlegym/PegInHoleControl-v0", obs_mode="state+ft")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (25,)
+    >>> env.unwrapped.observation_names[-6:]
+    ['ft_fx_n', 'ft_fy_n', 'ft_fz_n', 'ft_tx_nm', 'ft_ty_nm', 'ft_tz_nm']
+    >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample() * 0)
+    >>> bool(terminated or truncated), info["failure_cause"]
+    (False, 'none')
+"""
+        + _CONTROL_DOC
+    )
+
+    native_name: ClassVar[str] = "PegInHoleControl"
+
+    def __init__(
+        self,
+        *,
+        hole_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"hole": hole_error, "bottle": bottle_error}
+        super().__init__(frame_errors=frame_errors, **kwargs)
+
+
+class PickUpControlEnv(ControlEnv):
+    __doc__ = (
+        """Pick-Up, closed loop: slide the fork onto the neck and lift the bottle by TCP deltas.
+
+    ## Description
+
+    The scene, presets and noise of ``PickUpEnv`` (the TCP's own error included: the command is
+    where the robot *believes* the TCP is). The episode starts where the paper's primitive
+    starts: the TCP 0.05 m from the *perceived* neck axis at the neck plane (±5 mm, ±2° of
+    yaw). The target in the observation is the perceived bottle (``bottle_*``). Success: the
+    bottle's lowest point 0.15 m above the table, held for 0.2 s. The stop watches the fork's
+    contact force on the bottle. Failures: ``tipped`` (the bottle lies on the table),
+    ``hit_table`` (the fork went below the table top). Dense reward: d is the TCP's distance
+    from the grasp (the neck against the palm at the neck plane) plus the lift still missing,
+    θ the angle between the TCP's and the bottle's z axes.
+"""
+        + _CONTROL_DOC
+    )
+
+    native_name: ClassVar[str] = "PickUpControl"
+
+    def __init__(
+        self,
+        *,
+        gripper_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
+        super().__init__(frame_errors=frame_errors, **kwargs)
+
+
+class _ControlVectorEnv(BottlegymVectorEnv):
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        obs_mode: str | None = None,
+        reward_mode: str | None = None,
+        control_hz: float | None = None,
+        time_limit_s: float | None = None,
+        **kwargs: Any,
+    ) -> None:
+        control = _control_table(obs_mode, reward_mode, control_hz, time_limit_s)
+        super().__init__(num_envs, control=control, **kwargs)
+
+
+class PegInHoleControlVectorEnv(_ControlVectorEnv):
+    """Native vector environment of ``PegInHoleControlEnv`` (``bottlegym/PegInHoleControl-v0``).
+
+    See ``PegInHoleControlEnv`` for the task and ``BottlegymVectorEnv`` for the autoreset modes;
+    the keywords are both's.
+    """
+
+    native_name: ClassVar[str] = "PegInHoleControl"
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        hole_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"hole": hole_error, "bottle": bottle_error}
+        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
+
+
+class PickUpControlVectorEnv(_ControlVectorEnv):
+    """Native vector environment of ``PickUpControlEnv`` (``bottlegym/PickUpControl-v0``).
+
+    See ``PickUpControlEnv`` for the task and ``BottlegymVectorEnv`` for the autoreset modes;
+    the keywords are both's.
+    """
+
+    native_name: ClassVar[str] = "PickUpControl"
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        gripper_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
+        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)

@@ -1,0 +1,93 @@
+"""Scripted policies for the control environments (``bottlegym.control``).
+
+``PaperPrimitive`` is the paper's one-step action run step by step: with the KDE optimum it
+succeeds as often as the one-step environment on the same seeds (the two kinds of environment
+are one world). Its planning is the Rust environment's (``bottlegym_env::control::PaperPrimitive``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+from bottlegym.control import ControlEnv
+
+__all__ = ["PaperPrimitive"]
+
+
+def _control_env(env: gym.Env[Any, Any]) -> ControlEnv:
+    inner = env.unwrapped
+    if not isinstance(inner, ControlEnv):
+        raise TypeError(
+            f"PaperPrimitive needs a control environment (bottlegym/PegInHoleControl-v0, "
+            f"bottlegym/PickUpControl-v0), got {type(inner).__name__}"
+        )
+    return inner
+
+
+class PaperPrimitive:
+    """The paper's primitive with one-step action ``params`` as a policy of ``env``.
+
+    At the first step of each episode it plans the one-step action's path from what the robot
+    perceived (the episode's perception error, without the per-step jitter) and its own TCP, and
+    then commands it step by step; once the path is done it holds still. Open loop, as the
+    paper's robot: it never looks at the observation again.
+
+    Args:
+        env: a control environment (or a wrapper of one).
+        params: the physical one-step action, SI units: ``[x_pih_m, phi_pih_rad]`` for
+            Peg-in-Hole, ``[h_pu_m, x_pu_m, phi_pu_rad]`` for Pick-Up (e.g. the KDE optimum).
+
+    Raises:
+        TypeError: ``env`` is not a control environment.
+
+    >>> import gymnasium as gym, math
+    >>> import bottlegym
+    >>> from bottlegym.policies import PaperPrimitive
+    >>> env = gym.make("bottlegym/PegInHoleControl-v0")
+    >>> policy = PaperPrimitive(env, [0.0035, math.radians(5)])
+    >>> obs, info = env.reset(seed=0)
+    >>> done = False
+    >>> while not done:
+    ...     obs, reward, terminated, truncated, info = env.step(policy(obs))
+    ...     done = terminated or truncated
+    >>> info["failure_cause"] in ("none", "stuck", "stopped", "off_axis", "tilted")
+    True
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], params: Sequence[float]) -> None:
+        self._env = _control_env(env)
+        self.params = np.asarray(params, dtype=np.float64)
+        self._elapsed = self._env.observation_names.index("elapsed_fraction")
+        self._actions: NDArray[np.float64] = np.zeros((0, 6))
+        self._next = 0
+
+    def reset(self) -> None:
+        """Plans the environment's current episode (done by itself at each episode's first step)."""
+        self._actions = self._env.primitive_actions(self.params)
+        self._next = 0
+
+    def __call__(self, observation: NDArray[Any]) -> NDArray[np.float32]:
+        """The next normalized action (``float32``, shape ``(6,)``)."""
+        if float(observation[self._elapsed]) == 0.0:
+            self.reset()
+        if self._next < len(self._actions):
+            action = self._actions[self._next]
+        else:
+            action = np.zeros(6)
+        self._next += 1
+        return action.astype(np.float32)
+
+    def predict(
+        self,
+        observation: NDArray[Any],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """Stable-baselines3's ``predict``, for evaluation code written for SB3 policies."""
+        return self(observation), state

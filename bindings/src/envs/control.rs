@@ -1,0 +1,43 @@
+//! The closed-loop environments: their names and constructors (their infos are records:
+//! `bottlegym_env::record`).
+
+use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask, PegInHoleControl, PickUpControl};
+use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig, Preset};
+
+use super::BindableEnv;
+
+/// A control environment's configuration in and out of TOML, and its primitive.
+macro_rules! bindable_control_env {
+    ($env:ty, $task_config:ty) => {
+        impl BindableEnv for $env {
+            fn from_toml(text: &str) -> Result<Self, EnvError> {
+                <$env>::new(ControlConfig::<$task_config>::from_toml_str(text)?)
+            }
+
+            fn config_toml(&self) -> Result<String, EnvError> {
+                self.config().to_toml_string()
+            }
+
+            fn preset_config_toml(preset: Preset) -> Result<String, EnvError> {
+                ControlConfig::with_task(<$task_config>::preset(preset)).to_toml_string()
+            }
+
+            fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError> {
+                ControlEnv::primitive_actions(self, params)
+            }
+
+            fn privileged_names(&self) -> Vec<&'static str> {
+                ControlEnv::privileged_names(self).to_vec()
+            }
+        }
+    };
+}
+
+bindable_control_env!(PegInHoleControl, PegInHoleConfig);
+bindable_control_env!(PickUpControl, PickUpConfig);
+
+/// Both kinds are control environments (a compile-time check that the macro covers them).
+const _: fn() = || {
+    fn is_control<T: ControlTask>(_: &ControlEnv<T>) {}
+    let _ = is_control::<bottlegym_env::peg_in_hole::PegInHoleTask>;
+};
