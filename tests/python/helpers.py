@@ -4,11 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-#: The number of observation components of every environment (a pose: 3 m + 3 rad).
-OBS_DIM = 6
+#: The closed-loop ids: episodes of many steps (the others end with every step).
+CONTROL_IDS = ("bottlegym/PegInHoleControl-v0", "bottlegym/PickUpControl-v0")
+
+_ONE_STEP = {f"bottlegym/{name}-{v}": n for name, n in (("PegInHole", 2), ("PickUp", 3)) for v in ("v0", "v1")}
+
+#: The one-step ids.
+ONE_STEP_IDS = tuple(_ONE_STEP)
 
 #: Action dimension per registered id.
-ACT_DIM = {f"bottlegym/{name}-{v}": n for name, n in (("PegInHole", 2), ("PickUp", 3)) for v in ("v0", "v1")}
+ACT_DIM = {**_ONE_STEP, **dict.fromkeys(CONTROL_IDS, 6)}
+
+#: Observation dimension per registered id (default ``obs_mode``): a pose (3 m + 3 rad) for the
+#: one-step envs; for the control envs the targets' poses, the previous action and the elapsed
+#: fraction (Peg-in-Hole has two targets, the hole and the bottle in the TCP).
+OBS_DIM = {**dict.fromkeys(_ONE_STEP, 6), CONTROL_IDS[0]: 19, CONTROL_IDS[1]: 13}
 
 
 def random_actions(n: int, dim: int, seed: int) -> np.ndarray:

@@ -8,6 +8,8 @@ import gymnasium as gym
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+from helpers import CONTROL_IDS
+
 
 def made(env_id: str) -> gym.Env:
     """``gym.make(env_id)`` outside the checks: for the ``-v0`` ids gymnasium's registry warns
@@ -38,4 +40,5 @@ def test_made_env_steps_through_the_passive_checker_without_warnings(env_id: str
         env.reset(seed=0)
         env.action_space.seed(0)
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
-    assert terminated or truncated
+    # A one-step episode ends with its step; a control episode goes on.
+    assert (terminated or truncated) == (env_id not in CONTROL_IDS)

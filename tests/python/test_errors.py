@@ -62,6 +62,7 @@ def test_non_numeric_action_is_a_type_error(ready: bottlegym.BottlegymEnv) -> No
         (-1.0001, r"= -1.0001 is outside \[-1, 1\]"),
     ],
 )
+@pytest.mark.one_step
 def test_bad_action_value_is_a_value_error_naming_the_component(
     env_id: str, ready: bottlegym.BottlegymEnv, value: float, problem: str
 ) -> None:
@@ -196,6 +197,7 @@ def test_vector_reset_errors(envs: bottlegym.BottlegymVectorEnv) -> None:
         envs.reset(options={"mask": np.ones(3, np.bool_)})
 
 
+@pytest.mark.one_step
 def test_disabled_autoreset_needs_an_explicit_reset(env_id: str) -> None:
     envs = gym.make_vec(env_id, num_envs=2, autoreset_mode=AutoresetMode.DISABLED)
     with pytest.raises(bottlegym.ResetNeeded, match=r"sub-environments \[0, 1\] have no running episode"):

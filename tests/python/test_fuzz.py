@@ -44,7 +44,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import bottlegym
-from helpers import ACT_DIM, OBS_DIM
+from helpers import ACT_DIM, OBS_DIM, ONE_STEP_IDS
 
 # --- profiles ---------------------------------------------------------------------------------
 
@@ -161,10 +161,18 @@ def toml_override(path: tuple[str, ...], value: Any) -> str:
 def check_step(env: bottlegym.BottlegymEnv, action: np.ndarray, out: tuple[Any, ...]) -> None:
     """A successful single step: finite, in the spaces, and the physical action as mapped."""
     obs, reward, terminated, truncated, info = out
-    assert obs.shape == (OBS_DIM,) and obs.dtype == np.float32
+    assert obs.shape == env.observation_space.shape and obs.dtype == np.float32
     assert np.isfinite(obs).all(), obs
     assert env.observation_space.contains(obs), obs
     assert isinstance(reward, float) and math.isfinite(reward), reward
+    if isinstance(env, bottlegym.ControlEnv):
+        # A control step: the episode ends only by success, a decided failure, the time limit
+        # or diverged physics, never both ways.
+        assert not (terminated and truncated)
+        assert np.isfinite(info["privileged"]).all()
+        if terminated:
+            assert info["success"] != (info["failure_cause"] != "none"), info
+        return
     # Every episode is one step: it ends, by termination or (diverged physics) truncation.
     assert bool(terminated) != bool(truncated)
     assert bool(truncated) == bool(info["diverged"])
@@ -177,7 +185,7 @@ def check_step(env: bottlegym.BottlegymEnv, action: np.ndarray, out: tuple[Any, 
 def check_reset(env: bottlegym.BottlegymEnv, out: tuple[Any, ...]) -> None:
     """A successful reset: a finite observation inside the space and an integer seed."""
     obs, info = out
-    assert obs.shape == (OBS_DIM,) and obs.dtype == np.float32
+    assert obs.shape == env.observation_space.shape and obs.dtype == np.float32
     assert np.isfinite(obs).all() and env.observation_space.contains(obs), obs
     # The episode seed is a numpy uint64 (a Rust u64).
     assert isinstance(info["seed"], (int, np.integer)) and 0 <= int(info["seed"]) < 2**64
@@ -305,7 +313,7 @@ def test_invalid_single_actions_raise_the_documented_class(env_id: str, data: st
     expect_error(lambda: env.to_physical(action), exc, pattern)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ONE_STEP_IDS)
 @settings(max_examples=PHYSICS_CASES)
 @given(data=st.data())
 def test_valid_single_actions_simulate_to_finite_results(env_id: str, data: st.DataObject) -> None:
@@ -354,7 +362,7 @@ def test_invalid_vector_actions_raise_the_documented_class(env_id: str, data: st
     expect_error(lambda: envs.step(batch), exc, pattern)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ONE_STEP_IDS)
 @settings(max_examples=PHYSICS_CASES)
 @given(data=st.data())
 def test_valid_vector_actions_step_every_sub_env(env_id: str, data: st.DataObject) -> None:
@@ -366,7 +374,7 @@ def test_valid_vector_actions_step_every_sub_env(env_id: str, data: st.DataObjec
     batch = data.draw(st.sampled_from(["list", "array"]))
     actions: Any = rows if batch == "list" else np.asarray(rows, data.draw(FLOAT_DTYPES))
     obs, rewards, terminated, truncated, info = envs.step(actions)
-    assert obs.shape == (NUM_ENVS, OBS_DIM) and obs.dtype == np.float32
+    assert obs.shape == (NUM_ENVS, OBS_DIM[env_id]) and obs.dtype == np.float32
     assert np.isfinite(obs).all() and envs.observation_space.contains(obs)
     assert rewards.shape == (NUM_ENVS,) and np.isfinite(rewards).all()
     assert (terminated ^ truncated).all()
@@ -707,7 +715,7 @@ def test_vector_constructor_rejects_bad_num_envs(env_id: str, num_envs: Any) -> 
 # --- documented behaviour worth knowing -------------------------------------------------------
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ONE_STEP_IDS)
 def test_next_step_reset_call_ignores_nan_actions(env_id: str) -> None:
     """In the default NEXT_STEP mode, the call after an episode ended resets and ignores the
     action *values* (documented: "ignores its action"); the shape and dtype are still checked.

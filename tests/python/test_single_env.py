@@ -53,13 +53,14 @@ def test_spaces_are_normalized_float32_boxes(env_id: str, env: bottlegym.Bottleg
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, shape=(ACT_DIM[env_id],), dtype=np.float32)
     assert isinstance(env.observation_space, gym.spaces.Box)
     assert env.observation_space.dtype == np.float32
-    assert env.observation_space.shape == (OBS_DIM,)
+    assert env.observation_space.shape == (OBS_DIM[env_id],)
     obs, _ = env.reset(seed=3)
     assert obs.dtype == np.float32 and obs in env.observation_space
     obs, *_ = env.step(env.action_space.sample())
     assert obs in env.observation_space
 
 
+@pytest.mark.one_step
 def test_actions_map_linearly_onto_the_paper_ranges(env_id: str, env: bottlegym.BottlegymEnv) -> None:
     names, low, high = PAPER_RANGES[env_id]
     assert env.action_names == names
@@ -75,6 +76,7 @@ def test_actions_map_linearly_onto_the_paper_ranges(env_id: str, env: bottlegym.
         np.testing.assert_allclose(env.to_normalized(env.to_physical(a)), a, rtol=0, atol=1e-12)
 
 
+@pytest.mark.one_step
 def test_info_params_are_the_executed_physical_action(env: bottlegym.BottlegymEnv) -> None:
     env.reset(seed=0)
     a = env.action_space.sample()
@@ -83,6 +85,7 @@ def test_info_params_are_the_executed_physical_action(env: bottlegym.BottlegymEn
     assert info["params"].dtype == np.float64
 
 
+@pytest.mark.one_step
 def test_infos_carry_outcome_and_poses(env_id: str, env: bottlegym.BottlegymEnv) -> None:
     _, reset_info = env.reset(seed=0)
     assert set(reset_info) == {"seed"} | POSE_KEYS[env_id]
@@ -121,6 +124,7 @@ def test_reset_seed_is_the_rust_seed(env: bottlegym.BottlegymEnv) -> None:
     assert info["seed"] == bottlegym.derive_seed(7, 1)
 
 
+@pytest.mark.one_step
 def test_noise_model_none_makes_perception_exact(env_id: str) -> None:
     env = gym.make(env_id, noise_model="none").unwrapped
     _, info = env.reset(seed=5)
@@ -176,6 +180,7 @@ def test_reset_options_with_a_seed_are_reproducible() -> None:
     assert info_a["seed"] == info_b["seed"] == bottlegym.derive_seed(11, 0)
 
 
+@pytest.mark.one_step
 def test_every_step_terminates_and_needs_a_reset(env: bottlegym.BottlegymEnv) -> None:
     env.reset(seed=0)
     _, _, terminated, truncated, _ = env.step(env.action_space.sample())
@@ -184,6 +189,7 @@ def test_every_step_terminates_and_needs_a_reset(env: bottlegym.BottlegymEnv) ->
         env.step(env.action_space.sample())
 
 
+@pytest.mark.one_step
 def test_lists_and_float64_arrays_are_accepted_as_actions(env_id: str, env: bottlegym.BottlegymEnv) -> None:
     dim = ACT_DIM[env_id]
     env.reset(seed=0)

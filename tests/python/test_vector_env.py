@@ -29,14 +29,15 @@ def _assert_info_row(vector_info: dict, i: int, single_info: dict) -> None:
         np.testing.assert_array_equal(vector_info[key][i], value, err_msg=key)
 
 
+@pytest.mark.one_step
 def test_make_vec_layout(env_id: str) -> None:
     envs = gym.make_vec(env_id, num_envs=N)
     dim = ACT_DIM[env_id]
     assert envs.num_envs == N
     assert envs.single_action_space == gym.spaces.Box(-1, 1, (dim,), np.float32)
-    assert envs.action_space.shape == (N, dim) and envs.observation_space.shape == (N, OBS_DIM)
+    assert envs.action_space.shape == (N, dim) and envs.observation_space.shape == (N, OBS_DIM[env_id])
     obs, info = envs.reset(seed=0)
-    assert obs.shape == (N, OBS_DIM) and obs.dtype == np.float32 and obs in envs.observation_space
+    assert obs.shape == (N, OBS_DIM[env_id]) and obs.dtype == np.float32 and obs in envs.observation_space
     assert info["seed"].dtype == np.uint64 and info["_seed"].all()
     obs, rewards, terminated, truncated, info = envs.step(envs.action_space.sample())
     assert obs.dtype == np.float32 and rewards.dtype == np.float64
@@ -71,6 +72,7 @@ def test_vector_env_equals_n_single_envs_next_step(env_id: str) -> None:
         pending_reset = terminated | truncated
 
 
+@pytest.mark.one_step
 def test_vector_env_equals_n_single_envs_same_step(env_id: str) -> None:
     base = 5
     envs = gym.make_vec(env_id, num_envs=N, autoreset_mode=AutoresetMode.SAME_STEP)
@@ -106,6 +108,7 @@ def test_list_of_seeds_seeds_each_sub_environment(env_id: str) -> None:
         assert info["seed"][i] == inf["seed"]
 
 
+@pytest.mark.one_step
 def test_thread_count_does_not_change_results(env_id: str) -> None:
     cls = type(gym.make_vec(env_id, num_envs=1))
     actions = random_actions(N, ACT_DIM[env_id], seed=0)
@@ -134,6 +137,7 @@ def test_seeded_vector_envs_repeat_unseeded_ones_differ(env_id: str) -> None:
     assert len(set(a.tolist())) == 2, "sub-environments get different seeds"
 
 
+@pytest.mark.one_step
 def test_reset_mask_resets_only_the_masked(env_id: str) -> None:
     envs = gym.make_vec(env_id, num_envs=3, autoreset_mode=AutoresetMode.DISABLED)
     envs.reset(seed=0)
@@ -159,6 +163,7 @@ def test_options_reconfigure_every_sub_environment(env_id: str) -> None:
     assert 'model = "paper"' in envs.config_toml
 
 
+@pytest.mark.one_step
 def test_steps_release_the_gil(env_id: str) -> None:
     """A Python thread keeps running while the Rust threads step (py.detach)."""
     envs = gym.make_vec(env_id, num_envs=4, num_threads=1, autoreset_mode="SameStep")
@@ -188,6 +193,7 @@ def test_steps_release_the_gil(env_id: str) -> None:
     assert elapsed > 0.02 and during > 10, (elapsed, during)
 
 
+@pytest.mark.one_step
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_gymnasium_vectorizers_work_too(env_id: str, mode: str) -> None:
     """gymnasium's own vector envs over the single environments batch the same infos."""
