@@ -11,6 +11,7 @@ alike. Run from the repository after ``pip install ./bindings``::
 
     python3 benchmarks/python_overhead.py               # PegInHole, ~2 minutes
     python3 benchmarks/python_overhead.py --env PickUp --steps 200
+    python3 benchmarks/python_overhead.py --env PegInHoleControl --steps 2000
 
 Writes ``benchmarks/results/python_overhead/<env>.json`` and ``.md``. The target: the Python
 layer costs at most 10 % on top of the Rust work.
@@ -38,7 +39,14 @@ import bottlegym  # noqa: F401  (registers the ids)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "python_overhead"
-IDS = {"PegInHole": "bottlegym/PegInHole-v0", "PickUp": "bottlegym/PickUp-v0"}
+IDS = {
+    "PegInHole": "bottlegym/PegInHole-v0",
+    "PickUp": "bottlegym/PickUp-v0",
+    # The control environments: every call one control step (zero action) of each
+    # sub-environment, reset at the end of its 10 s episode.
+    "PegInHoleControl": "bottlegym/PegInHoleControl-v0",
+    "PickUpControl": "bottlegym/PickUpControl-v0",
+}
 
 
 def rust_binary() -> pathlib.Path:

@@ -61,6 +61,9 @@ ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_OUT = ROOT / "benchmarks" / "results" / "control"
 ENV_ID = "bottlegym/PegInHoleControl-v0"
 ENV_KWARGS: dict[str, Any] = {"preset": "v0", "noise_model": "none"}
+#: The control env with the peer's action scale (1 cm and 2° per step; bottlegym's default is
+#: 2 cm and 6°), so that both sides move the same way.
+CONTROL_KWARGS: dict[str, Any] = {**ENV_KWARGS, "config": {"control": {"max_step_m": 0.01, "max_step_deg": 2.0}}}
 POLICIES = ("zero", "random", "descend")
 WARMUP_STEPS = 5
 #: A control step counts as "in contact" above this bottle-crate force (the peer's info).
@@ -142,7 +145,7 @@ def bottlegym_env() -> tuple[Any | None, str]:
     """``gymnasium.make(ENV_ID, ...)`` when bottlegym registers it, else ``None`` and why."""
     if ENV_ID not in gym.registry:
         return None, f"{ENV_ID} is not registered by bottlegym {bottlegym.__version__} (installed at {Path(bottlegym.__file__).parent})"
-    env = gym.make(ENV_ID, **ENV_KWARGS)
+    env = gym.make(ENV_ID, **CONTROL_KWARGS)
     space = env.action_space
     if not (isinstance(space, gym.spaces.Box) and space.shape == (6,) and np.all(space.low == -1.0) and np.all(space.high == 1.0)):
         raise SystemExit(f"{ENV_ID}'s action space is {space}, not the peer's Box(-1, 1, (6,)): the loops differ")

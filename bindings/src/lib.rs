@@ -23,6 +23,7 @@ pub mod env;
 pub mod envs;
 pub mod errors;
 pub mod info;
+pub mod policies;
 pub mod vector;
 
 use pyo3::prelude::*;
@@ -91,6 +92,9 @@ mod _bottlegym {
 
     #[pymodule_export]
     use crate::vector::NativeVectorEnv;
+
+    #[pymodule_export]
+    use crate::policies::NativeSpiralSearch;
 
     use pyo3::prelude::*;
 

@@ -52,7 +52,9 @@ pub use start_pose::StartPoseSpread;
 
 /// What most programs need: `use bottlegym_env::prelude::*;`.
 pub mod prelude {
-    pub use crate::control::{ControlConfig, ControlEnv, PaperPrimitive, PegInHoleControl, PickUpControl};
+    pub use crate::control::{
+        ControlConfig, ControlEnv, PaperPrimitive, PegInHoleControl, PickUpControl, SpiralSearch,
+    };
     pub use crate::episode::{BodyRole, Episode, WorldView};
     pub use crate::param_env::{ParamEnv, ParamTask};
     pub use crate::peg_in_hole::{PegInHoleFailure, PegInHoleTask};

@@ -321,3 +321,35 @@ fn a_pick_up_that_drives_the_fork_into_the_table_ends_there() {
         .unwrap();
     assert_eq!(end.info.failure_cause, "hit_table");
 }
+
+#[test]
+fn the_force_guided_spiral_finds_a_hole_the_open_loop_primitive_misses() {
+    use bottlegym_env::control::{SpiralSearch, SpiralSettings};
+    // The hole perceived 8 mm off along its x: beyond what the clearance and the heel's rounding take up.
+    let toml = "[noise]\nmodel = 'fixed'\nhole.fixed_error = [0.008, 0.0, 0.0, 0.0, 0.0, 0.0]\n\
+                [control]\nobs_mode = 'state+ft'\n";
+    let mut env = pih(Preset::Paper, toml);
+    let (ok, cause) = run_primitive(&mut env, 0, &[0.0, 0.0]);
+    assert!(!ok, "straight down onto the rim should not go in ({cause})");
+    let names = env.observation_space().names.clone();
+    let high = env.action_space().high.clone();
+    let mut search = SpiralSearch::new(&names, &high, SpiralSettings::default()).unwrap();
+    let (mut obs, _) = env.reset(Some(0)).unwrap();
+    let end = loop {
+        let a = search.act(&obs);
+        let step = env.step(&env.action_space().to_physical(&a).unwrap()).unwrap();
+        obs = step.observation.clone();
+        if step.terminated || step.truncated {
+            break step;
+        }
+    };
+    assert!(end.info.success, "{:?}", end.info);
+    // The search needs the force reading: without it there is nothing to search with.
+    let e = SpiralSearch::new(
+        &pih(Preset::Paper, "").observation_space().names,
+        &high,
+        SpiralSettings::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("state+ft"), "{e}");
+}

@@ -7,14 +7,15 @@
 //! later episodes continuing its seed).
 //!
 //! `cargo run --release -p bottlegym-benchmarks --bin vector_throughput -- ENV N CALLS [SEED]`
-//! with ENV `PegInHole` or `PickUp`; prints `env steps/s: X`. `benchmarks/python_overhead.py`
+//! with ENV `PegInHole`, `PickUp`, `PegInHoleControl` or `PickUpControl`; prints `env steps/s: X`. `benchmarks/python_overhead.py`
 //! runs it beside the Python vector env.
 
 use std::process::ExitCode;
 use std::time::Instant;
 
+use bottlegym_env::control::{ControlConfig, PegInHoleControl, PickUpControl};
 use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv};
-use bottlegym_env::{Env, EnvError, PegInHole, PickUp};
+use bottlegym_env::{Env, EnvError, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
 
 fn run<E>(make: impl Fn() -> Result<E, EnvError> + Sync, n: usize, calls: usize, seed: u64) -> (f64, u64)
 where
@@ -39,15 +40,30 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
     let parse = |i: usize| args.get(i).and_then(|a| a.parse::<usize>().ok());
     let (Some(env), Some(n), Some(calls)) = (args.get(1), parse(2), parse(3)) else {
-        eprintln!("usage: vector_throughput ENV N CALLS [SEED]   (ENV: PegInHole or PickUp)");
+        eprintln!(
+            "usage: vector_throughput ENV N CALLS [SEED]   (ENV: PegInHole, PickUp, PegInHoleControl, PickUpControl)"
+        );
         return ExitCode::from(2);
     };
     let seed = parse(4).unwrap_or(0) as u64;
     let (secs, successes) = match env.as_str() {
         "PegInHole" => run(|| PegInHole::new(Default::default()), n, calls, seed),
         "PickUp" => run(|| PickUp::new(Default::default()), n, calls, seed),
+        // The control environments' Python ids build over the `paper` preset.
+        "PegInHoleControl" => run(
+            || PegInHoleControl::new(ControlConfig::with_task(PegInHoleConfig::preset(Preset::Paper))),
+            n,
+            calls,
+            seed,
+        ),
+        "PickUpControl" => run(
+            || PickUpControl::new(ControlConfig::with_task(PickUpConfig::preset(Preset::Paper))),
+            n,
+            calls,
+            seed,
+        ),
         other => {
-            eprintln!("error: unknown ENV {other:?}: use PegInHole or PickUp");
+            eprintln!("error: unknown ENV {other:?}: use PegInHole, PickUp, PegInHoleControl or PickUpControl");
             return ExitCode::from(2);
         }
     };

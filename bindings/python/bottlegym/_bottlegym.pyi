@@ -163,6 +163,16 @@ def _check_panic_guard(message: str, threaded: bool = False) -> None:
     """For the tests: panics inside the guard of every environment call (raises InternalError)."""
 
 @final
+class NativeSpiralSearch:
+    """The force-guided Peg-in-Hole spiral search (wrapped by ``bottlegym.policies``)."""
+
+    def __new__(
+        cls, observation_names: list[str], action_high: NDArray[np.floating[Any]]
+    ) -> NativeSpiralSearch:
+        """The search for an environment with these observation names and action bounds."""
+    def act(self, observation: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
+        """The next normalized action for an observation."""
+
 class NativeEnv:
     """One native environment (wrapped by ``bottlegym.envs``)."""
 

@@ -2,7 +2,8 @@
 
 ``PaperPrimitive`` is the paper's one-step action run step by step: with the KDE optimum it
 succeeds as often as the one-step environment on the same seeds (the two kinds of environment
-are one world). Its planning is the Rust environment's (``bottlegym_env::control::PaperPrimitive``).
+are one world). ``SpiralSearch`` uses the wrist's force reading to find the hole by touch. Both
+are the Rust crate's (``bottlegym_env::control``); these classes only call them.
 """
 
 from __future__ import annotations
@@ -14,16 +15,17 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
+from bottlegym._bottlegym import NativeSpiralSearch
 from bottlegym.control import ControlEnv
 
-__all__ = ["PaperPrimitive"]
+__all__ = ["PaperPrimitive", "SpiralSearch"]
 
 
 def _control_env(env: gym.Env[Any, Any]) -> ControlEnv:
     inner = env.unwrapped
     if not isinstance(inner, ControlEnv):
         raise TypeError(
-            f"PaperPrimitive needs a control environment (bottlegym/PegInHoleControl-v0, "
+            f"the scripted policies need a control environment (bottlegym/PegInHoleControl-v0, "
             f"bottlegym/PickUpControl-v0), got {type(inner).__name__}"
         )
     return inner
@@ -90,4 +92,38 @@ class PaperPrimitive:
         deterministic: bool = True,
     ) -> tuple[NDArray[np.float32], Any]:
         """Stable-baselines3's ``predict``, for evaluation code written for SB3 policies."""
+        return self(observation), state
+
+
+class SpiralSearch:
+    """A force-guided Peg-in-Hole search: descend along the perceived hole axis at 1 mm per
+    step; when the wrist feels the rim (its upward force 6 N above the start's reading) rather
+    than the bottle entering, lift 2 mm, move on along an Archimedean spiral (2 mm pitch) in the
+    perceived hole plane and probe down again; hold once the bottom is 20 mm deep.
+
+    Args:
+        env: ``bottlegym/PegInHoleControl-v0`` with ``obs_mode="state+ft"`` (or a wrapper).
+
+    Raises:
+        TypeError: ``env`` is not a control environment.
+        ConfigError: its observation has no force reading, or it is not Peg-in-Hole.
+    """
+
+    def __init__(self, env: gym.Env[Any, Any]) -> None:
+        inner = _control_env(env)
+        self._native = NativeSpiralSearch(inner.observation_names, inner.action_high)
+
+    def __call__(self, observation: NDArray[Any]) -> NDArray[np.float32]:
+        """The next normalized action (``float32``, shape ``(6,)``)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        return self._native.act(obs).astype(np.float32)
+
+    def predict(
+        self,
+        observation: NDArray[Any],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """Stable-baselines3's ``predict``."""
         return self(observation), state

@@ -71,10 +71,12 @@
 
 mod config;
 mod primitive;
+mod search;
 pub(crate) mod wrist;
 
 pub use config::{ControlConfig, ControlSettings, DenseReward, FtNoise, Jitter, ObsMode, RewardMode};
 pub use primitive::{PaperPrimitive, Piece, PrimitivePath};
+pub use search::{SpiralSearch, SpiralSettings};
 
 use rand_distr::{Distribution, Normal};
 use rapier3d::prelude::RigidBodyHandle;

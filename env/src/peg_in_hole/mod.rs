@@ -114,6 +114,23 @@
 //! `max_tilt_deg` of the hole's; and the protective stop did not halt the arm. A bottle stuck on
 //! an edge is not deep enough; one that went past the bottom bound or out of the cell fails too.
 //!
+//! ## Control environment
+//!
+//! [`PegInHoleControl`](crate::control::PegInHoleControl) steps this scene by TCP deltas
+//! ([`crate::control`] has the loop, the spaces and the reward):
+//!
+//! * start: where the primitive's initial position would be with Φpih = 0: the bottle upright in
+//!   the fingers, its bottom centre `approach_height_m` above the **perceived** hole, spread by
+//!   `control.start_pose`;
+//! * targets in the observation: the perceived hole (`hole_*`) and the perceived bottle in the
+//!   TCP frame (`bottle_*`);
+//! * success: this module's conditions in the crate's current hole frame (depth, lateral,
+//!   tilt), held for `control.success_hold_s`, the bottle still in the fingers (no release);
+//! * the protective stop watches the crate's contact force with the bottle and the hand;
+//! * `dropped`: the bottle moved 3 cm or turned 30° in the hand from where it hung at the start;
+//! * dense reward: d is the bottom centre's distance from the hole axis at `min_depth_m`
+//!   (zero once deeper and on the axis), θ the bottle's tilt from the hole's axis.
+//!
 //! ## Version history
 //!
 //! * v1: presets (`paper` default, see [`crate::preset`]): the bottle held in the Pick-Up's fork

@@ -71,6 +71,25 @@
 //!   point but is not held at the end); `tipped` (it ends tilted more than `tipped_tilt_deg`);
 //!   `pushed_away` (it ends standing, moved more than `pushed_distance_m`); `missed`.
 //!
+//! ## Control environment
+//!
+//! [`PickUpControl`](crate::control::PickUpControl) steps this scene by TCP deltas
+//! ([`crate::control`] has the loop, the spaces and the reward):
+//!
+//! * start: the primitive's initial position with Hpu = 0, the TCP `approach_distance_m` from
+//!   the **perceived** neck axis at the neck plane, spread by `control.start_pose`; the command
+//!   is the believed TCP, the true one is off by `noise.gripper`'s error;
+//! * target in the observation: the perceived bottle in the TCP frame (`bottle_*`);
+//! * success: the bottle's lowest point `outcome.min_lift_m` above the table, held for
+//!   `control.success_hold_s`;
+//! * the protective stop watches the fork's contact force on the bottle;
+//! * `tipped`: the bottle lies on the table (tilted beyond `tipped_tilt_deg`, not lifted);
+//!   `hit_table`: a fork collider below the table top (a kinematic fork and the fixed table do
+//!   not collide, so the environment ends the episode instead);
+//! * dense reward: d is the TCP's distance from the grasp (the neck against the palm at the
+//!   neck plane) plus the lift still missing, θ the angle between the TCP's and the bottle's
+//!   axes.
+//!
 //! ## Version history
 //!
 //! * v1: presets (`paper` default, see [`crate::preset`]).
