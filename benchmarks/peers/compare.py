@@ -78,11 +78,11 @@ def timed(fn: Any) -> tuple[Any, float]:
 
 def run_task(task: str, quick: bool, warmup: int = 2) -> dict[str, Any]:
     if task == "peg_in_hole":
-        env: Any = bottlegym.PegInHoleEnv(noise_model="none")
+        env: Any = bottlegym.PegInHoleEnv(preset="v0", noise_model="none")
         peer: Any = PegInHolePeer.from_toml(env.config_toml)
         sets: list[Any] = pih_sets(quick)
     else:
-        env = bottlegym.PickUpEnv(noise_model="none")
+        env = bottlegym.PickUpEnv(preset="v0", noise_model="none")
         peer = PickUpPeer.from_toml(env.config_toml)
         sets = pu_sets(quick)
 

@@ -72,13 +72,6 @@ class PegInHoleControlPeer(PegInHolePeer):
         max_rotation_deg: float = 2.0,
         protective_stop_n: float = 150.0,
     ) -> None:
-        grasp = cfg["scene"]["grasp"].get("model", "joint")
-        arm = cfg["scene"].get("compliance", {}).get("model", "rigid")
-        if grasp != "joint" or arm != "rigid":
-            raise ValueError(
-                f"the control peer models the joint grasp on a rigid arm (preset v0), not "
-                f"scene.grasp.model = {grasp!r} with scene.compliance.model = {arm!r}"
-            )
         super().__init__(cfg)
         per_control = 1.0 / (control_hz * self.dt)
         self.physics_steps_per_control = round(per_control)

@@ -73,9 +73,9 @@ Where it deviates, and why (MuJoCo has no exact equivalent, or a different nativ
 
 Use::
 
-    peer = PegInHolePeer.from_toml(bottlegym.PegInHoleEnv(noise_model="none").config_toml)
+    peer = PegInHolePeer.from_toml(bottlegym.PegInHoleEnv(preset="v0", noise_model="none").config_toml)
     out = peer.run(0.0035, math.radians(5))          # dict like bottlegym's info
-    peer = PickUpPeer.from_toml(bottlegym.PickUpEnv(noise_model="none").config_toml)
+    peer = PickUpPeer.from_toml(bottlegym.PickUpEnv(preset="v0", noise_model="none").config_toml)
     out = peer.run(0.0025, -0.0275, math.radians(-7.5))
 """
 
@@ -629,6 +629,13 @@ class PegInHolePeer(_Peer):
     kinematic = "gripper"
 
     def __init__(self, cfg: dict[str, Any]) -> None:
+        grasp = cfg["scene"]["grasp"].get("model", "joint")
+        arm = cfg["scene"].get("compliance", {}).get("model", "rigid")
+        if grasp != "joint" or arm != "rigid":
+            raise ValueError(
+                f"the peer models the joint grasp on a rigid arm (preset v0), not "
+                f"scene.grasp.model = {grasp!r} with scene.compliance.model = {arm!r}"
+            )
         super().__init__(cfg, peg_in_hole_mjcf(cfg))
         m = self.model
         self.crate = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "crate")

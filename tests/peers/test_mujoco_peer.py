@@ -28,13 +28,13 @@ PU_OPTIMUM = bottlegym.agents.paper_facts("pick_up")["optimum"]
 
 @pytest.fixture(scope="module")
 def pih() -> tuple[bottlegym.PegInHoleEnv, PegInHolePeer]:
-    env = bottlegym.PegInHoleEnv(noise_model="none")
+    env = bottlegym.PegInHoleEnv(preset="v0", noise_model="none")
     return env, PegInHolePeer.from_toml(env.config_toml)
 
 
 @pytest.fixture(scope="module")
 def pu() -> tuple[bottlegym.PickUpEnv, PickUpPeer]:
-    env = bottlegym.PickUpEnv(noise_model="none")
+    env = bottlegym.PickUpEnv(preset="v0", noise_model="none")
     return env, PickUpPeer.from_toml(env.config_toml)
 
 
