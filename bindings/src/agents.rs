@@ -24,10 +24,7 @@ use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping, PyString};
 
-use crate::config::merge_layers;
 use crate::conv::{float_array, matrix, shape_text, type_name, vector};
-use crate::env::unknown_env;
-use crate::envs::kind;
 use crate::errors::{bottlegym_error, catch_panic, config_error, internal_error, invalid_action, map_env_err, raise};
 
 /// The environment behind each task name.
@@ -51,10 +48,9 @@ fn build_task(
             ),
         )
     })?;
-    let kind = kind(env).ok_or_else(|| unknown_env(py, env))?;
+    // The environment's configuration, built as the environments build theirs.
+    let (_, toml) = crate::env::env_config(py, env, layers, preset)?;
     let preset = crate::config::preset(py, preset)?;
-    let base = (kind.preset_toml)(preset).map_err(|e| map_env_err(py, e))?;
-    let toml = merge_layers(py, &base, layers)?;
     AnyTask::from_toml(name, &toml, preset).map_err(|e| map_env_err(py, e))
 }
 
@@ -213,32 +209,33 @@ fn peak_dict<'py>(py: Python<'py>, peak: &Peak) -> PyResult<Bound<'py, PyDict>> 
     Ok(d)
 }
 
-/// The KDE's surfaces and optimum, into `out`.
-fn write_kde(py: Python<'_>, out: &Bound<'_, PyDict>, kde: &AnyKde) -> PyResult<()> {
+/// The KDE's surfaces and optimum, into `out`: the density meshes move into numpy arrays
+/// without a copy (the KDE's own buffers become the arrays' storage).
+fn write_kde(py: Python<'_>, out: &Bound<'_, PyDict>, kde: AnyKde) -> PyResult<()> {
     out.set_item("optimum", kde.optimum())?;
     match kde {
         AnyKde::PickUp(k) => {
-            out.set_item("density", vector(py, k.density.clone()))?;
-            out.set_item("weights", vector(py, k.weights.clone()))?;
+            out.set_item("density", vector(py, k.density))?;
+            out.set_item("weights", vector(py, k.weights))?;
             out.set_item("optimum_index", k.optimum_index)?;
             out.set_item("peaks", PyList::empty(py))?;
             out.set_item("warnings", PyList::empty(py))?;
         }
         AnyKde::PegInHole(k) => {
             let n = k.success.n;
-            out.set_item("success_density", matrix(py, k.success.density.clone(), n, n))?;
-            out.set_item("force_density", matrix(py, k.force.density.clone(), n, n))?;
-            out.set_item("density", matrix(py, k.product.clone(), n, n))?;
-            out.set_item("x_mesh", vector(py, k.success.x_mesh.clone()))?;
-            out.set_item("y_mesh", vector(py, k.success.y_mesh.clone()))?;
             out.set_item("success_bandwidth", k.success.bandwidth.to_vec())?;
             out.set_item("force_bandwidth", k.force.bandwidth.to_vec())?;
+            out.set_item("success_density", matrix(py, k.success.density, n, n))?;
+            out.set_item("force_density", matrix(py, k.force.density, n, n))?;
+            out.set_item("density", matrix(py, k.product, n, n))?;
+            out.set_item("x_mesh", vector(py, k.success.x_mesh))?;
+            out.set_item("y_mesh", vector(py, k.success.y_mesh))?;
             let peaks = PyList::empty(py);
             for p in &k.peaks {
                 peaks.append(peak_dict(py, p)?)?;
             }
             out.set_item("peaks", peaks)?;
-            out.set_item("warnings", k.warnings.clone())?;
+            out.set_item("warnings", k.warnings)?;
         }
     }
     Ok(())
@@ -296,7 +293,7 @@ pub fn grid_search<'py>(
     out.set_item("repetitions", spec.repetitions)?;
     let params: Vec<f64> = (0..lattice.len()).flat_map(|i| lattice.point(i)).collect();
     write_summaries(py, &out, &summaries, params, lattice.dim(), task.summary_columns())?;
-    if let Some(estimate) = &estimate {
+    if let Some(estimate) = estimate {
         write_kde(py, &out, estimate)?;
     }
     out.set_item("wall_time_s", started.elapsed().as_secs_f64())?;
