@@ -189,3 +189,58 @@ def as_action_array(action: Any) -> NDArray[Any]:
     if array.dtype.kind in "iu":
         array = array.astype(np.float64)
     return array
+
+
+class PegInHoleFrames:
+    """The Peg-in-Hole keywords of ``noise_model="fixed"``, for every Peg-in-Hole class (single,
+    vector, control): ``hole_error`` and ``bottle_error``, each 6 numbers ``[x, y, z, rx, ry,
+    rz]`` (m, then a rotation vector in degrees) in the frame's own axes."""
+
+    def __init__(
+        self,
+        *args: Any,
+        hole_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"hole": hole_error, "bottle": bottle_error}
+        super().__init__(*args, frame_errors=frame_errors, **kwargs)
+
+
+class PickUpFrames:
+    """The Pick-Up keywords of ``noise_model="fixed"``, for every Pick-Up class:
+    ``gripper_error`` (the true TCP in the commanded one's frame) and ``bottle_error``, 6
+    numbers each as for ``PegInHoleFrames``."""
+
+    def __init__(
+        self,
+        *args: Any,
+        gripper_error: Sequence[float] | None = None,
+        bottle_error: Sequence[float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
+        super().__init__(*args, frame_errors=frame_errors, **kwargs)
+
+
+class ControlKeywords:
+    """The control environments' keywords (single and vector): the ``control`` table's
+    ``obs_mode``, ``reward_mode``, ``control_hz`` and ``time_limit_s`` (``None``: the
+    configuration's value)."""
+
+    def __init__(
+        self,
+        *args: Any,
+        obs_mode: str | None = None,
+        reward_mode: str | None = None,
+        control_hz: float | None = None,
+        time_limit_s: float | None = None,
+        **kwargs: Any,
+    ) -> None:
+        control = {
+            "obs_mode": obs_mode,
+            "reward_mode": reward_mode,
+            "control_hz": control_hz,
+            "time_limit_s": time_limit_s,
+        }
+        super().__init__(*args, control=control, **kwargs)

@@ -11,11 +11,12 @@ of these environments.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from bottlegym._options import ControlKeywords, PegInHoleFrames, PickUpFrames
 from bottlegym.envs import BottlegymEnv
 from bottlegym.vector import BottlegymVectorEnv
 
@@ -91,22 +92,7 @@ _CONTROL_DOC = """
     """
 
 
-def _control_table(
-    obs_mode: str | None,
-    reward_mode: str | None,
-    control_hz: float | None,
-    time_limit_s: float | None,
-) -> dict[str, Any]:
-    """The keywords' ``control`` table (``None``: the configuration's value)."""
-    return {
-        "obs_mode": obs_mode,
-        "reward_mode": reward_mode,
-        "control_hz": control_hz,
-        "time_limit_s": time_limit_s,
-    }
-
-
-class ControlEnv(BottlegymEnv):
+class ControlEnv(ControlKeywords, BottlegymEnv):
     """The gymnasium interface of the closed-loop environments (see the subclasses).
 
     Args:
@@ -119,18 +105,6 @@ class ControlEnv(BottlegymEnv):
     Raises:
         ConfigError: an invalid argument, naming the field and its accepted values.
     """
-
-    def __init__(
-        self,
-        *,
-        obs_mode: str | None = None,
-        reward_mode: str | None = None,
-        control_hz: float | None = None,
-        time_limit_s: float | None = None,
-        **kwargs: Any,
-    ) -> None:
-        control = _control_table(obs_mode, reward_mode, control_hz, time_limit_s)
-        super().__init__(control=control, **kwargs)
 
     @property
     def privileged_names(self) -> list[str]:
@@ -150,7 +124,7 @@ class ControlEnv(BottlegymEnv):
         return self._native.primitive_actions(np.asarray(params, dtype=np.float64))
 
 
-class PegInHoleControlEnv(ControlEnv):
+class PegInHoleControlEnv(PegInHoleFrames, ControlEnv):
     __doc__ = (
         """Peg-in-Hole, closed loop: lower the held bottle into a crate cell by TCP deltas.
 
@@ -183,18 +157,8 @@ class PegInHoleControlEnv(ControlEnv):
 
     native_name: ClassVar[str] = "PegInHoleControl"
 
-    def __init__(
-        self,
-        *,
-        hole_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"hole": hole_error, "bottle": bottle_error}
-        super().__init__(frame_errors=frame_errors, **kwargs)
 
-
-class PickUpControlEnv(ControlEnv):
+class PickUpControlEnv(PickUpFrames, ControlEnv):
     __doc__ = (
         """Pick-Up, closed loop: slide the fork onto the neck and lift the bottle by TCP deltas.
 
@@ -215,33 +179,13 @@ class PickUpControlEnv(ControlEnv):
 
     native_name: ClassVar[str] = "PickUpControl"
 
-    def __init__(
-        self,
-        *,
-        gripper_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
-        super().__init__(frame_errors=frame_errors, **kwargs)
+
+class _ControlVectorEnv(ControlKeywords, BottlegymVectorEnv):
+    """The native vector environments of the control environments: ``ControlEnv``'s keywords
+    and ``BottlegymVectorEnv``'s."""
 
 
-class _ControlVectorEnv(BottlegymVectorEnv):
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        obs_mode: str | None = None,
-        reward_mode: str | None = None,
-        control_hz: float | None = None,
-        time_limit_s: float | None = None,
-        **kwargs: Any,
-    ) -> None:
-        control = _control_table(obs_mode, reward_mode, control_hz, time_limit_s)
-        super().__init__(num_envs, control=control, **kwargs)
-
-
-class PegInHoleControlVectorEnv(_ControlVectorEnv):
+class PegInHoleControlVectorEnv(PegInHoleFrames, _ControlVectorEnv):
     """Native vector environment of ``PegInHoleControlEnv`` (``bottlegym/PegInHoleControl-v0``).
 
     See ``PegInHoleControlEnv`` for the task and ``BottlegymVectorEnv`` for the autoreset modes;
@@ -250,19 +194,8 @@ class PegInHoleControlVectorEnv(_ControlVectorEnv):
 
     native_name: ClassVar[str] = "PegInHoleControl"
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        hole_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"hole": hole_error, "bottle": bottle_error}
-        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
 
-
-class PickUpControlVectorEnv(_ControlVectorEnv):
+class PickUpControlVectorEnv(PickUpFrames, _ControlVectorEnv):
     """Native vector environment of ``PickUpControlEnv`` (``bottlegym/PickUpControl-v0``).
 
     See ``PickUpControlEnv`` for the task and ``BottlegymVectorEnv`` for the autoreset modes;
@@ -270,14 +203,3 @@ class PickUpControlVectorEnv(_ControlVectorEnv):
     """
 
     native_name: ClassVar[str] = "PickUpControl"
-
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        gripper_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
-        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)

@@ -8,7 +8,7 @@ were executed are in ``info["params"]`` (SI units: metres and radians).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -18,6 +18,8 @@ from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeEnv
 from bottlegym._options import (
+    PegInHoleFrames,
+    PickUpFrames,
     ConfigLike,
     as_action_array,
     check_seed,
@@ -203,7 +205,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         return self._preset
 
 
-class PegInHoleEnv(BottlegymEnv):
+class PegInHoleEnv(PegInHoleFrames, BottlegymEnv):
     """Peg-in-Hole: insert the bottle held by its neck into a cell of a deposit crate.
 
     ## Description
@@ -296,18 +298,8 @@ class PegInHoleEnv(BottlegymEnv):
 
     native_name: ClassVar[str] = "PegInHole"
 
-    def __init__(
-        self,
-        *,
-        hole_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"hole": hole_error, "bottle": bottle_error}
-        super().__init__(frame_errors=frame_errors, **kwargs)
 
-
-class PickUpEnv(BottlegymEnv):
+class PickUpEnv(PickUpFrames, BottlegymEnv):
     """Pick-Up: lift a standing deposit bottle by its neck with a neck fork.
 
     ## Description
@@ -383,13 +375,3 @@ class PickUpEnv(BottlegymEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
-
-    def __init__(
-        self,
-        *,
-        gripper_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
-        super().__init__(frame_errors=frame_errors, **kwargs)

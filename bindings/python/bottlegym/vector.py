@@ -21,6 +21,8 @@ from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeVectorEnv
 from bottlegym._options import (
+    PegInHoleFrames,
+    PickUpFrames,
     RESET_OPTIONS,
     ConfigLike,
     as_action_array,
@@ -246,7 +248,7 @@ class BottlegymVectorEnv(
         return self._native.config_toml
 
 
-class PegInHoleVectorEnv(BottlegymVectorEnv):
+class PegInHoleVectorEnv(PegInHoleFrames, BottlegymVectorEnv):
     """Native vector environment of ``PegInHoleEnv`` (``bottlegym/PegInHole-v0``).
 
     See ``PegInHoleEnv`` for the task, spaces, reward and info keys, and ``BottlegymVectorEnv``
@@ -265,19 +267,8 @@ class PegInHoleVectorEnv(BottlegymVectorEnv):
 
     native_name: ClassVar[str] = "PegInHole"
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        hole_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"hole": hole_error, "bottle": bottle_error}
-        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
 
-
-class PickUpVectorEnv(BottlegymVectorEnv):
+class PickUpVectorEnv(PickUpFrames, BottlegymVectorEnv):
     """Native vector environment of ``PickUpEnv`` (``bottlegym/PickUp-v0``).
 
     See ``PickUpEnv`` for the task, spaces, reward and info keys, and ``BottlegymVectorEnv``
@@ -285,14 +276,3 @@ class PickUpVectorEnv(BottlegymVectorEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
-
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        gripper_error: Sequence[float] | None = None,
-        bottle_error: Sequence[float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        frame_errors = {"gripper": gripper_error, "bottle": bottle_error}
-        super().__init__(num_envs, frame_errors=frame_errors, **kwargs)
