@@ -353,3 +353,31 @@ fn the_force_guided_spiral_finds_a_hole_the_open_loop_primitive_misses() {
     .unwrap_err();
     assert!(e.to_string().contains("state+ft"), "{e}");
 }
+
+#[test]
+fn failing_early_never_pays_under_the_dense_reward() {
+    // Holding still above the hole until the time limit against running off sideways at full
+    // speed (the swing shakes the bottle out of the fingers, or the arm leaves its reach): with a
+    // failure priced at the worst cost for every step left, the early end is the worse return.
+    let dense = "[control]\nreward_mode = 'dense'\n";
+    let episode_return = |action: [f64; 6]| {
+        let mut env = pih(Preset::Paper, dense);
+        env.reset(Some(2)).unwrap();
+        let mut total = 0.0;
+        loop {
+            let s = env.step(&action).unwrap();
+            total += s.reward;
+            if s.terminated || s.truncated {
+                return (total, s.info.failure_cause, s.info.control_steps);
+            }
+        }
+    };
+    let (hold, hold_cause, hold_steps) = episode_return([0.0; 6]);
+    assert_eq!((hold_cause, hold_steps), ("stuck", 200));
+    let (flee, flee_cause, flee_steps) = episode_return([0.02, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(matches!(flee_cause, "dropped" | "out_of_reach"), "{flee_cause}");
+    assert!(flee_steps < 30, "{flee_steps}");
+    assert!(flee < hold, "fleeing returns {flee:.1}, holding still {hold:.1}");
+    // Every step's cost is bounded by the worst step's.
+    assert!(hold >= -2.0 * 200.0, "{hold}");
+}

@@ -57,10 +57,11 @@ _CONTROL_DOC = """
 
     ## Rewards
 
-    ``reward_mode="sparse"``: 1 on the step that succeeds, else 0. ``"dense"``: per step
-    ``-10·d - 1·θ - 0.5·max(0, F - 20 N)/20 N`` (d, θ: the distance in m and misalignment in rad
-    from the task's goal; F: the step's largest contact force), plus 50 on the step that
-    succeeds (``control.dense``).
+    ``reward_mode="sparse"``: 1 on the step that succeeds, else 0. ``"dense"``: per step the
+    bounded cost ``-(tanh(d / 1 cm) + 0.5·tanh(θ / 10°) + 0.5·tanh(max(0, F - 20 N) / 20 N))``
+    (d, θ: the distance in m and misalignment in rad from the task's goal; F: the step's largest
+    contact force), plus 50 on the step that succeeds; a failure that ends the episode costs the
+    worst step (2) for every step left, so failing early never pays (``control.dense``).
 
     ## Episode End
 

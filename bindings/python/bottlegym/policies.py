@@ -31,7 +31,25 @@ def _control_env(env: gym.Env[Any, Any]) -> ControlEnv:
     return inner
 
 
-class PaperPrimitive:
+class _ScriptedPolicy:
+    """What the scripted policies share: they are called with an observation, and answer
+    stable-baselines3's ``predict`` too, for evaluation code written for SB3 policies."""
+
+    def __call__(self, observation: NDArray[Any]) -> NDArray[np.float32]:
+        raise NotImplementedError
+
+    def predict(
+        self,
+        observation: NDArray[Any],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """Stable-baselines3's ``predict``: the next action, and ``state`` unchanged."""
+        return self(observation), state
+
+
+class PaperPrimitive(_ScriptedPolicy):
     """The paper's primitive with one-step action ``params`` as a policy of ``env``.
 
     At the first step of each episode it plans the one-step action's path from what the robot
@@ -84,18 +102,9 @@ class PaperPrimitive:
         self._next += 1
         return action.astype(np.float32)
 
-    def predict(
-        self,
-        observation: NDArray[Any],
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray[np.float32], Any]:
-        """Stable-baselines3's ``predict``, for evaluation code written for SB3 policies."""
-        return self(observation), state
 
 
-class SpiralSearch:
+class SpiralSearch(_ScriptedPolicy):
     """A force-guided Peg-in-Hole search: descend along the perceived hole axis at 1 mm per
     step; when the wrist feels the rim (its upward force 6 N above the start's reading) rather
     than the bottle entering, lift 2 mm, move on along an Archimedean spiral (2 mm pitch) in the
@@ -117,13 +126,3 @@ class SpiralSearch:
         """The next normalized action (``float32``, shape ``(6,)``)."""
         obs = np.asarray(observation, dtype=np.float64)
         return self._native.act(obs).astype(np.float32)
-
-    def predict(
-        self,
-        observation: NDArray[Any],
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray[np.float32], Any]:
-        """Stable-baselines3's ``predict``."""
-        return self(observation), state

@@ -47,9 +47,11 @@
 //! ## Reward
 //!
 //! `control.reward_mode = "sparse"`: 1 on the step that succeeds, else 0. `"dense"`: per step
-//! `−w_d·d − w_a·θ − w_f·max(0, F − F₀)/F₀`, plus the success bonus on the step that succeeds
-//! ([`DenseReward`], weights 10 /m, 1 /rad, 0.5, F₀ = 20 N, bonus 50), d and θ the task's
-//! distance and misalignment from its goal, F the step's largest contact force.
+//! the bounded cost `−(w_d·tanh(d/1 cm) + w_a·tanh(θ/10°) + w_f·tanh(max(0, F − 20 N)/20 N))`
+//! (weights 1, 0.5, 0.5; d and θ the task's distance and misalignment from its goal, F the
+//! step's largest contact force), plus 50 on the step that succeeds; a decided failure costs
+//! the worst step (2) for every step left until the time limit, so that ending an episode early
+//! by failing never pays ([`DenseReward`] has the reasons and the fields).
 //!
 //! ## Episode end
 //!
@@ -497,11 +499,11 @@ impl<T: ControlTask> Env for ControlEnv<T> {
                 RewardMode::Sparse => f64::from(u8::from(success)),
                 RewardMode::Dense => {
                     let d = &s.dense;
-                    let over = (max_force - d.force_threshold_n).max(0.0) / d.force_threshold_n;
-                    -d.distance_weight * judged.distance_m
-                        - d.alignment_weight * judged.misalignment_rad
-                        - d.force_weight * over
-                        + if success { d.success_bonus } else { 0.0 }
+                    let cost = d.cost(judged.distance_m, judged.misalignment_rad, max_force);
+                    let steps_left = (s.time_limit_s - elapsed).max(0.0) / period;
+                    let failed = terminated && !success;
+                    -cost + if success { d.success_bonus } else { 0.0 }
+                        - if failed { d.max_cost() * steps_left.round() } else { 0.0 }
                 }
             }
         };
