@@ -168,6 +168,19 @@ struct Running<T: ControlTask> {
     done: bool,
 }
 
+/// What one control step's physics did.
+#[derive(Debug, Clone, Copy, Default)]
+struct Physics {
+    /// The largest contact force the protective stop watches, N.
+    max_force_n: f64,
+    /// The wrist's noiseless reading (see [`wrist`]).
+    wrist: [f64; 6],
+    /// The protective stop halted the arm.
+    stopped: bool,
+    /// The physics diverged.
+    diverged: bool,
+}
+
 /// Everything a control step reports besides observation and reward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControlInfo {
@@ -356,9 +369,9 @@ impl<T: ControlTask> ControlEnv<T> {
         obs
     }
 
-    /// Runs one control step's physics moving the command to `next`; returns the step's largest
-    /// force, the wrist reading, whether the stop fired and whether the physics diverged.
-    fn run_physics(&mut self, next: &Iso) -> (f64, [f64; 6], bool, bool) {
+    /// Runs one control step's physics, moving the command to `next` (or as far as the
+    /// protective stop lets it).
+    fn run_physics(&mut self, next: &Iso) -> Physics {
         let n = self.settings.physics_steps_per_control(self.task.dt_s());
         let stop_n = self.settings.protective_stop_n;
         let (bottle, hand) = self.task.held();
@@ -385,8 +398,12 @@ impl<T: ControlTask> ControlEnv<T> {
         }
         r.command = reached;
         let tcp = T::true_tcp(&r.draw, &reached);
-        let ft = sensor.read(r.episode.world(), bottle, &tcp);
-        (max_force, ft, stopped, diverged)
+        Physics {
+            max_force_n: max_force,
+            wrist: sensor.read(r.episode.world(), bottle, &tcp),
+            stopped,
+            diverged,
+        }
     }
 
     fn privileged(&self, r: &Running<T>, ft: &[f64; 6], max_force: f64) -> Vec<f64> {
@@ -433,9 +450,9 @@ impl<T: ControlTask> Env for ControlEnv<T> {
             done: false,
         });
         // One still control step before the clock starts: the first wrist reading.
-        let (_, ft, _, _) = self.run_physics(&start);
+        let still = self.run_physics(&start);
         let mut r = self.running.take().expect("just started");
-        let obs = self.observe(&mut r, &ft);
+        let obs = self.observe(&mut r, &still.wrist);
         self.running = Some(r);
         Ok((obs, perception))
     }
@@ -454,11 +471,17 @@ impl<T: ControlTask> Env for ControlEnv<T> {
         };
         let next = command * delta(action);
         let out_of_reach = (next.translation.vector - start.translation.vector).norm() > REACH_M;
-        let (max_force, ft, stopped, diverged) = if out_of_reach {
-            (0.0, [0.0; 6], false, false)
+        let physics = if out_of_reach {
+            Physics::default()
         } else {
             self.run_physics(&next)
         };
+        let Physics {
+            max_force_n: max_force,
+            wrist: ft,
+            stopped,
+            diverged,
+        } = physics;
         let mut r = self.running.take().expect("checked");
         r.control_steps += 1;
         for (p, (a, hi)) in r.prev_action.iter_mut().zip(action.iter().zip(&self.action_space.high)) {
