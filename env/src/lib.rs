@@ -43,8 +43,8 @@ pub mod vector_env;
 pub use env_api::{Env, Step};
 pub use error::{EnvError, Result, short_number};
 pub use noise::{FrameNoise, NoiseModel};
-pub use peg_in_hole::{PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome};
-pub use pick_up::{FailureCause, PickUp, PickUpConfig, PickUpInfo, PickUpOutcome};
+pub use peg_in_hole::{PegInHole, PegInHoleConfig, PegInHoleControl, PegInHoleInfo, PegInHoleOutcome};
+pub use pick_up::{FailureCause, PickUp, PickUpConfig, PickUpControl, PickUpInfo, PickUpOutcome};
 pub use preset::Preset;
 pub use scene_config::SceneConfig;
 pub use spaces::BoxSpace;
@@ -52,9 +52,7 @@ pub use start_pose::StartPoseSpread;
 
 /// What most programs need: `use bottlegym_env::prelude::*;`.
 pub mod prelude {
-    pub use crate::control::{
-        ControlConfig, ControlEnv, PaperPrimitive, PegInHoleControl, PickUpControl, SpiralSearch,
-    };
+    pub use crate::control::{ControlConfig, ControlEnv, PaperPrimitive, SpiralSearch};
     pub use crate::episode::{BodyRole, Episode, WorldView};
     pub use crate::param_env::{ParamEnv, ParamTask};
     pub use crate::peg_in_hole::{PegInHoleFailure, PegInHoleTask};
@@ -62,7 +60,8 @@ pub mod prelude {
     pub use crate::record::{Record, ToRecord};
     pub use crate::vector_env::{AutoresetMode, VectorEnv};
     pub use crate::{
-        BoxSpace, Env, EnvError, FailureCause, NoiseModel, PegInHole, PegInHoleConfig, PegInHoleInfo, PegInHoleOutcome,
-        PickUp, PickUpConfig, PickUpInfo, PickUpOutcome, Preset, Result, SceneConfig, Step,
+        BoxSpace, Env, EnvError, FailureCause, NoiseModel, PegInHole, PegInHoleConfig, PegInHoleControl, PegInHoleInfo,
+        PegInHoleOutcome, PickUp, PickUpConfig, PickUpControl, PickUpInfo, PickUpOutcome, Preset, Result, SceneConfig,
+        Step,
     };
 }

@@ -1,8 +1,9 @@
 //! The closed-loop environments against physics and against the one-step environments.
 
-use bottlegym_env::control::{ControlConfig, PaperPrimitive, PegInHoleControl, PickUpControl};
+use bottlegym_env::control::{ControlConfig, PaperPrimitive};
 use bottlegym_env::prelude::*;
 use bottlegym_env::scene_config::ArmModel;
+use bottlegym_env::{PegInHoleControl, PickUpControl};
 use rand::{Rng, SeedableRng};
 
 fn pih(preset: Preset, toml: &str) -> PegInHoleControl {

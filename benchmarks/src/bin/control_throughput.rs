@@ -12,10 +12,10 @@
 
 use std::time::Instant;
 
-use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask, PegInHoleControl, PickUpControl};
+use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask};
 use bottlegym_env::rng::episode_rng;
 use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv};
-use bottlegym_env::{Env, PegInHoleConfig, PickUpConfig, Preset};
+use bottlegym_env::{Env, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl, Preset};
 use rand::Rng;
 
 fn arg<T: std::str::FromStr>(name: &str, default: T) -> T {

@@ -13,9 +13,11 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use bottlegym_env::control::{ControlConfig, PegInHoleControl, PickUpControl};
+use bottlegym_env::control::ControlConfig;
 use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv};
-use bottlegym_env::{Env, EnvError, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
+use bottlegym_env::{
+    Env, EnvError, PegInHole, PegInHoleConfig, PegInHoleControl, PickUp, PickUpConfig, PickUpControl, Preset,
+};
 
 fn run<E>(make: impl Fn() -> Result<E, EnvError> + Sync, n: usize, calls: usize, seed: u64) -> (f64, u64)
 where

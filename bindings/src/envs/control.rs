@@ -1,8 +1,8 @@
 //! The closed-loop environments: their names and constructors (their infos are records:
 //! `bottlegym_env::record`).
 
-use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask, PegInHoleControl, PickUpControl};
-use bottlegym_env::{EnvError, PegInHoleConfig, PickUpConfig, Preset};
+use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask};
+use bottlegym_env::{EnvError, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl, Preset};
 
 use super::BindableEnv;
 

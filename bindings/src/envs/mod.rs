@@ -153,8 +153,8 @@ fn build<E: BindableEnv>(toml: &str) -> Result<Box<dyn DynEnv>, EnvError> {
 pub const ENVS: &[EnvKind] = &[
     EnvKind::of::<bottlegym_env::PegInHole>("PegInHole"),
     EnvKind::of::<bottlegym_env::PickUp>("PickUp"),
-    EnvKind::of::<bottlegym_env::control::PegInHoleControl>("PegInHoleControl"),
-    EnvKind::of::<bottlegym_env::control::PickUpControl>("PickUpControl"),
+    EnvKind::of::<bottlegym_env::PegInHoleControl>("PegInHoleControl"),
+    EnvKind::of::<bottlegym_env::PickUpControl>("PickUpControl"),
 ];
 
 /// Environment kind `name`, if there is one.

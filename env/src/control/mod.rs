@@ -1,7 +1,8 @@
 //! Closed-loop control environments: the one-step tasks' scenes, presets and noise, stepped by
 //! the policy at a control rate, with force feedback.
 //!
-//! [`PegInHoleControl`] and [`PickUpControl`] are [`ControlEnv`] over the one-step tasks
+//! [`PegInHoleControl`](crate::PegInHoleControl) and [`PickUpControl`](crate::PickUpControl)
+//! (each defined beside its task) are [`ControlEnv`] over the one-step tasks
 //! ([`PegInHoleTask`](crate::peg_in_hole::PegInHoleTask), [`PickUpTask`](crate::pick_up::PickUpTask)):
 //! the same template worlds, perception draws (episode seed `s` perceives what the one-step
 //! environment's episode `s` perceives) and evaluation rules. The task-specific parts (start,
@@ -560,8 +561,3 @@ impl<T: ControlTask> Env for ControlEnv<T> {
         &self.observation_space
     }
 }
-
-/// The closed-loop Peg-in-Hole environment ([`crate::peg_in_hole`], *Control environment*).
-pub type PegInHoleControl = ControlEnv<crate::peg_in_hole::PegInHoleTask>;
-/// The closed-loop Pick-Up environment ([`crate::pick_up`], *Control environment*).
-pub type PickUpControl = ControlEnv<crate::pick_up::PickUpTask>;

@@ -88,7 +88,7 @@ pub(crate) fn follow(path: &PrimitivePath, start: &Iso, period_s: f64, s: &Contr
 /// at the observation again: open loop, like the paper's robot.
 ///
 /// ```
-/// use bottlegym_env::control::{PaperPrimitive, PegInHoleControl};
+/// use bottlegym_env::control::PaperPrimitive;
 /// use bottlegym_env::prelude::*;
 /// let mut env = PegInHoleControl::new(Default::default()).unwrap();
 /// env.reset(Some(3)).unwrap();

@@ -1,7 +1,7 @@
 //! Peg-in-Hole as a control task ([`crate::control`]): the one-step task's world, draws and
 //! evaluation, stepped by a TCP command.
 
-use crate::control::{ControlTask, Judgement, Piece, PrimitivePath};
+use crate::control::{ControlEnv, ControlTask, Judgement, Piece, PrimitivePath};
 use crate::episode::Episode;
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord};
@@ -18,6 +18,9 @@ const DROPPED_M: f64 = 0.03;
 /// The same for its tilt in the hand. EST: 30°, more than the squeeze's friction lets the
 /// bottle turn and stay.
 const DROPPED_DEG: f64 = 30.0;
+
+/// The closed-loop environment of this task (the module's *Control environment* section).
+pub type PegInHoleControl = ControlEnv<PegInHoleTask>;
 
 impl ControlTask for PegInHoleTask {
     const TARGET_NAMES: &'static [&'static str] = &crate::math::pose_names!("hole", "bottle");

@@ -116,7 +116,7 @@
 //!
 //! ## Control environment
 //!
-//! [`PegInHoleControl`](crate::control::PegInHoleControl) steps this scene by TCP deltas
+//! [`PegInHoleControl`](crate::PegInHoleControl) steps this scene by TCP deltas
 //! ([`crate::control`] has the loop, the spaces and the reward):
 //!
 //! * start: where the primitive's initial position would be with Φpih = 0: the bottle upright in
@@ -146,6 +146,7 @@ mod plan;
 mod world;
 
 pub use config::*;
+pub use control::PegInHoleControl;
 pub use outcome::*;
 
 use std::sync::Arc;

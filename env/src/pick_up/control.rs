@@ -3,7 +3,7 @@
 
 use rapier3d::prelude::RigidBodyHandle;
 
-use crate::control::{ControlTask, Judgement, Piece, PrimitivePath};
+use crate::control::{ControlEnv, ControlTask, Judgement, Piece, PrimitivePath};
 use crate::episode::Episode;
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
@@ -13,6 +13,9 @@ use crate::trajectory::Path;
 use super::plan::{approach_frame, plan};
 use super::world::clearance;
 use super::{FailureCause, PickUpConfig, PickUpDraw, PickUpPerception, PickUpTask};
+
+/// The closed-loop environment of this task (the module's *Control environment* section).
+pub type PickUpControl = ControlEnv<PickUpTask>;
 
 impl ControlTask for PickUpTask {
     const TARGET_NAMES: &'static [&'static str] = &crate::math::pose_names!("bottle");

@@ -73,7 +73,7 @@
 //!
 //! ## Control environment
 //!
-//! [`PickUpControl`](crate::control::PickUpControl) steps this scene by TCP deltas
+//! [`PickUpControl`](crate::PickUpControl) steps this scene by TCP deltas
 //! ([`crate::control`] has the loop, the spaces and the reward):
 //!
 //! * start: the primitive's initial position with Hpu = 0, the TCP `approach_distance_m` from
@@ -103,6 +103,7 @@ mod settling;
 mod world;
 
 pub use config::*;
+pub use control::PickUpControl;
 pub use outcome::*;
 
 use std::sync::Arc;
