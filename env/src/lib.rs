@@ -32,6 +32,7 @@ pub mod pick_up;
 pub mod preset;
 pub mod record;
 pub mod rng;
+pub mod robot;
 pub mod scene;
 pub mod scene_config;
 pub mod sim_world;
