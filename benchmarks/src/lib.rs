@@ -42,3 +42,16 @@ pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String>
         .map(Some)
         .map_err(|e| format!("--config {path}: {e}"))
 }
+
+/// The value after `name` on the command line parsed as a `T`, or `default` without it; a value
+/// that does not parse ends the program with a message naming the flag.
+pub fn flag_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    let args: Vec<String> = std::env::args().collect();
+    match args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)) {
+        None => default,
+        Some(v) => v.parse().unwrap_or_else(|_| {
+            eprintln!("error: {name} {v:?} is not a valid value");
+            std::process::exit(2)
+        }),
+    }
+}

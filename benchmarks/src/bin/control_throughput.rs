@@ -12,20 +12,12 @@
 
 use std::time::Instant;
 
+use bottlegym_benchmarks::flag_or;
 use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask};
 use bottlegym_env::rng::episode_rng;
 use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv};
 use bottlegym_env::{Env, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl, Preset};
 use rand::Rng;
-
-fn arg<T: std::str::FromStr>(name: &str, default: T) -> T {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .map(|v| v.parse().unwrap_or_else(|_| panic!("bad value for {name}")))
-        .unwrap_or(default)
-}
 
 fn random_actions(n: usize, seed: u64) -> Vec<f64> {
     let mut rng = episode_rng(seed);
@@ -87,9 +79,9 @@ where
 }
 
 fn main() {
-    let steps: usize = arg("--steps", 4000);
-    let threads: usize = arg("--threads", 1);
-    let preset: Preset = arg("--preset", Preset::Paper);
+    let steps: usize = flag_or("--steps", 4000);
+    let threads: usize = flag_or("--threads", 1);
+    let preset: Preset = flag_or("--preset", Preset::Paper);
     println!("control_throughput: preset {preset}, physics 240 Hz, control 20 Hz (12 physics steps per env step)");
     report(
         "PegInHoleControl",

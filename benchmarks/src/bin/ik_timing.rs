@@ -15,19 +15,11 @@
 
 use std::time::Instant;
 
+use bottlegym_benchmarks::flag_or;
 use bottlegym_env::math::{Iso, Rot, Vec3};
 use bottlegym_env::rng::episode_rng;
 use bottlegym_env::robot::{DiffIk, JointVector, RobotConfig, RobotModel, Ur5};
 use rand::Rng;
-
-fn arg<T: std::str::FromStr>(name: &str, default: T) -> T {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .map(|v| v.parse().unwrap_or_else(|_| panic!("bad value for {name}")))
-        .unwrap_or(default)
-}
 
 /// What one step length's run measured.
 struct Run {
@@ -125,14 +117,14 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn main() {
-    let walks: usize = arg("--walks", 20);
-    let steps: usize = arg("--steps-per-walk", 250);
-    let seed: u64 = arg("--seed", 0);
+    let walks: usize = flag_or("--walks", 20);
+    let steps: usize = flag_or("--steps-per-walk", 250);
+    let seed: u64 = flag_or("--seed", 0);
     let mut cfg = RobotConfig {
         model: RobotModel::Ur5,
         ..RobotConfig::default()
     };
-    cfg.ik.lm_damping = arg("--lm-damping", cfg.ik.lm_damping);
+    cfg.ik.lm_damping = flag_or("--lm-damping", cfg.ik.lm_damping);
     let arm = cfg.arm().expect("default configuration").expect("a UR5");
     let ik = cfg.diff_ik().expect("default IK settings");
 

@@ -117,6 +117,20 @@ pub struct Judgement {
     pub diverged: bool,
 }
 
+impl Judgement {
+    /// The judgement of a world that is no longer finite (`cause`: the task's name for it).
+    pub fn diverged(cause: &'static str) -> Self {
+        Self {
+            inside: false,
+            decided: None,
+            cause,
+            distance_m: 0.0,
+            misalignment_rad: 0.0,
+            diverged: true,
+        }
+    }
+}
+
 /// What a one-step task needs to also be a control task (implemented by the one-step tasks in
 /// their `control` modules).
 pub trait ControlTask: ParamTask + Sized {

@@ -86,14 +86,7 @@ impl ControlTask for PegInHoleTask {
         let h = self.handles;
         let outcome = self.evaluate(world, max_force_n, false, false, steps);
         if outcome.failure == PegInHoleFailure::Diverged {
-            return Judgement {
-                inside: false,
-                decided: None,
-                cause: outcome.failure.as_str(),
-                distance_m: 0.0,
-                misalignment_rad: 0.0,
-                diverged: true,
-            };
+            return Judgement::diverged(outcome.failure.as_str());
         }
         let hand = crate::math::from_pose(world.bodies()[h.hand].position());
         let bottle = crate::math::from_pose(world.bodies()[h.bottle].position());

@@ -84,14 +84,7 @@ impl ControlTask for PickUpTask {
         }
         let outcome = self.evaluate(world, *max_lift, false, steps);
         if outcome.failure == FailureCause::Diverged {
-            return Judgement {
-                inside: false,
-                decided: None,
-                cause: outcome.failure.as_str(),
-                distance_m: 0.0,
-                misalignment_rad: 0.0,
-                diverged: true,
-            };
+            return Judgement::diverged(outcome.failure.as_str());
         }
         let o = &self.config.outcome;
         // A bottle lying on the table cannot be picked up by its neck any more; a fork below the
