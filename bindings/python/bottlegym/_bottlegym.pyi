@@ -19,6 +19,7 @@ __all__ = [
     "InvalidActionType",
     "NativeEnv",
     "NativeOnlineKde",
+    "NativeSpiralSearch",
     "NativeVectorEnv",
     "ResetNeeded",
     "__version__",
@@ -173,6 +174,7 @@ class NativeSpiralSearch:
     def act(self, observation: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
         """The next normalized action for an observation."""
 
+@final
 class NativeEnv:
     """One native environment (wrapped by ``bottlegym.envs``)."""
 
