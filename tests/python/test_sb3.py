@@ -16,6 +16,7 @@ import bottlegym
 from bottlegym.sb3 import Sb3VecEnv, evaluate, make_sb3_vec_env
 
 
+@pytest.mark.one_step
 def test_adapter_follows_sb3_conventions(env_id: str) -> None:
     venv = make_sb3_vec_env(env_id, n_envs=3, seed=4)
     assert venv.seed(4) == [4, 5, 6]  # as SB3's own vector envs seed theirs
@@ -48,12 +49,32 @@ def test_adapter_needs_same_step_autoreset() -> None:
         Sb3VecEnv(bottlegym.PegInHoleVectorEnv(2, autoreset_mode=AutoresetMode.NEXT_STEP))
 
 
+@pytest.mark.one_step
 def test_sb3_trains_on_the_adapter_with_a_monitor(env_id: str) -> None:
     venv = make_sb3_vec_env(env_id, n_envs=2, seed=0, wrapper=VecMonitor)
     model = PPO("MlpPolicy", venv, n_steps=8, batch_size=16, n_epochs=1, seed=0, device="cpu")
     model.learn(32)
     assert len(model.ep_info_buffer) >= 16
     assert model.ep_success_buffer, "is_success reaches SB3's success buffer"
+
+
+def test_adapter_reports_every_sub_env_when_only_some_episodes_end() -> None:
+    """A control episode ends in one sub-environment while the other runs on: the ended one's
+    info is its last step's (from ``final_info``), the running one's its step's."""
+    venv = make_sb3_vec_env("bottlegym/PegInHoleControl-v0", n_envs=2, seed=0)
+    venv.reset()
+    # Sub-env 0 runs off sideways at full speed (dropped or out of reach), sub-env 1 holds still.
+    flee = np.array([[1, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]], np.float32)
+    for _ in range(40):
+        venv.step_async(flee)
+        _, _, dones, infos = venv.step_wait()
+        if dones.any():
+            break
+    assert dones.tolist() == [True, False], dones
+    assert infos[0]["failure_cause"] in ("dropped", "out_of_reach") and infos[0]["is_success"] is False
+    assert "terminal_observation" in infos[0]
+    assert infos[1]["failure_cause"] == "none" and not infos[1]["success"]
+    assert "terminal_observation" not in infos[1]
 
 
 def successes(policy: PPO | None, episodes: int, seed: int, deterministic: bool = True) -> tuple[int, int]:

@@ -98,18 +98,21 @@ class Sb3VecEnv(VecEnv):
         )
         self._actions = None
         dones = np.logical_or(terminated, truncated)
-        step_info: dict[str, Any] = info.get("final_info", info)
+        # A sub-environment whose episode ended reports its last step in ``final_info`` (its
+        # ``info`` is already the next episode's reset info); the others report in ``info``.
+        final_info: dict[str, Any] | None = info.get("final_info")
         final_obs = info.get("final_obs")
-        keys = [k for k in INFO_KEYS if k in step_info]
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):
             entry: dict[str, Any] = {}
+            step_info = final_info if dones[i] and final_info is not None else info
             if dones[i]:
                 entry["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
                 if final_obs is not None:
                     entry["terminal_observation"] = final_obs[i]
-            for key in keys:
-                if step_info[f"_{key}"][i]:
+            for key in INFO_KEYS:
+                mask = step_info.get(f"_{key}")
+                if key in step_info and mask is not None and mask[i]:
                     entry[key] = step_info[key][i]
             if "success" in entry:
                 entry["is_success"] = bool(entry["success"])

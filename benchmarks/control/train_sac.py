@@ -1,0 +1,675 @@
+"""SB3 SAC on bottlegym/PegInHoleControl-v0 against the open-loop primitive at the KDE optimum.
+
+The benchmark of issue #16: SAC trained on the closed-loop Peg-in-Hole (``paper`` preset, its
+perception noise, ``obs_mode="state+ft"``, ``reward_mode="dense"``) is judged every
+``--eval-every`` environment steps on the same ``--eval-episodes`` held-out episodes (seeds
+``1_000_000 + i``, each ``env.reset(seed=s)`` of a single environment) as the paper's primitive
+(``bottlegym.policies.PaperPrimitive``) at the KDE optimum of the recorded full paper-preset
+reproduction, and at the paper's own optimum [3.5 mm, 5°] for context. Every evaluation is
+appended to ``evaluations.csv`` (and its episodes to ``episodes.csv``) as soon as it is done, so a
+kill loses nothing; ``--budget-min`` stops training in time for a last evaluation and the
+summary (``summary.json``, ``summary.md``, ``curve.png``). Run from the repository::
+
+    OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 nice -n 5 python3 benchmarks/control/train_sac.py \\
+        --budget-min 70 --out benchmarks/results/control/sac_peg_in_hole
+    python3 benchmarks/control/train_sac.py --smoke --out /tmp/sac_smoke   # ~2 minutes
+    python3 benchmarks/control/train_sac.py --report-only --out DIR        # plot + summary again
+
+See ``benchmarks/control/README.md`` for what is measured and how to read it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import bottlegym
+import bottlegym._bottlegym
+from bottlegym.policies import PaperPrimitive
+
+ENV_ID = "bottlegym/PegInHoleControl-v0"
+ENV_KWARGS: dict[str, Any] = {"obs_mode": "state+ft", "reward_mode": "dense"}  # preset "paper"
+HELD_OUT_BASE = 1_000_000
+REPO = Path(__file__).resolve().parents[2]
+REPORT = REPO / "benchmarks/results/reproduce_full_paper/report.json"
+PAPER_OPTIMUM = (0.0035, math.radians(5.0))
+#: For run.json files written before the build time was recorded.
+BUILD_NOTE = "not recorded"
+#: The extension's file time when this process loaded it (a reinstall during a run replaces the
+#: file, not the library the process runs).
+BUILD_AT_START = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(os.path.getmtime(bottlegym._bottlegym.__file__)))
+CAUSES = ("none", "stopped", "dropped", "stuck", "too_deep", "off_axis", "tilted", "out_of_reach", "diverged")
+EVAL_FIELDS = [
+    "eval",
+    "env_steps",
+    "wall_s",
+    "train_wall_s",
+    "train_episodes",
+    "train_success_last100",
+    "train_successes_total",
+    "success_rate",
+    "wilson_lo",
+    "wilson_hi",
+    "successes",
+    "episodes",
+    "mean_return",
+    "mean_length",
+    "eval_s",
+    *[f"n_{c}" for c in CAUSES],
+    "n_other",
+]
+
+
+# --- statistics ---------------------------------------------------------------------------------
+
+
+def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval of k successes in n trials."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> dict[str, Any]:
+    """Exact two-sided McNemar test on paired outcomes (same seeds): a vs b."""
+    only_a = sum(1 for x, y in zip(a, b) if x and not y)
+    only_b = sum(1 for x, y in zip(a, b) if y and not x)
+    n = only_a + only_b
+    if n == 0:
+        p = 1.0
+    else:
+        tail = sum(math.comb(n, i) for i in range(0, min(only_a, only_b) + 1)) / 2**n
+        p = min(1.0, 2 * tail)
+    return {"only_first": only_a, "only_second": only_b, "p_two_sided": p}
+
+
+# --- seeds --------------------------------------------------------------------------------------
+
+_M64 = (1 << 64) - 1
+
+
+def _splitmix64(z: int) -> int:
+    z = (z + 0x9E3779B97F4A7C15) & _M64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _M64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
+    return z ^ (z >> 31)
+
+
+def derive_seed(base: int, index: int) -> int:
+    """``bottlegym_env::rng::derive_seed``: episode ``index`` after ``reset(seed=base)``."""
+    return _splitmix64(_splitmix64(base) ^ ((index * 0x9E3779B97F4A7C15) & _M64))
+
+
+# --- held-out evaluation ------------------------------------------------------------------------
+
+BatchPolicy = Callable[[np.ndarray, list[int]], np.ndarray]
+
+
+def make_env() -> gym.Env[Any, Any]:
+    return gym.make(ENV_ID, **ENV_KWARGS)
+
+
+class HeldOut:
+    """The held-out episodes: seeds ``HELD_OUT_BASE + i``, each ``reset(seed=s)`` of a single
+    environment. ``chunk`` environments run side by side so that a network's ``predict`` is
+    batched; each episode is still one single environment reset with its own seed."""
+
+    def __init__(self, episodes: int, chunk: int = 50) -> None:
+        self.seeds = [HELD_OUT_BASE + i for i in range(episodes)]
+        self.envs = [make_env() for _ in range(min(chunk, episodes))]
+        self.episode_seeds: list[int] = []
+
+    def run(self, policy_for: Callable[[list[gym.Env[Any, Any]]], BatchPolicy]) -> list[dict[str, Any]]:
+        """Per-episode outcomes; ``policy_for(envs)`` gives the batch policy of a chunk."""
+        out: list[dict[str, Any]] = []
+        record_seeds = not self.episode_seeds
+        for start in range(0, len(self.seeds), len(self.envs)):
+            seeds = self.seeds[start : start + len(self.envs)]
+            envs = self.envs[: len(seeds)]
+            policy = policy_for(envs)
+            obs = np.zeros((len(envs),) + envs[0].observation_space.shape, np.float32)
+            for j, (env, s) in enumerate(zip(envs, seeds)):
+                obs[j], info = env.reset(seed=s)
+                if record_seeds:
+                    self.episode_seeds.append(int(info["seed"]))
+            live = list(range(len(envs)))
+            ret = np.zeros(len(envs))
+            steps = np.zeros(len(envs), int)
+            peak = np.zeros(len(envs))
+            result: list[dict[str, Any] | None] = [None] * len(envs)
+            while live:
+                actions = policy(obs[live], live)
+                still = []
+                for a, j in zip(actions, live):
+                    o, r, term, trunc, info = envs[j].step(a)
+                    obs[j] = o
+                    ret[j] += r
+                    steps[j] += 1
+                    peak[j] = max(peak[j], float(info["max_force_n"]))
+                    if term or trunc:
+                        result[j] = {
+                            "seed": seeds[j],
+                            "success": bool(info["success"]),
+                            "failure_cause": str(info["failure_cause"]),
+                            "terminated": bool(term),
+                            "length": int(steps[j]),
+                            "return": float(ret[j]),
+                            "peak_force_n": float(peak[j]),
+                        }
+                    else:
+                        still.append(j)
+                live = still
+            out.extend(r for r in result if r is not None)
+        return out
+
+
+def primitive_policy(params: Sequence[float]) -> Callable[[list[gym.Env[Any, Any]]], BatchPolicy]:
+    def policy_for(envs: list[gym.Env[Any, Any]]) -> BatchPolicy:
+        prims = [PaperPrimitive(e, params) for e in envs]
+
+        def act(obs: np.ndarray, idx: list[int]) -> np.ndarray:
+            return np.stack([prims[j](o) for o, j in zip(obs, idx)])
+
+        return act
+
+    return policy_for
+
+
+def model_policy(model: Any, normalize: Callable[[np.ndarray], np.ndarray]) -> Callable[[list[gym.Env[Any, Any]]], BatchPolicy]:
+    def policy_for(envs: list[gym.Env[Any, Any]]) -> BatchPolicy:
+        def act(obs: np.ndarray, idx: list[int]) -> np.ndarray:
+            actions, _ = model.predict(normalize(obs), deterministic=True)
+            return np.asarray(actions, np.float32)
+
+        return act
+
+    return policy_for
+
+
+def summarize(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    n = len(episodes)
+    k = sum(e["success"] for e in episodes)
+    lo, hi = wilson(k, n)
+    causes = Counter(e["failure_cause"] for e in episodes)
+    row: dict[str, Any] = {
+        "success_rate": k / n,
+        "wilson_lo": lo,
+        "wilson_hi": hi,
+        "successes": k,
+        "episodes": n,
+        "mean_return": float(np.mean([e["return"] for e in episodes])),
+        "mean_length": float(np.mean([e["length"] for e in episodes])),
+    }
+    for c in CAUSES:
+        row[f"n_{c}"] = causes.get(c, 0)
+    row["n_other"] = sum(v for c, v in causes.items() if c not in CAUSES)
+    row["other_causes"] = {c: v for c, v in causes.items() if c not in CAUSES}
+    return row
+
+
+# --- training -----------------------------------------------------------------------------------
+
+
+def kde_optimum() -> tuple[float, float]:
+    opt = json.loads(REPORT.read_text())["peg_in_hole"]["optimum"]
+    return (float(opt["x_pih_m"]), math.radians(float(opt["phi_pih_deg"])))
+
+
+def append_csv(path: Path, fields: list[str], row: dict[str, Any]) -> None:
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        if new:
+            w.writeheader()
+        w.writerow(row)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def log(msg: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def build_train_env(args: argparse.Namespace) -> Any:
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
+
+    if args.vec == "dummy":
+        venv = DummyVecEnv([lambda: Monitor(make_env(), info_keywords=("failure_cause",)) for _ in range(args.n_envs)])
+        venv.seed(args.seed)
+    else:
+        from bottlegym.sb3 import make_sb3_vec_env
+
+        venv = make_sb3_vec_env(ENV_ID, n_envs=args.n_envs, seed=args.seed, num_threads=1, **ENV_KWARGS)
+        venv = VecMonitor(venv, info_keywords=("failure_cause",))
+    if args.vecnorm:
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0, gamma=args.gamma)
+    return venv
+
+
+def train(args: argparse.Namespace, out: Path) -> None:
+    import torch
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    budget_s = args.budget_min * 60.0
+    evals_csv, episodes_csv = out / "evaluations.csv", out / "episodes.csv"
+    for p in (evals_csv, episodes_csv):
+        if p.exists():
+            p.unlink()
+    held = HeldOut(args.eval_episodes)
+
+    # References: the open-loop primitive on the same held-out episodes.
+    refs: dict[str, Any] = {}
+    kde = kde_optimum()
+    for name, params in (("primitive_kde_optimum", kde), ("primitive_paper_optimum", PAPER_OPTIMUM)):
+        t = time.perf_counter()
+        eps = held.run(primitive_policy(params))
+        s = summarize(eps)
+        s.update(params={"x_pih_m": params[0], "phi_pih_rad": params[1], "phi_pih_deg": math.degrees(params[1])},
+                 eval_s=time.perf_counter() - t, per_seed_success=[e["success"] for e in eps])
+        refs[name] = s
+        for e in eps:
+            append_csv(episodes_csv, ["eval", "env_steps", *e.keys()], {"eval": name, "env_steps": "", **e})
+        log(f"{name} {params}: {s['successes']}/{s['episodes']} = {s['success_rate']:.3f} "
+            f"[{s['wilson_lo']:.3f}, {s['wilson_hi']:.3f}] causes "
+            f"{ {c: s[f'n_{c}'] for c in CAUSES if s[f'n_{c}']} } ({s['eval_s']:.1f} s)")
+    (out / "references.json").write_text(json.dumps(refs, indent=1))
+
+    venv = build_train_env(args)
+    model = SAC(
+        "MlpPolicy",
+        venv,
+        learning_rate=args.lr,
+        buffer_size=args.buffer_size,
+        learning_starts=args.learning_starts,
+        batch_size=args.batch_size,
+        gamma=args.gamma,
+        train_freq=1,
+        gradient_steps=args.gradient_steps,
+        policy_kwargs={"net_arch": args.net_arch},
+        seed=args.seed,
+        device="cpu",
+        verbose=0,
+    )
+    normalize = venv.normalize_obs if args.vecnorm else (lambda o: o)
+
+    state: dict[str, Any] = {
+        "evals": 0,
+        "eval_total_s": 0.0,
+        "eval_s_max": 0.0,
+        "train_start": None,
+        "best": None,
+        "train_successes": [],
+        "train_episodes": 0,
+        "stopped_by_budget": False,
+    }
+
+    def train_s() -> float:
+        """Wall time spent training (collecting and updating), evaluations excluded."""
+        if state["train_start"] is None:
+            return 0.0
+        return time.perf_counter() - state["train_start"] - state["eval_total_s"]
+
+    def evaluate_now(steps: int) -> dict[str, Any]:
+        t = time.perf_counter()
+        trained_s = train_s()
+        eps = held.run(model_policy(model, normalize))
+        s = summarize(eps)
+        last = state["train_successes"][-100:]
+        s.update(
+            eval=state["evals"],
+            env_steps=steps,
+            wall_s=time.perf_counter() - t0,
+            train_wall_s=trained_s,
+            train_episodes=state["train_episodes"],
+            train_success_last100=(sum(last) / len(last)) if last else "",
+            train_successes_total=sum(state["train_successes"]),
+        )
+        for e in eps:
+            append_csv(episodes_csv, ["eval", "env_steps", *e.keys()], {"eval": state["evals"], "env_steps": steps, **e})
+        s["eval_s"] = time.perf_counter() - t
+        append_csv(evals_csv, EVAL_FIELDS, s)
+        state["evals"] += 1
+        if state["best"] is None or s["success_rate"] > state["best"]["success_rate"]:
+            state["best"] = {k: s[k] for k in ("eval", "env_steps", "success_rate", "wilson_lo", "wilson_hi")}
+            if args.save_model:
+                model.save(out / "model_best.zip")
+                if args.vecnorm:
+                    venv.save(str(out / "vecnormalize_best.pkl"))
+        dt = time.perf_counter() - t
+        state["eval_s_max"] = max(state["eval_s_max"], dt)
+        if state["train_start"] is not None:
+            state["eval_total_s"] += dt
+        log(f"eval {s['eval']} @ {steps} steps: {s['successes']}/{s['episodes']} = {s['success_rate']:.3f} "
+            f"[{s['wilson_lo']:.3f}, {s['wilson_hi']:.3f}], len {s['mean_length']:.1f}, ret {s['mean_return']:.1f}, "
+            f"causes { {c: s[f'n_{c}'] for c in CAUSES if s[f'n_{c}']} }, train eps {state['train_episodes']} "
+            f"(succ last100 {s['train_success_last100']}, total {s['train_successes_total']}), train {s['train_wall_s']:.0f} s "
+            f"({steps / max(s['train_wall_s'], 1e-9):.0f} steps/s), eval {dt:.1f} s")
+        return s
+
+    class Loop(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next_eval = args.eval_every
+
+        def _on_step(self) -> bool:
+            for info, done in zip(self.locals["infos"], self.locals["dones"]):
+                if done:
+                    state["train_episodes"] += 1
+                    state["train_successes"].append(bool(info.get("is_success", info.get("success", False))))
+            if self.num_timesteps >= self.next_eval:
+                evaluate_now(self.num_timesteps)
+                self.next_eval += args.eval_every
+            # Stop in time for one more evaluation and the report.
+            reserve = 1.3 * state["eval_s_max"] + 20.0
+            if time.perf_counter() - t0 > budget_s - reserve:
+                state["stopped_by_budget"] = True
+                return False
+            return True
+
+    log(f"training: {args}")
+    evaluate_now(0)
+    state["train_start"] = time.perf_counter()
+    model.learn(args.total_steps, callback=Loop(), progress_bar=False)
+    steps = int(model.num_timesteps)
+    train_wall = train_s()
+    if int(read_rows(evals_csv)[-1]["env_steps"]) != steps:
+        evaluate_now(steps)
+    if args.save_model:
+        model.save(out / "model_final.zip")
+        if args.vecnorm:
+            venv.save(str(out / "vecnormalize_final.pkl"))
+    meta = {
+        "command": " ".join([Path(sys.executable).name, *sys.argv]),
+        "args": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
+        "env_id": ENV_ID,
+        "env_kwargs": ENV_KWARGS,
+        "preset": "paper (the default)",
+        "held_out_seeds": f"{HELD_OUT_BASE} .. {HELD_OUT_BASE + args.eval_episodes - 1}",
+        "training_seeds": f"reset(seed={args.seed}) of the training env: sub-env i base seed {args.seed}+i, "
+        "episodes derive_seed(base, k)",
+        "held_out_disjoint_from_training": seeds_disjoint(held.episode_seeds, args, state["train_episodes"]),
+        "total_wall_s": time.perf_counter() - t0,
+        "train_wall_s": train_wall,
+        "env_steps": steps,
+        "train_episodes": state["train_episodes"],
+        "stopped_by_budget": state["stopped_by_budget"],
+        "machine": machine(),
+    }
+    (out / "run.json").write_text(json.dumps(meta, indent=1))
+    report(out)
+
+
+def seeds_disjoint(held_episode_seeds: list[int], args: argparse.Namespace, train_episodes: int) -> dict[str, Any]:
+    """Checks that no training episode seed is a held-out episode seed (the episode seeds the
+    environment derives; checks ``derive_seed`` against the environment's own ``info["seed"]``)."""
+    held = set(held_episode_seeds)
+    ok_formula = derive_seed(HELD_OUT_BASE, 0) == held_episode_seeds[0]
+    per_env = train_episodes // max(1, args.n_envs) + 2
+    train = {derive_seed(args.seed + i, k) for i in range(args.n_envs) for k in range(per_env)}
+    return {
+        "derive_seed_matches_env": ok_formula,
+        "training_episode_seeds_checked": len(train),
+        "overlap": len(train & held),
+    }
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def machine() -> dict[str, Any]:
+    import stable_baselines3
+    import torch
+
+    try:
+        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+        dirty = bool(subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True).stdout.strip())
+    except OSError:
+        rev, dirty = "?", None
+    return {
+        "nproc": os.cpu_count(),
+        "load_avg": os.getloadavg(),
+        "cores_used": "torch.set_num_threads(1), OMP/MKL/RAYON_NUM_THREADS=1, nice 5; the other core was in use by another session",
+        "python": platform.python_version(),
+        "bottlegym": getattr(bottlegym, "__version__", "?"),
+        "bottlegym_build": BUILD_AT_START,
+        "stable_baselines3": stable_baselines3.__version__,
+        "torch": torch.__version__,
+        "gymnasium": gym.__version__,
+        "numpy": np.__version__,
+        "git": f"{rev}{' + uncommitted changes' if dirty else ''}",
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+    }
+
+
+# --- report -------------------------------------------------------------------------------------
+
+
+def report(out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    refs = json.loads((out / "references.json").read_text())
+    meta = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
+    rows = read_rows(out / "evaluations.csv")
+    x = np.array([int(r["env_steps"]) for r in rows])
+    y = np.array([float(r["success_rate"]) for r in rows])
+    lo = np.array([float(r["wilson_lo"]) for r in rows])
+    hi = np.array([float(r["wilson_hi"]) for r in rows])
+    kde, pap = refs["primitive_kde_optimum"], refs["primitive_paper_optimum"]
+
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 7.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    ax.fill_between(x, lo, hi, color="C0", alpha=0.2, lw=0)
+    ax.plot(x, y, "o-", color="C0", ms=3, label="SAC (deterministic), Wilson 95 %")
+    ax.axhspan(kde["wilson_lo"], kde["wilson_hi"], color="C3", alpha=0.15, lw=0)
+    ax.axhline(kde["success_rate"], color="C3", lw=2,
+               label=f"primitive at the KDE optimum [{kde['params']['x_pih_m'] * 1e3:.1f} mm, "
+               f"{kde['params']['phi_pih_deg']:.1f}°]: {kde['success_rate']:.3f}")
+    ax.axhline(pap["success_rate"], color="C7", lw=1.5, ls="--",
+               label=f"primitive at the paper's optimum [3.5 mm, 5°]: {pap['success_rate']:.3f}")
+    ax.set_ylabel(f"held-out success ({kde['episodes']} episodes)")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title("SB3 SAC on PegInHoleControl-v0 (preset paper, its noise, state+ft, dense)", fontsize=10)
+    n = np.array([int(r["episodes"]) for r in rows])
+    bottom = np.zeros(len(rows))
+    colors = {"none": "C0", "stopped": "C1", "dropped": "C2", "stuck": "C3", "off_axis": "C4", "tilted": "C5",
+              "too_deep": "C6", "out_of_reach": "C8", "diverged": "C9"}
+    for c, color in colors.items():
+        v = np.array([int(r[f"n_{c}"]) for r in rows]) / n
+        if v.any():
+            ax2.fill_between(x, bottom, bottom + v, alpha=0.6, lw=0, color=color,
+                             label="success" if c == "none" else c)
+            bottom = bottom + v
+    other = 1 - bottom
+    if (other > 1e-9).any():
+        ax2.fill_between(x, bottom, bottom + other, alpha=0.6, lw=0, color="0.5", label="other")
+    ax2.set_ylim(0, 1)
+    ax2.set_xlabel("environment steps (control steps at 20 Hz)")
+    ax2.set_ylabel("held-out outcome share")
+    ax2.legend(loc="upper left", fontsize=7, ncol=5)
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "curve.png", dpi=120)
+    plt.close(fig)
+
+    # Paired comparison of the final and best evaluation with the primitive (same seeds).
+    ep_rows = read_rows(out / "episodes.csv")
+    per_eval: dict[str, list[bool]] = {}
+    for r in ep_rows:
+        per_eval.setdefault(r["eval"], []).append(r["success"] == "True")
+    final = rows[-1]
+    best = max(rows, key=lambda r: (float(r["success_rate"]), -int(r["eval"])))
+    kde_seeds = per_eval["primitive_kde_optimum"]
+
+    def card(r: dict[str, str]) -> dict[str, Any]:
+        return {
+            "eval": int(r["eval"]),
+            "env_steps": int(r["env_steps"]),
+            "success_rate": float(r["success_rate"]),
+            "wilson_95": [float(r["wilson_lo"]), float(r["wilson_hi"])],
+            "successes": int(r["successes"]),
+            "episodes": int(r["episodes"]),
+            "mean_length": float(r["mean_length"]),
+            "causes": {c: int(r[f"n_{c}"]) for c in CAUSES if int(r[f"n_{c}"])},
+            "vs_primitive_kde_mcnemar": mcnemar_exact(per_eval[r["eval"]], kde_seeds),
+        }
+
+    steps = int(meta.get("env_steps", final["env_steps"]))
+    train_s = float(meta.get("train_wall_s", final["train_wall_s"]))
+    summary = {
+        **{k: meta[k] for k in ("command", "env_id", "env_kwargs", "preset", "held_out_seeds", "training_seeds",
+                                "held_out_disjoint_from_training", "total_wall_s", "train_wall_s", "env_steps",
+                                "train_episodes", "stopped_by_budget", "machine", "args") if k in meta},
+        "steps_per_s_training": steps / train_s if train_s else None,
+        "steps_per_s_overall": steps / float(meta["total_wall_s"]) if meta.get("total_wall_s") else None,
+        "primitive_kde_optimum": {k: kde[k] for k in ("params", "success_rate", "wilson_lo", "wilson_hi", "successes", "episodes", "mean_length")}
+        | {"causes": {c: kde[f"n_{c}"] for c in CAUSES if kde[f"n_{c}"]}},
+        "primitive_paper_optimum": {k: pap[k] for k in ("params", "success_rate", "wilson_lo", "wilson_hi", "successes", "episodes", "mean_length")}
+        | {"causes": {c: pap[f"n_{c}"] for c in CAUSES if pap[f"n_{c}"]}},
+        "final": card(final),
+        "best": card(best),
+        "sac_beats_primitive_final": float(final["success_rate"]) > kde["success_rate"],
+        "sac_beats_primitive_final_significant": float(final["wilson_lo"]) > kde["wilson_hi"]
+        or (card(final)["vs_primitive_kde_mcnemar"]["p_two_sided"] < 0.05 and float(final["success_rate"]) > kde["success_rate"]),
+        "curve": [{"env_steps": int(r["env_steps"]), "success_rate": float(r["success_rate"]),
+                   "wilson_95": [float(r["wilson_lo"]), float(r["wilson_hi"])], "mean_length": float(r["mean_length"])} for r in rows],
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+
+    def pct(v: float) -> str:
+        return f"{100 * v:.1f} %"
+
+    def ci(d: dict[str, Any]) -> str:
+        lo_, hi_ = d.get("wilson_95", (d.get("wilson_lo"), d.get("wilson_hi")))
+        return f"{pct(d['success_rate'])} [{pct(lo_)}, {pct(hi_)}] ({d['successes']}/{d['episodes']})"
+
+    lines = [
+        "# SB3 SAC on PegInHoleControl-v0 vs the open-loop primitive (issue #16)",
+        "",
+        f"Command: `{summary.get('command', '?')}`  ",
+        f"Machine: {summary.get('machine', {}).get('nproc', '?')}-core VM, **1 core used** "
+        f"({summary.get('machine', {}).get('cores_used', '')}); {summary.get('machine', {}).get('date', '')}; "
+        f"git {summary.get('machine', {}).get('git', '?')}  ",
+        f"Versions: bottlegym {summary.get('machine', {}).get('bottlegym')} (extension built "
+        f"{summary.get('machine', {}).get('bottlegym_build', BUILD_NOTE)}), stable-baselines3 "
+        f"{summary.get('machine', {}).get('stable_baselines3')}, torch {summary.get('machine', {}).get('torch')}, "
+        f"gymnasium {summary.get('machine', {}).get('gymnasium')}, Python {summary.get('machine', {}).get('python')}  ",
+        f"Environment: `{ENV_ID}`, {summary.get('env_kwargs', ENV_KWARGS)}, preset `paper` with its noise. Held-out episodes: "
+        f"seeds {summary.get('held_out_seeds')}; training seeds: {summary.get('training_seeds')} "
+        f"(overlap with the held-out episode seeds: {summary.get('held_out_disjoint_from_training', {}).get('overlap')}).",
+        f"Training: SAC on {summary.get('args', {}).get('n_envs')} envs ({summary.get('args', {}).get('vec')} vector env), "
+        f"the environment's dense reward "
+        f"({'distance_scale_m = ' + str(summary.get('args', {}).get('distance_scale_m')) + ' m' if summary.get('args', {}).get('distance_scale_m') else 'its defaults'}), "
+        f"net {summary.get('args', {}).get('net_arch')}, batch {summary.get('args', {}).get('batch_size')}, "
+        f"gradient steps {summary.get('args', {}).get('gradient_steps')} per vector step, learning_starts "
+        f"{summary.get('args', {}).get('learning_starts')}, VecNormalize(obs) {summary.get('args', {}).get('vecnorm')}, "
+        f"gamma {summary.get('args', {}).get('gamma')}, seed {summary.get('args', {}).get('seed')}.",
+        "",
+        "| policy | held-out success, Wilson 95 % | mean episode length (steps) | failure causes |",
+        "|---|---|---|---|",
+        f"| primitive at the KDE optimum [{kde['params']['x_pih_m'] * 1e3:.2f} mm, {kde['params']['phi_pih_deg']:.2f}°] "
+        f"| {ci(summary['primitive_kde_optimum'])} | {kde['mean_length']:.1f} | {summary['primitive_kde_optimum']['causes']} |",
+        f"| primitive at the paper's optimum [3.5 mm, 5°] | {ci(summary['primitive_paper_optimum'])} | "
+        f"{pap['mean_length']:.1f} | {summary['primitive_paper_optimum']['causes']} |",
+        f"| SAC, final ({summary['final']['env_steps']} steps) | {ci(summary['final'])} | "
+        f"{summary['final']['mean_length']:.1f} | {summary['final']['causes']} |",
+        f"| SAC, best evaluation ({summary['best']['env_steps']} steps) | {ci(summary['best'])} | "
+        f"{summary['best']['mean_length']:.1f} | {summary['best']['causes']} |",
+        "",
+        f"Paired on the same seeds (exact McNemar), final SAC vs the primitive at the KDE optimum: "
+        f"SAC alone succeeds on {summary['final']['vs_primitive_kde_mcnemar']['only_first']} episodes, the primitive "
+        f"alone on {summary['final']['vs_primitive_kde_mcnemar']['only_second']}, p = "
+        f"{summary['final']['vs_primitive_kde_mcnemar']['p_two_sided']:.3g}.  ",
+        f"**SAC beats the primitive (final evaluation): {'yes' if summary['sac_beats_primitive_final'] else 'no'}**"
+        f"{' (significant)' if summary['sac_beats_primitive_final_significant'] else ''}. "
+        f"(The best evaluation is the maximum over {len(rows)} evaluations on the same 200 episodes and is "
+        f"optimistically biased; the final one is the verdict.)",
+        "",
+        f"Training: {summary.get('env_steps')} environment steps, {summary.get('train_episodes')} episodes, "
+        f"{(summary.get('train_wall_s') or 0) / 60:.1f} min of training ({(summary.get('total_wall_s') or 0) / 60:.1f} min "
+        f"with the evaluations); **{summary['steps_per_s_training'] or 0:.0f} env steps/s** while training "
+        f"(SAC updates included), {summary['steps_per_s_overall'] or 0:.0f} overall; stopped by the budget: "
+        f"{summary.get('stopped_by_budget')}.",
+        "",
+        "![curve](curve.png)",
+        "",
+        "| env steps | held-out success | Wilson 95 % | mean length | stopped | dropped | stuck | other failures |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        fails = int(r["episodes"]) - int(r["successes"]) - int(r["n_stopped"]) - int(r["n_dropped"]) - int(r["n_stuck"])
+        lines.append(
+            f"| {int(r['env_steps'])} | {pct(float(r['success_rate']))} | [{pct(float(r['wilson_lo']))}, "
+            f"{pct(float(r['wilson_hi']))}] | {float(r['mean_length']):.1f} | {r['n_stopped']} | {r['n_dropped']} | "
+            f"{r['n_stuck']} | {fails} |"
+        )
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    log(f"report written to {out}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=REPO / "benchmarks/results/control/sac_peg_in_hole")
+    parser.add_argument("--budget-min", type=float, default=70.0, help="wall-clock budget of the whole run")
+    parser.add_argument("--total-steps", type=int, default=5_000_000, help="env steps cap (the budget usually ends it)")
+    parser.add_argument("--eval-every", type=int, default=20_000, help="env steps between held-out evaluations")
+    parser.add_argument("--eval-episodes", type=int, default=200)
+    parser.add_argument("--n-envs", type=int, default=4, help="training environments stepped together")
+    parser.add_argument("--vec", choices=["native", "dummy"], default="native",
+                        help="the native vector env through bottlegym.sb3, or SB3's DummyVecEnv of single envs")
+    parser.add_argument("--gradient-steps", type=int, default=1, help="per vector step (n-envs transitions)")
+    parser.add_argument("--learning-starts", type=int, default=2000)
+    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--buffer-size", type=int, default=1_000_000)
+    parser.add_argument("--lr", type=float, default=3e-4)
+    parser.add_argument("--gamma", type=float, default=0.99)
+    parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
+    parser.add_argument("--no-vecnorm", dest="vecnorm", action="store_false", help="no VecNormalize of observations")
+    parser.add_argument("--no-save-model", dest="save_model", action="store_false")
+    parser.add_argument("--distance-scale-m", type=float, default=None,
+                        help="control.dense.distance_scale_m of the training and evaluation envs "
+                        "(default: the environment's, 1 cm)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--smoke", action="store_true", help="~2 min: budget 2 min, evaluations every 2,000 steps")
+    parser.add_argument("--report-only", action="store_true", help="only redo the plot and summary of --out")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    if args.report_only:
+        report(args.out)
+        return
+    if args.distance_scale_m is not None:
+        ENV_KWARGS["config"] = {"control": {"dense": {"distance_scale_m": args.distance_scale_m}}}
+    if args.smoke:
+        args.budget_min, args.eval_every, args.learning_starts = 2.0, 2000, 500
+    train(args, args.out)
+
+
+if __name__ == "__main__":
+    main()
