@@ -39,6 +39,7 @@ import numpy as np
 
 import bottlegym
 import bottlegym._bottlegym
+from bottlegym import derive_seed  # bottlegym_env::rng::derive_seed: episode k after reset(seed=base)
 from bottlegym.policies import PaperPrimitive
 
 ENV_ID = "bottlegym/PegInHoleControl-v0"
@@ -99,23 +100,6 @@ def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> dict[str, Any]:
         tail = sum(math.comb(n, i) for i in range(0, min(only_a, only_b) + 1)) / 2**n
         p = min(1.0, 2 * tail)
     return {"only_first": only_a, "only_second": only_b, "p_two_sided": p}
-
-
-# --- seeds --------------------------------------------------------------------------------------
-
-_M64 = (1 << 64) - 1
-
-
-def _splitmix64(z: int) -> int:
-    z = (z + 0x9E3779B97F4A7C15) & _M64
-    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _M64
-    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
-    return z ^ (z >> 31)
-
-
-def derive_seed(base: int, index: int) -> int:
-    """``bottlegym_env::rng::derive_seed``: episode ``index`` after ``reset(seed=base)``."""
-    return _splitmix64(_splitmix64(base) ^ ((index * 0x9E3779B97F4A7C15) & _M64))
 
 
 # --- held-out evaluation ------------------------------------------------------------------------
