@@ -260,12 +260,23 @@ mod tests {
         let one_by_one = run_episodes(&task, &[&a[..], &a, &b, &b], &seeds, 1).unwrap();
         assert_eq!(
             summaries[0],
-            SetSummary::from_records(4, vec![0.0035, 0.1f64.to_degrees()], &one_by_one[..2], 7)
+            SetSummary::from_records(
+                4,
+                vec![0.0035, 0.1f64.to_degrees()],
+                &one_by_one[..2],
+                crate::set_summary::PEG_IN_HOLE_COLUMNS.causes.len()
+            )
         );
         assert_eq!(summaries[1].index, 7);
         assert_eq!(
             summaries[1].mean_max_force_n,
-            SetSummary::from_records(7, vec![], &one_by_one[2..], 7).mean_max_force_n
+            SetSummary::from_records(
+                7,
+                vec![],
+                &one_by_one[2..],
+                crate::set_summary::PEG_IN_HOLE_COLUMNS.causes.len()
+            )
+            .mean_max_force_n
         );
 
         let cancel = CancelToken::default();

@@ -40,16 +40,20 @@ import numpy as np
 import bottlegym
 import bottlegym._bottlegym
 from bottlegym import derive_seed  # bottlegym_env::rng::derive_seed: episode k after reset(seed=base)
-from bottlegym.policies import PaperPrimitive
+from bottlegym.policies import PaperPrimitive, SpiralSearch
 
 ENV_ID = "bottlegym/PegInHoleControl-v0"
 ENV_KWARGS: dict[str, Any] = {"obs_mode": "state+ft", "reward_mode": "dense"}  # preset "paper"
 HELD_OUT_BASE = 1_000_000
+#: Demonstration episodes (``--demos``) are ``reset(seed=DEMO_BASE + i)``: below the held-out seeds.
+DEMO_BASE = 500_000
 REPO = Path(__file__).resolve().parents[2]
 REPORT = REPO / "benchmarks/results/reproduce_full_paper/report.json"
 PAPER_OPTIMUM = (0.0035, math.radians(5.0))
 #: For run.json files written before the build time was recorded.
 BUILD_NOTE = "not recorded"
+#: How many cores the run had (set from ``--torch-threads`` and ``--cores-note``).
+CORES_NOTE = "torch.set_num_threads(1), OMP/MKL/RAYON_NUM_THREADS=1, nice 5; the other core was in use by another session"
 #: The extension's file time when this process loaded it (a reinstall during a run replaces the
 #: file, not the library the process runs).
 BUILD_AT_START = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(os.path.getmtime(bottlegym._bottlegym.__file__)))
@@ -107,8 +111,19 @@ def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> dict[str, Any]:
 BatchPolicy = Callable[[np.ndarray, list[int]], np.ndarray]
 
 
-def make_env() -> gym.Env[Any, Any]:
-    return gym.make(ENV_ID, **ENV_KWARGS)
+#: Settings of the training envs only (``--max-step-m``/``--max-step-deg``): the policy's reach
+#: per step, not the world. The references and the held-out evaluation of the primitive keep
+#: the environment's defaults; SAC is evaluated with the settings it was trained with.
+TRAIN_CONTROL: dict[str, Any] = {}
+
+
+def make_env(train: bool = False) -> gym.Env[Any, Any]:
+    kwargs = dict(ENV_KWARGS)
+    if train and TRAIN_CONTROL:
+        config = dict(kwargs.get("config", {}))
+        config["control"] = {**config.get("control", {}), **TRAIN_CONTROL}
+        kwargs["config"] = config
+    return gym.make(ENV_ID, **kwargs)
 
 
 class HeldOut:
@@ -116,9 +131,9 @@ class HeldOut:
     environment. ``chunk`` environments run side by side so that a network's ``predict`` is
     batched; each episode is still one single environment reset with its own seed."""
 
-    def __init__(self, episodes: int, chunk: int = 50) -> None:
+    def __init__(self, episodes: int, chunk: int = 50, train: bool = False) -> None:
         self.seeds = [HELD_OUT_BASE + i for i in range(episodes)]
-        self.envs = [make_env() for _ in range(min(chunk, episodes))]
+        self.envs = [make_env(train) for _ in range(min(chunk, episodes))]
         self.episode_seeds: list[int] = []
 
     def run(self, policy_for: Callable[[list[gym.Env[Any, Any]]], BatchPolicy]) -> list[dict[str, Any]]:
@@ -209,6 +224,92 @@ def summarize(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     return row
 
 
+# --- demonstrations -----------------------------------------------------------------------------
+
+
+def collect_demos(model: Any, venv: Any, args: argparse.Namespace, out: Path) -> dict[str, Any]:
+    """Plays ``args.demos`` scripted episodes on the training environment's configuration and
+    puts their transitions into SAC's replay buffer, as SACfD and RLPD do: the primitive at the
+    KDE optimum (open loop) and/or the force-guided spiral search, ``reset(seed=DEMO_BASE + i)``,
+    ``n_envs`` at a time because the buffer takes one transition per sub-environment. The
+    buffer keeps raw observations (VecNormalize normalises them when it samples), so the demos'
+    observations also update VecNormalize's statistics."""
+    kde = kde_optimum()
+    n = args.n_envs
+    envs = [make_env(train=True) for _ in range(n)]
+    kinds = {"primitive": ["primitive"], "spiral": ["spiral"], "both": ["primitive", "spiral"]}[args.demo_policy]
+    seeds = iter(range(DEMO_BASE, DEMO_BASE + args.demos))
+    made = 0
+    stats: Counter[str] = Counter()
+    policies: list[Any] = [None] * n
+    obs = np.zeros((n,) + envs[0].observation_space.shape, np.float32)
+
+    def start(j: int) -> bool:
+        nonlocal made
+        seed = next(seeds, None)
+        if seed is None:
+            return False
+        kind = kinds[made % len(kinds)]
+        made += 1
+        policies[j] = (kind, PaperPrimitive(envs[j], kde) if kind == "primitive" else SpiralSearch(envs[j]))
+        obs[j], _ = envs[j].reset(seed=seed)
+        return True
+
+    live = [start(j) for j in range(n)]
+    transitions = 0
+    while any(live):
+        actions = np.zeros((n, envs[0].action_space.shape[0]), np.float32)
+        next_obs = obs.copy()
+        rewards = np.zeros(n, np.float32)
+        dones = np.zeros(n, bool)
+        infos: list[dict[str, Any]] = [{} for _ in range(n)]
+        finished = []
+        for j in range(n):
+            if not live[j]:
+                continue
+            actions[j] = policies[j][1](obs[j])
+            o, r, term, trunc, info = envs[j].step(actions[j])
+            next_obs[j], rewards[j], dones[j] = o, r, term or trunc
+            infos[j] = {"TimeLimit.truncated": bool(trunc and not term)}
+            if term or trunc:
+                finished.append(j)
+                stats[f"{policies[j][0]}_episodes"] += 1
+                stats[f"{policies[j][0]}_successes"] += int(bool(info["success"]))
+        # A sub-environment without an episode left repeats a live one's transition, so the
+        # buffer's rows stay complete (at most n-1 duplicates at the very end).
+        donor = next(j for j in range(n) if live[j])
+        for j in range(n):
+            if not live[j]:
+                obs[j], next_obs[j], actions[j] = obs[donor], next_obs[donor], actions[donor]
+                rewards[j], dones[j], infos[j] = rewards[donor], dones[donor], infos[donor]
+        model.replay_buffer.add(obs.copy(), next_obs.copy(), actions, rewards, dones, infos)
+        if args.vecnorm:
+            venv.obs_rms.update(obs[[j for j in range(n) if live[j]]])
+        transitions += sum(live)
+        obs = next_obs
+        for j in finished:
+            live[j] = start(j)
+    result = {"episodes": made, "transitions": transitions, "policy": args.demo_policy,
+              "seeds": f"{DEMO_BASE} .. {DEMO_BASE + args.demos - 1}", **stats}
+    (out / "demos.json").write_text(json.dumps(result, indent=1))
+    log(f"demonstrations in the replay buffer: {result}")
+    return result
+
+
+def pretrain(model: Any, steps: int) -> None:
+    """SAC updates on the replay buffer (the demonstrations) before any online step."""
+    from stable_baselines3.common.logger import configure
+
+    model.set_logger(configure(None, []))
+    t = time.perf_counter()
+    done = 0
+    while done < steps:
+        k = min(1000, steps - done)
+        model.train(gradient_steps=k, batch_size=model.batch_size)
+        done += k
+    log(f"pretrained on the buffer: {steps} updates in {time.perf_counter() - t:.0f} s")
+
+
 # --- training -----------------------------------------------------------------------------------
 
 
@@ -237,12 +338,17 @@ def build_train_env(args: argparse.Namespace) -> Any:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
     if args.vec == "dummy":
-        venv = DummyVecEnv([lambda: Monitor(make_env(), info_keywords=("failure_cause",)) for _ in range(args.n_envs)])
+        venv = DummyVecEnv([lambda: Monitor(make_env(train=True), info_keywords=("failure_cause",)) for _ in range(args.n_envs)])
         venv.seed(args.seed)
     else:
         from bottlegym.sb3 import make_sb3_vec_env
 
-        venv = make_sb3_vec_env(ENV_ID, n_envs=args.n_envs, seed=args.seed, num_threads=1, **ENV_KWARGS)
+        kwargs = dict(ENV_KWARGS)
+        if TRAIN_CONTROL:
+            config = dict(kwargs.get("config", {}))
+            config["control"] = {**config.get("control", {}), **TRAIN_CONTROL}
+            kwargs["config"] = config
+        venv = make_sb3_vec_env(ENV_ID, n_envs=args.n_envs, seed=args.seed, num_threads=1, **kwargs)
         venv = VecMonitor(venv, info_keywords=("failure_cause",))
     if args.vecnorm:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0, gamma=args.gamma)
@@ -254,7 +360,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
 
-    torch.set_num_threads(1)
+    torch.set_num_threads(args.torch_threads)
     t0 = time.perf_counter()
     budget_s = args.budget_min * 60.0
     evals_csv, episodes_csv = out / "evaluations.csv", out / "episodes.csv"
@@ -262,6 +368,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
         if p.exists():
             p.unlink()
     held = HeldOut(args.eval_episodes)
+    held_sac = HeldOut(args.eval_episodes, train=True) if TRAIN_CONTROL else held
 
     # References: the open-loop primitive on the same held-out episodes.
     refs: dict[str, Any] = {}
@@ -292,11 +399,16 @@ def train(args: argparse.Namespace, out: Path) -> None:
         train_freq=1,
         gradient_steps=args.gradient_steps,
         policy_kwargs={"net_arch": args.net_arch},
+        ent_coef=args.ent_coef,
         seed=args.seed,
         device="cpu",
         verbose=0,
     )
     normalize = venv.normalize_obs if args.vecnorm else (lambda o: o)
+    if args.demos:
+        collect_demos(model, venv, args, out)
+        if args.pretrain_steps:
+            pretrain(model, args.pretrain_steps)
 
     state: dict[str, Any] = {
         "evals": 0,
@@ -318,7 +430,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
     def evaluate_now(steps: int) -> dict[str, Any]:
         t = time.perf_counter()
         trained_s = train_s()
-        eps = held.run(model_policy(model, normalize))
+        eps = held_sac.run(model_policy(model, normalize))
         s = summarize(eps)
         last = state["train_successes"][-100:]
         s.update(
@@ -436,7 +548,7 @@ def machine() -> dict[str, Any]:
     return {
         "nproc": os.cpu_count(),
         "load_avg": os.getloadavg(),
-        "cores_used": "torch.set_num_threads(1), OMP/MKL/RAYON_NUM_THREADS=1, nice 5; the other core was in use by another session",
+        "cores_used": CORES_NOTE,
         "python": platform.python_version(),
         "bottlegym": getattr(bottlegym, "__version__", "?"),
         "bottlegym_build": BUILD_AT_START,
@@ -558,7 +670,8 @@ def report(out: Path) -> None:
         "# SB3 SAC on PegInHoleControl-v0 vs the open-loop primitive (issue #16)",
         "",
         f"Command: `{summary.get('command', '?')}`  ",
-        f"Machine: {summary.get('machine', {}).get('nproc', '?')}-core VM, **1 core used** "
+        f"Machine: {summary.get('machine', {}).get('nproc', '?')}-core VM, "
+        f"**{summary.get('args', {}).get('torch_threads', 1)} torch thread(s)** "
         f"({summary.get('machine', {}).get('cores_used', '')}); {summary.get('machine', {}).get('date', '')}; "
         f"git {summary.get('machine', {}).get('git', '?')}  ",
         f"Versions: bottlegym {summary.get('machine', {}).get('bottlegym')} (extension built "
@@ -640,6 +753,15 @@ def main() -> None:
     parser.add_argument("--distance-scale-m", type=float, default=None,
                         help="control.dense.distance_scale_m of the training and evaluation envs "
                         "(default: the environment's, 1 cm)")
+    parser.add_argument("--ent-coef", default="auto", help="SAC's ent_coef: 'auto', 'auto_0.1' (learned, from 0.1) or a number")
+    parser.add_argument("--demos", type=int, default=0, help="scripted episodes put into the replay buffer first")
+    parser.add_argument("--demo-policy", choices=["primitive", "spiral", "both"], default="both",
+                        help="who plays the demonstrations: the primitive at the KDE optimum, the spiral search, or both in turn")
+    parser.add_argument("--pretrain-steps", type=int, default=0, help="SAC updates on the demonstrations before training")
+    parser.add_argument("--max-step-m", type=float, default=None, help="control.max_step_m of SAC's envs (default 0.02)")
+    parser.add_argument("--max-step-deg", type=float, default=None, help="control.max_step_deg of SAC's envs (default 6)")
+    parser.add_argument("--torch-threads", type=int, default=1)
+    parser.add_argument("--cores-note", default=None, help="what the run had of the machine, for the record")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--smoke", action="store_true", help="~2 min: budget 2 min, evaluations every 2,000 steps")
     parser.add_argument("--report-only", action="store_true", help="only redo the plot and summary of --out")
@@ -650,6 +772,14 @@ def main() -> None:
         return
     if args.distance_scale_m is not None:
         ENV_KWARGS["config"] = {"control": {"dense": {"distance_scale_m": args.distance_scale_m}}}
+    if args.max_step_m is not None:
+        TRAIN_CONTROL["max_step_m"] = args.max_step_m
+    if args.max_step_deg is not None:
+        TRAIN_CONTROL["max_step_deg"] = args.max_step_deg
+    global CORES_NOTE
+    CORES_NOTE = args.cores_note or f"torch.set_num_threads({args.torch_threads}), OMP/MKL/RAYON_NUM_THREADS=1"
+    if args.ent_coef not in ("auto",) and not args.ent_coef.startswith("auto_"):
+        args.ent_coef = float(args.ent_coef)
     if args.smoke:
         args.budget_min, args.eval_every, args.learning_starts = 2.0, 2000, 500
     train(args, args.out)

@@ -29,6 +29,7 @@
 use rapier3d::prelude::*;
 
 use crate::math::{Iso, Vec3, from_pose, from_vector, to_pose};
+use crate::robot::{ArmDrive, ArmOutcome, Touched};
 use crate::sim_world::SimWorld;
 
 /// What a body is in the scene, for whoever looks at it.
@@ -44,6 +45,22 @@ pub enum BodyRole {
     Gripper,
     /// A compliant arm's hand, on its spring behind the flange.
     Hand,
+    /// A link of the robot arm (`robot.model = "ur5"`).
+    Arm,
+}
+
+impl BodyRole {
+    /// The snake_case name reports use.
+    pub const fn as_str(&self) -> &'static str {
+        match self {
+            Self::Table => "table",
+            Self::Crate => "crate",
+            Self::Bottle => "bottle",
+            Self::Gripper => "gripper",
+            Self::Hand => "hand",
+            Self::Arm => "arm",
+        }
+    }
 }
 
 /// A world being stepped. Owns the world and the pipeline (hand the pipeline back with
@@ -55,6 +72,7 @@ pub struct Episode {
     watch: Vec<RigidBodyHandle>,
     max_speed: f64,
     roles: Vec<(RigidBodyHandle, BodyRole)>,
+    arm: Option<ArmDrive>,
     steps: u32,
     diverged: bool,
 }
@@ -77,6 +95,7 @@ impl Episode {
             watch: watch.to_vec(),
             max_speed,
             roles: Vec::new(),
+            arm: None,
             steps: 0,
             diverged: false,
         }
@@ -88,6 +107,44 @@ impl Episode {
         self
     }
 
+    /// Carries the driven body on `arm`, if any (already in the world, [`ArmDrive::start`]):
+    /// from now on a commanded pose is the arm's target, and the body goes where the arm's TCP
+    /// gets. The links join the view as [`BodyRole::Arm`].
+    pub fn with_arm(mut self, arm: Option<ArmDrive>) -> Self {
+        if let Some(arm) = &arm {
+            self.roles.extend(arm.links().iter().map(|&h| (h, BodyRole::Arm)));
+        }
+        self.arm = arm;
+        self
+    }
+
+    /// The arm, when the driven body is on one.
+    pub fn arm(&self) -> Option<&ArmDrive> {
+        self.arm.as_ref()
+    }
+
+    /// What the arm (if any) did so far, for the episode's report.
+    pub fn arm_outcome(&self) -> Option<ArmOutcome> {
+        self.arm.as_ref().map(|a| {
+            ArmOutcome::of(a.report(), |b| match self.role_of(b)? {
+                BodyRole::Table => Some(Touched::Table),
+                BodyRole::Crate => Some(Touched::Crate),
+                BodyRole::Bottle => Some(Touched::Bottle),
+                BodyRole::Gripper | BodyRole::Hand | BodyRole::Arm => None,
+            })
+        })
+    }
+
+    /// Whether the arm (if any) has stopped following the commanded poses.
+    pub fn arm_stopped(&self) -> bool {
+        self.arm.as_ref().is_some_and(ArmDrive::stopped_following)
+    }
+
+    /// The role of `body`, if it has one.
+    pub fn role_of(&self, body: RigidBodyHandle) -> Option<BodyRole> {
+        self.roles.iter().find(|(h, _)| *h == body).map(|&(_, r)| r)
+    }
+
     /// Steps the world once, the driven body moving to `next` by the step's end (so rapier sees
     /// its velocity), and returns whether the episode has diverged (then or before).
     pub fn step(&mut self, next: &Iso) -> bool {
@@ -97,9 +154,18 @@ impl Episode {
     }
 
     fn advance(&mut self, next: &Iso) {
-        self.world.bodies[self.driven].set_next_kinematic_position(to_pose(next));
+        let dt = self.world.params.dt;
+        let t = f64::from(self.steps + 1) * dt;
+        let reached = match self.arm.as_mut() {
+            Some(arm) => arm.track(&mut self.world, next, dt, t),
+            None => *next,
+        };
+        self.world.bodies[self.driven].set_next_kinematic_position(to_pose(&reached));
         self.world.step(&mut self.pipeline);
         self.steps += 1;
+        if let Some(arm) = self.arm.as_mut() {
+            arm.after_step(&self.world, t);
+        }
     }
 
     fn watched_diverged(&self) -> bool {
@@ -110,7 +176,8 @@ impl Episode {
     /// its end), calling `observe(world, k, t)` after step `k` (0-based) of this call, which ends
     /// at `t = (k + 1)·dt`. Stops early when a watched body diverges, when `observe` reports a
     /// non-finite reading ([`Observed::Diverged`]) or finds the outcome settled
-    /// ([`Observed::Decided`]).
+    /// ([`Observed::Decided`]), and when the arm (if any) stops following the path (then
+    /// [`Drive::unreachable`]; before the first step if it could not reach the start).
     pub fn drive(
         &mut self,
         steps: u32,
@@ -118,6 +185,14 @@ impl Episode {
         mut observe: impl FnMut(&SimWorld, u32, f64) -> Observed,
     ) -> Drive {
         let dt = self.world.params.dt;
+        let unreachable = |steps| Drive {
+            steps,
+            diverged: false,
+            unreachable: true,
+        };
+        if self.arm_stopped() {
+            return unreachable(0);
+        }
         for k in 0..steps {
             let t = (k + 1) as f64 * dt;
             self.advance(&pose_at(t));
@@ -127,16 +202,25 @@ impl Episode {
                 return Drive {
                     steps: k + 1,
                     diverged: true,
+                    unreachable: false,
                 };
+            }
+            if self.arm_stopped() {
+                return unreachable(k + 1);
             }
             if seen == Observed::Decided {
                 return Drive {
                     steps: k + 1,
                     diverged: false,
+                    unreachable: false,
                 };
             }
         }
-        Drive { steps, diverged: false }
+        Drive {
+            steps,
+            diverged: false,
+            unreachable: false,
+        }
     }
 
     /// Physics steps taken so far.
@@ -282,6 +366,8 @@ pub struct Drive {
     pub steps: u32,
     /// The run stopped because the physics diverged.
     pub diverged: bool,
+    /// The run stopped because the arm could not follow the path.
+    pub unreachable: bool,
 }
 
 #[cfg(test)]

@@ -293,6 +293,8 @@ fn each_failure_names_the_first_success_condition_it_missed() {
                 let deep_enough = o.bottle_depth_m >= s.min_depth_m;
                 match o.failure {
                     F::None | F::Diverged => {}
+                    // No arm in these presets: nothing can be out of its reach.
+                    F::Unreachable => panic!("unreachable without an arm: {o:?}"),
                     F::Stopped => assert!(o.stopped, "{o:?}"),
                     F::Stuck => assert!(!o.stopped && !deep_enough, "{o:?}"),
                     // Neither preset releases the bottle, so the depth bound is `max_depth_m`.

@@ -1,8 +1,8 @@
 //! The arm's mathematics (`bottlegym_env::robot`, issue #17 stage 1): forward kinematics against
 //! the reference's test vectors and an independent 4 × 4 DH product, the Jacobian against finite
-//! differences, the QP IK against a closed-form IK written here from the geometry (Hawkins' solve
-//! order, reference §2.3), the QP's bounds on random inputs, unreachable targets, and
-//! configuration errors.
+//! differences, the crate's closed-form IK (Hawkins' solve order, reference §2.3) against that
+//! independent product, the QP IK against the closed form, the QP's bounds on random inputs,
+//! unreachable targets, and configuration errors.
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -11,7 +11,7 @@ use bottlegym_env::EnvError;
 use bottlegym_env::math::{Iso, Rot, Vec3};
 use bottlegym_env::robot::{
     ConvergeOptions, DiffIk, IkConfig, IkError, JointVector, LimitKind, LimitSide, RobotConfig, RobotModel, Ur5,
-    Ur5Variant, pose_error,
+    Ur5Variant, closed_form_ik, pose_error,
 };
 use nalgebra::{Matrix4, Translation3};
 use proptest::prelude::*;
@@ -75,57 +75,6 @@ fn to_iso(m: &Matrix4<f64>) -> Iso {
 
 fn qv(q: [f64; 6]) -> JointVector {
     JointVector::from(q)
-}
-
-/// The closed-form IK of the raw DH chain (base frame 0 to flange frame 6): up to 8 solutions.
-///
-/// Derived here from the chain's geometry in Hawkins' order (reference §2.3), not ported:
-/// 1. the wrist centre `p5 = p - d6 z6` lies `d4` off the arm's plane: `p5x s1 - p5y c1 = d4`;
-/// 2. the flange's offset from that plane is `d4 + d6 c5`: `px s1 - py c1 = d4 + d6 c5`;
-/// 3. the flange's x and y axes projected on the plane's normal give `c6 s5` and `-s6 s5`;
-/// 4. `¹T₄ = A1⁻¹ T (A5 A6)⁻¹` is the planar two-link arm (a2, a3) plus `q4`.
-fn analytic_ik(table: &[(f64, f64, f64); 6], t: &Matrix4<f64>) -> Vec<[f64; 6]> {
-    let (d1, a2, a3, d4, d6) = (table[0].1, table[1].0, table[2].0, table[3].1, table[5].1);
-    let _ = d1;
-    let col = |j: usize| Vec3::new(t[(0, j)], t[(1, j)], t[(2, j)]);
-    let (x6, y6, z6, p) = (col(0), col(1), col(2), col(3));
-    let p5 = p - z6 * d6;
-    let rho = p5.x.hypot(p5.y);
-    let mut out = Vec::new();
-    if rho < d4.abs() {
-        return out;
-    }
-    let (phi, alpha) = (p5.y.atan2(p5.x), (d4 / rho).asin());
-    for q1 in [phi + alpha, phi + PI - alpha] {
-        let (s1, c1) = q1.sin_cos();
-        let c5 = (p.x * s1 - p.y * c1 - d4) / d6;
-        if c5.abs() > 1.0 {
-            continue;
-        }
-        for q5 in [c5.acos(), -c5.acos()] {
-            let s5 = q5.sin();
-            if s5.abs() < 1e-9 {
-                continue; // wrist singularity: q6 free; the tests avoid it
-            }
-            let q6 = (-(y6.x * s1 - y6.y * c1) / s5).atan2((x6.x * s1 - x6.y * c1) / s5);
-            let t14 = dh_matrix(table[0], q1).try_inverse().unwrap()
-                * t
-                * (dh_matrix(table[4], q5) * dh_matrix(table[5], q6))
-                    .try_inverse()
-                    .unwrap();
-            let (px, py) = (t14[(0, 3)], t14[(1, 3)]);
-            let q234 = t14[(1, 0)].atan2(t14[(0, 0)]);
-            let c3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
-            if c3.abs() > 1.0 {
-                continue;
-            }
-            for q3 in [c3.acos(), -c3.acos()] {
-                let q2 = py.atan2(px) - (a3 * q3.sin()).atan2(a2 + a3 * q3.cos());
-                out.push([q1, q2, q3, q234 - q2 - q3, q5, q6]);
-            }
-        }
-    }
-    out
 }
 
 /// The distance between two configurations with each joint's difference wrapped into (-π, π].
@@ -303,15 +252,18 @@ fn the_jacobian_is_the_derivative_of_forward_kinematics() {
 // The QP IK against the closed form
 // ---------------------------------------------------------------------------------------------
 
-/// The test's own closed form first: each of its (up to 8) solutions reproduces the pose, and the
-/// configuration the pose came from is among them.
+/// The closed form first: each of its (up to 8) solutions reproduces the pose in the independent
+/// DH product, and the configuration the pose came from is among them.
 #[test]
 fn the_closed_form_ik_inverts_forward_kinematics() {
     let mut rng = Lcg(17);
     for _ in 0..300 {
         let q = regular_configuration(&mut rng);
         let t = fk_matrix(&CB3, &q.into());
-        let solutions = analytic_ik(&CB3, &t);
+        let solutions: Vec<[f64; 6]> = closed_form_ik(&Ur5::new(Ur5Variant::Cb3), &to_iso(&t))
+            .into_iter()
+            .map(Into::into)
+            .collect();
         // 8 where every branch reaches; the flipped shoulder's branches can fall out of reach.
         assert!(
             solutions.len().is_multiple_of(2) && !solutions.is_empty(),
@@ -347,11 +299,10 @@ fn the_qp_converges_onto_a_closed_form_solution() {
             solution.residual_m < 1e-9 && solution.residual_rad < 1e-9,
             "{solution:?}"
         );
-        let flange = arm.base().inverse() * target * arm.tool().inverse();
-        let closed_form = analytic_ik(&CB3, &flange.to_homogeneous());
+        let closed_form = closed_form_ik(&arm, &target);
         let nearest = closed_form
             .iter()
-            .map(|s| wrapped_distance(&solution.q, s))
+            .map(|s| wrapped_distance(&solution.q, &(*s).into()))
             .fold(f64::INFINITY, f64::min);
         assert!(
             nearest < 1e-7,
@@ -402,13 +353,9 @@ fn the_default_base_reaches_both_tasks_nominal_poses() {
     }
     let mut rng = Lcg(29);
     for pose in &poses {
-        let flange = arm.base().inverse() * pose * arm.tool().inverse();
-        let (best, q) = analytic_ik(&CB3, &flange.to_homogeneous())
+        let (best, q) = closed_form_ik(&arm, pose)
             .into_iter()
-            .map(|s| {
-                let q = qv(s.map(|v| (v + PI).rem_euclid(TAU) - PI));
-                (arm.jacobian(&q).singular_values().min(), q)
-            })
+            .map(|q| (arm.jacobian(&q).singular_values().min(), q))
             .max_by(|a, b| a.0.total_cmp(&b.0))
             .expect("the pose is reachable");
         assert!(best >= 0.15, "{pose}: best smallest singular value {best}");

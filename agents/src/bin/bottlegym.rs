@@ -102,6 +102,10 @@ enum EpisodeTask {
         /// A TOML file overriding parts of the Peg-in-Hole configuration.
         #[arg(long)]
         config: Option<PathBuf>,
+        /// The arm that executes the path: `none` (the TCP moves freely) or `ur5` (the paper's
+        /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
+        #[arg(long, value_enum)]
+        robot: Option<RobotArg>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -129,10 +133,32 @@ enum EpisodeTask {
         /// A TOML file overriding parts of the Pick-Up configuration.
         #[arg(long)]
         config: Option<PathBuf>,
+        /// The arm that executes the path: `none` (the TCP moves freely) or `ur5` (the paper's
+        /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
+        #[arg(long, value_enum)]
+        robot: Option<RobotArg>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
     },
+}
+
+/// The arm, as typed on the command line (`bottlegym_env::robot::RobotModel`).
+#[derive(Clone, Copy, ValueEnum)]
+enum RobotArg {
+    /// No arm: the TCP moves freely along the path.
+    None,
+    /// The paper's UR5.
+    Ur5,
+}
+
+impl From<RobotArg> for bottlegym_env::robot::RobotModel {
+    fn from(r: RobotArg) -> Self {
+        match r {
+            RobotArg::None => Self::None,
+            RobotArg::Ur5 => Self::Ur5,
+        }
+    }
 }
 
 /// Scale of a reproduction, as typed on the command line.
@@ -330,10 +356,14 @@ fn run(cli: Cli) -> Result<(), String> {
                     preset,
                     noise,
                     config,
+                    robot,
                     json,
                 },
         } => {
-            let cfg = load_config(config.as_ref(), preset, &noise)?;
+            let mut cfg = load_config(config.as_ref(), preset, &noise)?;
+            if let Some(r) = robot {
+                cfg.robot.model = r.into();
+            }
             let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
@@ -360,10 +390,14 @@ fn run(cli: Cli) -> Result<(), String> {
                     preset,
                     noise,
                     config,
+                    robot,
                     json,
                 },
         } => {
-            let cfg = load_pick_up_config(config.as_ref(), preset, &noise)?;
+            let mut cfg = load_pick_up_config(config.as_ref(), preset, &noise)?;
+            if let Some(r) = robot {
+                cfg.robot.model = r.into();
+            }
             let b = cfg.action_bounds;
             check_flag("--h", h, b.h_pu_m, "m")?;
             check_flag("--x", x, b.x_pu_m, "m")?;

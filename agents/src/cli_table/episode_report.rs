@@ -4,6 +4,7 @@ use bottlegym_env::Step;
 use bottlegym_env::peg_in_hole::PegInHoleInfo;
 use bottlegym_env::pick_up::PickUpInfo;
 use bottlegym_env::record::{Record, ToRecord};
+use bottlegym_env::robot::ArmOutcome;
 
 use crate::task_kind::TaskKind;
 
@@ -59,11 +60,53 @@ pub fn peg_in_hole_table(step: &Step<PegInHoleInfo>) -> String {
         ("reward", format!("{}", step.reward)),
         ("physics steps", o.steps.to_string()),
     ];
-    render(&rows)
+    render(&rows) + &arm_rows(o.arm.as_ref())
 }
 
 fn render(rows: &[(&str, String)]) -> String {
     rows.iter().map(|(k, v)| format!("{k:>22}: {v}\n")).collect()
+}
+
+/// The arm's rows, when the episode had one: reach, peak joint speeds, IK residual, link contacts.
+fn arm_rows(arm: Option<&ArmOutcome>) -> String {
+    let Some(a) = arm else {
+        return String::new();
+    };
+    let reach = match a.unreachable {
+        None => "followed the whole path".to_owned(),
+        Some(u) => format!(
+            "unreachable at {:.3} s ({:.2} mm, {:.2}° off{})",
+            u.t_s,
+            1e3 * u.residual_m,
+            u.residual_rad.to_degrees(),
+            u.limiting_joint.map(|l| format!(", {l}")).unwrap_or_default()
+        ),
+    };
+    let speeds: Vec<String> = a
+        .peak_joint_speed_rad_s
+        .iter()
+        .map(|v| format!("{:.0}", v.to_degrees()))
+        .collect();
+    render(&[
+        ("arm", reach),
+        ("peak joint speeds", format!("[{}] °/s", speeds.join(", "))),
+        (
+            "IK residual (max)",
+            format!(
+                "{:.3} mm, {:.3}°",
+                1e3 * a.max_residual_m,
+                a.max_residual_rad.to_degrees()
+            ),
+        ),
+        (
+            "link contact",
+            if a.first_contact.is_empty() {
+                "none".to_owned()
+            } else {
+                a.first_contact.to_owned()
+            },
+        ),
+    ])
 }
 
 /// One JSON object with the outcome, the action and the perception of a Pick-Up episode.
@@ -103,5 +146,5 @@ pub fn pick_up_table(step: &Step<PickUpInfo>) -> String {
         ("reward", format!("{}", step.reward)),
         ("physics steps", o.steps.to_string()),
     ];
-    render(&rows)
+    render(&rows) + &arm_rows(o.arm.as_ref())
 }

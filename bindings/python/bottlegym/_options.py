@@ -33,6 +33,7 @@ def config_layers(
     noise: Mapping[str, Any] | None,
     frame_errors: Mapping[str, Any] | None = None,
     control: Mapping[str, Any] | None = None,
+    robot: str | None = None,
 ) -> list[Mapping[str, Any] | str]:
     """The configuration layers of the environment keywords, in the order they apply.
 
@@ -48,6 +49,8 @@ def config_layers(
             ``noise``.
         control: the control environments' keywords (``obs_mode``, ``reward_mode``, ...; ``None``
             values are left out): the ``control`` table, overriding ``config``'s.
+        robot: the arm that carries the TCP, ``"none"`` or ``"ur5"``: ``robot.model``,
+            overriding ``config``'s.
 
     Returns:
         The layers, later ones overriding earlier ones.
@@ -67,6 +70,10 @@ def config_layers(
             raise ConfigError(
                 f"config must be a dict or a TOML string, got {type(config).__name__}"
             )
+    if robot is not None:
+        if not isinstance(robot, str):
+            raise ConfigError(f"robot must be a string ('none' or 'ur5'), got {type(robot).__name__}")
+        layers.append({"robot": {"model": robot}})
     noise_layer: dict[str, Any] = {}
     if noise is not None:
         if not isinstance(noise, Mapping):

@@ -67,7 +67,7 @@ _CONTROL_DOC = """
 
     ``terminated`` with ``info["success"]`` once the success conditions have held for 0.2 s, or
     on a failure nothing can undo (``info["failure_cause"]``: ``stopped``, ``dropped``,
-    ``tipped``, ``hit_table``, ``out_of_reach``); ``truncated`` at ``time_limit_s`` (10 s), with
+    ``tipped``, ``hit_table``, ``out_of_reach``, and with ``robot="ur5"`` ``unreachable``); ``truncated`` at ``time_limit_s`` (10 s), with
     ``failure_cause`` what the one-step evaluation says of the state, or when the physics
     diverged (``diverged``).
 

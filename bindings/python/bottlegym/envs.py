@@ -65,6 +65,15 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         frame_errors: the fixed errors by frame, from the subclasses' keywords (``hole_error``,
             ``gripper_error``, ``bottle_error``).
         control: the ``control`` table of the control environments, from their keywords.
+        robot: the arm that carries the TCP: ``"none"`` (default: the TCP moves freely along the
+            path) or ``"ur5"`` (the paper's UR5 executes it through differential IK; the
+            ``[robot]`` table in ``config`` sets its base, tool, speed limits and IK). With the
+            arm, a path it cannot follow ends with ``failure_cause == "unreachable"``, and
+            ``info`` gains ``arm_unreachable``, ``arm_limiting_joint``, ``arm_unreachable_t_s``,
+            ``arm_peak_joint_speed_rad_s`` (6 joints), ``arm_max_residual_m``,
+            ``arm_max_residual_rad``, ``arm_first_contact`` (``"link:body"`` of the first link
+            to touch the table, crate or bottle, ``""`` for none), ``arm_link_contact_s`` (per
+            link, when it first touched one; -1: never) and ``arm_ik_steps``.
 
     Raises:
         ConfigError: an invalid preset, override, noise setting or render mode.
@@ -85,10 +94,11 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         render_mode: str | None = None,
         frame_errors: Mapping[str, Any] | None = None,
         control: Mapping[str, Any] | None = None,
+        robot: str | None = None,
     ) -> None:
         check_render_mode(render_mode)
         self.render_mode = None
-        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control)
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
         self._native = NativeEnv(self.native_name, self._base_layers, preset)

@@ -72,6 +72,7 @@ class BottlegymVectorEnv(
         frame_errors: the fixed errors by frame, from the subclasses' ``*_error`` keywords (as
             for the single environments).
         control: the ``control`` table of the control environments, from their keywords.
+        robot: ``"none"`` or ``"ur5"``, as for ``bottlegym.envs.BottlegymEnv``.
 
     Raises:
         ConfigError: an invalid argument.
@@ -93,6 +94,7 @@ class BottlegymVectorEnv(
         render_mode: str | None = None,
         frame_errors: Mapping[str, Any] | None = None,
         control: Mapping[str, Any] | None = None,
+        robot: str | None = None,
     ) -> None:
         check_render_mode(render_mode)
         if (
@@ -114,7 +116,7 @@ class BottlegymVectorEnv(
         self.render_mode = None
         self.num_envs = int(num_envs)
         self._num_threads = None if num_threads is None else int(num_threads)
-        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control)
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
         self._native = self._build(self._base_layers)

@@ -59,8 +59,9 @@
 //! * `terminated` with `info["success"]` once the task's success conditions have held for
 //!   `control.success_hold_s` (0.2 s);
 //! * `terminated` with `info["failure_cause"]` on a failure nothing can undo: `stopped`, the
-//!   task's own (`dropped`, `tipped`, `hit_table`), or `out_of_reach` (the command left a 0.5 m
-//!   sphere around its start);
+//!   task's own (`dropped`, `tipped`, `hit_table`), `out_of_reach` (the command left a 0.5 m
+//!   sphere around its start), or, with `robot.model = "ur5"`, `unreachable` (the arm could not
+//!   follow the command: a joint at its limit, `info["arm_limiting_joint"]`);
 //! * `truncated` at `control.time_limit_s` (10 s), `failure_cause` then what the one-step
 //!   evaluation would say of the state (e.g. `stuck`), or when the physics diverged (`diverged`,
 //!   reward 0).
@@ -91,6 +92,7 @@ use crate::math::{Iso, PoseRecord, Vec3};
 use crate::param_env::ParamTask;
 use crate::record::{Record, ToRecord};
 use crate::rng::{EpisodeRng, EpisodeSeeds, derive_seed, episode_rng};
+use crate::robot::ArmOutcome;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use primitive::{delta, follow};
@@ -215,6 +217,8 @@ pub struct ControlInfo {
     pub physics_steps: u32,
     /// The truth for asymmetric critics ([`ControlEnv::privileged_names`]).
     pub privileged: Vec<f64>,
+    /// What the arm did so far (`None` without one, `robot.model = "none"`).
+    pub arm: Option<ArmOutcome>,
 }
 
 impl ToRecord for ControlInfo {
@@ -227,6 +231,9 @@ impl ToRecord for ControlInfo {
             .int("control_steps", i64::from(self.control_steps))
             .int("physics_steps", i64::from(self.physics_steps))
             .vector("privileged", &self.privileged);
+        if let Some(arm) = &self.arm {
+            arm.write_record(r);
+        }
     }
 }
 
@@ -405,6 +412,9 @@ impl<T: ControlTask> ControlEnv<T> {
                 diverged = true;
                 break;
             }
+            if r.episode.arm_stopped() {
+                break;
+            }
             max_force = max_force.max(force);
             if force > stop_n {
                 stopped = true;
@@ -508,12 +518,15 @@ impl<T: ControlTask> Env for ControlEnv<T> {
             .task
             .judge(r.episode.world(), &tcp, max_force, steps, &mut r.memory);
         let diverged = diverged || judged.diverged || r.episode.diverged();
+        let unreachable = r.episode.arm_stopped();
         let elapsed = f64::from(r.control_steps) * period;
         let mut success = false;
         let (failure, terminated, truncated) = if diverged {
             ("diverged", false, true)
         } else if stopped {
             ("stopped", true, false)
+        } else if unreachable {
+            ("unreachable", true, false)
         } else if out_of_reach {
             ("out_of_reach", true, false)
         } else if let Some(cause) = judged.decided {
@@ -556,6 +569,7 @@ impl<T: ControlTask> Env for ControlEnv<T> {
             control_steps: r.control_steps,
             physics_steps: steps,
             privileged,
+            arm: r.episode.arm_outcome(),
         };
         self.running = Some(r);
         Ok(Step {

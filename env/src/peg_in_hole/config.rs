@@ -33,6 +33,9 @@ pub struct PegInHoleConfig {
     /// How far the gripper's start pose varies between episodes, around the pose where an
     /// upright bottle would hang `approach_height_m` above the nominal hole.
     pub start_pose: StartPoseSpread,
+    /// The arm that carries the TCP (`[robot]`): `model = "none"` (default) moves the TCP
+    /// freely along the path, `"ur5"` executes it with the paper's UR5 (see [`crate::robot`]).
+    pub robot: crate::robot::RobotConfig,
 }
 
 impl PegInHoleConfig {
@@ -85,7 +88,8 @@ impl PegInHoleConfig {
         check_positive("success.max_tilt_deg", s.max_tilt_deg, 90.0)?;
         check_positive("reward.force_cap_n", self.reward.force_cap_n, 1e5)?;
         check_range("reward.force_penalty", self.reward.force_penalty, 0.0, 100.0)?;
-        self.start_pose.validate("start_pose")
+        self.start_pose.validate("start_pose")?;
+        self.robot.validate_at("robot")
     }
 }
 

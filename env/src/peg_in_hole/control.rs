@@ -84,7 +84,7 @@ impl ControlTask for PegInHoleTask {
 
     fn judge(&self, world: &SimWorld, _: &Iso, max_force_n: f64, steps: u32, _: &mut ()) -> Judgement {
         let h = self.handles;
-        let outcome = self.evaluate(world, max_force_n, false, false, steps);
+        let outcome = self.evaluate(world, max_force_n, false, false, steps, None);
         if outcome.failure == PegInHoleFailure::Diverged {
             return Judgement::diverged(outcome.failure.as_str());
         }

@@ -25,6 +25,9 @@
 //! hand following on the arm's compliance (`robot`: [`ComplianceConfig`](crate::scene_config::ComplianceConfig)).
 //! With `motion.protective_stop_n` (the `paper` preset: 150 N, §3.4) the arm stops as soon as the
 //! bottle-crate contact force exceeds it, and the action fails (`outcome.stopped`).
+//! With `robot.model = "ur5"` the UR5 executes the path through differential IK
+//! ([`crate::robot::ArmDrive`]); a path it cannot follow fails as `unreachable`, and
+//! `outcome.arm` carries its joint speeds, IK residual and link contacts.
 //!
 //! ## The grasp
 //!
@@ -157,6 +160,7 @@ use crate::episode::{BodyRole, Episode, Observed};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
 use crate::rng::episode_rng;
+use crate::robot::{ArmDrive, ArmOutcome, DiffIk, Ur5};
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
@@ -180,6 +184,7 @@ pub struct PegInHoleTask {
     handles: Handles,
     crate_rest: Iso,
     bottle_in_tcp: Iso,
+    robot: Option<(Ur5, DiffIk)>,
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
@@ -193,7 +198,9 @@ impl PegInHoleTask {
         let assets = SceneAssets::build(config.scene.clone())?;
         let (template, handles, bottle_in_tcp) = build_template(&assets);
         let crate_rest = from_pose(template.bodies[handles.crate_body].position());
+        let robot = config.robot.build()?;
         Ok(Self {
+            robot,
             config,
             assets,
             template,
@@ -307,8 +314,9 @@ impl PegInHoleTask {
         let mut max_force = 0.0f64;
         let mut done = 0;
         let mut diverged = false;
+        let mut unreachable = false;
         for (from, to) in [(0, first), (first, steps)] {
-            if to <= from || diverged || stopped {
+            if to <= from || diverged || stopped || unreachable {
                 continue;
             }
             if from > 0
@@ -353,8 +361,10 @@ impl PegInHoleTask {
             );
             done += run.steps;
             diverged = run.diverged;
+            unreachable = run.unreachable;
         }
-        let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done);
+        let arm = episode.arm_outcome();
+        let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done, arm);
         self.pipeline = episode.into_parts().1;
         outcome
     }
@@ -386,7 +396,10 @@ impl PegInHoleTask {
         if h.hand != h.gripper {
             roles.push((h.hand, BodyRole::Hand));
         }
-        Episode::new(world, std::mem::take(&mut self.pipeline), h.gripper, watch, max_speed).with_roles(&roles)
+        let arm = ArmDrive::start_optional(self.robot.as_ref(), &mut world, g0, &[h.gripper, h.hand]);
+        Episode::new(world, std::mem::take(&mut self.pipeline), h.gripper, watch, max_speed)
+            .with_roles(&roles)
+            .with_arm(arm)
     }
 
     fn evaluate(
@@ -396,6 +409,7 @@ impl PegInHoleTask {
         diverged: bool,
         stopped: bool,
         steps: u32,
+        arm: Option<ArmOutcome>,
     ) -> PegInHoleOutcome {
         let h = self.handles;
         let cap = self.config.reward.force_cap_n;
@@ -418,6 +432,7 @@ impl PegInHoleTask {
                 bottle_lateral_m: f64::NAN,
                 bottle_tilt_rad: f64::NAN,
                 steps,
+                arm,
             };
         }
         let hole_end = crate_end * self.assets.crate_geometry.hole_in_crate;
@@ -435,7 +450,9 @@ impl PegInHoleTask {
         // Each condition is written as "not passed" (`!(x <= bound)`), so that a NaN reading, which
         // no comparison passes, is a failure rather than a success.
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let failure = if stopped {
+        let failure = if arm.is_some_and(|a| a.unreachable.is_some()) {
+            PegInHoleFailure::Unreachable
+        } else if stopped {
             PegInHoleFailure::Stopped
         } else if !(depth >= s.min_depth_m) {
             PegInHoleFailure::Stuck
@@ -461,6 +478,7 @@ impl PegInHoleTask {
             bottle_lateral_m: lateral,
             bottle_tilt_rad: tilt,
             steps,
+            arm,
         }
     }
 }

@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use crate::math::{Iso, PoseRecord};
 use crate::record::{Record, ToRecord};
+use crate::robot::ArmOutcome;
 
 /// Why a Peg-in-Hole action failed: the first success condition (module docs) it missed, in
 /// this order.
@@ -25,11 +26,14 @@ pub enum PegInHoleFailure {
     OffAxis,
     /// The bottle's axis leans more than `success.max_tilt_deg` from the hole's.
     Tilted,
+    /// The arm (`robot.model = "ur5"`) could not follow the path: out of reach, or a joint at
+    /// its position or speed limit (`info["arm_limiting_joint"]` names it).
+    Unreachable,
 }
 
 impl PegInHoleFailure {
     /// Every cause, in the order above (the sweep's `n_*` columns).
-    pub const ALL: [Self; 7] = [
+    pub const ALL: [Self; 8] = [
         Self::None,
         Self::Diverged,
         Self::Stopped,
@@ -37,6 +41,7 @@ impl PegInHoleFailure {
         Self::TooDeep,
         Self::OffAxis,
         Self::Tilted,
+        Self::Unreachable,
     ];
 
     /// The snake_case name used in JSON, Python and the sweep's columns.
@@ -49,6 +54,7 @@ impl PegInHoleFailure {
             Self::TooDeep => "too_deep",
             Self::OffAxis => "off_axis",
             Self::Tilted => "tilted",
+            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -97,6 +103,8 @@ pub struct PegInHoleOutcome {
     pub bottle_tilt_rad: f64,
     /// Physics steps simulated.
     pub steps: u32,
+    /// What the arm did (`None` without one).
+    pub arm: Option<ArmOutcome>,
 }
 
 /// Everything [`PegInHole::step`](crate::Env::step) reports besides observation and reward.
@@ -152,6 +160,9 @@ impl ToRecord for PegInHoleInfo {
             .float("bottle_lateral_m", o.bottle_lateral_m)
             .float("bottle_tilt_rad", o.bottle_tilt_rad)
             .int("physics_steps", i64::from(o.steps));
+        if let Some(arm) = &o.arm {
+            arm.write_record(r);
+        }
         self.perception.write_record(r);
     }
 }

@@ -36,6 +36,9 @@ pub struct PickUpConfig {
     /// the one the whole path gives (`outcome_check` compares both on thousands of episodes).
     /// `false` always simulates the whole path.
     pub early_stop: bool,
+    /// The arm that carries the TCP (`[robot]`): `model = "none"` (default) moves the TCP
+    /// freely along the path, `"ur5"` executes it with the paper's UR5 (see [`crate::robot`]).
+    pub robot: crate::robot::RobotConfig,
 }
 
 impl Default for PickUpConfig {
@@ -49,6 +52,7 @@ impl Default for PickUpConfig {
             action_bounds: PickUpBounds::default(),
             start_pose: StartPoseSpread::default(),
             early_stop: true,
+            robot: crate::robot::RobotConfig::default(),
         }
     }
 }
@@ -96,7 +100,8 @@ impl PickUpConfig {
         check_positive("outcome.tipped_tilt_deg", o.tipped_tilt_deg, 90.0)?;
         check_positive("outcome.pushed_distance_m", o.pushed_distance_m, 1.0)?;
         self.action_bounds.validate()?;
-        self.start_pose.validate("start_pose")
+        self.start_pose.validate("start_pose")?;
+        self.robot.validate_at("robot")
     }
 }
 

@@ -82,7 +82,7 @@ impl ControlTask for PickUpTask {
         if lift.is_finite() {
             *max_lift = max_lift.max(lift);
         }
-        let outcome = self.evaluate(world, *max_lift, false, steps);
+        let outcome = self.evaluate(world, *max_lift, false, steps, None);
         if outcome.failure == FailureCause::Diverged {
             return Judgement::diverged(outcome.failure.as_str());
         }

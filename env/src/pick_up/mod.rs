@@ -19,6 +19,10 @@
 //! 4. *Second linear motion*: up by another 0.1 m keeping Φpu. A tilted-back fork lets the bottle
 //!    slide towards the palm under its weight; then a 0.2 s hold and the evaluation.
 //!
+//! The fork follows the path exactly, or, with `robot.model = "ur5"`, where the UR5 gets it
+//! through differential IK ([`crate::robot::ArmDrive`]): a path it cannot follow fails as
+//! `unreachable`, and `outcome.arm` carries its joint speeds, IK residual and link contacts.
+//!
 //! ## Frames and signs
 //!
 //! | frame | origin | axes |
@@ -114,6 +118,7 @@ use crate::episode::{BodyRole, Episode, Observed};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::rng::episode_rng;
+use crate::robot::{ArmDrive, ArmOutcome, DiffIk, Ur5};
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
@@ -136,6 +141,7 @@ pub struct PickUpTask {
     handles: Handles,
     settling: Settling,
     bottle_rest: Iso,
+    robot: Option<(Ur5, DiffIk)>,
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
@@ -152,7 +158,9 @@ impl PickUpTask {
         let rest_com_z = template.bodies[handles.bottle].center_of_mass().z;
         let settling = Settling::new(&assets, &config.outcome, &bottle_rest, rest_com_z);
         let b = &config.action_bounds;
+        let robot = config.robot.build()?;
         Ok(Self {
+            robot,
             action_space: BoxSpace {
                 names: vec!["h_pu_m", "x_pu_m", "phi_pu_rad"],
                 low: vec![b.h_pu_m[0], b.x_pu_m[0], b.phi_pu_deg[0].to_radians()],
@@ -230,7 +238,9 @@ impl PickUpTask {
         let assets = Arc::clone(&self.assets);
         let rest_z = self.bottle_rest.translation.z;
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
-        let early_stop = self.config.early_stop && trace.is_none();
+        // The settling rules know the fork's path, not the arm's links: with an arm the whole path
+        // runs.
+        let early_stop = self.config.early_stop && trace.is_none() && self.robot.is_none();
         let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
         let run = episode.drive(steps, gripper_at, |w, k, t| {
             let rb = &w.bodies[h.bottle];
@@ -249,15 +259,19 @@ impl PickUpTask {
                 Observed::Continue
             }
         });
-        let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps);
+        let arm = episode.arm_outcome();
+        let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps, arm);
         self.pipeline = episode.into_parts().1;
         outcome
     }
 
-    /// An episode of `world` (a copy of the template with the fork placed).
-    fn start_episode(&mut self, world: SimWorld) -> Episode {
+    /// An episode of `world` (a copy of the template with the fork placed), with the arm (if
+    /// any) holding the fork where it is.
+    fn start_episode(&mut self, mut world: SimWorld) -> Episode {
         let h = self.handles;
         let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
+        let g0 = from_pose(world.bodies[h.gripper].position());
+        let arm = ArmDrive::start_optional(self.robot.as_ref(), &mut world, &g0, &[h.gripper]);
         Episode::new(
             world,
             std::mem::take(&mut self.pipeline),
@@ -270,9 +284,17 @@ impl PickUpTask {
             (h.bottle, BodyRole::Bottle),
             (h.gripper, BodyRole::Gripper),
         ])
+        .with_arm(arm)
     }
 
-    fn evaluate(&self, world: &SimWorld, max_lift: f64, diverged: bool, steps: u32) -> PickUpOutcome {
+    fn evaluate(
+        &self,
+        world: &SimWorld,
+        max_lift: f64,
+        diverged: bool,
+        steps: u32,
+        arm: Option<ArmOutcome>,
+    ) -> PickUpOutcome {
         let h = self.handles;
         let o = &self.config.outcome;
         let bottle = from_pose(world.bodies[h.bottle].position());
@@ -282,9 +304,12 @@ impl PickUpTask {
         let tilt = tilt_between(&Iso::identity(), &bottle);
         let displacement = (bottle.translation.vector.xy() - self.bottle_rest.translation.vector.xy()).norm();
         let diverged = diverged || !finite;
-        let success = !diverged && lift >= o.min_lift_m;
+        let unreachable = arm.is_some_and(|a| a.unreachable.is_some());
+        let success = !diverged && !unreachable && lift >= o.min_lift_m;
         let failure = if diverged {
             FailureCause::Diverged
+        } else if unreachable {
+            FailureCause::Unreachable
         } else if success {
             FailureCause::None
         } else if max_lift > o.lifted_threshold_m {
@@ -312,6 +337,7 @@ impl PickUpTask {
             bottle_tilt_rad: nan_if(tilt),
             bottle_displacement_m: nan_if(displacement),
             steps,
+            arm,
         }
     }
 

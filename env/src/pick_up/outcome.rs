@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::{Iso, PoseRecord};
 use crate::record::{Record, ToRecord};
+use crate::robot::ArmOutcome;
 
 /// Why a Pick-Up failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -22,17 +23,21 @@ pub enum FailureCause {
     Slipped,
     /// The physics diverged.
     Diverged,
+    /// The arm (`robot.model = "ur5"`) could not follow the path: out of reach, or a joint at
+    /// its position or speed limit (`info["arm_limiting_joint"]` names it).
+    Unreachable,
 }
 
 impl FailureCause {
     /// Every cause, in the order above (the sweep's `n_*` columns).
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 7] = [
         Self::None,
         Self::Missed,
         Self::Tipped,
         Self::PushedAway,
         Self::Slipped,
         Self::Diverged,
+        Self::Unreachable,
     ];
 
     /// The snake_case name used in JSON, Python and the sweep's columns.
@@ -44,6 +49,7 @@ impl FailureCause {
             Self::PushedAway => "pushed_away",
             Self::Slipped => "slipped",
             Self::Diverged => "diverged",
+            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -84,6 +90,8 @@ pub struct PickUpOutcome {
     pub bottle_displacement_m: f64,
     /// Physics steps simulated (fewer than the path's when the episode was decided early).
     pub steps: u32,
+    /// What the arm did (`None` without one).
+    pub arm: Option<ArmOutcome>,
 }
 
 /// Everything [`PickUp::step`](crate::Env::step) reports besides observation and reward.
@@ -133,6 +141,9 @@ impl ToRecord for PickUpInfo {
             .float("bottle_tilt_rad", o.bottle_tilt_rad)
             .float("bottle_displacement_m", o.bottle_displacement_m)
             .int("physics_steps", i64::from(o.steps));
+        if let Some(arm) = &o.arm {
+            arm.write_record(r);
+        }
         self.perception.write_record(r);
     }
 }

@@ -212,6 +212,15 @@ impl RobotConfig {
         })
     }
 
+    /// The arm and its IK, ready to put into a world ([`super::ArmDrive::start`]); `None` for
+    /// `model = "none"`.
+    pub fn build(&self) -> Result<Option<(Ur5, DiffIk)>> {
+        Ok(match self.arm()? {
+            Some(arm) => Some((arm, self.diff_ik()?)),
+            None => None,
+        })
+    }
+
     /// The differential IK with this configuration's settings (validated).
     pub fn diff_ik(&self) -> Result<DiffIk> {
         self.validate()?;

@@ -2,9 +2,10 @@
 //! its forward kinematics and Jacobian, its joint limits, and differential inverse kinematics as
 //! a QP per control step (mink/pink's formulation, solved by clarabel).
 //!
-//! The environments do not use it yet; it is the base for executing their TCP paths with an arm
-//! (issue #17): reach, joint limits and speeds that a free-floating TCP does not have. The facts
-//! and their sources are in `shared/reference/robot-and-scene.md` §2-3.
+//! With `robot.model = "ur5"` the environments execute their TCP paths with it
+//! ([`ArmDrive`]): reach, joint limits and speeds that a free-floating TCP does not have, and
+//! links that can touch the crate. The facts and their sources are in
+//! `shared/reference/robot-and-scene.md` §2-3.
 //!
 //! **Frames.** The world is the scene's: z up, the table top at z = 0. The arm's base is its DH
 //! frame 0 ([`BasePose`], in the world), the flange its DH frame 6 (z out of the tool plate), the
@@ -18,6 +19,8 @@
 //! |---|---|
 //! | `ur5` | [`Ur5`]: DH chain ([`Ur5Variant`] CB3 or serie 1), forward kinematics, Jacobian, [`JointLimits`] |
 //! | `ik` | [`DiffIk`]: the per-step QP, [`IkStep`], convergence to a pose, [`IkError`] |
+//! | `closed_form` | [`closed_form_ik`]: the up to eight configurations of a pose (Hawkins' solve) |
+//! | `drive` | [`ArmDrive`]: the arm in a world, links as kinematic capsules, [`ArmReport`] |
 //! | `config` | [`RobotConfig`]: the `[robot]` table (model, variant, base, tool, speeds, IK) |
 //! | `qp` | the box QP on clarabel (scaling, settings, polish); private |
 //!
@@ -41,12 +44,16 @@
 //! assert!(solution.residual_m < 1e-9);
 //! ```
 
+pub mod closed_form;
 pub mod config;
+pub mod drive;
 pub mod ik;
 mod qp;
 pub mod ur5;
 
+pub use closed_form::{best_closed_form_ik, closed_form_ik};
 pub use config::{BasePose, RobotConfig, RobotModel, ToolOffset};
+pub use drive::{ArmDrive, ArmOutcome, ArmReport, LINK_NAMES, LINK_RADII_M, LinkContact, Touched, Unreachable};
 pub use ik::{
     ConvergeOptions, DiffIk, IkConfig, IkError, IkSolution, IkStep, LimitKind, LimitSide, LimitingJoint, pose_error,
 };
