@@ -85,7 +85,8 @@ _CONTROL_DOC = """
     ``obs_mode`` (``"state"`` or ``"state+ft"``), ``reward_mode`` (``"sparse"`` or
     ``"dense"``), ``control_hz``, ``time_limit_s``, and those of ``BottlegymEnv`` (``preset``,
     ``config``: every ``control.*`` field is in the ``control`` table, ``noise_model``,
-    ``noise``).
+    ``noise``, ``robot``: with ``"ur5"`` each step's TCP command goes through the UR5's
+    differential IK).
 
     ## Version History
 

@@ -287,7 +287,8 @@ class PegInHoleEnv(PegInHoleFrames, BottlegymEnv):
 
     ## Arguments
 
-    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``); with ``noise_model="fixed"``,
+    ``config``, ``noise_model``, ``noise``, ``robot`` (``"ur5"``: the UR5 executes the path, and
+    ``info`` gains the ``arm_*`` fields; see ``BottlegymEnv``); with ``noise_model="fixed"``,
     ``hole_error`` and ``bottle_error``: the error of the perceived hole and bottle-in-gripper
     frames, 6 numbers ``[x, y, z, rx, ry, rz]`` each, an offset in m and a rotation vector in
     degrees in the frame's own axes (perceived = true · error; zero when left out), e.g.
@@ -373,7 +374,8 @@ class PickUpEnv(PickUpFrames, BottlegymEnv):
 
     ## Arguments
 
-    ``config``, ``noise_model``, ``noise`` (see ``BottlegymEnv``); with ``noise_model="fixed"``,
+    ``config``, ``noise_model``, ``noise``, ``robot`` (``"ur5"``: the UR5 executes the path, and
+    ``info`` gains the ``arm_*`` fields; see ``BottlegymEnv``); with ``noise_model="fixed"``,
     ``gripper_error`` (the true TCP in the commanded one's frame) and ``bottle_error`` (the
     perceived bottle frame), 6 numbers ``[x, y, z, rx, ry, rz]`` each, m and degrees in the
     frame's own axes (zero when left out).
