@@ -49,20 +49,6 @@ pub enum BodyRole {
     Arm,
 }
 
-impl BodyRole {
-    /// The snake_case name reports use.
-    pub const fn as_str(&self) -> &'static str {
-        match self {
-            Self::Table => "table",
-            Self::Crate => "crate",
-            Self::Bottle => "bottle",
-            Self::Gripper => "gripper",
-            Self::Hand => "hand",
-            Self::Arm => "arm",
-        }
-    }
-}
-
 /// A world being stepped. Owns the world and the pipeline (hand the pipeline back with
 /// [`Episode::into_parts`] to reuse its buffers).
 pub struct Episode {
@@ -176,8 +162,8 @@ impl Episode {
     /// its end), calling `observe(world, k, t)` after step `k` (0-based) of this call, which ends
     /// at `t = (k + 1)·dt`. Stops early when a watched body diverges, when `observe` reports a
     /// non-finite reading ([`Observed::Diverged`]) or finds the outcome settled
-    /// ([`Observed::Decided`]), and when the arm (if any) stops following the path (then
-    /// [`Drive::unreachable`]; before the first step if it could not reach the start).
+    /// ([`Observed::Decided`]), and when the arm (if any) stops following the path
+    /// ([`Episode::arm_stopped`]; before the first step if it could not reach the start).
     pub fn drive(
         &mut self,
         steps: u32,
@@ -185,13 +171,11 @@ impl Episode {
         mut observe: impl FnMut(&SimWorld, u32, f64) -> Observed,
     ) -> Drive {
         let dt = self.world.params.dt;
-        let unreachable = |steps| Drive {
-            steps,
-            diverged: false,
-            unreachable: true,
-        };
         if self.arm_stopped() {
-            return unreachable(0);
+            return Drive {
+                steps: 0,
+                diverged: false,
+            };
         }
         for k in 0..steps {
             let t = (k + 1) as f64 * dt;
@@ -202,25 +186,16 @@ impl Episode {
                 return Drive {
                     steps: k + 1,
                     diverged: true,
-                    unreachable: false,
                 };
             }
-            if self.arm_stopped() {
-                return unreachable(k + 1);
-            }
-            if seen == Observed::Decided {
+            if seen == Observed::Decided || self.arm_stopped() {
                 return Drive {
                     steps: k + 1,
                     diverged: false,
-                    unreachable: false,
                 };
             }
         }
-        Drive {
-            steps,
-            diverged: false,
-            unreachable: false,
-        }
+        Drive { steps, diverged: false }
     }
 
     /// Physics steps taken so far.
@@ -366,8 +341,6 @@ pub struct Drive {
     pub steps: u32,
     /// The run stopped because the physics diverged.
     pub diverged: bool,
-    /// The run stopped because the arm could not follow the path.
-    pub unreachable: bool,
 }
 
 #[cfg(test)]

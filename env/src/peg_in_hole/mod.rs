@@ -314,9 +314,8 @@ impl PegInHoleTask {
         let mut max_force = 0.0f64;
         let mut done = 0;
         let mut diverged = false;
-        let mut unreachable = false;
         for (from, to) in [(0, first), (first, steps)] {
-            if to <= from || diverged || stopped || unreachable {
+            if to <= from || diverged || stopped || episode.arm_stopped() {
                 continue;
             }
             if from > 0
@@ -361,7 +360,6 @@ impl PegInHoleTask {
             );
             done += run.steps;
             diverged = run.diverged;
-            unreachable = run.unreachable;
         }
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done, arm);
