@@ -30,6 +30,18 @@ step "installing torch (CPU use, without the optional CUDA extras) and stable-ba
 # file lists what torch does load, tests/requirements.txt the pure-Python dependencies.
 pip_install --no-deps -r tests/python/requirements-torch.txt
 
+step "installing Chromium (Debian's packages; the report page's test loads report.html in it)"
+if command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1; then
+    echo "   already installed: $(command -v chromium || command -v chromium-browser)"
+else
+    as_root=()
+    if [ "$(id -u)" -ne 0 ]; then
+        as_root=(sudo -n)
+    fi
+    "${as_root[@]}" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq --no-install-recommends chromium >/dev/null
+fi
+
 step "cargo fmt"
 cargo fmt --all -- --check
 step "cargo clippy"

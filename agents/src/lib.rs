@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod cli_table;
+pub mod clips;
 pub mod evaluate;
 pub mod figures;
 pub mod grid;
@@ -17,7 +18,9 @@ pub mod online_kde;
 pub mod paper;
 pub mod pool;
 pub mod report;
+pub mod report_html;
 pub mod reproduce;
+pub mod run_report;
 pub mod run_sets;
 pub mod scale;
 pub mod set_summary;
@@ -27,3 +30,4 @@ pub mod sweep_task;
 pub mod targets;
 pub mod task;
 pub mod task_kind;
+pub mod video;

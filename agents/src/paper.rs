@@ -183,6 +183,28 @@ pub fn lattices(scale: Scale) -> ScaleLattices {
     }
 }
 
+/// The captions of the paper's Figs. 8-11, as printed: the figures `bottlegym reproduce` redraws
+/// (`report.html` shows each beside its own).
+pub const PAPER_FIGURE_CAPTIONS: [(u8, &str); 4] = [
+    (
+        8,
+        "The success probability maps for the Pick-Up action, for fixed Xpu values, before applying KDE.",
+    ),
+    (
+        9,
+        "The success probability map and the force profile map for the PiH action before applying KDE (Source: [21]).",
+    ),
+    (
+        10,
+        "The success probability maps for the Pick-Up action, for fixed Xpu values, after applying KDE.",
+    ),
+    (
+        11,
+        "The success probability map and the force profile map for the PiH action after applying KDE and the \
+         multiplied representation of the two (Source: [21]).",
+    ),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;

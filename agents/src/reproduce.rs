@@ -12,6 +12,7 @@ use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
 use serde::Serialize;
 
+use crate::clips::{Clip, clip, clip_render_config};
 use crate::figures::{Heatmap, Mark, draw_panels};
 use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
@@ -26,7 +27,7 @@ use crate::scale::Scale;
 use crate::set_summary::SetSummary;
 use crate::sweep::{SweepSpec, run_sweep};
 use crate::sweep_task::{PegInHoleTask, PickUpTask, SweepTask};
-use crate::targets::{Target, targets};
+use crate::targets::targets;
 
 /// Arguments of [`reproduce`].
 #[derive(Debug, Clone)]
@@ -49,32 +50,7 @@ pub struct ReproduceOptions {
     pub peg_in_hole: PegInHoleConfig,
 }
 
-/// `report.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Report {
-    /// Scale of the run.
-    pub scale: Scale,
-    /// Base seed.
-    pub seed: u64,
-    /// The preset the configurations were built over (`v0`, `paper` or `robot`).
-    pub preset: Preset,
-    /// Worker threads used.
-    pub threads: usize,
-    /// Episodes simulated in all.
-    pub episodes: u64,
-    /// Wall time of the whole run.
-    pub wall_time_s: f64,
-    /// Pick-Up.
-    pub pick_up: PickUpReport,
-    /// Peg-in-Hole.
-    pub peg_in_hole: PegInHoleReport,
-    /// The parameter sets tried on the robot (§4.2, §4.4).
-    pub real_robot_sets: Vec<RobotSet>,
-    /// The preset's fidelity targets and whether this run meets them.
-    pub targets: Vec<Target>,
-    /// Figures written, relative to the output directory.
-    pub figures: Vec<String>,
-}
+pub use crate::run_report::{Report, Timing};
 
 /// Errors of a reproduction run.
 #[derive(Debug, thiserror::Error)]
@@ -92,6 +68,9 @@ pub enum ReproduceError {
     /// An environment failed.
     #[error(transparent)]
     Env(#[from] bottlegym_env::EnvError),
+    /// A clip could not be rendered or encoded.
+    #[error("clip: {0}")]
+    Video(#[from] crate::video::VideoError),
     /// Writing a report failed.
     #[error("{path}: {source}")]
     Io {
@@ -130,6 +109,15 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         cancel: None,
     };
 
+    let mut timings = Vec::new();
+    let mut phase = Instant::now();
+    let mut lap = |name: &'static str| {
+        timings.push(Timing {
+            phase: name,
+            seconds: phase.elapsed().as_secs_f64(),
+        });
+        phase = Instant::now();
+    };
     let pu_task = PickUpTask {
         config: opts.pick_up.clone(),
     };
@@ -139,6 +127,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         &spec(pu_reps, derive_seed(opts.seed, 1)),
         Some(&out.join("pick_up_sweep.csv")),
     )?;
+    lap("Pick-Up sweep");
     let pih_task = PegInHoleTask {
         config: opts.peg_in_hole.clone(),
     };
@@ -148,12 +137,19 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         &spec(pih_reps, derive_seed(opts.seed, 2)),
         Some(&out.join("peg_in_hole_sweep.csv")),
     )?;
+    lap("Peg-in-Hole sweep");
 
     let pu_kde = pick_up_kde(&pu_lattice, &pu_sweep)?;
     let pih_kde = peg_in_hole_kde(&pih_lattice, &pih_sweep, opts.peg_in_hole.reward.force_cap_n)?;
+    lap("KDEs");
 
-    let real_robot_sets = robot_sets(&pu_task, &pih_task, robot_episodes, derive_seed(opts.seed, 3), threads)?;
+    let robot_seed = derive_seed(opts.seed, 3);
+    let real_robot_sets = robot_sets(&pu_task, &pih_task, robot_episodes, robot_seed, threads)?;
+    lap("robot sets");
     let figures = draw_figures(out, &pu_lattice, &pu_sweep, &pu_kde, &pih_lattice, &pih_sweep, &pih_kde)?;
+    lap("figures");
+    let clips = robot_clips(&pu_task, &pih_task, robot_seed)?;
+    lap("clips");
 
     let pu_report = pick_up_report(&pu_lattice, pu_reps, &pu_sweep, &pu_kde);
     let pih_report = peg_in_hole_report(&pih_lattice, pih_reps, &pih_kde);
@@ -172,11 +168,61 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         real_robot_sets,
         targets,
         figures,
+        timings,
     };
     let json = serde_json::to_string_pretty(&report).expect("the report serialises");
     write(&out.join("report.json"), &(json + "\n"))?;
     write(&out.join("report.md"), &markdown(&report))?;
+    let arguments = [
+        ("scale", format!("{:?}", opts.scale).to_lowercase()),
+        ("out", opts.out.display().to_string()),
+        ("threads", format!("{} (asked: {})", threads, opts.threads)),
+        ("seed", opts.seed.to_string()),
+        ("preset", opts.preset.to_string()),
+        (
+            "Pick-Up configuration",
+            overridden(opts.pick_up == PickUpConfig::preset(opts.preset)),
+        ),
+        (
+            "Peg-in-Hole configuration",
+            overridden(opts.peg_in_hole == PegInHoleConfig::preset(opts.preset)),
+        ),
+    ];
+    let html = crate::report_html::page(&report, out, &clips, &arguments).map_err(|source| ReproduceError::Io {
+        path: out.clone(),
+        source,
+    })?;
+    write(&out.join("report.html"), &html)?;
     Ok(report)
+}
+
+fn overridden(same: bool) -> String {
+    if same {
+        "the preset's"
+    } else {
+        "the preset's with overrides"
+    }
+    .to_owned()
+}
+
+/// The first counted episode of each robot set ([`robot_sets`]' seeds), rendered, in the order
+/// of the report's sets.
+fn robot_clips(pu: &PickUpTask, pih: &PegInHoleTask, seed: u64) -> Result<Vec<Clip>, ReproduceError> {
+    let first = |k: usize| robot_stream(seed, k).seed(0);
+    let config = clip_render_config();
+    let mut clips = vec![clip(pu, &PAPER_PU_ROBOT_SET.0.point(), first(0), config.clone())?];
+    for (k, (set, _, _)) in PAPER_PIH_ROBOT_SETS.iter().enumerate() {
+        clips.push(clip(pih, &set.point(), first(k + 1), config.clone())?);
+    }
+    Ok(clips)
+}
+
+/// The seeds of robot set `k` (0: Pick-Up's, then Peg-in-Hole's in the paper's order).
+fn robot_stream(seed: u64, k: usize) -> SeedStream {
+    SeedStream {
+        base: derive_seed(seed, k as u64),
+        first: 0,
+    }
 }
 
 fn write(path: &Path, text: &str) -> Result<(), ReproduceError> {
@@ -273,10 +319,7 @@ fn robot_sets(
     seed: u64,
     threads: usize,
 ) -> Result<Vec<RobotSet>, ReproduceError> {
-    let stream = |k: usize| SeedStream {
-        base: derive_seed(seed, k as u64),
-        first: 0,
-    };
+    let stream = |k: usize| robot_stream(seed, k);
     let (pu_set, pu_paper, pu_real) = PAPER_PU_ROBOT_SET;
     let pu_point = pu_set.point();
     let pu_run = [ParamSet {

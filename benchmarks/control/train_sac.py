@@ -115,6 +115,42 @@ BatchPolicy = Callable[[np.ndarray, list[int]], np.ndarray]
 #: per step, not the world. The references and the held-out evaluation of the primitive keep
 #: the environment's defaults; SAC is evaluated with the settings it was trained with.
 TRAIN_CONTROL: dict[str, Any] = {}
+#: ``--residual SCALE``: SAC's action is a correction added to the primitive's (see ``Residual``).
+RESIDUAL: dict[str, Any] = {}
+
+
+class Residual(gym.Wrapper[Any, Any, Any, Any]):
+    """Residual RL on the paper's primitive (Johannink et al. 2019, Silver et al. 2018): the
+    action sent to the environment is ``clip(primitive + scale * action, -1, 1)``, where
+    ``primitive`` is ``PaperPrimitive(params)``'s normalized action of this step (zero once its
+    path is done). The observation gains that primitive action (6 values), so the policy knows
+    the phase of the path. A zero policy is the primitive itself."""
+
+    def __init__(self, env: gym.Env[Any, Any], params: Sequence[float], scale: float) -> None:
+        super().__init__(env)
+        self._primitive = PaperPrimitive(env, params)
+        self._scale = float(scale)
+        self._base = np.zeros(6, np.float32)
+        space = env.observation_space
+        self.observation_space = gym.spaces.Box(
+            np.concatenate([space.low, -np.ones(6)]).astype(np.float32),
+            np.concatenate([space.high, np.ones(6)]).astype(np.float32),
+            dtype=np.float32,
+        )
+
+    def _observe(self, obs: np.ndarray) -> np.ndarray:
+        # The primitive re-plans itself when the elapsed fraction is 0 (the reset's observation).
+        self._base = self._primitive(obs)
+        return np.concatenate([obs, self._base]).astype(np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        return self._observe(obs), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        sent = np.clip(self._base + self._scale * np.asarray(action, np.float32), -1.0, 1.0).astype(np.float32)
+        obs, reward, terminated, truncated, info = self.env.step(sent)
+        return self._observe(obs), reward, terminated, truncated, info
 
 
 def make_env(train: bool = False) -> gym.Env[Any, Any]:
@@ -123,7 +159,10 @@ def make_env(train: bool = False) -> gym.Env[Any, Any]:
         config = dict(kwargs.get("config", {}))
         config["control"] = {**config.get("control", {}), **TRAIN_CONTROL}
         kwargs["config"] = config
-    return gym.make(ENV_ID, **kwargs)
+    env = gym.make(ENV_ID, **kwargs)
+    if train and RESIDUAL:
+        env = Residual(env, RESIDUAL["params"], RESIDUAL["scale"])
+    return env
 
 
 class HeldOut:
@@ -337,7 +376,7 @@ def build_train_env(args: argparse.Namespace) -> Any:
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
-    if args.vec == "dummy":
+    if args.vec == "dummy" or RESIDUAL:  # the residual wrapper is a Python gym.Wrapper
         venv = DummyVecEnv([lambda: Monitor(make_env(train=True), info_keywords=("failure_cause",)) for _ in range(args.n_envs)])
         venv.seed(args.seed)
     else:
@@ -368,7 +407,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
         if p.exists():
             p.unlink()
     held = HeldOut(args.eval_episodes)
-    held_sac = HeldOut(args.eval_episodes, train=True) if TRAIN_CONTROL else held
+    held_sac = HeldOut(args.eval_episodes, train=True) if TRAIN_CONTROL or RESIDUAL else held
 
     # References: the open-loop primitive on the same held-out episodes.
     refs: dict[str, Any] = {}
@@ -404,6 +443,24 @@ def train(args: argparse.Namespace, out: Path) -> None:
         device="cpu",
         verbose=0,
     )
+    if RESIDUAL:
+        # A zero residual at the start: the untrained deterministic policy is the primitive.
+        with torch.no_grad():
+            model.actor.mu.weight.zero_()
+            model.actor.mu.bias.zero_()
+    if args.critic_warmup:
+        # The critics learn first, the actor held (learning rate 0) until --critic-warmup env
+        # steps: an untrained critic's gradient would move the actor away from the primitive
+        # before it knows anything (residual RL's burn-in, Johannink et al. 2019).
+        update_lr = model._update_learning_rate
+
+        def held_actor(optimizers: Any) -> None:
+            update_lr(optimizers)
+            if model.num_timesteps < args.critic_warmup:
+                for group in model.actor.optimizer.param_groups:
+                    group["lr"] = 0.0
+
+        model._update_learning_rate = held_actor
     normalize = venv.normalize_obs if args.vecnorm else (lambda o: o)
     if args.demos:
         collect_demos(model, venv, args, out)
@@ -501,6 +558,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
         "args": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
         "env_id": ENV_ID,
         "env_kwargs": ENV_KWARGS,
+        "residual": ({"scale": RESIDUAL["scale"], "params": list(RESIDUAL["params"])} if RESIDUAL else None),
         "preset": "paper (the default)",
         "held_out_seeds": f"{HELD_OUT_BASE} .. {HELD_OUT_BASE + args.eval_episodes - 1}",
         "training_seeds": f"reset(seed={args.seed}) of the training env: sub-env i base seed {args.seed}+i, "
@@ -760,6 +818,10 @@ def main() -> None:
     parser.add_argument("--pretrain-steps", type=int, default=0, help="SAC updates on the demonstrations before training")
     parser.add_argument("--max-step-m", type=float, default=None, help="control.max_step_m of SAC's envs (default 0.02)")
     parser.add_argument("--max-step-deg", type=float, default=None, help="control.max_step_deg of SAC's envs (default 6)")
+    parser.add_argument("--residual", type=float, default=None, metavar="SCALE",
+                        help="residual RL: SAC's action times SCALE is added to the primitive's at the KDE optimum")
+    parser.add_argument("--critic-warmup", type=int, default=0, metavar="STEPS",
+                        help="env steps during which only the critics (and the entropy coefficient) learn")
     parser.add_argument("--torch-threads", type=int, default=1)
     parser.add_argument("--cores-note", default=None, help="what the run had of the machine, for the record")
     parser.add_argument("--seed", type=int, default=0)
@@ -776,6 +838,10 @@ def main() -> None:
         TRAIN_CONTROL["max_step_m"] = args.max_step_m
     if args.max_step_deg is not None:
         TRAIN_CONTROL["max_step_deg"] = args.max_step_deg
+    if args.residual is not None:
+        if args.demos:
+            parser.error("--residual and --demos: the demonstrations are the primitive's own actions, not residuals")
+        RESIDUAL.update(params=kde_optimum(), scale=args.residual)
     global CORES_NOTE
     CORES_NOTE = args.cores_note or f"torch.set_num_threads({args.torch_threads}), OMP/MKL/RAYON_NUM_THREADS=1"
     if args.ent_coef not in ("auto",) and not args.ent_coef.startswith("auto_"):

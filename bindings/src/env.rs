@@ -1,6 +1,7 @@
 //! `NativeEnv`: one Rust environment, driven from Python with the GIL released.
 
-use numpy::PyArray1;
+use bottlegym_env::render::{Frame, RenderConfig, Renderer, SceneLog};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -63,6 +64,7 @@ type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, Py
 pub struct NativeEnv {
     name: String,
     inner: Box<dyn DynEnv>,
+    renderer: Option<Renderer>,
 }
 
 #[pymethods]
@@ -77,7 +79,66 @@ impl NativeEnv {
         Ok(Self {
             name: kind.name.to_owned(),
             inner,
+            renderer: None,
         })
+    }
+
+    /// Turns rendering on with the settings of `options` (a dict or TOML string of
+    /// `bottlegym_env::render::RenderConfig`'s fields, `None`: the defaults; validated, errors
+    /// name the field) and returns the frame rate shown: a one-step environment's recorded
+    /// frames per simulated second, a control environment's control rate.
+    #[pyo3(signature = (options = None))]
+    fn enable_render(&mut self, py: Python<'_>, options: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+        let layers = options.map(|o| pyo3::types::PyList::new(py, [o])).transpose()?;
+        let toml = crate::config::merge_layers(py, "", layers.as_ref().map(|l| l.as_any()))?;
+        let config = RenderConfig::from_toml_str(&toml).map_err(|e| map_env_err(py, e))?;
+        let fps = config.fps;
+        let renderer = Renderer::new(config).map_err(|e| map_env_err(py, e))?;
+        let shown = self
+            .inner
+            .scene_mut()
+            .set_frame_rate(Some(fps))
+            .map_err(|e| map_env_err(py, e))?
+            .unwrap_or(fps);
+        self.renderer = Some(renderer);
+        Ok(shown)
+    }
+
+    /// The frames to show now, rendered: `kind` is `"rgb"` (`uint8`, `(height, width, 3)`),
+    /// `"depth"` (`float32` metres along the optical axis, `(height, width)`, the far plane
+    /// where nothing is) or `"roles"` (`uint8`, `(height, width)`: 0 none, 1 table, 2 crate, 3
+    /// bottle, 4 gripper, 5 hand, 6 arm); `last` keeps only the last frame. A one-step
+    /// environment shows its executed episode (after a reset, the scene waiting for the
+    /// action), a control environment its current state.
+    #[pyo3(signature = (kind = "rgb", last = true))]
+    fn render<'py>(&mut self, py: Python<'py>, kind: &str, last: bool) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        if !matches!(kind, "rgb" | "depth" | "roles") {
+            return Err(raise(
+                config_error(py),
+                format!("render kind {kind:?}: must be \"rgb\", \"depth\" or \"roles\""),
+            ));
+        }
+        let inner = &self.inner;
+        let Some(renderer) = self.renderer.as_mut() else {
+            return Err(raise(
+                config_error(py),
+                "rendering is off: build the environment with a render_mode".to_owned(),
+            ));
+        };
+        let frames = py
+            .detach(|| {
+                guarded(|| {
+                    let scene = inner.scene();
+                    let mut shots = scene.frames();
+                    if last {
+                        shots.drain(..shots.len().saturating_sub(1));
+                    }
+                    let target = scene.view_target();
+                    Ok(shots.iter().map(|s| renderer.render(s, &target)).collect::<Vec<_>>())
+                })
+            })
+            .map_err(|f| f.into_pyerr(py, ""))?;
+        frames.into_iter().map(|f| frame_array(py, f, kind)).collect()
     }
 
     /// The environment's name, e.g. `PegInHole`.
@@ -200,9 +261,74 @@ impl NativeEnv {
         numpy::PyArray2::from_vec2(py, &rows).map_err(|e| raise(crate::errors::internal_error(py), e.to_string()))
     }
 
+    /// Records a one-step episode's snapshots at `fps` frames per simulated second (`None`:
+    /// stop); returns the rate recorded. Rendering sets it itself (`enable_render`).
+    #[pyo3(signature = (fps))]
+    fn set_frame_rate(&mut self, py: Python<'_>, fps: Option<f64>) -> PyResult<Option<f64>> {
+        self.inner
+            .scene_mut()
+            .set_frame_rate(fps)
+            .map_err(|e| map_env_err(py, e))
+    }
+
+    /// What the environment shows now as plain data for 3D loggers
+    /// (`bottlegym_env::render::SceneLog`): `{"meshes": {key: (vertices (n, 3) float32,
+    /// triangles (m, 3) uint32)}, "frames": [{"t_s", "shapes": [(role, index, key, pose7)],
+    /// "contacts": [(role, role, point, normal, force_n)], "commanded": pose7 or None}]}`, poses
+    /// as `[x, y, z, qx, qy, qz, qw]`.
+    fn scene_log<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let inner = &self.inner;
+        let log = py
+            .detach(|| guarded(|| Ok(SceneLog::of(&inner.scene().frames()))))
+            .map_err(|f| f.into_pyerr(py, ""))?;
+        let meshes = PyDict::new(py);
+        for (key, m) in &log.meshes {
+            let v: Vec<f32> = m.vertices.iter().flatten().copied().collect();
+            let t: Vec<u32> = m.triangles.iter().flatten().copied().collect();
+            let v = PyArray1::from_vec(py, v).reshape([m.vertices.len(), 3])?;
+            let t = PyArray1::from_vec(py, t).reshape([m.triangles.len(), 3])?;
+            meshes.set_item(key, (v, t))?;
+        }
+        let frames = pyo3::types::PyList::empty(py);
+        for f in &log.frames {
+            let d = PyDict::new(py);
+            d.set_item("t_s", f.t_s)?;
+            let shapes: Vec<_> = f
+                .shapes
+                .iter()
+                .map(|s| (s.role, s.index, s.mesh, s.pose.to_vec()))
+                .collect();
+            d.set_item("shapes", shapes)?;
+            let contacts: Vec<_> = f
+                .contacts
+                .iter()
+                .map(|c| (c.between.0, c.between.1, c.point.to_vec(), c.normal.to_vec(), c.force_n))
+                .collect();
+            d.set_item("contacts", contacts)?;
+            d.set_item("commanded", f.commanded.map(|p| p.to_vec()))?;
+            frames.append(d)?;
+        }
+        let out = PyDict::new(py);
+        out.set_item("meshes", meshes)?;
+        out.set_item("frames", frames)?;
+        Ok(out)
+    }
+
     fn __repr__(&self) -> String {
         format!("NativeEnv({:?})", self.name)
     }
+}
+
+/// One rendered image as a numpy array of `kind` (checked by the caller).
+fn frame_array<'py>(py: Python<'py>, frame: Frame, kind: &str) -> PyResult<Bound<'py, PyAny>> {
+    let (h, w) = (frame.height() as usize, frame.width() as usize);
+    let (rgb, depth, roles) = frame.into_parts();
+    let array = match kind {
+        "rgb" => PyArray1::from_vec(py, rgb).reshape([h, w, 3])?.into_any(),
+        "depth" => PyArray1::from_vec(py, depth).reshape([h, w])?.into_any(),
+        _ => PyArray1::from_vec(py, roles).reshape([h, w])?.into_any(),
+    };
+    Ok(array)
 }
 
 impl NativeEnv {

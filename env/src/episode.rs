@@ -49,6 +49,20 @@ pub enum BodyRole {
     Arm,
 }
 
+impl BodyRole {
+    /// Its name in logs and files: `table`, `crate`, `bottle`, `gripper`, `hand`, `arm`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Table => "table",
+            Self::Crate => "crate",
+            Self::Bottle => "bottle",
+            Self::Gripper => "gripper",
+            Self::Hand => "hand",
+            Self::Arm => "arm",
+        }
+    }
+}
+
 /// A world being stepped. Owns the world and the pipeline (hand the pipeline back with
 /// [`Episode::into_parts`] to reuse its buffers).
 pub struct Episode {
@@ -59,6 +73,7 @@ pub struct Episode {
     max_speed: f64,
     roles: Vec<(RigidBodyHandle, BodyRole)>,
     arm: Option<ArmDrive>,
+    recorder: Option<Recorder>,
     steps: u32,
     diverged: bool,
 }
@@ -82,9 +97,40 @@ impl Episode {
             max_speed,
             roles: Vec::new(),
             arm: None,
+            recorder: None,
             steps: 0,
             diverged: false,
         }
+    }
+
+    /// Keeps a [`Snapshot`] of the view now and after every `every`-th physics step from now on
+    /// (`None` or 0: none); [`Episode::take_recording`] hands them over.
+    pub fn with_recording(mut self, every: Option<u32>) -> Self {
+        self.recorder = every.filter(|&e| e > 0).map(|every| Recorder {
+            every,
+            frames: Vec::new(),
+        });
+        if self.recorder.is_some() {
+            let first = self.snapshot(None);
+            if let Some(r) = self.recorder.as_mut() {
+                r.frames.push(first);
+            }
+        }
+        self
+    }
+
+    /// The snapshots recorded so far ([`Episode::with_recording`]), oldest first; the recording
+    /// goes on empty.
+    pub fn take_recording(&mut self) -> Vec<Snapshot> {
+        self.recorder
+            .as_mut()
+            .map(|r| std::mem::take(&mut r.frames))
+            .unwrap_or_default()
+    }
+
+    /// An owned copy of the view now; `commanded` is the pose the driven body was last sent to.
+    pub fn snapshot(&self, commanded: Option<Iso>) -> Snapshot {
+        Snapshot::of(&self.view(), self.time_s(), commanded)
     }
 
     /// Names the bodies a [`WorldView`] reports; bodies without a role are left out of it.
@@ -151,6 +197,16 @@ impl Episode {
         self.steps += 1;
         if let Some(arm) = self.arm.as_mut() {
             arm.after_step(&self.world, t);
+        }
+        if self
+            .recorder
+            .as_ref()
+            .is_some_and(|r| self.steps.is_multiple_of(r.every))
+        {
+            let shot = self.snapshot(Some(*next));
+            if let Some(r) = self.recorder.as_mut() {
+                r.frames.push(shot);
+            }
         }
     }
 
@@ -268,22 +324,32 @@ pub struct WorldView<'a> {
 }
 
 impl<'a> WorldView<'a> {
+    /// The view of `world`'s bodies named in `roles` (a world that no episode steps, such as a
+    /// template before its episode starts).
+    pub fn of(world: &'a SimWorld, roles: &'a [(RigidBodyHandle, BodyRole)]) -> Self {
+        Self { world, roles }
+    }
+
     /// The bodies with a role, in the order the roles were given.
     pub fn bodies(&self) -> impl Iterator<Item = BodyView<'a>> + '_ {
         let world = self.world;
         self.roles.iter().filter_map(move |&(h, role)| {
             let rb = world.bodies.get(h)?;
+            let pose = from_pose(rb.position());
+            // From the body's pose, not the collider's: rapier moves colliders with their body
+            // only when it steps, and a body just placed (an episode's start) has not stepped.
             let shapes = rb
                 .colliders()
                 .iter()
                 .filter_map(|&c| world.colliders.get(c))
-                .map(|c| (c.shared_shape(), from_pose(c.position())))
+                .map(|c| {
+                    let at = c
+                        .position_wrt_parent()
+                        .map_or_else(|| from_pose(c.position()), |p| pose * from_pose(p));
+                    (c.shared_shape(), at)
+                })
                 .collect();
-            Some(BodyView {
-                role,
-                pose: from_pose(rb.position()),
-                shapes,
-            })
+            Some(BodyView { role, pose, shapes })
         })
     }
 
@@ -321,6 +387,108 @@ impl<'a> WorldView<'a> {
         }
         out
     }
+}
+
+/// A body of a [`Snapshot`].
+#[derive(Debug, Clone)]
+pub struct SnapshotBody {
+    /// What it is.
+    pub role: BodyRole,
+    /// Its frame in the world.
+    pub pose: Iso,
+    /// Its colliders: each one's shape (shared with the world, not copied) and pose in the world.
+    pub shapes: Vec<(SharedShape, Iso)>,
+}
+
+/// What a [`WorldView`] showed at one moment, owned: for renderers and loggers that look later
+/// (a one-step environment's frames are shown after its step has run).
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Simulated time of the episode, in s.
+    pub t_s: f64,
+    /// The bodies with a role, in the order the roles were given.
+    pub bodies: Vec<SnapshotBody>,
+    /// The contacts between them that carried force in the last step.
+    pub contacts: Vec<ContactView>,
+    /// The pose the driven body was commanded to in the last step (its planned path), if any.
+    pub commanded: Option<Iso>,
+}
+
+impl Snapshot {
+    /// An owned copy of `view` at episode time `t_s`.
+    pub fn of(view: &WorldView<'_>, t_s: f64, commanded: Option<Iso>) -> Self {
+        Self {
+            t_s,
+            bodies: view
+                .bodies()
+                .map(|b| SnapshotBody {
+                    role: b.role,
+                    pose: b.pose,
+                    shapes: b.shapes.into_iter().map(|(s, at)| (s.clone(), at)).collect(),
+                })
+                .collect(),
+            contacts: view.contacts(),
+            commanded,
+        }
+    }
+
+    /// The net contact force (N, world) that bodies of role `on` received from bodies of role
+    /// `from` in the last step, and the mean of its contact points weighted by force; `None`
+    /// without such a contact.
+    pub fn force_on(&self, on: BodyRole, from: BodyRole) -> Option<(Vec3, Vec3)> {
+        let mut force = Vec3::zeros();
+        let mut point = Vec3::zeros();
+        let mut weight = 0.0;
+        for c in &self.contacts {
+            // The normal points from the first body to the second.
+            let sign = match c.between {
+                (a, b) if a == from && b == on => 1.0,
+                (a, b) if a == on && b == from => -1.0,
+                _ => continue,
+            };
+            force += sign * c.force_n * c.normal;
+            point += c.force_n * c.point;
+            weight += c.force_n;
+        }
+        (weight > 0.0).then(|| (force, point / weight))
+    }
+}
+
+/// What a task records of its executed episodes: the stride asked for and the last episode's
+/// snapshots.
+#[derive(Debug, Clone, Default)]
+pub struct Recording {
+    every: Option<u32>,
+    frames: Vec<Snapshot>,
+}
+
+impl Recording {
+    /// Physics steps per snapshot (`None`: no recording), for [`Episode::with_recording`].
+    pub fn every(&self) -> Option<u32> {
+        self.every
+    }
+
+    /// Records every `every` physics steps from the next episode on; forgets what was kept.
+    pub fn set_every(&mut self, every: Option<u32>) {
+        self.every = every;
+        self.frames.clear();
+    }
+
+    /// The last episode's snapshots.
+    pub fn frames(&self) -> &[Snapshot] {
+        &self.frames
+    }
+
+    /// Keeps `episode`'s snapshots as the last episode's.
+    pub fn keep(&mut self, episode: &mut Episode) {
+        self.frames = episode.take_recording();
+    }
+}
+
+/// The snapshots an [`Episode`] keeps ([`Episode::with_recording`]).
+struct Recorder {
+    every: u32,
+    frames: Vec<Snapshot>,
 }
 
 /// What the observer of a [`Episode::drive`] makes of the step just taken.

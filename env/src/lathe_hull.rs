@@ -172,6 +172,11 @@ pub struct LatheHull {
 }
 
 impl LatheHull {
+    /// The convex hull it wraps (its exact vertices and faces, for drawing it).
+    pub(crate) fn hull(&self) -> &ConvexPolyhedron {
+        &self.hull
+    }
+
     /// Wraps `hull`, built from `points` laid out ring by ring as `rings` says. `None` unless every
     /// input point is a distinct vertex of the hull and every vertex an input point (a ring point
     /// inside the hull would break the nearest-azimuth rule), and every ring is a circle's

@@ -31,6 +31,7 @@ pub mod peg_in_hole;
 pub mod pick_up;
 pub mod preset;
 pub mod record;
+pub mod render;
 pub mod rng;
 pub mod robot;
 pub mod scene;
@@ -59,6 +60,7 @@ pub mod prelude {
     pub use crate::peg_in_hole::{PegInHoleFailure, PegInHoleTask};
     pub use crate::pick_up::PickUpTask;
     pub use crate::record::{Record, ToRecord};
+    pub use crate::render::{RenderConfig, Renderer, Scene};
     pub use crate::vector_env::{AutoresetMode, VectorEnv};
     pub use crate::{
         BoxSpace, Env, EnvError, FailureCause, NoiseModel, PegInHole, PegInHoleConfig, PegInHoleControl, PegInHoleInfo,

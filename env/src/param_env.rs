@@ -6,7 +6,9 @@
 //! divergence rule, the spaces) lives here once.
 
 use crate::env_api::{Env, Step};
+use crate::episode::{Recording, Snapshot};
 use crate::error::{EnvError, Result};
+use crate::render::{Scene, ViewTarget};
 use crate::rng::EpisodeSeeds;
 use crate::spaces::BoxSpace;
 
@@ -40,6 +42,33 @@ pub trait ParamTask {
     fn reward(&self, outcome: &Self::Outcome) -> f64;
     /// The step's info.
     fn info(action: &[f64], perception: Self::Perception, outcome: Self::Outcome) -> Self::Info;
+    /// The physics step, s.
+    fn dt_s(&self) -> f64;
+    /// What it records of its executed actions (nothing by default).
+    fn recording(&self) -> &Recording;
+    /// The same, to set the stride.
+    fn recording_mut(&mut self) -> &mut Recording;
+    /// The scene as it waits for an action: the bodies already in place.
+    fn idle_snapshot(&self) -> Snapshot;
+    /// Where cameras aim and which force an overlay draws.
+    fn view_target(&self) -> ViewTarget;
+}
+
+/// The physics steps per recorded frame for `fps` frames per simulated second, at least 1;
+/// errors on a rate that is not finite or not in `(0, 1/dt]`.
+pub(crate) fn frame_stride(fps: f64, dt_s: f64) -> Result<u32> {
+    let max = 1.0 / dt_s;
+    if !(fps.is_finite() && fps > 0.0 && fps <= max * (1.0 + 1e-9)) {
+        return Err(EnvError::InvalidConfig {
+            field: "render.fps".into(),
+            value: crate::error::short_number(fps),
+            expected: format!(
+                "must be a finite number in (0, {}] (the physics rate)",
+                crate::error::short_number(max)
+            ),
+        });
+    }
+    Ok(((max / fps).round() as u32).max(1))
 }
 
 /// A drawn episode waiting for its one step.
@@ -55,6 +84,8 @@ pub struct ParamEnv<T: ParamTask> {
     task: T,
     seeds: EpisodeSeeds,
     episode: Option<Drawn<T>>,
+    /// An action ran since the last reset: its recording is what there is to show.
+    stepped: bool,
 }
 
 impl<T: ParamTask> ParamEnv<T> {
@@ -64,6 +95,7 @@ impl<T: ParamTask> ParamEnv<T> {
             task,
             seeds: EpisodeSeeds::default(),
             episode: None,
+            stepped: false,
         }
     }
 
@@ -95,6 +127,7 @@ impl<T: ParamTask> Env for ParamEnv<T> {
             perception,
             draw,
         });
+        self.stepped = false;
         Ok(out)
     }
 
@@ -102,6 +135,7 @@ impl<T: ParamTask> Env for ParamEnv<T> {
         self.task.action_space().check(action)?;
         let ep = self.episode.take().ok_or(EnvError::ResetNeeded)?;
         let outcome = self.task.execute(action, &ep.draw);
+        self.stepped = true;
         let diverged = T::diverged(&outcome);
         let reward = if diverged { 0.0 } else { self.task.reward(&outcome) };
         Ok(Step {
@@ -119,5 +153,25 @@ impl<T: ParamTask> Env for ParamEnv<T> {
 
     fn observation_space(&self) -> &BoxSpace {
         self.task.observation_space()
+    }
+}
+
+impl<T: ParamTask> Scene for ParamEnv<T> {
+    fn frames(&self) -> Vec<Snapshot> {
+        match self.task.recording().frames() {
+            frames if self.stepped && !frames.is_empty() => frames.to_vec(),
+            _ => vec![self.task.idle_snapshot()],
+        }
+    }
+
+    fn view_target(&self) -> ViewTarget {
+        self.task.view_target()
+    }
+
+    fn set_frame_rate(&mut self, fps: Option<f64>) -> Result<Option<f64>> {
+        let dt = self.task.dt_s();
+        let every = fps.map(|f| frame_stride(f, dt)).transpose()?;
+        self.task.recording_mut().set_every(every);
+        Ok(every.map(|e| 1.0 / (f64::from(e) * dt)))
     }
 }

@@ -6,8 +6,10 @@ use std::process::ExitCode;
 use bottlegym_agents::cli_table::{demo_table, episode_report};
 use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};
 use bottlegym_agents::scale::Scale;
+use bottlegym_agents::video;
 use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
+use bottlegym_env::render::{CameraKind, RenderConfig, Scene};
 use bottlegym_env::{Env, FrameNoise, NoiseModel, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -106,6 +108,8 @@ enum EpisodeTask {
         /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
         #[arg(long, value_enum)]
         robot: Option<RobotArg>,
+        #[command(flatten)]
+        video: VideoArgs,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -137,10 +141,70 @@ enum EpisodeTask {
         /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
         #[arg(long, value_enum)]
         robot: Option<RobotArg>,
+        #[command(flatten)]
+        video: VideoArgs,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Writing the episode as a video.
+#[derive(Args)]
+struct VideoArgs {
+    /// Write the episode as a video from `--camera`, the contact force drawn as a red line and
+    /// bar: `.mp4` (needs ffmpeg: on PATH or in IMAGEIO_FFMPEG_EXE; without one, a `.gif` is
+    /// written beside it) or `.gif`.
+    #[arg(long, value_name = "PATH")]
+    video: Option<PathBuf>,
+    /// The camera of `--video`: `side` (orbiting the hole or the bottle) or `wrist` (on the
+    /// gripper).
+    #[arg(long, value_enum, default_value_t = CameraArg::Side)]
+    camera: CameraArg,
+    /// Frames per simulated second of `--video`, in (0, 240] (rounded to whole physics steps).
+    #[arg(long, default_value_t = 30.0)]
+    video_fps: f64,
+}
+
+/// The camera, as typed on the command line (`bottlegym_env::render::CameraKind`).
+#[derive(Clone, Copy, ValueEnum)]
+enum CameraArg {
+    /// Orbits the task's focus.
+    Side,
+    /// Rides on the gripper.
+    Wrist,
+}
+
+impl VideoArgs {
+    /// Starts recording `env`'s episode when a video is asked for; returns the frame rate
+    /// recorded (a whole number of physics steps per frame).
+    fn prepare(&self, env: &mut dyn Scene) -> Result<Option<f64>, String> {
+        let Some(path) = &self.video else {
+            return Ok(None);
+        };
+        video::check_path(path).map_err(|e| e.to_string())?;
+        env.set_frame_rate(Some(self.video_fps))
+            .map_err(|e| format!("--video-fps: {e}"))
+    }
+
+    /// Writes the episode recorded at `fps`, and says where to stderr (stdout stays the report).
+    fn write(&self, env: &dyn Scene, fps: Option<f64>) -> Result<(), String> {
+        let (Some(path), Some(fps)) = (&self.video, fps) else {
+            return Ok(());
+        };
+        let config = RenderConfig {
+            camera: match self.camera {
+                CameraArg::Side => CameraKind::Side,
+                CameraArg::Wrist => CameraKind::Wrist,
+            },
+            fps,
+            ..RenderConfig::default()
+        };
+        let frames = video::episode_frames(env, config).map_err(|e| e.to_string())?;
+        let written = video::write_video(path, &frames, fps).map_err(|e| e.to_string())?;
+        eprintln!("video: {} ({} frames at {fps:.1} fps)", written.display(), frames.len());
+        Ok(())
+    }
 }
 
 /// The arm, as typed on the command line (`bottlegym_env::robot::RobotModel`).
@@ -357,6 +421,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     noise,
                     config,
                     robot,
+                    video: video_args,
                     json,
                 },
         } => {
@@ -365,6 +430,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 cfg.robot.model = r.into();
             }
             let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
+            let video_fps = video_args.prepare(&mut env)?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
             check_flag("--x", x, X_PIH_RANGE_M, "m")?;
@@ -378,7 +444,7 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 print!("{}", episode_report::peg_in_hole_table(&step));
             }
-            Ok(())
+            video_args.write(&env, video_fps)
         }
         Command::Episode {
             task:
@@ -391,6 +457,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     noise,
                     config,
                     robot,
+                    video: video_args,
                     json,
                 },
         } => {
@@ -403,6 +470,7 @@ fn run(cli: Cli) -> Result<(), String> {
             check_flag("--x", x, b.x_pu_m, "m")?;
             check_flag("--phi-deg", phi_deg, b.phi_pu_deg, "°")?;
             let mut env = PickUp::new(cfg).map_err(|e| e.to_string())?;
+            let video_fps = video_args.prepare(&mut env)?;
             env.reset(Some(seed)).map_err(|e| e.to_string())?;
             let step = env.step(&[h, x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
             if json {
@@ -410,7 +478,7 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 print!("{}", episode_report::pick_up_table(&step));
             }
-            Ok(())
+            video_args.write(&env, video_fps)
         }
         Command::Reproduce {
             scale,

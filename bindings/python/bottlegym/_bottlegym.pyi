@@ -223,6 +223,14 @@ class NativeEnv:
         """The physical action a normalized action maps to."""
     def to_normalized(self, physical: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
         """The normalized action of a physical one."""
+    def enable_render(self, options: Mapping[str, Any] | str | None = None) -> float:
+        """Turns rendering on; returns the frame rate shown."""
+    def render(self, kind: str = "rgb", last: bool = True) -> list[NDArray[Any]]:
+        """The frames to show now: ``"rgb"``, ``"depth"`` or ``"roles"`` images."""
+    def set_frame_rate(self, fps: float | None) -> float | None:
+        """Records a one-step episode's snapshots at ``fps``; returns the rate recorded."""
+    def scene_log(self) -> dict[str, Any]:
+        """What the environment shows now, as meshes and frames for 3D loggers."""
 
 @final
 class NativeVectorEnv:

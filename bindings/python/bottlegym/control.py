@@ -86,7 +86,9 @@ _CONTROL_DOC = """
     ``"dense"``), ``control_hz``, ``time_limit_s``, and those of ``BottlegymEnv`` (``preset``,
     ``config``: every ``control.*`` field is in the ``control`` table, ``noise_model``,
     ``noise``, ``robot``: with ``"ur5"`` each step's TCP command goes through the UR5's
-    differential IK).
+    differential IK; ``render_mode`` and ``render_options``: the current state, one frame per
+    control step, ``metadata["render_fps"]`` the control rate, so ``RecordVideo`` plays in real
+    time).
 
     ## Version History
 
@@ -107,6 +109,8 @@ class ControlEnv(ControlKeywords, BottlegymEnv):
     Raises:
         ConfigError: an invalid argument, naming the field and its accepted values.
     """
+
+    _live = True
 
     @property
     def privileged_names(self) -> list[str]:

@@ -8,7 +8,7 @@ were executed are in ``info["params"]`` (SI units: metres and radians).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -31,17 +31,19 @@ from bottlegym._options import (
 __all__ = ["BottlegymEnv", "PegInHoleEnv", "PickUpEnv"]
 
 
-def check_render_mode(render_mode: str | None) -> None:
-    """Rejects any render mode: the environments have none (``metadata["render_modes"] == []``).
+#: The render modes of every single environment (``metadata["render_modes"]``).
+RENDER_MODES = ("rgb_array", "depth_array", "rgb_array_list", "depth_array_list")
+
+
+def check_render_mode(render_mode: str | None, modes: Sequence[str] = RENDER_MODES) -> None:
+    """Rejects a render mode the environment does not have.
 
     Raises:
-        ConfigError: ``render_mode`` is not ``None``.
+        ConfigError: ``render_mode`` is neither ``None`` nor one of ``modes``.
     """
-    if render_mode is not None:
-        raise ConfigError(
-            f"render_mode={render_mode!r}: bottlegym environments cannot render "
-            "(metadata['render_modes'] is empty)"
-        )
+    if render_mode is not None and render_mode not in modes:
+        accepted = ", ".join(repr(m) for m in modes) if modes else "none (metadata['render_modes'] is empty)"
+        raise ConfigError(f"render_mode={render_mode!r}: the render modes are None, {accepted}")
 
 
 class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
@@ -61,7 +63,24 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             ``*_error`` keywords); overrides ``config``.
         noise: noise levels as a partial ``noise`` table, e.g. ``{"hole": {"position_sigma_m":
             0.002, "rotation_sigma_deg": 1.0}}``; overrides ``config``.
-        render_mode: must be ``None``: nothing renders.
+        render_mode: ``None`` (default: nothing renders), ``"rgb_array"`` (``render()`` returns
+            a ``uint8`` image ``(height, width, 3)``), ``"depth_array"`` (``float32`` metres
+            along the optical axis, ``(height, width)``; the far plane, 10 m, where nothing is),
+            or ``"rgb_array_list"`` / ``"depth_array_list"`` (a list of them). A one-step
+            environment shows its executed episode: the single modes its last frame, the list
+            modes every frame at ``render_options["fps"]`` (30 per simulated second); after a
+            reset, the scene waiting for the action (the empty crate, the standing bottle). A
+            control environment shows its current state, the list modes one frame per step
+            since the last ``render()`` or reset. Rendering is on the CPU, headless.
+        render_options: the renderer's settings (only the ones to change), e.g. ``{"camera":
+            "wrist", "width": 128}``: ``width``, ``height`` (256), ``fps`` (30), ``camera``
+            (``"side"``: orbiting the hole or the bottle, ``"wrist"``: on the gripper, or
+            ``"fixed"``: in the world, perspective or orthographic), the cameras' tables
+            ``side`` (``distance_m``, ``azimuth_deg``, ``elevation_deg``, ``fov_deg``),
+            ``wrist`` and ``fixed`` (``eye_m``, ``target_m``, ``up``, ``fov_deg``, and
+            ``orthographic_half_height_m`` for ``fixed``), ``near_m``, ``far_m`` and
+            ``force_overlay`` (draw the task's contact force as a red line and a bar). See
+            ``bottlegym_env::render::RenderConfig``.
         frame_errors: the fixed errors by frame, from the subclasses' keywords (``hole_error``,
             ``gripper_error``, ``bottle_error``).
         control: the ``control`` table of the control environments, from their keywords.
@@ -79,7 +98,9 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         ConfigError: an invalid preset, override, noise setting or render mode.
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
+    metadata: dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 30}  # noqa: RUF012 (gymnasium's convention)
+    #: The environment is stepped live (a control environment): it shows its current state.
+    _live: ClassVar[bool] = False
 
     #: The name of the Rust environment (``bottlegym._bottlegym.env_names()``).
     native_name: ClassVar[str]
@@ -92,16 +113,22 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        render_options: Mapping[str, Any] | str | None = None,
         frame_errors: Mapping[str, Any] | None = None,
         control: Mapping[str, Any] | None = None,
         robot: str | None = None,
     ) -> None:
         check_render_mode(render_mode)
-        self.render_mode = None
+        if render_options is not None and render_mode is None:
+            raise ConfigError("render_options without a render_mode: nothing would render")
+        self.render_mode = render_mode
+        self._render_options = render_options
+        self._collected: list[NDArray[Any]] = []
         self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
         self._native = NativeEnv(self.native_name, self._base_layers, preset)
+        self._start_render()
         self._native_seeded = False
         n = len(self._native.action_names)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
@@ -144,6 +171,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._native = NativeEnv(
                 self.native_name, self._base_layers + layers, self._preset
             )
+            self._start_render()
             self._option_layers = layers
             self._native_seeded = False
         if seed is not None:
@@ -154,6 +182,8 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             rust_seed = None
         observation, info = self._native.reset(rust_seed)
         self._native_seeded = True
+        self._collected = []
+        self._collect()
         return observation, info
 
     def step(
@@ -174,7 +204,32 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             InvalidActionType: not a floating-point array.
             ResetNeeded: no running episode.
         """
-        return self._native.step(as_action_array(action))
+        out = self._native.step(as_action_array(action))
+        self._collect()
+        return out
+
+    def render(self) -> NDArray[Any] | list[NDArray[Any]] | None:
+        """The picture of ``render_mode`` (see the class's arguments); ``None`` without one."""
+        if self.render_mode is None:
+            return None
+        kind = "rgb" if self.render_mode.startswith("rgb") else "depth"
+        if not self.render_mode.endswith("_list"):
+            return self._native.render(kind, True)[0]
+        if not self._live:
+            return self._native.render(kind, False)
+        frames, self._collected = self._collected, []
+        return frames
+
+    def _start_render(self) -> None:
+        if self.render_mode is not None:
+            fps = self._native.enable_render(self._render_options)
+            self.metadata = {**type(self).metadata, "render_fps": fps}
+
+    def _collect(self) -> None:
+        """A live environment in a list mode keeps a frame of every reset and step."""
+        if self._live and self.render_mode is not None and self.render_mode.endswith("_list"):
+            kind = "rgb" if self.render_mode.startswith("rgb") else "depth"
+            self._collected.extend(self._native.render(kind, True))
 
     def to_physical(self, action: Any) -> NDArray[np.float64]:
         """The physical action (SI units) that a normalized action maps to."""
@@ -288,7 +343,10 @@ class PegInHoleEnv(PegInHoleFrames, BottlegymEnv):
     ## Arguments
 
     ``config``, ``noise_model``, ``noise``, ``robot`` (``"ur5"``: the UR5 executes the path, and
-    ``info`` gains the ``arm_*`` fields; see ``BottlegymEnv``); with ``noise_model="fixed"``,
+    ``info`` gains the ``arm_*`` fields; see ``BottlegymEnv``), ``render_mode`` and
+    ``render_options`` (``"rgb_array"``: the executed episode's last frame, ``"rgb_array_list"``:
+    all its frames, 30 per simulated second; ``"depth_array"``, ``"depth_array_list"`` in
+    metres; the side camera over the hole by default); with ``noise_model="fixed"``,
     ``hole_error`` and ``bottle_error``: the error of the perceived hole and bottle-in-gripper
     frames, 6 numbers ``[x, y, z, rx, ry, rz]`` each, an offset in m and a rotation vector in
     degrees in the frame's own axes (perceived = true · error; zero when left out), e.g.
@@ -375,8 +433,10 @@ class PickUpEnv(PickUpFrames, BottlegymEnv):
     ## Arguments
 
     ``config``, ``noise_model``, ``noise``, ``robot`` (``"ur5"``: the UR5 executes the path, and
-    ``info`` gains the ``arm_*`` fields; see ``BottlegymEnv``); with ``noise_model="fixed"``,
-    ``gripper_error`` (the true TCP in the commanded one's frame) and ``bottle_error`` (the
+    ``info`` gains the ``arm_*`` fields; see ``BottlegymEnv``), ``render_mode`` and
+    ``render_options`` (as for Peg-in-Hole; the side camera aims at the standing bottle's top;
+    with recording on, the whole path is simulated, not stopped once a failure is settled: the
+    same outcome); with ``noise_model="fixed"``, ``gripper_error`` (the true TCP in the commanded one's frame) and ``bottle_error`` (the
     perceived bottle frame), 6 numbers ``[x, y, z, rx, ry, rz]`` each, m and degrees in the
     frame's own axes (zero when left out).
 

@@ -96,7 +96,7 @@ class BottlegymVectorEnv(
         control: Mapping[str, Any] | None = None,
         robot: str | None = None,
     ) -> None:
-        check_render_mode(render_mode)
+        check_render_mode(render_mode, ())
         if (
             isinstance(num_envs, bool)
             or not isinstance(num_envs, (int, np.integer))

@@ -12,9 +12,10 @@ mod pick_up;
 use bottlegym_env::{BoxSpace, Env, EnvError, Preset, Step};
 
 use bottlegym_env::record::{Record, ToRecord};
+use bottlegym_env::render::Scene;
 
 /// What the bindings need of an environment beyond the [`Env`] trait.
-pub trait BindableEnv: Env<ResetInfo: ToRecord, StepInfo: ToRecord> + Send + Sync + Sized + 'static {
+pub trait BindableEnv: Env<ResetInfo: ToRecord, StepInfo: ToRecord> + Scene + Send + Sync + Sized + 'static {
     /// Builds the environment from a (partial) TOML configuration, validated by the environment.
     fn from_toml(text: &str) -> Result<Self, EnvError>;
     /// The whole configuration in force, as TOML.
@@ -58,6 +59,10 @@ pub trait DynEnv: Send + Sync {
     fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError>;
     /// [`BindableEnv::privileged_names`].
     fn privileged_names(&self) -> Vec<&'static str>;
+    /// The environment as something to look at.
+    fn scene(&self) -> &dyn Scene;
+    /// The environment as something to look at, to set its frame rate.
+    fn scene_mut(&mut self) -> &mut dyn Scene;
 }
 
 impl<E: BindableEnv> DynEnv for E {
@@ -95,6 +100,14 @@ impl<E: BindableEnv> DynEnv for E {
 
     fn privileged_names(&self) -> Vec<&'static str> {
         BindableEnv::privileged_names(self)
+    }
+
+    fn scene(&self) -> &dyn Scene {
+        self
+    }
+
+    fn scene_mut(&mut self) -> &mut dyn Scene {
+        self
     }
 }
 

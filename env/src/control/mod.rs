@@ -145,8 +145,6 @@ pub trait ControlTask: ParamTask + Sized {
 
     /// Builds the task (validating `config`).
     fn build(config: Self::Config) -> Result<Self>;
-    /// The physics step, s.
-    fn dt_s(&self) -> f64;
     /// Where the primitive starts (the believed TCP), for an episode's draw.
     fn nominal_start(&self, draw: &Self::Draw) -> Iso;
     /// Records the episode's start pose in its perception.
@@ -587,5 +585,27 @@ impl<T: ControlTask> Env for ControlEnv<T> {
 
     fn observation_space(&self) -> &BoxSpace {
         &self.observation_space
+    }
+}
+
+impl<T: ControlTask> crate::render::Scene for ControlEnv<T> {
+    fn frames(&self) -> Vec<crate::episode::Snapshot> {
+        vec![match &self.running {
+            Some(r) => r.episode.snapshot(Some(r.command)),
+            None => self.task.idle_snapshot(),
+        }]
+    }
+
+    fn view_target(&self) -> crate::render::ViewTarget {
+        self.task.view_target()
+    }
+
+    fn set_frame_rate(&mut self, fps: Option<f64>) -> Result<Option<f64>> {
+        // One frame per control step, whatever was asked: the state between steps is the
+        // policy's to see, not the renderer's.
+        if let Some(f) = fps {
+            crate::param_env::frame_stride(f, self.task.dt_s())?;
+        }
+        Ok(Some(self.settings.control_hz))
     }
 }

@@ -31,10 +31,6 @@ impl ControlTask for PegInHoleTask {
         Self::new(config)
     }
 
-    fn dt_s(&self) -> f64 {
-        self.assets.config.physics.dt_s
-    }
-
     fn nominal_start(&self, draw: &PegInHoleDraw) -> Iso {
         draw.perceived_hole * bottle_at(self.config.motion.approach_height_m, 0.0) * draw.perceived_bottle.inverse()
     }

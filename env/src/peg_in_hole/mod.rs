@@ -156,7 +156,7 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::{BodyRole, Episode, Observed};
+use crate::episode::{BodyRole, Episode, Observed, Recording, Snapshot, WorldView};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
 use crate::rng::episode_rng;
@@ -166,6 +166,7 @@ use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 
 use crate::param_env::{ParamEnv, ParamTask};
+use crate::render::ViewTarget;
 use plan::{Plan, plan};
 use world::{Handles, build_template};
 /// The frames of a drawn episode that the execution plans from and runs in.
@@ -188,6 +189,7 @@ pub struct PegInHoleTask {
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
+    recording: Recording,
 }
 
 impl PegInHoleTask {
@@ -218,6 +220,7 @@ impl PegInHoleTask {
                 low: crate::math::POSE_LOW.to_vec(),
                 high: crate::math::POSE_HIGH.to_vec(),
             },
+            recording: Recording::default(),
         })
     }
 
@@ -303,7 +306,9 @@ impl PegInHoleTask {
         let mut stopped = false;
         let gripper_at = |t: f64| perceived_hole * path.pose_at(t) * bottle_to_tcp;
 
-        let mut episode = self.start_episode(&gripper_at(0.0), true_bottle);
+        let mut episode = self
+            .start_episode(&gripper_at(0.0), true_bottle)
+            .with_recording(self.recording.every());
 
         let steps = (path.duration_s() / dt).ceil() as u32;
         // With a release, the fingers open at the step where the insertion ends.
@@ -363,6 +368,7 @@ impl PegInHoleTask {
         }
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done, arm);
+        self.recording.keep(&mut episode);
         self.pipeline = episode.into_parts().1;
         outcome
     }
@@ -552,6 +558,34 @@ impl ParamTask for PegInHoleTask {
             action: [action[0], action[1]],
             perception,
             outcome,
+        }
+    }
+
+    fn dt_s(&self) -> f64 {
+        self.assets.config.physics.dt_s
+    }
+
+    fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    fn recording_mut(&mut self) -> &mut Recording {
+        &mut self.recording
+    }
+
+    fn idle_snapshot(&self) -> Snapshot {
+        // The bottle and the gripper wait for the action's start pose: the empty crate.
+        let h = self.handles;
+        let roles = [(h.table, BodyRole::Table), (h.crate_body, BodyRole::Crate)];
+        Snapshot::of(&WorldView::of(&self.template, &roles), 0.0, None)
+    }
+
+    fn view_target(&self) -> ViewTarget {
+        // Above the hole, where the held bottle's body is as it enters: hole and bottle in view.
+        let above = self.true_hole() * nalgebra::Point3::new(0.0, 0.0, 0.1);
+        ViewTarget {
+            focus: above.coords,
+            force: (BodyRole::Bottle, BodyRole::Crate),
         }
     }
     fn action_space(&self) -> &BoxSpace {

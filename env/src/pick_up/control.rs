@@ -27,10 +27,6 @@ impl ControlTask for PickUpTask {
         Self::new(config)
     }
 
-    fn dt_s(&self) -> f64 {
-        self.assets.config.physics.dt_s
-    }
-
     fn nominal_start(&self, draw: &PickUpDraw) -> Iso {
         let m = &self.config.motion;
         approach_frame(m, &draw.perceived_bottle) * Iso::translation(m.approach_distance_m, 0.0, 0.0)

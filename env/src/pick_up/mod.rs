@@ -114,7 +114,7 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::{BodyRole, Episode, Observed};
+use crate::episode::{BodyRole, Episode, Observed, Recording, Snapshot, WorldView};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::rng::episode_rng;
@@ -125,6 +125,7 @@ use crate::spaces::BoxSpace;
 use settling::Settling;
 
 use crate::param_env::{ParamEnv, ParamTask};
+use crate::render::ViewTarget;
 use plan::{approach_frame, plan};
 use world::{Handles, build_template, clearance};
 /// The frames of a drawn episode that the execution plans from and runs in.
@@ -145,6 +146,7 @@ pub struct PickUpTask {
     pipeline: PhysicsPipeline,
     action_space: BoxSpace,
     observation_space: BoxSpace,
+    recording: Recording,
 }
 
 impl PickUpTask {
@@ -178,6 +180,7 @@ impl PickUpTask {
             settling,
             bottle_rest,
             pipeline: PhysicsPipeline::new(),
+            recording: Recording::default(),
         })
     }
 
@@ -232,15 +235,16 @@ impl PickUpTask {
 
         let mut world = self.template.clone();
         world.place_kinematic(h.gripper, &gripper_at(0.0));
-        let mut episode = self.start_episode(world);
+        let mut episode = self.start_episode(world).with_recording(self.recording.every());
         let steps = (path.duration_s() / dt).ceil() as u32;
         let mut max_lift = 0.0f64;
         let assets = Arc::clone(&self.assets);
         let rest_z = self.bottle_rest.translation.z;
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
         // The settling rules know the fork's path, not the arm's links: with an arm the whole path
-        // runs.
-        let early_stop = self.config.early_stop && trace.is_none() && self.robot.is_none();
+        // runs; so it does when recorded, for a picture of all of it (the verdict is the same).
+        let early_stop =
+            self.config.early_stop && trace.is_none() && self.robot.is_none() && self.recording.every().is_none();
         let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
         let run = episode.drive(steps, gripper_at, |w, k, t| {
             let rb = &w.bodies[h.bottle];
@@ -261,6 +265,7 @@ impl PickUpTask {
         });
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps, arm);
+        self.recording.keep(&mut episode);
         self.pipeline = episode.into_parts().1;
         outcome
     }
@@ -427,6 +432,34 @@ impl ParamTask for PickUpTask {
             action: [action[0], action[1], action[2]],
             perception,
             outcome,
+        }
+    }
+
+    fn dt_s(&self) -> f64 {
+        self.assets.config.physics.dt_s
+    }
+
+    fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    fn recording_mut(&mut self) -> &mut Recording {
+        &mut self.recording
+    }
+
+    fn idle_snapshot(&self) -> Snapshot {
+        // The fork waits for the action's start pose: the bottle standing on the table.
+        let h = self.handles;
+        let roles = [(h.table, BodyRole::Table), (h.bottle, BodyRole::Bottle)];
+        Snapshot::of(&WorldView::of(&self.template, &roles), 0.0, None)
+    }
+
+    fn view_target(&self) -> ViewTarget {
+        // The standing bottle's top: the grasp below it, the lifted bottle above it.
+        let top = self.bottle_rest * nalgebra::Point3::new(0.0, 0.0, self.assets.config.bottle.height_m);
+        ViewTarget {
+            focus: top.coords,
+            force: (BodyRole::Bottle, BodyRole::Gripper),
         }
     }
     fn action_space(&self) -> &BoxSpace {

@@ -1,0 +1,46 @@
+//! `report.json`: what a reproduction run found, as its reports show it.
+
+use bottlegym_env::Preset;
+use serde::Serialize;
+
+use crate::report::{PegInHoleReport, PickUpReport, RobotSet};
+use crate::scale::Scale;
+use crate::targets::Target;
+
+/// `report.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Scale of the run.
+    pub scale: Scale,
+    /// Base seed.
+    pub seed: u64,
+    /// The preset the configurations were built over (`v0`, `paper` or `robot`).
+    pub preset: Preset,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Episodes simulated in all.
+    pub episodes: u64,
+    /// Wall time of the whole run.
+    pub wall_time_s: f64,
+    /// Pick-Up.
+    pub pick_up: PickUpReport,
+    /// Peg-in-Hole.
+    pub peg_in_hole: PegInHoleReport,
+    /// The parameter sets tried on the robot (§4.2, §4.4).
+    pub real_robot_sets: Vec<RobotSet>,
+    /// The preset's fidelity targets and whether this run meets them.
+    pub targets: Vec<Target>,
+    /// Figures written, relative to the output directory.
+    pub figures: Vec<String>,
+    /// Wall time of each phase of the run.
+    pub timings: Vec<Timing>,
+}
+
+/// The wall time of one phase of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Timing {
+    /// What ran.
+    pub phase: &'static str,
+    /// Its wall time, s.
+    pub seconds: f64,
+}
