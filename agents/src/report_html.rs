@@ -194,7 +194,7 @@ pub fn page(report: &Report, out: &Path, clips: &[Clip], arguments: &[(&str, Str
     let _ = writeln!(
         w,
         "</table><p class=meta>Clips: the first counted episode of each set (the same seed, so the same outcome), \
-         the side camera, 15 frames per simulated second; the red line and bar are the contact force on the bottle.</p>\
+         the side camera, 15 frames per simulated second; the yellow line and bar are the contact force on the bottle.</p>\
          </main></body></html>"
     );
     Ok(s)

@@ -270,3 +270,46 @@ fn invalid_render_settings_name_the_field_and_range() {
         CameraKind::Wrist
     );
 }
+
+#[test]
+fn the_force_overlay_draws_the_bottles_contact_force_as_a_bar_of_its_size() {
+    // Straight down into a divider's top: the bottle presses on the crate until the stop.
+    let mut env = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();
+    env.set_frame_rate(Some(30.0)).unwrap();
+    env.reset(Some(1)).unwrap();
+    env.step(&[-0.01, (-30f64).to_radians()]).unwrap();
+    let frames = env.frames();
+    let target = env.view_target();
+    let (shot, force) = frames
+        .iter()
+        .filter_map(|s| s.force_on(target.force.0, target.force.1).map(|(f, _)| (s, f.norm())))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a frame with the bottle on the crate");
+    assert!(force > 10.0, "{force} N");
+    let render = |overlay: bool| {
+        Renderer::new(RenderConfig {
+            force_overlay: overlay,
+            ..RenderConfig::default()
+        })
+        .unwrap()
+        .render(shot, &target)
+    };
+    let yellow = |f: &Frame, y: usize| {
+        (0..f.width() as usize)
+            .filter(|&x| f.rgb()[3 * (y * f.width() as usize + x)..][..3] == [255, 215, 0])
+            .count()
+    };
+    let (plain, drawn) = (render(false), render(true));
+    let bottom = drawn.height() as usize - 1;
+    assert_eq!(yellow(&plain, bottom), 0);
+    // The bar: the force over 200 N of the width, to the pixel.
+    let expected = (force / 200.0).min(1.0) * f64::from(drawn.width());
+    assert!(
+        (yellow(&drawn, bottom) as f64 - expected).abs() <= 1.0,
+        "{} px for {force} N",
+        yellow(&drawn, bottom)
+    );
+    // The line: yellow pixels above the bar too.
+    let above: usize = (0..bottom - 10).map(|y| yellow(&drawn, y)).sum();
+    assert!(above > 5, "{above} line pixels");
+}

@@ -152,7 +152,7 @@ enum EpisodeTask {
 /// Writing the episode as a video.
 #[derive(Args)]
 struct VideoArgs {
-    /// Write the episode as a video from `--camera`, the contact force drawn as a red line and
+    /// Write the episode as a video from `--camera`, the contact force drawn as a yellow line and
     /// bar: `.mp4` (needs ffmpeg: on PATH or in IMAGEIO_FFMPEG_EXE; without one, a `.gif` is
     /// written beside it) or `.gif`.
     #[arg(long, value_name = "PATH")]

@@ -103,8 +103,8 @@ fn main() {
         PAPER_PU_OPTIMUM.x_pu_m,
         PAPER_PU_OPTIMUM.phi_pu_deg.to_radians(),
     ];
-    let mut pih = PegInHole::new(PegInHoleConfig::default()).expect("env");
-    let mut pu = PickUp::new(PickUpConfig::default()).expect("env");
+    let mut pih = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).expect("env");
+    let mut pu = PickUp::new(PickUpConfig::preset(Preset::Paper)).expect("env");
     let rows = [
         ("Peg-in-Hole", measure(&mut pih, &pih_action, episodes)),
         ("Pick-Up", measure(&mut pu, &pu_action, episodes)),

@@ -79,7 +79,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             ``side`` (``distance_m``, ``azimuth_deg``, ``elevation_deg``, ``fov_deg``),
             ``wrist`` and ``fixed`` (``eye_m``, ``target_m``, ``up``, ``fov_deg``, and
             ``orthographic_half_height_m`` for ``fixed``), ``near_m``, ``far_m`` and
-            ``force_overlay`` (draw the task's contact force as a red line and a bar). See
+            ``force_overlay`` (draw the task's contact force as a yellow line and a bar). See
             ``bottlegym_env::render::RenderConfig``.
         frame_errors: the fixed errors by frame, from the subclasses' keywords (``hole_error``,
             ``gripper_error``, ``bottle_error``).

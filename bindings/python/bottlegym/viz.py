@@ -95,11 +95,11 @@ class _Logger:
             labels = [f"{a}-{b}: {f:.1f} N" for a, b, _, _, f in contacts]
             self.rec.log(
                 "world/contacts",
-                rr.Points3D(points, radii=0.002, colors=(230, 20, 20), labels=labels),
+                rr.Points3D(points, radii=0.002, colors=(255, 215, 0), labels=labels),
             )
             self.rec.log(
                 "world/contact_forces",
-                rr.Arrows3D(origins=points, vectors=forces, colors=(230, 20, 20)),
+                rr.Arrows3D(origins=points, vectors=forces, colors=(255, 215, 0)),
             )
             if frame["commanded"] is not None:
                 self.path.append(frame["commanded"][:3])

@@ -28,7 +28,7 @@ pub struct RenderConfig {
     pub near_m: f64,
     /// Farthest distance drawn, m; the depth of empty pixels.
     pub far_m: f64,
-    /// Draw the task's contact force (see [`ViewTarget::force`](super::ViewTarget)) as a red
+    /// Draw the task's contact force (see [`ViewTarget::force`](super::ViewTarget)) as a yellow
     /// line from its contact point and a bar along the bottom edge.
     pub force_overlay: bool,
     /// The force line's length per newton, m/N (1 mm/N: the 150 N protective stop is 15 cm).

@@ -89,7 +89,7 @@ impl Renderer {
     }
 
     /// Colour, depth and role images of `snapshot`; with `force_overlay` set, the force of
-    /// `target.force` drawn as a red line from its contact point and a bar along the bottom.
+    /// `target.force` drawn as a yellow line from its contact point and a bar along the bottom.
     pub fn render(&mut self, snapshot: &Snapshot, target: &ViewTarget) -> Frame {
         let camera = self.camera(snapshot, target);
         let mut frame = Frame::new(self.config.width, self.config.height, camera.far_m());

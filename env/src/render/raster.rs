@@ -5,8 +5,8 @@ use super::mesh::Mesh;
 use crate::episode::BodyRole;
 use crate::math::{Iso, Vec3};
 
-/// The overlay's colour.
-pub(crate) const FORCE_RGB: [u8; 3] = [230, 20, 20];
+/// The overlay's colour: yellow, apart from every body's (the crate is red).
+pub(crate) const FORCE_RGB: [u8; 3] = [255, 215, 0];
 const BACKGROUND_RGB: [u8; 3] = [236, 240, 245];
 /// Where the light comes from (world): above, a little from the camera's usual side.
 const LIGHT: [f64; 3] = [0.3, -0.5, 0.8];
