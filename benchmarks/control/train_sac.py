@@ -115,6 +115,9 @@ BatchPolicy = Callable[[np.ndarray, list[int]], np.ndarray]
 #: per step, not the world. The references and the held-out evaluation of the primitive keep
 #: the environment's defaults; SAC is evaluated with the settings it was trained with.
 TRAIN_CONTROL: dict[str, Any] = {}
+#: What ``model.save`` leaves out: ``--critic-warmup`` wraps ``_update_learning_rate`` in a closure
+#: over the model, which would otherwise be saved with the whole replay buffer (hundreds of MB).
+SAVE_EXCLUDE = ["_update_learning_rate"]
 #: ``--residual SCALE``: SAC's action is a correction added to the primitive's (see ``Residual``).
 RESIDUAL: dict[str, Any] = {}
 
@@ -507,7 +510,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
         if state["best"] is None or s["success_rate"] > state["best"]["success_rate"]:
             state["best"] = {k: s[k] for k in ("eval", "env_steps", "success_rate", "wilson_lo", "wilson_hi")}
             if args.save_model:
-                model.save(out / "model_best.zip")
+                model.save(out / "model_best.zip", exclude=SAVE_EXCLUDE)
                 if args.vecnorm:
                     venv.save(str(out / "vecnormalize_best.pkl"))
         dt = time.perf_counter() - t
@@ -550,7 +553,7 @@ def train(args: argparse.Namespace, out: Path) -> None:
     if int(read_rows(evals_csv)[-1]["env_steps"]) != steps:
         evaluate_now(steps)
     if args.save_model:
-        model.save(out / "model_final.zip")
+        model.save(out / "model_final.zip", exclude=SAVE_EXCLUDE)
         if args.vecnorm:
             venv.save(str(out / "vecnormalize_final.pkl"))
     meta = {

@@ -1,6 +1,6 @@
 //! `NativeEnv`: one Rust environment, driven from Python with the GIL released.
 
-use bottlegym_env::render::{Frame, RenderConfig, Renderer, SceneLog};
+use bottlegym_env::render::{Renderer, SceneLog};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -10,6 +10,7 @@ use crate::conv::{float_array, observation_f32, vector};
 use crate::envs::{DynEnv, EnvKind, kind};
 use crate::errors::{Failure, config_error, guarded, map_env_err, raise};
 use crate::info::to_dict;
+use crate::render;
 
 /// Builds environment `name` from configuration layers over preset `preset`, with the GIL
 /// released.
@@ -89,19 +90,10 @@ impl NativeEnv {
     /// frames per simulated second, a control environment's control rate.
     #[pyo3(signature = (options = None))]
     fn enable_render(&mut self, py: Python<'_>, options: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
-        let layers = options.map(|o| pyo3::types::PyList::new(py, [o])).transpose()?;
-        let toml = crate::config::merge_layers(py, "", layers.as_ref().map(|l| l.as_any()))?;
-        let config = RenderConfig::from_toml_str(&toml).map_err(|e| map_env_err(py, e))?;
-        let fps = config.fps;
-        let renderer = Renderer::new(config).map_err(|e| map_env_err(py, e))?;
-        let shown = self
-            .inner
-            .scene_mut()
-            .set_frame_rate(Some(fps))
-            .map_err(|e| map_env_err(py, e))?
-            .unwrap_or(fps);
+        let renderer = render::renderer(py, options)?;
+        let fps = render::start(py, self.inner.scene_mut(), &renderer)?;
         self.renderer = Some(renderer);
-        Ok(shown)
+        Ok(fps)
     }
 
     /// The frames to show now, rendered: `kind` is `"rgb"` (`uint8`, `(height, width, 3)`),
@@ -112,33 +104,14 @@ impl NativeEnv {
     /// action), a control environment its current state.
     #[pyo3(signature = (kind = "rgb", last = true))]
     fn render<'py>(&mut self, py: Python<'py>, kind: &str, last: bool) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        if !matches!(kind, "rgb" | "depth" | "roles") {
-            return Err(raise(
-                config_error(py),
-                format!("render kind {kind:?}: must be \"rgb\", \"depth\" or \"roles\""),
-            ));
-        }
-        let inner = &self.inner;
-        let Some(renderer) = self.renderer.as_mut() else {
-            return Err(raise(
-                config_error(py),
-                "rendering is off: build the environment with a render_mode".to_owned(),
-            ));
-        };
-        let frames = py
-            .detach(|| {
-                guarded(|| {
-                    let scene = inner.scene();
-                    let mut shots = scene.frames();
-                    if last {
-                        shots.drain(..shots.len().saturating_sub(1));
-                    }
-                    let target = scene.view_target();
-                    Ok(shots.iter().map(|s| renderer.render(s, &target)).collect::<Vec<_>>())
-                })
-            })
-            .map_err(|f| f.into_pyerr(py, ""))?;
-        frames.into_iter().map(|f| frame_array(py, f, kind)).collect()
+        render::check_kind(py, kind)?;
+        let renderer = self.renderer.as_mut().ok_or_else(|| render::off(py))?;
+        let frames = render::frames(py, renderer, &[self.inner.scene()], last)?;
+        frames
+            .into_iter()
+            .flatten()
+            .map(|f| render::array(py, f, kind))
+            .collect()
     }
 
     /// The environment's name, e.g. `PegInHole`.
@@ -317,18 +290,6 @@ impl NativeEnv {
     fn __repr__(&self) -> String {
         format!("NativeEnv({:?})", self.name)
     }
-}
-
-/// One rendered image as a numpy array of `kind` (checked by the caller).
-fn frame_array<'py>(py: Python<'py>, frame: Frame, kind: &str) -> PyResult<Bound<'py, PyAny>> {
-    let (h, w) = (frame.height() as usize, frame.width() as usize);
-    let (rgb, depth, roles) = frame.into_parts();
-    let array = match kind {
-        "rgb" => PyArray1::from_vec(py, rgb).reshape([h, w, 3])?.into_any(),
-        "depth" => PyArray1::from_vec(py, depth).reshape([h, w])?.into_any(),
-        _ => PyArray1::from_vec(py, roles).reshape([h, w])?.into_any(),
-    };
-    Ok(array)
 }
 
 impl NativeEnv {

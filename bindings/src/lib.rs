@@ -24,6 +24,7 @@ pub mod envs;
 pub mod errors;
 pub mod info;
 pub mod policies;
+pub mod render;
 pub mod vector;
 
 use pyo3::prelude::*;

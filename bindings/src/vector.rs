@@ -30,6 +30,7 @@ type StepBatch<'py> = (
 pub struct NativeVectorEnv {
     name: String,
     inner: VectorEnv<Box<dyn DynEnv>>,
+    renderer: Option<bottlegym_env::render::Renderer>,
 }
 
 #[pymethods]
@@ -68,7 +69,36 @@ impl NativeVectorEnv {
         Ok(Self {
             name: kind.name.to_owned(),
             inner,
+            renderer: None,
         })
+    }
+
+    /// Turns rendering on for every sub-environment (as `NativeEnv.enable_render`); returns
+    /// the frame rate shown.
+    #[pyo3(signature = (options = None))]
+    fn enable_render(&mut self, py: Python<'_>, options: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+        let renderer = crate::render::renderer(py, options)?;
+        let mut fps = renderer.config().fps;
+        for env in self.inner.envs_mut() {
+            fps = crate::render::start(py, env.scene_mut(), &renderer)?;
+        }
+        self.renderer = Some(renderer);
+        Ok(fps)
+    }
+
+    /// Each sub-environment's last frame (as `NativeEnv.render(kind)`), in order.
+    #[pyo3(signature = (kind = "rgb"))]
+    fn render<'py>(&mut self, py: Python<'py>, kind: &str) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        crate::render::check_kind(py, kind)?;
+        let renderer = self.renderer.as_mut().ok_or_else(|| crate::render::off(py))?;
+        let scenes: Vec<&(dyn bottlegym_env::render::Scene + Sync)> =
+            self.inner.envs().iter().map(|e| e.scene()).collect();
+        let frames = crate::render::frames(py, renderer, &scenes, true)?;
+        frames
+            .into_iter()
+            .flatten()
+            .map(|f| crate::render::array(py, f, kind))
+            .collect()
     }
 
     /// The environments' name, e.g. `PegInHole`.

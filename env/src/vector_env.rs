@@ -383,6 +383,11 @@ where
         &self.envs
     }
 
+    /// The sub-environments, to change what does not touch their episodes (their frame rate).
+    pub fn envs_mut(&mut self) -> &mut [E] {
+        &mut self.envs
+    }
+
     /// One sub-environment's action space (the same for all).
     pub fn action_space(&self) -> &BoxSpace {
         self.envs[0].action_space()

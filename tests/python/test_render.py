@@ -163,10 +163,35 @@ def test_render_modes_and_options_are_checked() -> None:
     with pytest.raises(ConfigError, match="without a render_mode"):
         bottlegym.PegInHoleEnv(render_options={"width": 64})
     assert bottlegym.PegInHoleEnv().render() is None
-    with pytest.raises(ConfigError, match="render_mode"):
+
+
+def test_a_vector_env_renders_each_sub_environment_as_the_single_env_does() -> None:
+    """Sub-environment i of a vector env reset with seed s is episode s + i of a single env:
+    the same frame."""
+    actions = np.array([[0.2, -0.4], [-0.5, 0.3], [0.0, 0.9]], np.float32)
+    vec = gym.make_vec(
+        "bottlegym/PegInHole-v1",
+        num_envs=3,
+        vectorization_mode="vector_entry_point",
+        render_mode="rgb_array",
+        render_options=SMALL,
+    )
+    vec.reset(seed=7)
+    vec.step(actions)
+    frames = vec.render()
+    assert isinstance(frames, tuple) and len(frames) == 3
+    for i, frame in enumerate(frames):
+        single = gym.make(
+            "bottlegym/PegInHole-v1", render_mode="rgb_array", render_options=SMALL
+        )
+        single.reset(seed=7 + i)
+        single.step(actions[i])
+        assert np.array_equal(frame, single.render()), f"sub-environment {i}"
+    assert not np.array_equal(frames[0], frames[1])
+    with pytest.raises(ConfigError, match="the render modes are"):
         gym.make_vec(
             "bottlegym/PegInHole-v1",
             num_envs=2,
             vectorization_mode="vector_entry_point",
-            render_mode="rgb_array",
+            render_mode="rgb_array_list",
         )

@@ -296,3 +296,8 @@ class NativeVectorEnv:
         dict[str, Any],
     ]:
         """Steps every sub-environment, autoresetting by the mode."""
+    def enable_render(self, options: Mapping[str, Any] | str | None = None) -> float:
+        """Turns rendering on for every sub-environment; returns the frame rate shown."""
+    def render(self, kind: str = "rgb") -> list[NDArray[Any]]:
+        """Each sub-environment's last frame."""
+

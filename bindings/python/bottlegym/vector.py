@@ -33,6 +33,9 @@ from bottlegym._options import (
 )
 from bottlegym.envs import check_render_mode
 
+#: The render modes of the vector environments (``metadata["render_modes"]``).
+VECTOR_RENDER_MODES = ("rgb_array", "depth_array")
+
 __all__ = ["BottlegymVectorEnv", "PegInHoleVectorEnv", "PickUpVectorEnv"]
 
 
@@ -68,7 +71,10 @@ class BottlegymVectorEnv(
         config: configuration overrides, as for the single environments.
         noise_model: the perception noise model, as for the single environments.
         noise: the noise levels, as for the single environments.
-        render_mode: must be ``None``.
+        render_mode: ``None`` (default), ``"rgb_array"`` or ``"depth_array"``: ``render()``
+            returns a tuple of each sub-environment's frame, as for the single environments
+            (gymnasium's vector convention).
+        render_options: the renderer's settings, as for the single environments.
         frame_errors: the fixed errors by frame, from the subclasses' ``*_error`` keywords (as
             for the single environments).
         control: the ``control`` table of the control environments, from their keywords.
@@ -92,11 +98,14 @@ class BottlegymVectorEnv(
         noise_model: str | None = None,
         noise: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        render_options: Mapping[str, Any] | str | None = None,
         frame_errors: Mapping[str, Any] | None = None,
         control: Mapping[str, Any] | None = None,
         robot: str | None = None,
     ) -> None:
-        check_render_mode(render_mode, ())
+        check_render_mode(render_mode, VECTOR_RENDER_MODES)
+        if render_options is not None and render_mode is None:
+            raise ConfigError("render_options without a render_mode: nothing would render")
         if (
             isinstance(num_envs, bool)
             or not isinstance(num_envs, (int, np.integer))
@@ -112,8 +121,9 @@ class BottlegymVectorEnv(
                 f"num_threads must be None or a positive int, got {num_threads!r}"
             )
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
-        self.metadata = {"render_modes": [], "autoreset_mode": self.autoreset_mode}
-        self.render_mode = None
+        self.metadata = {"render_modes": list(VECTOR_RENDER_MODES), "autoreset_mode": self.autoreset_mode}
+        self.render_mode = render_mode
+        self._render_options = render_options
         self.num_envs = int(num_envs)
         self._num_threads = None if num_threads is None else int(num_threads)
         self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
@@ -214,7 +224,19 @@ class BottlegymVectorEnv(
         """
         return self._native.step(as_action_array(actions))
 
+    def render(self) -> tuple[NDArray[Any], ...] | None:
+        """Each sub-environment's frame of ``render_mode`` (``None`` without one)."""
+        if self.render_mode is None:
+            return None
+        return tuple(self._native.render("rgb" if self.render_mode == "rgb_array" else "depth"))
+
     def _build(self, layers: list[Mapping[str, Any] | str]) -> NativeVectorEnv:
+        native = self._make_native(layers)
+        if self.render_mode is not None:
+            self.metadata["render_fps"] = native.enable_render(self._render_options)
+        return native
+
+    def _make_native(self, layers: list[Mapping[str, Any] | str]) -> NativeVectorEnv:
         return NativeVectorEnv(
             self.native_name,
             self.num_envs,

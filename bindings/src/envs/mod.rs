@@ -60,7 +60,7 @@ pub trait DynEnv: Send + Sync {
     /// [`BindableEnv::privileged_names`].
     fn privileged_names(&self) -> Vec<&'static str>;
     /// The environment as something to look at.
-    fn scene(&self) -> &dyn Scene;
+    fn scene(&self) -> &(dyn Scene + Sync);
     /// The environment as something to look at, to set its frame rate.
     fn scene_mut(&mut self) -> &mut dyn Scene;
 }
@@ -102,7 +102,7 @@ impl<E: BindableEnv> DynEnv for E {
         BindableEnv::privileged_names(self)
     }
 
-    fn scene(&self) -> &dyn Scene {
+    fn scene(&self) -> &(dyn Scene + Sync) {
         self
     }
 
