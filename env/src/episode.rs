@@ -111,7 +111,10 @@ impl Episode {
             frames: Vec::new(),
         });
         if self.recorder.is_some() {
-            let first = self.snapshot(None);
+            let mut first = self.snapshot(None);
+            // No step has run since the bodies were placed: the narrow phase still holds the
+            // template's contacts, at the places the bodies left.
+            first.contacts.clear();
             if let Some(r) = self.recorder.as_mut() {
                 r.frames.push(first);
             }
