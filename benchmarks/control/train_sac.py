@@ -742,8 +742,15 @@ def report(out: Path) -> None:
         f"Environment: `{ENV_ID}`, {summary.get('env_kwargs', ENV_KWARGS)}, preset `paper` with its noise. Held-out episodes: "
         f"seeds {summary.get('held_out_seeds')}; training seeds: {summary.get('training_seeds')} "
         f"(overlap with the held-out episode seeds: {summary.get('held_out_disjoint_from_training', {}).get('overlap')}).",
-        f"Training: SAC on {summary.get('args', {}).get('n_envs')} envs ({summary.get('args', {}).get('vec')} vector env), "
-        f"the environment's dense reward "
+        f"Training: SAC on {summary.get('args', {}).get('n_envs')} envs "
+        + (
+            f"(SB3's DummyVecEnv of single envs in the Python `Residual` wrapper: **residual RL**, the env gets "
+            f"clip(primitive + {summary['args']['residual']} · action) with the primitive at the KDE optimum; actor "
+            f"output layer zeroed; the actor held for the first {summary['args'].get('critic_warmup', 0)} steps), "
+            if summary.get("args", {}).get("residual") is not None
+            else f"({summary.get('args', {}).get('vec')} vector env), "
+        )
+        + f"the environment's dense reward "
         f"({'distance_scale_m = ' + str(summary.get('args', {}).get('distance_scale_m')) + ' m' if summary.get('args', {}).get('distance_scale_m') else 'its defaults'}), "
         f"net {summary.get('args', {}).get('net_arch')}, batch {summary.get('args', {}).get('batch_size')}, "
         f"gradient steps {summary.get('args', {}).get('gradient_steps')} per vector step, learning_starts "

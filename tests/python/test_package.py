@@ -58,12 +58,12 @@ def test_make_and_make_vec_build_the_registered_classes(env_id: str) -> None:
     assert envs.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
 
 
-def test_metadata_lists_no_render_mode(env_id: str) -> None:
-    assert gym.make(env_id).metadata["render_modes"] == []
-    assert gym.make_vec(env_id, num_envs=1).metadata["render_modes"] == []
+def test_metadata_lists_the_render_modes(env_id: str) -> None:
+    assert gym.make(env_id).metadata["render_modes"] == ["rgb_array", "depth_array", "rgb_array_list", "depth_array_list"]
+    assert gym.make_vec(env_id, num_envs=1).metadata["render_modes"] == ["rgb_array", "depth_array"]
     cls = type(gym.make(env_id).unwrapped)
-    with pytest.raises(bottlegym.ConfigError, match="render_mode='rgb_array'"):
-        cls(render_mode="rgb_array")
+    with pytest.raises(bottlegym.ConfigError, match="render_mode='human'"):
+        cls(render_mode="human")
 
 
 @pytest.mark.parametrize(
