@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{EnvError, Result};
+use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 
 /// The rendering settings. Every field has a default; from TOML or a Python dict, give only the
 /// ones to change (`{"camera": "wrist", "width": 128}`).
@@ -151,19 +151,11 @@ impl Default for FixedCamera {
 }
 
 fn invalid(field: &str, value: impl ToString, expected: &str) -> EnvError {
-    EnvError::InvalidConfig {
-        field: format!("render.{field}"),
-        value: value.to_string(),
-        expected: expected.to_owned(),
-    }
+    config_error(&format!("render.{field}"), value, expected)
 }
 
 fn check_in(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-    if v.is_finite() && (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(invalid(field, v, &format!("must be a finite number in [{lo}, {hi}]")))
-    }
+    check_range(&format!("render.{field}"), v, lo, hi)
 }
 
 fn check_finite(field: &str, v: &[f64; 3]) -> Result<()> {
@@ -205,9 +197,7 @@ impl RenderConfig {
                 return Err(invalid(field, v, "must be a whole number in [16, 4096]"));
             }
         }
-        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 240.0) {
-            return Err(invalid("fps", self.fps, "must be a finite number in (0, 240]"));
-        }
+        check_positive("render.fps", self.fps, 240.0)?;
         check_in("far_m", self.far_m, 0.02, 1000.0)?;
         if !(self.near_m.is_finite() && self.near_m > 0.0 && self.near_m < self.far_m) {
             return Err(invalid("near_m", self.near_m, "must be a finite number in (0, far_m)"));

@@ -115,9 +115,15 @@ pub(crate) struct MeshCache {
     meshes: HashMap<usize, (SharedShape, Arc<Mesh>)>,
 }
 
+/// A shape's identity: its address, shared by every copy of a world the shape is in (a world
+/// clone shares its shapes), stable while anything holds the shape.
+pub(crate) fn shape_key(shape: &SharedShape) -> usize {
+    Arc::as_ptr(&shape.0).cast::<()>() as usize
+}
+
 impl MeshCache {
     pub(crate) fn get(&mut self, shape: &SharedShape) -> Arc<Mesh> {
-        let key = Arc::as_ptr(&shape.0).cast::<()>() as usize;
+        let key = shape_key(shape);
         let (_, mesh) = self
             .meshes
             .entry(key)

@@ -2,9 +2,8 @@
 //! mesh, each frame as the poses of those shapes and the contacts of the step.
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
-use super::mesh::tessellate;
+use super::mesh::{shape_key, tessellate};
 use crate::episode::Snapshot;
 
 /// A rigid transform as seven numbers: position (m) then unit quaternion `[x, y, z, w]`.
@@ -82,8 +81,7 @@ impl SceneLog {
             let mut shapes = Vec::new();
             for body in &s.bodies {
                 for (index, (shape, pose)) in body.shapes.iter().enumerate() {
-                    // The shape's address: shared by every copy of the world the shape is in.
-                    let key = Arc::as_ptr(&shape.0).cast::<()>() as usize as u64;
+                    let key = shape_key(shape) as u64;
                     log.meshes.entry(key).or_insert_with(|| {
                         let m = tessellate(shape.as_ref());
                         LoggedMesh {
