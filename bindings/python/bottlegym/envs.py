@@ -35,6 +35,11 @@ __all__ = ["BottlegymEnv", "PegInHoleEnv", "PickUpEnv"]
 RENDER_MODES = ("rgb_array", "depth_array", "rgb_array_list", "depth_array_list")
 
 
+def frame_kind(render_mode: str) -> str:
+    """The native frame kind of a render mode: ``"rgb"`` or ``"depth"``."""
+    return "rgb" if render_mode.startswith("rgb") else "depth"
+
+
 def check_render_mode(render_mode: str | None, modes: Sequence[str] = RENDER_MODES) -> None:
     """Rejects a render mode the environment does not have.
 
@@ -212,7 +217,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         """The picture of ``render_mode`` (see the class's arguments); ``None`` without one."""
         if self.render_mode is None:
             return None
-        kind = "rgb" if self.render_mode.startswith("rgb") else "depth"
+        kind = frame_kind(self.render_mode)
         if not self.render_mode.endswith("_list"):
             return self._native.render(kind, True)[0]
         if not self._live:
@@ -228,8 +233,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def _collect(self) -> None:
         """A live environment in a list mode keeps a frame of every reset and step."""
         if self._live and self.render_mode is not None and self.render_mode.endswith("_list"):
-            kind = "rgb" if self.render_mode.startswith("rgb") else "depth"
-            self._collected.extend(self._native.render(kind, True))
+            self._collected.extend(self._native.render(frame_kind(self.render_mode), True))
 
     def to_physical(self, action: Any) -> NDArray[np.float64]:
         """The physical action (SI units) that a normalized action maps to."""

@@ -31,7 +31,7 @@ from bottlegym._options import (
     draw_seed,
     option_layers,
 )
-from bottlegym.envs import check_render_mode
+from bottlegym.envs import check_render_mode, frame_kind
 
 #: The render modes of the vector environments (``metadata["render_modes"]``).
 VECTOR_RENDER_MODES = ("rgb_array", "depth_array")
@@ -228,7 +228,7 @@ class BottlegymVectorEnv(
         """Each sub-environment's frame of ``render_mode`` (``None`` without one)."""
         if self.render_mode is None:
             return None
-        return tuple(self._native.render("rgb" if self.render_mode == "rgb_array" else "depth"))
+        return tuple(self._native.render(frame_kind(self.render_mode)))
 
     def _build(self, layers: list[Mapping[str, Any] | str]) -> NativeVectorEnv:
         native = self._make_native(layers)
