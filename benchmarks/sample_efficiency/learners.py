@@ -29,12 +29,51 @@ from numpy.typing import NDArray
 import bottlegym
 from bottlegym import _bottlegym, agents, derive_seed
 
-#: The gymnasium id of each task.
-ENV_IDS = {"peg_in_hole": "bottlegym/PegInHole-v0", "pick_up": "bottlegym/PickUp-v0"}
+#: The gymnasium id of each task (v1: the fidelity presets; the preset is a keyword).
+ENV_IDS = {"peg_in_hole": "bottlegym/PegInHole-v1", "pick_up": "bottlegym/PickUp-v1"}
+
+#: The presets the benchmark runs on (``bottlegym`` presets with a recorded full reproduction).
+PRESETS = ("paper", "robot")
 
 #: The paper's lattice steps per task in SI units (Pick-Up 2.5 mm, 2.5 mm, 2.5°; Peg-in-Hole
 #: 5 mm, 2°), used as kernel bandwidths by the smoothed recommendation rule.
 PAPER_STEPS = {t: tuple(axis[2] for axis in agents.paper_facts(t)["lattice"]) for t in ("pick_up", "peg_in_hole")}
+
+#: How far the ``offset`` box moves each axis of the paper's box, as a fraction of its width.
+BOX_SHIFT = 1.0 / 3.0
+
+#: The action box the benchmark uses per task. Pick-Up: ``offset``, the paper's box moved up by
+#: a third of its width on every axis, because on the ``paper`` preset the centre of the paper's
+#: box already succeeds in every held-out episode (1.000 against the reference's 0.995): a
+#: benchmark where the untrained centre wins cannot rank learners. Peg-in-Hole: the paper's box
+#: (its bounds are fixed in the environment); its centre scores 85 % of the reference, below the
+#: 90 % and 95 % marks, and its optimum lies near the Φ edge. The harness measures and prints
+#: both checks on every run (``report.md``, "Is the benchmark hard enough?").
+BENCHMARK_BOX = {"pick_up": "offset", "peg_in_hole": "paper"}
+
+
+def box_config(task: str, box: str) -> dict[str, Any] | None:
+    """The configuration override that sets the action box ``box`` (``"paper"``: none).
+
+    Raises:
+        ValueError: an unknown box, or ``offset`` for Peg-in-Hole (whose bounds are fixed).
+    """
+    if box == "paper":
+        return None
+    if box != "offset" or task != "pick_up":
+        raise ValueError(f"box {box!r} for {task}: expected 'paper', or 'offset' for pick_up")
+    bounds = {}
+    env = bottlegym.PickUpEnv()
+    low, high = (np.asarray(env.to_physical(np.full(3, v)), dtype=np.float64) for v in (-1.0, 1.0))
+    env.close()
+    for i, name in enumerate(_bottlegym.task_parameter_names("pick_up")):
+        shift = BOX_SHIFT * (high[i] - low[i])
+        lo, hi = low[i] + shift, high[i] + shift
+        if name.endswith("_rad"):
+            bounds[name[: -len("_rad")] + "_deg"] = [math.degrees(lo), math.degrees(hi)]
+        else:
+            bounds[name] = [lo, hi]
+    return {"action_bounds": bounds}
 
 
 class BudgetExceeded(RuntimeError):
@@ -48,13 +87,16 @@ class BudgetExceeded(RuntimeError):
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """A task's name, gymnasium id and action box.
+    """A task's name, gymnasium id, preset and action box.
 
     Attributes:
         name: ``"pick_up"`` or ``"peg_in_hole"``.
         env_id: the gymnasium id.
         parameter_names: the physical parameters, SI units, in action order.
         low, high: the physical bounds of the action box.
+        preset: the environments' preset (``"paper"`` or ``"robot"``).
+        box: the action box's name (``"paper"`` or ``"offset"``, see :data:`BENCHMARK_BOX`).
+        config: the configuration override that sets the box (``None`` for the paper's).
     """
 
     name: str
@@ -62,18 +104,35 @@ class TaskSpec:
     parameter_names: tuple[str, ...]
     low: NDArray[np.float64]
     high: NDArray[np.float64]
+    preset: str = "paper"
+    box: str = "paper"
+    config: dict[str, Any] | None = None
 
     @classmethod
-    def create(cls, name: str) -> TaskSpec:
-        """The spec of task ``name``, read from its environment's action box."""
+    def create(cls, name: str, preset: str = "paper", box: str | None = None) -> TaskSpec:
+        """The spec of task ``name`` on ``preset`` with action box ``box`` (``None``: the
+        benchmark's, :data:`BENCHMARK_BOX`), read from its environment's action box."""
         if name not in ENV_IDS:
             raise ValueError(f"unknown task {name!r}; expected one of {sorted(ENV_IDS)}")
-        env = bottlegym.PegInHoleEnv() if name == "peg_in_hole" else bottlegym.PickUpEnv()
+        box = BENCHMARK_BOX[name] if box is None else box
+        config = box_config(name, box)
+        kwargs: dict[str, Any] = {"preset": preset} if config is None else {"preset": preset, "config": config}
+        env = bottlegym.PegInHoleEnv(**kwargs) if name == "peg_in_hole" else bottlegym.PickUpEnv(**kwargs)
         names = tuple(_bottlegym.task_parameter_names(name))
         low = np.asarray(env.to_physical(-np.ones(len(names))), dtype=np.float64)
         high = np.asarray(env.to_physical(np.ones(len(names))), dtype=np.float64)
         env.close()
-        return cls(name, ENV_IDS[name], names, low, high)
+        return cls(name, ENV_IDS[name], names, low, high, preset, box, config)
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """The keywords that make an environment of this preset and box."""
+        return {"preset": self.preset} if self.config is None else {"preset": self.preset, "config": self.config}
+
+    def contains(self, physical: Any) -> bool:
+        """Whether SI parameters lie in the box (edges included, to float round-off)."""
+        p = np.asarray(physical, dtype=np.float64)
+        tol = 1e-9 * (self.high - self.low)
+        return bool(np.all(p >= self.low - tol) and np.all(p <= self.high + tol))
 
     @property
     def dim(self) -> int:
@@ -154,7 +213,9 @@ class Oracle:
         self.episodes_used += n
         # The box edges map exactly onto the bounds; clipping guards against float round-off.
         params = np.clip(params, self.task.low, self.task.high)
-        return agents.run_episodes(self.task.name, np.ascontiguousarray(params), seeds, threads=self.threads)
+        return agents.run_episodes(
+            self.task.name, np.ascontiguousarray(params), seeds, threads=self.threads, **self.task.env_kwargs()
+        )
 
     def outcomes(self, normalized: Any) -> NDArray[np.float64]:
         """Runs one episode per normalized row and returns :func:`outcome_of` per episode."""
@@ -272,6 +333,14 @@ class AskTellLearner:
             yield Checkpoint(oracle.episodes_used, FixedParams(oracle.task.to_physical(self.recommend())))
 
 
+def repeats_and_points(n: int, repeats: int, points: int) -> tuple[int, int]:
+    """How an ask of at most ``n`` episodes is spent by a learner that runs each point
+    ``repeats`` times and asks up to ``points`` points: ``(k, m)`` = episodes per point and
+    points, fewer repeats only when the budget's end leaves less than one full point."""
+    k = min(repeats, n)
+    return k, max(1, min(points, n // k))
+
+
 # --------------------------------------------------------------------------------------------
 # Shared recommendation rule for samplers without a model of their own
 # --------------------------------------------------------------------------------------------
@@ -319,9 +388,8 @@ def smoothed_best(
 # --------------------------------------------------------------------------------------------
 
 
-def _grid_dict(task: str, steps: Sequence[float]) -> dict[str, tuple[float, float, float]]:
-    """A ``KdeGridSearch`` grid over the whole box with the given SI steps (both ends kept)."""
-    spec = TaskSpec.create(task)
+def _grid_dict(spec: TaskSpec, steps: Sequence[float]) -> dict[str, tuple[float, float, float]]:
+    """A ``KdeGridSearch`` grid over the task's whole box with the given SI steps (both ends kept)."""
     return {
         name: (float(lo), float(hi), float(step))
         for name, lo, hi, step in zip(spec.parameter_names, spec.low, spec.high, steps, strict=True)
@@ -417,14 +485,19 @@ class GridKdeLearner:
         for index, variant in enumerate(self.ladder):
             if variant.recorded is not None:
                 with open(variant.recorded, encoding="utf-8") as handle:
-                    optimum = json.load(handle)[task]["optimum"]
+                    recorded = json.load(handle)
+                if recorded.get("preset", "v0") != oracle.task.preset:
+                    raise ValueError(f"{variant.recorded} was run on preset {recorded.get('preset')!r}, not {oracle.task.preset!r}")
+                optimum = recorded[task]["optimum"]
                 params = np.array([_optimum_value(optimum, n) for n in oracle.task.parameter_names])
                 yield Checkpoint(variant.episodes, FixedParams(params), {"variant": variant.label, "recorded": True})
                 continue
             if self.max_episodes is not None and variant.episodes > self.max_episodes:
                 continue
-            grid = variant.grid if isinstance(variant.grid, str) else _grid_dict(task, variant.grid)
-            search = agents.KdeGridSearch(task, grid=grid, repetitions=variant.repetitions, threads=self.threads)
+            grid = variant.grid if isinstance(variant.grid, str) else _grid_dict(oracle.task, variant.grid)
+            search = agents.KdeGridSearch(
+                task, grid=grid, repetitions=variant.repetitions, threads=self.threads, **oracle.task.env_kwargs()
+            )
             # Each variant is its own run: its seed derives from the run's seed and its index.
             result = search.run(seed=derive_seed(seed, index))
             if result.episodes != variant.episodes:
@@ -479,9 +552,9 @@ class RandomSearchLearner(AskTellLearner):
         self._y.append(outcomes)
 
     def recommend(self) -> NDArray[np.float64]:
-        """The smoothed best tried point (the box centre before any episode)."""
+        """The smoothed best tried point (a seeded random point before any episode)."""
         if not self._x:
-            return np.zeros(self._d)
+            return self._rng.uniform(-1.0, 1.0, size=self._d)
         return smoothed_best(np.concatenate(self._x), np.concatenate(self._y), self._h, self.z)
 
 
@@ -556,14 +629,16 @@ class OnlineKdeLearner(AskTellLearner):
     def _lattice(self, task: TaskSpec, kde: Any) -> NDArray[np.float64]:
         """The lattice's parameter sets in grid order (last parameter fastest), checked against
         the crate's own ``recommend``/``recommend_index`` pair."""
-        steps = {"paper": PAPER_STEPS[task.name], "quick": (0.005, 0.005, math.radians(5))}
-        if not isinstance(self.grid, str) or self.grid not in steps or (self.grid == "quick" and task.name != "pick_up"):
-            raise ValueError(f"recommend='lower' knows the lattices 'paper' and Pick-Up 'quick', not {self.grid!r}")
+        if isinstance(self.grid, Mapping):
+            steps = tuple(float(self.grid[n][2]) for n in task.parameter_names)
+        elif self.grid == "paper" and task.box == "paper":
+            steps = PAPER_STEPS[task.name]
+        else:
+            raise ValueError(f"recommend='lower' knows the 'paper' lattice of the paper's box and dict grids, not {self.grid!r}")
         shape = tuple(int(n) for n in kde.grid_shape)
-        axes = [np.linspace(lo, hi, n) for lo, hi, n in zip(task.low, task.high, shape, strict=True)]
-        for axis, step in zip(axes, steps[self.grid], strict=True):
-            if not np.isclose(axis[1] - axis[0], step):
-                raise ValueError("the crate's lattice does not span the action box as expected")
+        axes = [lo + step * np.arange(n) for lo, step, n in zip(task.low, steps, shape, strict=True)]
+        if not np.allclose([axis[-1] for axis in axes], task.high, rtol=0, atol=1e-9):
+            raise ValueError("the crate's lattice does not span the action box as expected")
         lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, task.dim)
         if not np.allclose(lattice[int(kde.recommend_index())], np.asarray(kde.recommend()), atol=1e-9):
             raise ValueError("lattice order differs from the crate's")
@@ -689,6 +764,7 @@ class TpeLearner(AskTellLearner):
                 seed=int(derive_seed(seed, 0) % 2**32),
             )
         self._study = optuna.create_study(direction="maximize", sampler=sampler)
+        self._seed = seed
         self._d = task.dim
         self._h = task.paper_steps_normalized() * self.bandwidth_steps
         self._trials: list[Any] = []
@@ -699,8 +775,7 @@ class TpeLearner(AskTellLearner):
         """Up to ``parallel`` trials, each repeated ``episodes_per_trial`` times."""
         import optuna
 
-        k = min(self.episodes_per_trial, n)
-        m = max(1, min(self.parallel, n // k))
+        k, m = repeats_and_points(n, self.episodes_per_trial, self.parallel)
         rows = []
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
@@ -722,10 +797,213 @@ class TpeLearner(AskTellLearner):
         self._y.extend(float(v) for v in outcomes)
 
     def recommend(self) -> NDArray[np.float64]:
-        """The smoothed best tried point (the box centre before any trial)."""
+        """The smoothed best tried point (a seeded random point before any trial)."""
         if not self._x:
-            return np.zeros(self._d)
+            return np.random.default_rng(derive_seed(self._seed, 2)).uniform(-1.0, 1.0, size=self._d)
         return smoothed_best(np.concatenate(self._x), np.asarray(self._y), self._h, self.z)
+
+
+def beta_posterior(total: NDArray[np.float64], n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Mean and variance of a rate's Beta(1 + s, 1 + n - s) posterior from ``s`` = ``total``
+    successes (or summed outcomes in [0, 1]) out of ``n`` episodes: how a point's successes out
+    of n become one noisy observation with a known variance (never 0, even at 0/n or n/n)."""
+    a, b = 1.0 + total, 1.0 + n - total
+    mean = a / (a + b)
+    return mean, a * b / ((a + b) ** 2 * (a + b + 1.0))
+
+
+class BoTorchLearner(AskTellLearner):
+    """Gaussian-process Bayesian optimisation with BoTorch: ``SingleTaskGP`` with a known,
+    per-point noise and ``qLogNoisyExpectedImprovement``.
+
+    Each point is run ``episodes_per_point`` times; its successes out of n (Pick-Up: summed
+    outcomes) enter the GP as the mean of their Beta posterior with that posterior's variance
+    as the observation noise (``train_Yvar``), so 0/2 and 2/2 are uncertain observations, not
+    exact ones. The first ``n_init`` points are a scrambled Sobol design (seeded); after that
+    each round fits the GP's hyperparameters (``fit_gpytorch_mll``) and picks ``q`` points by
+    maximising qLogNEI (``optimize_acqf``, ``num_restarts`` starts from ``raw_samples``
+    candidates). The recommendation is the tried point of highest posterior mean (the usual
+    choice for noisy BO; the best observed value would be the luckiest point).
+
+    Args:
+        episodes_per_point: episodes per point.
+        q: points per round (their episodes run in parallel).
+        n_init: points of the initial Sobol design.
+        num_restarts, raw_samples: ``optimize_acqf``'s settings.
+    """
+
+    name = "GP-BO (BoTorch)"
+
+    def __init__(self, episodes_per_point: int = 2, q: int = 4, n_init: int = 8, num_restarts: int = 4, raw_samples: int = 128) -> None:
+        self.kernel = "Matern52, lengthscale prior Gamma(3, 6)"
+        self.episodes_per_point = episodes_per_point
+        self.q = q
+        self.n_init = n_init
+        self.num_restarts = num_restarts
+        self.raw_samples = raw_samples
+        self.batch = q * episodes_per_point
+
+    def start(self, task: TaskSpec, seed: int) -> None:
+        """Seeds torch and draws the Sobol design."""
+        import torch
+        from torch.quasirandom import SobolEngine
+
+        torch.set_num_threads(1)  # the cores belong to the Rust threads
+        torch.manual_seed(int(derive_seed(seed, 0) % 2**63))
+        self._torch = torch
+        self._d = task.dim
+        self._seed = seed
+        self._round = 0
+        self._init = SobolEngine(task.dim, scramble=True, seed=int(derive_seed(seed, 1) % 2**31)).draw(self.n_init)
+        self._init = self._init.to(torch.float64)
+        self._x: list[NDArray[np.float64]] = []  # unit cube, one row per point
+        self._s: list[float] = []
+        self._n: list[float] = []
+        self._model: Any = None
+        self._pending = 0
+
+    def ask(self, n: int) -> NDArray[np.float64]:
+        """The next Sobol points, or the next qLogNEI batch; each repeated."""
+        k, m = repeats_and_points(n, self.episodes_per_point, self.q)
+        done = len(self._x)
+        if done < self.n_init:
+            unit = self._init[done : done + m].numpy()
+        else:
+            unit = self._next_batch(m)
+        self._pending = len(unit)
+        return np.repeat(2.0 * unit - 1.0, k, axis=0)
+
+    def _fit(self) -> Any:
+        from botorch.fit import fit_gpytorch_mll
+        from botorch.models import SingleTaskGP
+        from botorch.models.transforms.outcome import Standardize
+        from gpytorch.kernels import MaternKernel, ScaleKernel
+        from gpytorch.mlls import ExactMarginalLogLikelihood
+        from gpytorch.priors import GammaPrior
+
+        torch = self._torch
+        x = torch.tensor(np.array(self._x), dtype=torch.float64)
+        mean, var = beta_posterior(np.array(self._s), np.array(self._n))
+        y = torch.tensor(mean, dtype=torch.float64).unsqueeze(-1)
+        yvar = torch.tensor(var, dtype=torch.float64).unsqueeze(-1)
+        # Matérn-5/2 with a Gamma(3, 6) lengthscale prior (mode 1/3 of the unit cube), BoTorch's
+        # default before 0.12: the newer dimension-scaled prior (median ≈ 6 cube widths in 2-3
+        # dimensions) smooths a success peak a fifth of the box wide into a trend to an edge.
+        kernel = ScaleKernel(MaternKernel(nu=2.5, ard_num_dims=self._d, lengthscale_prior=GammaPrior(3.0, 6.0)),
+                             outputscale_prior=GammaPrior(2.0, 0.15))
+        model = SingleTaskGP(x, y, train_Yvar=yvar, covar_module=kernel, outcome_transform=Standardize(m=1))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # optimiser chatter on flat 0/1 data
+            fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
+        return model
+
+    def _next_batch(self, m: int) -> NDArray[np.float64]:
+        from botorch.acquisition.logei import qLogNoisyExpectedImprovement
+        from botorch.optim import optimize_acqf
+        from botorch.sampling import SobolQMCNormalSampler
+
+        torch = self._torch
+        model = self._fit()
+        self._round += 1
+        x = torch.tensor(np.array(self._x), dtype=torch.float64)
+        sampler = SobolQMCNormalSampler(torch.Size([128]), seed=int(derive_seed(self._seed, 100 + self._round) % 2**31))
+        acqf = qLogNoisyExpectedImprovement(model, X_baseline=x, sampler=sampler, prune_baseline=True)
+        bounds = torch.stack([torch.zeros(self._d, dtype=torch.float64), torch.ones(self._d, dtype=torch.float64)])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            candidates, _ = optimize_acqf(acqf, bounds=bounds, q=m, num_restarts=self.num_restarts, raw_samples=self.raw_samples)
+        return candidates.detach().numpy()
+
+    def tell(self, normalized: NDArray[np.float64], outcomes: NDArray[np.float64]) -> None:
+        """Adds each point's successes out of n."""
+        m = self._pending
+        k = len(normalized) // m
+        for j in range(m):
+            self._x.append((normalized[j * k] + 1.0) / 2.0)
+            self._s.append(float(np.sum(outcomes[j * k : (j + 1) * k])))
+            self._n.append(float(k))
+        self._model = None
+
+    def recommend(self) -> NDArray[np.float64]:
+        """The tried point of highest posterior mean (a Sobol point before any data)."""
+        if not self._x:
+            return 2.0 * self._init[0].numpy() - 1.0
+        if len(self._x) < 2:
+            return 2.0 * self._x[0] - 1.0
+        torch = self._torch
+        model = self._fit()
+        x = torch.tensor(np.array(self._x), dtype=torch.float64)
+        with torch.no_grad():
+            mean = model.posterior(x).mean.squeeze(-1).numpy()
+        return 2.0 * self._x[int(np.argmax(mean))] - 1.0
+
+
+class NevergradLearner(AskTellLearner):
+    """nevergrad's ``NGOpt``, the library's algorithm selector, told the objective is noisy
+    (``parametrization.function.deterministic = False``), in the normalized box.
+
+    Each candidate is run ``episodes_per_candidate`` times and scored by minus its mean outcome;
+    ``num_workers`` candidates are asked at a time so their episodes run in parallel. The start
+    point (the parametrization's initial value, which nevergrad's optimisers sample around) is
+    uniform in [-0.8, 0.8]^d, seeded, not nevergrad's default of the centre. The recommendation
+    is ``provide_recommendation()``.
+
+    Args:
+        episodes_per_candidate: episodes per candidate.
+        num_workers: candidates per ask.
+    """
+
+    name = "NGOpt (nevergrad)"
+
+    def __init__(self, episodes_per_candidate: int = 2, num_workers: int = 4) -> None:
+        self.episodes_per_candidate = episodes_per_candidate
+        self.num_workers = num_workers
+        self.batch = episodes_per_candidate * num_workers
+
+    def start(self, task: TaskSpec, seed: int) -> None:
+        """Creates the seeded optimiser for the run's budget."""
+        import nevergrad as ng
+
+        self._budget_episodes: int | None = None
+        rng = np.random.default_rng(derive_seed(seed, 0))
+        x0 = rng.uniform(-0.8, 0.8, size=task.dim)
+        # Bounds in the constructor also set the mutation scale to a sixth of the width.
+        param = ng.p.Array(init=x0, lower=-1.0, upper=1.0)
+        param.function.deterministic = False
+        param.random_state = np.random.RandomState(int(derive_seed(seed, 1) % 2**32))
+        self._ng = ng
+        self._param = param
+        self._opt: Any = None
+        self._asked: list[Any] = []
+
+    def run(self, oracle: Oracle, checkpoints: Sequence[int], seed: int) -> Iterator[Checkpoint]:
+        """As :meth:`AskTellLearner.run`, with the optimiser's budget set from the oracle's."""
+        self.start(oracle.task, seed)
+        budget = max(1, oracle.budget // self.episodes_per_candidate)
+        self._opt = self._ng.optimizers.NGOpt(parametrization=self._param, budget=budget, num_workers=self.num_workers)
+        for checkpoint in checkpoints:
+            while oracle.episodes_used < checkpoint:
+                x = np.atleast_2d(self.ask(min(self.batch, checkpoint - oracle.episodes_used)))
+                self.tell(x, oracle.outcomes(x))
+            yield Checkpoint(oracle.episodes_used, FixedParams(oracle.task.to_physical(self.recommend())),
+                             {"selected": str(self._opt._select_optimizer_cls())})
+
+    def ask(self, n: int) -> NDArray[np.float64]:
+        """Up to ``num_workers`` candidates, each repeated."""
+        k, m = repeats_and_points(n, self.episodes_per_candidate, self.num_workers)
+        self._asked = [self._opt.ask() for _ in range(m)]
+        return np.repeat(np.array([c.value for c in self._asked], dtype=np.float64), k, axis=0)
+
+    def tell(self, normalized: NDArray[np.float64], outcomes: NDArray[np.float64]) -> None:
+        """Tells each candidate minus its mean outcome."""
+        k = len(normalized) // len(self._asked)
+        for j, candidate in enumerate(self._asked):
+            self._opt.tell(candidate, -float(np.mean(outcomes[j * k : (j + 1) * k])))
+        self._asked = []
+
+    def recommend(self) -> NDArray[np.float64]:
+        """The optimiser's recommendation."""
+        return np.clip(np.asarray(self._opt.provide_recommendation().value, dtype=np.float64), -1.0, 1.0)
 
 
 class Sb3Learner:
@@ -737,8 +1015,9 @@ class Sb3Learner:
     the environment's (success, 0/1). Training stops at the largest multiple of the rollout
     (PPO: ``n_envs · n_steps``; SAC: ``n_envs``) that fits each checkpoint.
 
-    Note: SB3's initial deterministic action is ≈ 0, the box centre, which is near-optimal in
-    both tasks; the curves show whether training keeps or loses it.
+    The untrained policy is moved off the box centre (where SB3's initial deterministic action
+    sits) with ``bottlegym.sb3.start_at``: its first deterministic action is a seeded point
+    uniform in [-0.8, 0.8]^d, like CMA-ES's start.
 
     Args:
         algo: ``"PPO"`` or ``"SAC"``.
@@ -776,10 +1055,12 @@ class Sb3Learner:
         import stable_baselines3
         import torch
 
-        from bottlegym.sb3 import make_sb3_vec_env
+        from bottlegym.sb3 import make_sb3_vec_env, start_at
 
         torch.set_num_threads(1)  # the cores belong to the Rust threads
-        venv = make_sb3_vec_env(oracle.task.env_id, n_envs=self.n_envs, seed=int(derive_seed(seed, 0) % 2**63))
+        venv = make_sb3_vec_env(
+            oracle.task.env_id, n_envs=self.n_envs, seed=int(derive_seed(seed, 0) % 2**63), **oracle.task.env_kwargs()
+        )
         cls = getattr(stable_baselines3, self.algo)
         policy_kwargs = {"net_arch": list(self.net)}
         model = cls(
@@ -791,6 +1072,8 @@ class Sb3Learner:
             verbose=0,
             **self.kwargs,
         )
+        start = np.random.default_rng(derive_seed(seed, 2)).uniform(-0.8, 0.8, size=oracle.task.dim)
+        start_at(model, start)
         try:
             for checkpoint in checkpoints:
                 target = (checkpoint // self.rollout) * self.rollout
@@ -807,12 +1090,12 @@ class Sb3Learner:
 # --------------------------------------------------------------------------------------------
 
 #: The learner names the harness accepts, in the order of the tables.
-LEARNER_NAMES = ("grid_kde", "random", "online_kde", "online_kde_lcb", "cma", "tpe", "ppo", "sac")
+LEARNER_NAMES = ("grid_kde", "random", "online_kde", "online_kde_lcb", "cma", "tpe", "botorch", "ngopt", "ppo", "sac")
 
 
 def make_learner(
     name: str,
-    task: str,
+    spec: TaskSpec,
     *,
     recorded_report: str | None = None,
     threads: int = 0,
@@ -822,26 +1105,32 @@ def make_learner(
 
     Args:
         name: one of :data:`LEARNER_NAMES`.
-        task: ``"pick_up"`` or ``"peg_in_hole"``.
+        spec: the task, its preset and box.
         recorded_report: the recorded full reproduction's ``report.json``; adds the paper's
             Pick-Up grid as the grid learner's last (recorded, one-seed) point.
         threads: Rust worker threads.
         grid_max_episodes: the grid learner skips variants costing more (``None``: all).
     """
     if name == "grid_kde":
-        ladder = default_grid_ladder(task, recorded_report if task == "pick_up" else None)
+        ladder = default_grid_ladder(spec.name, recorded_report if spec.name == "pick_up" else None)
         return GridKdeLearner(ladder, threads, grid_max_episodes)
     if name == "random":
         return RandomSearchLearner()
     if name in ("online_kde", "online_kde_lcb"):
         # Pick-Up: the paper's 15,725-point lattice cannot even be visited once within the
         # target budget, so the online learner works on the 5 mm / 5° lattice (2,223 points).
-        grid = "paper" if task == "peg_in_hole" else "quick"
+        grid: Any = "paper" if spec.name == "peg_in_hole" else _grid_dict(spec, (0.005, 0.005, math.radians(5)))
         return OnlineKdeLearner(grid=grid, recommend="crate" if name == "online_kde" else "lower")
     if name == "cma":
         return CmaEsLearner()
     if name == "tpe":
         return TpeLearner()
+    if name == "botorch":
+        # Pick-Up's larger budget: more episodes per point keep the GP at a few hundred points.
+        return BoTorchLearner(episodes_per_point=2 if spec.name == "peg_in_hole" else 4,
+                              q=4 if spec.name == "peg_in_hole" else 8)
+    if name == "ngopt":
+        return NevergradLearner()
     if name == "ppo":
         return Sb3Learner("PPO")
     if name == "sac":

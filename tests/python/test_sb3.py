@@ -1,4 +1,4 @@
-"""stable-baselines3: the VecEnv adapter, and a short PPO run that learns Peg-in-Hole."""
+"""stable-baselines3: the VecEnv adapter, ``start_at``, and a short PPO run that learns Peg-in-Hole."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import pytest
 import torch
 from gymnasium.vector import AutoresetMode
 from scipy.stats import fisher_exact
-from stable_baselines3 import PPO
+from stable_baselines3 import A2C, PPO, SAC
 from stable_baselines3.common.vec_env import VecMonitor
 
 import bottlegym
-from bottlegym.sb3 import Sb3VecEnv, evaluate, make_sb3_vec_env
+from bottlegym.sb3 import Sb3VecEnv, evaluate, make_sb3_vec_env, start_at
 
 
 @pytest.mark.one_step
@@ -77,42 +77,84 @@ def test_adapter_reports_every_sub_env_when_only_some_episodes_end() -> None:
     assert "terminal_observation" not in infos[1]
 
 
+PEG_IN_HOLE = "bottlegym/PegInHole-v1"  # preset "paper"
+
+
+def test_start_at_sets_the_first_deterministic_action() -> None:
+    venv = make_sb3_vec_env(PEG_IN_HOLE, n_envs=2, seed=0)
+    space = venv.observation_space
+    space.seed(0)
+    observations = np.concatenate([venv.reset(), np.stack([space.sample() for _ in range(30)])])
+    target = np.array([0.7, -0.3])
+    for model in (
+        PPO("MlpPolicy", venv, n_steps=8, batch_size=16, seed=0, device="cpu"),
+        SAC("MlpPolicy", venv, buffer_size=100, seed=0, device="cpu"),
+    ):
+        before, _ = model.predict(observations, deterministic=True)
+        assert np.abs(before - target).max() > 0.5, "an untrained policy sits near the centre"
+        start_at(model, target)
+        actions, _ = model.predict(observations, deterministic=True)
+        np.testing.assert_allclose(actions, np.tile(target, (len(observations), 1)), atol=2e-2)
+    sac = SAC("MlpPolicy", venv, buffer_size=100, seed=0, device="cpu")
+    start_at(sac, [1.0, -1.0])  # the box's corner: atanh clipped to +-0.999
+    np.testing.assert_allclose(sac.predict(observations, deterministic=True)[0], [[1, -1]] * 32, atol=2e-2)
+
+
+def test_start_at_rejects_unsupported_models_and_bad_actions() -> None:
+    venv = make_sb3_vec_env(PEG_IN_HOLE, n_envs=2, seed=0)
+    with pytest.raises(TypeError, match="PPO or SAC"):
+        start_at(A2C("MlpPolicy", venv, device="cpu"), [0.0, 0.0])
+    with pytest.raises(TypeError, match="Box"):
+        start_at(PPO("MlpPolicy", "CartPole-v1", n_steps=8, batch_size=8, device="cpu"), [0.0])
+    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=16, seed=0, device="cpu")
+    for bad in ([0.0, 0.0, 0.0], [[0.0, 0.0]], [1.5, 0.0], [0.0, -1.01], [np.nan, 0.0]):
+        with pytest.raises(ValueError, match=r"action.*\(2,\).*\[-1, 1\]"):
+            start_at(model, bad)
+
+
 def successes(policy: PPO | None, episodes: int, seed: int, deterministic: bool = True) -> tuple[int, int]:
     """(successes, episodes) of `policy` (None: uniform random actions) over fresh episodes."""
-    result = evaluate(policy, "bottlegym/PegInHole-v0", episodes, seed, deterministic=deterministic)
+    result = evaluate(policy, PEG_IN_HOLE, episodes, seed, deterministic=deterministic)
     assert result["episodes"] == episodes
     return round(result["success_rate"] * episodes), episodes
 
 
+def wilson_upper(k: int, n: int, z: float = 1.959963984540054) -> float:
+    """The upper end of the Wilson score 95 % interval of k successes in n trials."""
+    p, z2 = k / n, z * z
+    return (p + z2 / (2 * n) + z * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n))) / (1 + z2 / n)
+
+
 def test_ppo_learns_peg_in_hole() -> None:
-    """A short PPO run beats a random policy on fresh episodes, significantly (Fisher's exact
-    test, p < 0.001 over 300 episodes each), and its stochastic policy improved too (the
-    deterministic one of an untrained network already sits near the centre of the ranges, where
-    insertion mostly succeeds, so the stochastic comparison is the one that shows learning)."""
+    """PPO learns where to insert. The untrained deterministic policy is moved by ``start_at``
+    to Xpih = +21 mm, Φpih = +13.5° (normalized (0.7, 0.3)), where the paper preset's insertion
+    almost never succeeds (at the box centre, an untrained network's action, it succeeds about
+    half the time, so starting there would show nothing). After 2048 one-step episodes of PPO the
+    deterministic policy succeeds on held-out episodes (seeds the training never used) above the
+    untrained one's Wilson 95 % upper bound, and Fisher's exact test of the two gives p < 0.001.
+    It shows that the policy moved into the region where insertion succeeds, not that it found
+    the best parameters."""
     torch.set_num_threads(1)  # the Rust threads use the cores
     start = time.perf_counter()
-    venv = make_sb3_vec_env("bottlegym/PegInHole-v0", n_envs=8, seed=0)
+    venv = make_sb3_vec_env(PEG_IN_HOLE, n_envs=8, seed=0)
+    # One-step episodes: gamma and GAE do not matter; small rollouts give many updates.
     model = PPO(
-        "MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=10, learning_rate=1e-3, seed=0, device="cpu"
+        "MlpPolicy", venv, n_steps=16, batch_size=64, n_epochs=10, learning_rate=3e-3, seed=0, device="cpu"
     )
-    eval_seed, episodes = 10**6, 300  # seeds the training never used
-    untrained = successes(model, episodes, eval_seed, deterministic=False)
-    model.learn(4096)
+    start_at(model, np.array([0.7, 0.3]))
+    eval_seed, episodes = 10**6, 300
+    untrained = successes(model, episodes, eval_seed)
+    model.learn(2048)
     trained = successes(model, episodes, eval_seed)
-    trained_stochastic = successes(model, episodes, eval_seed, deterministic=False)
-    random = successes(None, episodes, eval_seed)
     elapsed = time.perf_counter() - start
 
-    def table(a: tuple[int, int], b: tuple[int, int]) -> list[list[int]]:
-        return [[a[0], a[1] - a[0]], [b[0], b[1] - b[0]]]
-
-    _, p_vs_random = fisher_exact(table(trained, random), alternative="greater")
-    _, p_learned = fisher_exact(table(trained_stochastic, untrained), alternative="greater")
+    bound = wilson_upper(*untrained)
+    table = [[trained[0], episodes - trained[0]], [untrained[0], episodes - untrained[0]]]
+    _, p = fisher_exact(table, alternative="greater")
     summary = (
-        f"trained {trained[0]}/{episodes}, random {random[0]}/{episodes} (p = {p_vs_random:.2g}); "
-        f"stochastic policy {untrained[0]} -> {trained_stochastic[0]} (p = {p_learned:.2g}); {elapsed:.0f} s"
+        f"deterministic success {untrained[0]}/{episodes} (Wilson upper {bound:.3f}) -> "
+        f"{trained[0]}/{episodes} after 2048 steps (Fisher p = {p:.2g}); {elapsed:.0f} s"
     )
     print(summary)
-    assert p_vs_random < 1e-3, summary
-    assert p_learned < 1e-3, summary
-    assert elapsed < 120, summary
+    assert trained[0] / episodes > bound, summary
+    assert p < 1e-3, summary

@@ -18,8 +18,11 @@ from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
+import torch
+from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 from numpy.typing import NDArray
+from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvIndices,
@@ -30,7 +33,7 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 from bottlegym._bottlegym import ConfigError, vector_seeds
 from bottlegym.vector import BottlegymVectorEnv
 
-__all__ = ["FixedAction", "Sb3VecEnv", "evaluate", "make_sb3_vec_env"]
+__all__ = ["FixedAction", "Sb3VecEnv", "evaluate", "make_sb3_vec_env", "start_at"]
 
 #: Step-info keys copied into each sub-environment's SB3 info dict (besides ``is_success``).
 INFO_KEYS = ("success", "max_force_n", "crate_displacement_m", "grasp_score", "failure_cause")
@@ -278,3 +281,55 @@ def evaluate(
         "mean_return": float(np.mean(episode_returns)),
         "episodes": float(len(episode_returns)),
     }
+
+
+def start_at(model: PPO | SAC, action: Any) -> None:
+    """Re-initialises the output layer of a fresh PPO or SAC model so that its deterministic
+    action is ``action`` for every observation (to within about 1e-2 per component).
+
+    PPO's deterministic action is the Gaussian mean ``policy.action_net(latent)`` (clipped to the
+    box; ``tanh`` of it with ``squash_output``), SAC's is ``tanh(actor.mu(latent))`` rescaled to
+    the box. The output layer's bias becomes the action (its ``atanh`` when squashed, clipped to
+    ±0.999) and its weight is multiplied by 0.01, so the mean barely depends on the observation
+    while the gradients into the hidden layers stay alive. Nothing else changes: PPO's
+    ``log_std``, SAC's ``log_std`` layer and critics (SAC has no target actor). With gSDE and
+    ``clip_mean``, SAC's actions stay within ±``tanh(clip_mean)``.
+
+    Args:
+        model: a freshly constructed ``PPO`` or ``SAC`` model with a ``Box`` action space.
+        action: the normalized action, a point of ``[-1, 1]`` of the action space's shape
+            (``env.to_normalized(physical)``).
+
+    Raises:
+        TypeError: ``model`` is not a PPO or SAC model, or its action space is not a bounded
+            ``Box``.
+        ValueError: ``action`` has the wrong shape, or a value outside ``[-1, 1]`` or NaN.
+    """
+    # An untrained policy's deterministic action sits at the centre of the box (its output layer
+    # starts near zero). Where the centre already succeeds, a learning benchmark that starts
+    # there shows nothing; starting at a chosen (bad) action makes improvement measurable.
+    if not isinstance(model, (PPO, SAC)):
+        raise TypeError(f"start_at needs a PPO or SAC model, got {type(model).__name__}")
+    space = model.action_space
+    if not isinstance(space, spaces.Box) or not space.is_bounded():
+        raise TypeError(f"start_at needs a bounded Box action space, got {space}")
+    target = np.asarray(action, dtype=np.float64)
+    if target.shape != space.shape or not np.all(np.abs(target) <= 1.0):  # NaN fails too
+        raise ValueError(
+            f"action must be a normalized action of shape {space.shape} with values in "
+            f"[-1, 1], got {np.asarray(action).tolist()!r} (shape {target.shape})"
+        )
+    policy = model.policy
+    if isinstance(model, SAC):
+        layer = model.actor.mu
+        if isinstance(layer, torch.nn.Sequential):  # gSDE with clip_mean: Linear, Hardtanh
+            layer = layer[0]
+    else:
+        layer = policy.action_net
+    if policy.squash_output:  # tanh, then rescaled from [-1, 1] to the box
+        bias = np.arctanh(np.clip(target, -0.999, 0.999))
+    else:  # the mean itself, clipped to the box
+        bias = policy.unscale_action(target)
+    with torch.no_grad():
+        layer.weight.mul_(0.01)
+        layer.bias.copy_(torch.as_tensor(bias.reshape(-1), dtype=layer.bias.dtype))
