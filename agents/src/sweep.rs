@@ -11,6 +11,13 @@
 //!   in set order: the result is byte-identical to an uninterrupted run. A metadata file beside the
 //!   CSV (`<name>.meta.json`) records the arguments; resuming with other arguments is an error.
 //!
+//! - **Sharing out.** A sweep too big for one machine is split into chunks of set indices: the
+//!   driver calls [`pending_sets`] (which creates or checks the results file as [`run_sweep`]
+//!   would and returns the sets it lacks), ships chunks to workers that call [`run_chunk`] (the
+//!   same seeds, so the same rows), appends the rows they return, and finally calls
+//!   [`run_sweep`], which finds every set done and rewrites the file in set order: byte-identical
+//!   to a local run (`bottlegym.agents.sweep(..., executor="ray")`).
+//!
 //! The CSV has a header and one row per parameter set, in a form pandas and numpy read directly
 //! (`pandas.read_csv`, `numpy.genfromtxt(..., names=True, delimiter=",")`).
 
@@ -97,15 +104,9 @@ struct Metadata {
     bottlegym_version: String,
 }
 
-/// Runs (or resumes) the sweep of `task` over `lattice`, writing to `csv` when given, and returns
-/// the summaries of every set in lattice order. With `stop_after`, returns early with the sets
-/// done so far (in order, some missing).
-pub fn run_sweep<T: SweepTask>(
-    task: &T,
-    lattice: &Lattice,
-    spec: &SweepSpec,
-    csv: Option<&Path>,
-) -> Result<Vec<SetSummary>> {
+/// The checks every sweep makes before it runs anything, and the results file's header and
+/// metadata.
+fn prepare<T: SweepTask>(task: &T, lattice: &Lattice, spec: &SweepSpec) -> Result<(String, Metadata)> {
     if spec.repetitions == 0 {
         return Err(SweepError::InvalidArgument {
             field: "repetitions",
@@ -123,7 +124,6 @@ pub fn run_sweep<T: SweepTask>(
     // Check the environment builds before the results file is touched, for a clear error.
     task.make_env()?;
     let header = csv_header(task);
-    let cols = SweepTask::summary_columns(task);
     let meta = Metadata {
         task: task.name().to_owned(),
         columns: header.split(',').map(str::to_owned).collect(),
@@ -135,17 +135,42 @@ pub fn run_sweep<T: SweepTask>(
         config: task.config_text(),
         bottlegym_version: env!("CARGO_PKG_VERSION").to_owned(),
     };
+    Ok((header, meta))
+}
+
+/// The sets `indices` of the lattice with their seeds: episode `r` of set `i` is seeded
+/// `derive_seed(base_seed, i * repetitions + r)` wherever it runs.
+fn param_sets<'a>(indices: &[usize], points: &'a [Vec<f64>], spec: &SweepSpec) -> Vec<ParamSet<'a>> {
+    indices
+        .iter()
+        .zip(points)
+        .map(|(&i, point)| ParamSet {
+            index: i,
+            params: point,
+            seeds: SeedStream {
+                base: spec.base_seed,
+                first: i as u64 * u64::from(spec.repetitions),
+            },
+        })
+        .collect()
+}
+
+/// Runs (or resumes) the sweep of `task` over `lattice`, writing to `csv` when given, and returns
+/// the summaries of every set in lattice order. With `stop_after`, returns early with the sets
+/// done so far (in order, some missing).
+pub fn run_sweep<T: SweepTask>(
+    task: &T,
+    lattice: &Lattice,
+    spec: &SweepSpec,
+    csv: Option<&Path>,
+) -> Result<Vec<SetSummary>> {
+    let (header, meta) = prepare(task, lattice, spec)?;
+    let cols = SweepTask::summary_columns(task);
     let mut done: Vec<SetSummary> = match csv {
         Some(path) => open_results(path, &header, &meta, task.parameter_columns().len(), cols)?,
         None => Vec::new(),
     };
-    let mut is_done = vec![false; lattice.len()];
-    for s in &done {
-        if s.index < is_done.len() {
-            is_done[s.index] = true;
-        }
-    }
-    let todo: Vec<usize> = (0..lattice.len()).filter(|&i| !is_done[i]).collect();
+    let todo = missing(lattice, &done);
     let todo = match spec.stop_after {
         Some(k) => todo[..k.min(todo.len())].to_vec(),
         None => todo,
@@ -170,18 +195,7 @@ pub fn run_sweep<T: SweepTask>(
         None => None,
     };
     let points: Vec<Vec<f64>> = todo.iter().map(|&i| lattice.point(i)).collect();
-    let sets: Vec<ParamSet<'_>> = todo
-        .iter()
-        .zip(&points)
-        .map(|(&i, point)| ParamSet {
-            index: i,
-            params: point,
-            seeds: SeedStream {
-                base: spec.base_seed,
-                first: i as u64 * u64::from(spec.repetitions),
-            },
-        })
-        .collect();
+    let sets = param_sets(&todo, &points, spec);
     let stream = |summary: &SetSummary| -> Result<()> {
         if let (Some(w), Some(path)) = (&writer, csv) {
             let mut f = w.lock().unwrap_or_else(|p| p.into_inner());
@@ -216,6 +230,63 @@ pub fn run_sweep<T: SweepTask>(
         rewrite_in_order(path, &header, &done, &cols)?;
     }
     Ok(done)
+}
+
+/// The lattice indices without a row in `done`, in order.
+fn missing(lattice: &Lattice, done: &[SetSummary]) -> Vec<usize> {
+    let mut is_done = vec![false; lattice.len()];
+    for s in done {
+        if s.index < is_done.len() {
+            is_done[s.index] = true;
+        }
+    }
+    (0..lattice.len()).filter(|&i| !is_done[i]).collect()
+}
+
+/// The sets a sweep's results file `csv` still lacks, in lattice order, after creating the file
+/// (and its metadata) or checking that it was made with these arguments, exactly as
+/// [`run_sweep`] does before it runs anything. The first step of a sweep shared out in chunks.
+pub fn pending_sets<T: SweepTask>(task: &T, lattice: &Lattice, spec: &SweepSpec, csv: &Path) -> Result<Vec<usize>> {
+    let (header, meta) = prepare(task, lattice, spec)?;
+    let cols = SweepTask::summary_columns(task);
+    let done = open_results(csv, &header, &meta, task.parameter_columns().len(), cols)?;
+    Ok(missing(lattice, &done))
+}
+
+/// Runs the sets `indices` of the sweep (a chunk of it, anywhere) and returns their results-file
+/// rows in the order of `indices`: the rows [`run_sweep`] would write for them, the same seeds
+/// and the same text, whatever the thread count.
+pub fn run_chunk<T: SweepTask>(
+    task: &T,
+    lattice: &Lattice,
+    spec: &SweepSpec,
+    indices: &[usize],
+) -> Result<Vec<String>> {
+    prepare(task, lattice, spec)?;
+    if let Some(&bad) = indices.iter().find(|&&i| i >= lattice.len()) {
+        return Err(SweepError::InvalidArgument {
+            field: "sets",
+            value: bad.to_string(),
+            expected: "set indices must be below the lattice's number of sets",
+        });
+    }
+    let cols = SweepTask::summary_columns(task);
+    let points: Vec<Vec<f64>> = indices.iter().map(|&i| lattice.point(i)).collect();
+    let sets = param_sets(indices, &points, spec);
+    let control = RunControl {
+        threads: spec.threads,
+        cancel: spec.cancel.as_ref(),
+        on_set: &|_| Ok(()),
+    };
+    let fresh = run_sets(task, &sets, spec.repetitions, control)?;
+    if fresh.iter().any(Option::is_none) {
+        return Err(SweepError::Cancelled {
+            done: fresh.iter().flatten().count(),
+            total: indices.len(),
+            saved: false,
+        });
+    }
+    Ok(fresh.into_iter().flatten().map(|s| s.csv_line(&cols)).collect())
 }
 
 /// Opens (creating if needed) the results file and its metadata, and reads the sets already done.

@@ -18,7 +18,7 @@ use crate::run_sets::run_episodes;
 use crate::scale::Scale;
 use crate::set_summary::EpisodeRecord;
 use crate::set_summary::SetSummary;
-use crate::sweep::{SweepSpec, run_sweep};
+use crate::sweep::{SweepSpec, pending_sets, run_chunk, run_sweep};
 use crate::sweep_error::Result as RunResult;
 use crate::sweep_task::{PegInHoleTask, PickUpTask, SweepTask};
 use crate::task_kind::TaskKind;
@@ -115,6 +115,22 @@ impl AnyTask {
         match self {
             Self::PickUp(t) => run_sweep(t, lattice, spec, csv),
             Self::PegInHole(t) => run_sweep(t, lattice, spec, csv),
+        }
+    }
+
+    /// [`pending_sets`] on this task.
+    pub fn pending_sets(&self, lattice: &Lattice, spec: &SweepSpec, csv: &Path) -> RunResult<Vec<usize>> {
+        match self {
+            Self::PickUp(t) => pending_sets(t, lattice, spec, csv),
+            Self::PegInHole(t) => pending_sets(t, lattice, spec, csv),
+        }
+    }
+
+    /// [`run_chunk`] on this task.
+    pub fn run_chunk(&self, lattice: &Lattice, spec: &SweepSpec, indices: &[usize]) -> RunResult<Vec<String>> {
+        match self {
+            Self::PickUp(t) => run_chunk(t, lattice, spec, indices),
+            Self::PegInHole(t) => run_chunk(t, lattice, spec, indices),
         }
     }
 

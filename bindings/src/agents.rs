@@ -300,6 +300,76 @@ pub fn grid_search<'py>(
     Ok(out)
 }
 
+/// The sets of a sweep's results file `results_path` still to run (lattice indices, in order),
+/// after creating the file or checking it was made with these arguments, as `grid_search` would;
+/// with the lattice's number of sets and the repetitions per set. A sweep shared out in chunks
+/// (`bottlegym.distributed`) starts here.
+#[pyfunction]
+#[pyo3(signature = (task, grid, results_path, repetitions = None, seed = 0, config = None, preset = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_pending<'py>(
+    py: Python<'py>,
+    task: &str,
+    grid: &Bound<'py, PyAny>,
+    results_path: PathBuf,
+    repetitions: Option<u32>,
+    seed: u64,
+    config: Option<&Bound<'py, PyAny>>,
+    preset: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let task = build_task(py, task, config, preset)?;
+    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    let spec = chunk_spec(repetitions.unwrap_or(default_repetitions), seed, 0, None);
+    let pending = task
+        .pending_sets(&lattice, &spec, &results_path)
+        .map_err(|e| map_sweep_err(py, e))?;
+    let out = PyDict::new(py);
+    out.set_item("pending", pending)?;
+    out.set_item("n_sets", lattice.len())?;
+    out.set_item("repetitions", spec.repetitions)?;
+    Ok(out)
+}
+
+/// Runs the sets `sets` (lattice indices) of the sweep `grid_search` would run with these
+/// arguments and returns their results-file rows, in the order of `sets`: the same seeds and the
+/// same text as a local sweep's rows. What a worker of a shared-out sweep does.
+#[pyfunction]
+#[pyo3(signature = (task, grid, sets, repetitions = None, seed = 0, config = None, threads = 1, preset = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_chunk<'py>(
+    py: Python<'py>,
+    task: &str,
+    grid: &Bound<'py, PyAny>,
+    sets: Vec<usize>,
+    repetitions: Option<u32>,
+    seed: u64,
+    config: Option<&Bound<'py, PyAny>>,
+    threads: usize,
+    preset: Option<&str>,
+) -> PyResult<Vec<String>> {
+    let task = build_task(py, task, config, preset)?;
+    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    let cancel = CancelToken::default();
+    let spec = chunk_spec(
+        repetitions.unwrap_or(default_repetitions),
+        seed,
+        threads,
+        Some(cancel.clone()),
+    );
+    interruptible(py, &cancel, || task.run_chunk(&lattice, &spec, &sets))?.map_err(|e| map_sweep_err(py, e))
+}
+
+fn chunk_spec(repetitions: u32, base_seed: u64, threads: usize, cancel: Option<CancelToken>) -> SweepSpec {
+    SweepSpec {
+        repetitions,
+        base_seed,
+        threads,
+        progress: false,
+        stop_after: None,
+        cancel,
+    }
+}
+
 /// Why a grid search failed.
 enum Outcome {
     Sweep(SweepError),

@@ -1,5 +1,6 @@
 //! `NativeEnv`: one Rust environment, driven from Python with the GIL released.
 
+use bottlegym_env::StreamState;
 use bottlegym_env::render::{Renderer, SceneLog};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -19,12 +20,29 @@ pub fn build_env(
     name: &str,
     layers: Option<&Bound<'_, PyAny>>,
     preset: Option<&str>,
-) -> PyResult<(EnvKind, Box<dyn DynEnv>)> {
+) -> PyResult<(EnvKind, String, Box<dyn DynEnv>)> {
     let (kind, toml) = env_config(py, name, layers, preset)?;
     let env = py
         .detach(|| guarded(|| (kind.build)(&toml)))
         .map_err(|f| f.into_pyerr(py, ""))?;
-    Ok((kind, env))
+    Ok((kind, toml, env))
+}
+
+/// A stream state as pickle carries it: `(base, next_index, episode_running)`.
+pub type PickledStream = (u64, u64, bool);
+
+/// [`StreamState`] to pickle's tuple and back.
+pub fn pickled(state: StreamState) -> PickledStream {
+    (state.base, state.next_index, state.episode_running)
+}
+
+/// The stream state of a pickled tuple.
+pub fn unpickled((base, next_index, episode_running): PickledStream) -> StreamState {
+    StreamState {
+        base,
+        next_index,
+        episode_running,
+    }
 }
 
 /// Environment `name`'s kind and its configuration from layers over preset `preset`, as TOML
@@ -64,6 +82,10 @@ type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, Py
 #[pyclass(module = "bottlegym._bottlegym")]
 pub struct NativeEnv {
     name: String,
+    /// The merged configuration it was built from, and the preset: what a pickled copy is
+    /// built from.
+    config: String,
+    preset: Option<String>,
     inner: Box<dyn DynEnv>,
     renderer: Option<Renderer>,
 }
@@ -76,12 +98,43 @@ impl NativeEnv {
     #[new]
     #[pyo3(signature = (name, config = None, preset = None))]
     fn new(py: Python<'_>, name: &str, config: Option<&Bound<'_, PyAny>>, preset: Option<&str>) -> PyResult<Self> {
-        let (kind, inner) = build_env(py, name, config, preset)?;
+        let (kind, config, inner) = build_env(py, name, config, preset)?;
         Ok(Self {
             name: kind.name.to_owned(),
+            config,
+            preset: preset.map(str::to_owned),
             inner,
             renderer: None,
         })
+    }
+
+    /// Pickling: the class, its construction arguments (the configuration it was built from, as
+    /// one TOML layer, and the preset) and where its random stream stands, so that a copy draws
+    /// the same episodes next (a one-step environment's running episode runs again; a control
+    /// environment comes back needing a reset, see `bottlegym_env::Resumable`). Rendering is
+    /// not part of it (the Python classes turn it back on).
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(
+        Bound<'py, pyo3::types::PyType>,
+        (String, Vec<String>, Option<String>),
+        PickledStream,
+    )> {
+        let this = slf.borrow();
+        Ok((
+            slf.get_type(),
+            (this.name.clone(), vec![this.config.clone()], this.preset.clone()),
+            pickled(this.inner.stream_state()),
+        ))
+    }
+
+    /// Unpickling: moves the random stream to where the pickled environment's stood.
+    fn __setstate__(&mut self, py: Python<'_>, state: PickledStream) -> PyResult<()> {
+        let inner = &mut self.inner;
+        py.detach(|| guarded(|| inner.restore_stream(unpickled(state))))
+            .map_err(|f| f.into_pyerr(py, ""))?;
+        Ok(())
     }
 
     /// Turns rendering on with the settings of `options` (a dict or TOML string of

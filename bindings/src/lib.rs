@@ -85,7 +85,8 @@ mod _bottlegym {
 
     #[pymodule_export]
     use crate::agents::{
-        NativeOnlineKde, evaluate, grid_search, paper_facts, run_episodes, task_names, task_parameter_names,
+        NativeOnlineKde, evaluate, grid_search, paper_facts, run_episodes, sweep_chunk, sweep_pending, task_names,
+        task_parameter_names,
     };
 
     #[pymodule_export]

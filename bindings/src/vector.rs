@@ -11,9 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
 
 use crate::conv::{float_array, matrix, shape_text, type_name, vector};
-use crate::env::env_config;
+use crate::env::{PickledStream, env_config, pickled, unpickled};
 use crate::envs::DynEnv;
-use crate::errors::{Failure, catch_panic, config_error, internal_error, map_env_err, map_vector_err, raise};
+use crate::errors::{Failure, catch_panic, config_error, guarded, internal_error, map_env_err, map_vector_err, raise};
 use crate::info::{batch_to_dict, object_rows};
 
 type StepBatch<'py> = (
@@ -29,6 +29,11 @@ type StepBatch<'py> = (
 #[pyclass(module = "bottlegym._bottlegym")]
 pub struct NativeVectorEnv {
     name: String,
+    /// What it was built from (the merged configuration, the preset, the pool's threads): what a
+    /// pickled copy is built from.
+    config: String,
+    preset: Option<String>,
+    num_threads: Option<usize>,
     inner: VectorEnv<Box<dyn DynEnv>>,
     renderer: Option<bottlegym_env::render::Renderer>,
 }
@@ -68,9 +73,50 @@ impl NativeVectorEnv {
         let inner = detached(py, || VectorEnv::build(num_envs, mode, pool, || build(&toml)))?;
         Ok(Self {
             name: kind.name.to_owned(),
+            config: toml,
+            preset: preset.map(str::to_owned),
+            num_threads,
             inner,
             renderer: None,
         })
+    }
+
+    /// Pickling: the class, its construction arguments and where every sub-environment's random
+    /// stream stands (with the sub-environments the next step autoresets), so that a copy goes
+    /// on as this one would: one-step sub-environments with their running episodes, control
+    /// ones needing a reset (see `bottlegym_env::Resumable`). Rendering is not part of it.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(
+        Bound<'py, pyo3::types::PyType>,
+        (String, usize, Vec<String>, Option<usize>, Option<String>, &'static str),
+        (Vec<PickledStream>, Vec<bool>),
+    )> {
+        let this = slf.borrow();
+        let (streams, autoreset) = this.inner.stream_states();
+        Ok((
+            slf.get_type(),
+            (
+                this.name.clone(),
+                this.inner.num_envs(),
+                vec![this.config.clone()],
+                this.num_threads,
+                this.preset.clone(),
+                this.inner.mode().as_str(),
+            ),
+            (streams.into_iter().map(pickled).collect(), autoreset),
+        ))
+    }
+
+    /// Unpickling: moves every sub-environment's stream to where the pickled one's stood.
+    fn __setstate__(&mut self, py: Python<'_>, state: (Vec<PickledStream>, Vec<bool>)) -> PyResult<()> {
+        let (streams, autoreset) = state;
+        let streams: Vec<_> = streams.into_iter().map(unpickled).collect();
+        let inner = &mut self.inner;
+        py.detach(|| guarded(|| inner.restore_streams(&streams, &autoreset)))
+            .map_err(|f| f.into_pyerr(py, ""))?;
+        Ok(())
     }
 
     /// Turns rendering on for every sub-environment (as `NativeEnv.enable_render`); returns

@@ -39,6 +39,7 @@ pub mod scene_config;
 pub mod sim_world;
 mod spaces;
 mod start_pose;
+pub mod stream;
 pub mod trajectory;
 pub mod vector_env;
 
@@ -51,6 +52,7 @@ pub use preset::Preset;
 pub use scene_config::SceneConfig;
 pub use spaces::BoxSpace;
 pub use start_pose::StartPoseSpread;
+pub use stream::{Resumable, StreamState};
 
 /// What most programs need: `use bottlegym_env::prelude::*;`.
 pub mod prelude {

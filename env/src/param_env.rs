@@ -115,6 +115,30 @@ impl<T: ParamTask> ParamEnv<T> {
     }
 }
 
+impl<T: ParamTask> crate::stream::Resumable for ParamEnv<T> {
+    fn stream_state(&self) -> crate::stream::StreamState {
+        let (base, next_index) = self.seeds.position();
+        crate::stream::StreamState {
+            base,
+            next_index,
+            episode_running: self.episode.is_some(),
+        }
+    }
+
+    fn restore_stream(&mut self, state: crate::stream::StreamState) -> Result<Option<Vec<f64>>> {
+        self.episode = None;
+        self.stepped = false;
+        if state.episode_running && state.next_index > 0 {
+            // The running episode is the stream's last draw: drawing it again gives the same
+            // perception, start pose and outcome.
+            self.seeds = EpisodeSeeds::at((state.base, state.next_index - 1));
+            return Ok(Some(self.reset(None)?.0));
+        }
+        self.seeds = EpisodeSeeds::at((state.base, state.next_index));
+        Ok(None)
+    }
+}
+
 impl<T: ParamTask> Env for ParamEnv<T> {
     type ResetInfo = T::Perception;
     type StepInfo = T::Info;

@@ -38,6 +38,16 @@ impl EpisodeSeeds {
         self.next_index += 1;
         episode_seed
     }
+
+    /// `(base, next_index)`: the base seed and the index of the next episode.
+    pub fn position(&self) -> (u64, u64) {
+        (self.base, self.next_index)
+    }
+
+    /// The stream at `position` (as [`EpisodeSeeds::position`] returned it).
+    pub fn at((base, next_index): (u64, u64)) -> Self {
+        Self { base, next_index }
+    }
 }
 
 fn splitmix64(mut z: u64) -> u64 {

@@ -39,6 +39,7 @@ use rayon::prelude::*;
 use crate::env_api::{Env, Step};
 use crate::error::EnvError;
 use crate::spaces::BoxSpace;
+use crate::stream::{Resumable, StreamState};
 
 /// When a sub-environment whose episode ended starts the next one (gymnasium's
 /// `AutoresetMode`; see the [module docs](self)).
@@ -381,6 +382,49 @@ where
     /// The sub-environments.
     pub fn envs(&self) -> &[E] {
         &self.envs
+    }
+
+    /// Where every sub-environment's random stream stands, and which sub-environments the next
+    /// step resets (`NextStep` mode): what a copy needs to go on as this one would
+    /// ([`VectorEnv::restore_streams`]).
+    pub fn stream_states(&self) -> (Vec<StreamState>, Vec<bool>)
+    where
+        E: Resumable,
+    {
+        (
+            self.envs.iter().map(Resumable::stream_state).collect(),
+            self.autoreset.clone(),
+        )
+    }
+
+    /// Moves every sub-environment's stream to `streams` ([`Resumable::restore_stream`]: a
+    /// one-step sub-environment's running episode runs again, a control one's needs a reset)
+    /// and marks `autoreset` for the next step.
+    ///
+    /// # Errors
+    /// [`EnvError::InvalidConfig`] when the lists do not have one entry per sub-environment.
+    pub fn restore_streams(&mut self, streams: &[StreamState], autoreset: &[bool]) -> Result<(), EnvError>
+    where
+        E: Resumable,
+    {
+        let n = self.envs.len();
+        if streams.len() != n || autoreset.len() != n {
+            return Err(EnvError::InvalidConfig {
+                field: "state".into(),
+                value: format!("{} streams, {} autoreset flags", streams.len(), autoreset.len()),
+                expected: format!("one of each per sub-environment ({n})"),
+            });
+        }
+        let dim = self.observations.len() / n;
+        for (i, (env, state)) in self.envs.iter_mut().zip(streams).enumerate() {
+            let observation = env.restore_stream(*state)?;
+            self.running[i] = observation.is_some() || autoreset[i];
+            if let Some(o) = observation {
+                self.observations[i * dim..(i + 1) * dim].copy_from_slice(&o);
+            }
+        }
+        self.autoreset = autoreset.to_vec();
+        Ok(())
     }
 
     /// The sub-environments, to change what does not touch their episodes (their frame rate).

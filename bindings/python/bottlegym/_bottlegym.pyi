@@ -30,6 +30,8 @@ __all__ = [
     "grid_search",
     "paper_facts",
     "run_episodes",
+    "sweep_chunk",
+    "sweep_pending",
     "task_names",
     "task_parameter_names",
     "vector_seeds",
@@ -89,6 +91,29 @@ def grid_search(
     preset: str | None = None,
 ) -> dict[str, Any]:
     """Sweeps ``task`` over ``grid`` and, with ``kde``, runs the paper's KDE; a dict of arrays."""
+
+def sweep_pending(
+    task: str,
+    grid: str | Mapping[str, tuple[float, float, float]],
+    results_path: str,
+    repetitions: int | None = None,
+    seed: int = 0,
+    config: Sequence[_Layer] | None = None,
+    preset: str | None = None,
+) -> dict[str, Any]:
+    """Creates or checks a sweep's results file; ``pending`` (the sets it lacks), ``n_sets``, ``repetitions``."""
+
+def sweep_chunk(
+    task: str,
+    grid: str | Mapping[str, tuple[float, float, float]],
+    sets: Sequence[int],
+    repetitions: int | None = None,
+    seed: int = 0,
+    config: Sequence[_Layer] | None = None,
+    threads: int = 1,
+    preset: str | None = None,
+) -> list[str]:
+    """Runs the sets ``sets`` of a sweep; their results-file rows, in the order of ``sets``."""
 
 def evaluate(
     task: str,
@@ -182,6 +207,10 @@ class NativeEnv:
         cls, name: str, config: Sequence[_Layer] | None = None, preset: str | None = None
     ) -> NativeEnv:
         """Builds environment ``name`` from configuration layers (later ones override)."""
+    def __reduce__(self) -> tuple[type[NativeEnv], tuple[str, list[str], str | None], tuple[int, int, bool]]:
+        """Pickling: the class, its construction arguments and its random stream's state."""
+    def __setstate__(self, state: tuple[int, int, bool]) -> None:
+        """Unpickling: moves the random stream to where the pickled environment's stood."""
     @property
     def name(self) -> str:
         """The environment's name."""
@@ -246,6 +275,16 @@ class NativeVectorEnv:
         autoreset_mode: str = "NextStep",
     ) -> NativeVectorEnv:
         """Builds ``num_envs`` copies of environment ``name``."""
+    def __reduce__(
+        self,
+    ) -> tuple[
+        type[NativeVectorEnv],
+        tuple[str, int, list[str], int | None, str | None, str],
+        tuple[list[tuple[int, int, bool]], list[bool]],
+    ]:
+        """Pickling: the class, its construction arguments and its sub-environments' streams."""
+    def __setstate__(self, state: tuple[list[tuple[int, int, bool]], list[bool]]) -> None:
+        """Unpickling: moves every sub-environment's stream to where the pickled one's stood."""
     @property
     def name(self) -> str:
         """The environments' name."""

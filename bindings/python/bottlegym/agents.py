@@ -32,6 +32,8 @@ random numbers). Results are identical whatever the thread count.
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
@@ -231,9 +233,20 @@ class KdeGridSearch:
         results_path: a CSV file the sweep streams its finished sets to; a rerun with the same
             arguments resumes from it, and one with other arguments is refused.
         progress: show a progress bar on stderr.
+        executor: ``"local"`` (default: this machine's cores, ``threads``) or ``"ray"``: the
+            parameter sets go out in chunks as Ray tasks (``bottlegym.distributed``), the rows
+            come back to ``results_path`` (a temporary file when ``None``), and the result, CSV
+            included, is the local run's, bit for bit. Needs ``pip install "bottlegym[ray]"``.
+        executor_options: for ``"ray"``: ``address`` (``"auto"`` for the cluster of ``ray
+            start``; ``None``: a local Ray, or the one already initialised), ``chunk_size``
+            (sets per task; ``None``: four tasks per CPU, at most 64 sets each), ``num_cpus``
+            (per task, 1: one Rust thread each), ``max_retries`` (3).
 
     Raises:
-        ConfigError: an unknown task, grid, parameter or configuration field (on ``run``).
+        ConfigError: an unknown task, grid, parameter or configuration field (on ``run``), an
+            unknown executor or executor option.
+        ChunksFailed: (``"ray"``, on ``run``) tasks that still failed after their retries; the
+            finished sets are saved in ``results_path`` and a rerun runs only the rest.
     """
 
     def __init__(
@@ -249,7 +262,13 @@ class KdeGridSearch:
         threads: int = 0,
         results_path: str | PathLike[str] | None = None,
         progress: bool = False,
+        executor: str = "local",
+        executor_options: Mapping[str, Any] | None = None,
     ) -> None:
+        from bottlegym.distributed import check_executor
+
+        self._ray = check_executor(executor, executor_options)
+        self.executor = executor
         self.task = task
         self.grid = grid
         self.repetitions = None if repetitions is None else _check_count("repetitions", repetitions, 1)
@@ -293,7 +312,29 @@ class KdeGridSearch:
 
 
 def _run_grid(search: KdeGridSearch, seed: int, *, kde: bool) -> dict[str, Any]:
-    path = None if search.results_path is None else str(search.results_path)
+    if search._ray is None:
+        return _grid_search(search, seed, kde, None if search.results_path is None else str(search.results_path))
+    from bottlegym.distributed import fill_results
+
+    with tempfile.TemporaryDirectory(prefix="bottlegym-sweep-") as scratch:
+        path = str(search.results_path) if search.results_path is not None else os.path.join(scratch, "sweep.csv")
+        fill_results(
+            search.task,
+            search.grid,
+            path,
+            repetitions=search.repetitions,
+            seed=check_seed(seed),
+            config=search._layers,
+            preset=search.preset,
+            options=search._ray,
+            progress=search.progress,
+        )
+        # Every set is in the file now: the local sweep only rewrites it in set order (and
+        # runs the KDE), so the result is the local one.
+        return _grid_search(search, seed, kde, path)
+
+
+def _grid_search(search: KdeGridSearch, seed: int, kde: bool, path: str | None) -> dict[str, Any]:
     raw: dict[str, Any] = _bottlegym.grid_search(
         search.task,
         search.grid,
@@ -322,8 +363,11 @@ def sweep(
     threads: int = 0,
     results_path: str | PathLike[str] | None = None,
     progress: bool = False,
+    executor: str = "local",
+    executor_options: Mapping[str, Any] | None = None,
 ) -> SweepResult:
-    """Sweeps ``task`` over ``grid`` without the KDE (arguments as :class:`KdeGridSearch`)."""
+    """Sweeps ``task`` over ``grid`` without the KDE (arguments as :class:`KdeGridSearch`,
+    ``executor="ray"`` included)."""
     search = KdeGridSearch(
         task,
         grid=grid,
@@ -335,6 +379,8 @@ def sweep(
         threads=threads,
         results_path=results_path,
         progress=progress,
+        executor=executor,
+        executor_options=executor_options,
     )
     return SweepResult(**SweepResult._fields_from(_run_grid(search, seed, kde=False)))
 

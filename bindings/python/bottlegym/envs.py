@@ -225,6 +225,13 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         frames, self._collected = self._collected, []
         return frames
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickling: the attributes and the native environment's random stream come back (a
+        one-step episode that was running runs again; a control environment needs a reset);
+        rendering, which the native copy does not carry, starts again."""
+        self.__dict__.update(state)
+        self._start_render()
+
     def _start_render(self) -> None:
         if self.render_mode is not None:
             fps = self._native.enable_render(self._render_options)

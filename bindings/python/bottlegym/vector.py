@@ -230,6 +230,13 @@ class BottlegymVectorEnv(
             return None
         return tuple(self._native.render(frame_kind(self.render_mode)))
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickling: the attributes and every sub-environment's random stream come back;
+        rendering, which the native copy does not carry, starts again."""
+        self.__dict__.update(state)
+        if self.render_mode is not None:
+            self.metadata["render_fps"] = self._native.enable_render(self._render_options)
+
     def _build(self, layers: list[Mapping[str, Any] | str]) -> NativeVectorEnv:
         native = self._make_native(layers)
         if self.render_mode is not None:

@@ -9,13 +9,15 @@ mod control;
 mod peg_in_hole;
 mod pick_up;
 
-use bottlegym_env::{BoxSpace, Env, EnvError, Preset, Step};
+use bottlegym_env::{BoxSpace, Env, EnvError, Preset, Resumable, Step, StreamState};
 
 use bottlegym_env::record::{Record, ToRecord};
 use bottlegym_env::render::Scene;
 
 /// What the bindings need of an environment beyond the [`Env`] trait.
-pub trait BindableEnv: Env<ResetInfo: ToRecord, StepInfo: ToRecord> + Scene + Send + Sync + Sized + 'static {
+pub trait BindableEnv:
+    Env<ResetInfo: ToRecord, StepInfo: ToRecord> + Resumable + Scene + Send + Sync + Sized + 'static
+{
     /// Builds the environment from a (partial) TOML configuration, validated by the environment.
     fn from_toml(text: &str) -> Result<Self, EnvError>;
     /// The whole configuration in force, as TOML.
@@ -63,6 +65,10 @@ pub trait DynEnv: Send + Sync {
     fn scene(&self) -> &(dyn Scene + Sync);
     /// The environment as something to look at, to set its frame rate.
     fn scene_mut(&mut self) -> &mut dyn Scene;
+    /// [`Resumable::stream_state`].
+    fn stream_state(&self) -> StreamState;
+    /// [`Resumable::restore_stream`].
+    fn restore_stream(&mut self, state: StreamState) -> Result<Option<Vec<f64>>, EnvError>;
 }
 
 impl<E: BindableEnv> DynEnv for E {
@@ -108,6 +114,25 @@ impl<E: BindableEnv> DynEnv for E {
 
     fn scene_mut(&mut self) -> &mut dyn Scene {
         self
+    }
+
+    fn stream_state(&self) -> StreamState {
+        Resumable::stream_state(self)
+    }
+
+    fn restore_stream(&mut self, state: StreamState) -> Result<Option<Vec<f64>>, EnvError> {
+        Resumable::restore_stream(self, state)
+    }
+}
+
+/// The vector environment saves and restores its sub-environments' streams through this.
+impl Resumable for Box<dyn DynEnv> {
+    fn stream_state(&self) -> StreamState {
+        (**self).stream_state()
+    }
+
+    fn restore_stream(&mut self, state: StreamState) -> Result<Option<Vec<f64>>, EnvError> {
+        (**self).restore_stream(state)
     }
 }
 

@@ -443,6 +443,27 @@ impl<T: ControlTask> ControlEnv<T> {
     }
 }
 
+impl<T: ControlTask> crate::stream::Resumable for ControlEnv<T> {
+    fn stream_state(&self) -> crate::stream::StreamState {
+        let (base, next_index) = self.seeds.position();
+        crate::stream::StreamState {
+            base,
+            next_index,
+            episode_running: self.running.is_some(),
+        }
+    }
+
+    /// Between episodes: the physics of a running episode is not part of the state, so the
+    /// restored environment needs a reset, which draws the next episode of the stream.
+    fn restore_stream(&mut self, state: crate::stream::StreamState) -> Result<Option<Vec<f64>>> {
+        if let Some(old) = self.running.take() {
+            self.task.end(old.episode);
+        }
+        self.seeds = EpisodeSeeds::at((state.base, state.next_index));
+        Ok(None)
+    }
+}
+
 impl<T: ControlTask> Env for ControlEnv<T> {
     type ResetInfo = T::Perception;
     type StepInfo = ControlInfo;

@@ -1,0 +1,139 @@
+"""Sweeps on Ray (issue #20), on a local Ray of two CPUs: the CSV is byte-identical to a local
+run's, a killed driver resumes to the same file, and a task that raises is retried, then
+reported with nothing lost."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import bottlegym
+from bottlegym import agents
+from bottlegym.distributed import ChunksFailed
+
+ray = pytest.importorskip("ray")
+
+#: 5 × 5 Peg-in-Hole sets, 2 episodes each: big enough for many chunks, small enough for CI.
+GRID = {"x_pih_m": (-0.01, 0.01, 0.005), "phi_pih_rad": (-0.2, 0.2, 0.1)}
+ARGS: dict[str, Any] = {"grid": GRID, "repetitions": 2}
+
+
+@pytest.fixture(scope="module")
+def local_ray() -> Iterator[str]:
+    """A local Ray of two CPUs for the module; its address, for drivers in other processes."""
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
+    try:
+        yield ray.get_runtime_context().gcs_address
+    finally:
+        ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[bytes, str, Any]:
+    """The local run every Ray run must equal: its CSV, its metadata and its KDE result."""
+    path = tmp_path_factory.mktemp("local") / "sweep.csv"
+    result = agents.KdeGridSearch("peg_in_hole", results_path=path, threads=2, **ARGS).run(seed=3)
+    return path.read_bytes(), path.with_suffix(".meta.json").read_text(), result
+
+
+def test_ray_grid_search_writes_the_local_csv_byte_for_byte(
+    local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path
+) -> None:
+    expected_csv, expected_meta, local = local_run
+    path = tmp_path / "sweep.csv"
+    search = agents.KdeGridSearch(
+        "peg_in_hole", results_path=path, executor="ray", executor_options={"chunk_size": 3}, **ARGS
+    )
+    result = search.run(seed=3)
+    assert path.read_bytes() == expected_csv
+    assert path.with_suffix(".meta.json").read_text() == expected_meta
+    assert result.episodes == 25 * 2
+    assert result.optimum == local.optimum
+    np.testing.assert_array_equal(result.density, local.density)
+    np.testing.assert_array_equal(result.success_rate, local.success_rate)
+
+
+DRIVER = textwrap.dedent(
+    """
+    import sys, ray
+    from bottlegym import agents
+    ray.init(address=sys.argv[1], log_to_driver=False, logging_level="WARNING")
+    grid = {"x_pih_m": (-0.01, 0.01, 0.005), "phi_pih_rad": (-0.2, 0.2, 0.1)}
+    agents.sweep("peg_in_hole", grid=grid, repetitions=2, seed=3, results_path=sys.argv[2],
+                 executor="ray", executor_options={"chunk_size": 1})
+    """
+)
+
+
+def rows(path: Path) -> int:
+    return max(0, path.read_text().count("\n") - 1) if path.exists() else 0
+
+
+def test_a_killed_driver_resumes_to_the_same_csv(local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path) -> None:
+    expected = local_run[0]
+    path = tmp_path / "ray" / "sweep.csv"
+    driver = subprocess.Popen([sys.executable, "-c", DRIVER, local_ray, str(path)], start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while rows(path) < 3 and driver.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        before_kill = rows(path)
+        os.killpg(driver.pid, signal.SIGKILL)
+    finally:
+        driver.wait()
+    assert 3 <= before_kill < 25, f"the driver was killed after {before_kill} of 25 sets (too late to test resuming)"
+    kept = rows(path)
+    assert kept >= before_kill, "finished chunks are kept"
+    agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", **ARGS)
+    assert path.read_bytes() == expected
+
+
+def test_a_failing_task_is_retried(local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path) -> None:
+    expected = local_run[0]
+    path = tmp_path / "ray" / "sweep.csv"
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    options = {"chunk_size": 5, "max_retries": 2, "_inject_failures": {"dir": str(marks), "times": 2}}
+    agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options=options, **ARGS)
+    assert path.read_bytes() == expected
+    attempts = sorted(int(p.read_text()) for p in marks.iterdir())
+    assert attempts == [3] * 5, "each of the 5 chunks failed twice and succeeded on its third attempt"
+
+
+def test_a_task_that_keeps_failing_is_reported_and_nothing_is_lost(
+    local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path
+) -> None:
+    expected = local_run[0]
+    path = tmp_path / "ray" / "sweep.csv"
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    options = {"chunk_size": 5, "max_retries": 1, "_inject_failures": {"dir": str(marks), "times": 99, "sets": [7]}}
+    with pytest.raises(ChunksFailed, match=r"1 of 5 Ray tasks failed after 1 retries \(5 sets, the first starting at set 5") as info:
+        agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options=options, **ARGS)
+    assert info.value.failed[0][0] == [5, 6, 7, 8, 9]
+    assert rows(path) == 20, "the other four chunks are saved"
+    assert (marks / "attempts-5").read_text() == "2", "one try and one retry"
+    agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", **ARGS)
+    assert path.read_bytes() == expected
+
+
+def test_executor_arguments_are_checked() -> None:
+    with pytest.raises(bottlegym.ConfigError, match="executor = 'dask'"):
+        agents.KdeGridSearch("peg_in_hole", executor="dask")
+    with pytest.raises(bottlegym.ConfigError, match="executor_options are for executor='ray'"):
+        agents.KdeGridSearch("peg_in_hole", executor_options={"chunk_size": 2})
+    with pytest.raises(bottlegym.ConfigError, match="unknown \\['chunks'\\]"):
+        agents.KdeGridSearch("peg_in_hole", executor="ray", executor_options={"chunks": 2})
+    for bad, field in (({"chunk_size": 0}, "chunk_size"), ({"num_cpus": -1}, "num_cpus"), ({"max_retries": 1000}, "max_retries")):
+        with pytest.raises(bottlegym.ConfigError, match=f"executor_options.{field}"):
+            agents.sweep("peg_in_hole", executor="ray", executor_options=bad)
