@@ -117,12 +117,7 @@ impl<T: ParamTask> ParamEnv<T> {
 
 impl<T: ParamTask> crate::stream::Resumable for ParamEnv<T> {
     fn stream_state(&self) -> crate::stream::StreamState {
-        let (base, next_index) = self.seeds.position();
-        crate::stream::StreamState {
-            base,
-            next_index,
-            episode_running: self.episode.is_some(),
-        }
+        self.seeds.state(self.episode.is_some())
     }
 
     fn restore_stream(&mut self, state: crate::stream::StreamState) -> Result<Option<Vec<f64>>> {

@@ -39,12 +39,16 @@ impl EpisodeSeeds {
         episode_seed
     }
 
-    /// `(base, next_index)`: the base seed and the index of the next episode.
-    pub fn position(&self) -> (u64, u64) {
-        (self.base, self.next_index)
+    /// Where the stream stands, with whether an episode is running.
+    pub fn state(&self, episode_running: bool) -> crate::stream::StreamState {
+        crate::stream::StreamState {
+            base: self.base,
+            next_index: self.next_index,
+            episode_running,
+        }
     }
 
-    /// The stream at `position` (as [`EpisodeSeeds::position`] returned it).
+    /// The stream at `(base, next_index)`.
     pub fn at((base, next_index): (u64, u64)) -> Self {
         Self { base, next_index }
     }

@@ -46,7 +46,7 @@ fn not_a_control_env() -> EnvError {
 }
 
 /// An environment of any kind, as the Python classes drive it.
-pub trait DynEnv: Send + Sync {
+pub trait DynEnv: Resumable + Send + Sync {
     /// [`Env::reset`] with the info flattened.
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, Record), EnvError>;
     /// [`Env::step`] with a physical action and the info flattened.
@@ -65,10 +65,6 @@ pub trait DynEnv: Send + Sync {
     fn scene(&self) -> &(dyn Scene + Sync);
     /// The environment as something to look at, to set its frame rate.
     fn scene_mut(&mut self) -> &mut dyn Scene;
-    /// [`Resumable::stream_state`].
-    fn stream_state(&self) -> StreamState;
-    /// [`Resumable::restore_stream`].
-    fn restore_stream(&mut self, state: StreamState) -> Result<Option<Vec<f64>>, EnvError>;
 }
 
 impl<E: BindableEnv> DynEnv for E {
@@ -114,14 +110,6 @@ impl<E: BindableEnv> DynEnv for E {
 
     fn scene_mut(&mut self) -> &mut dyn Scene {
         self
-    }
-
-    fn stream_state(&self) -> StreamState {
-        Resumable::stream_state(self)
-    }
-
-    fn restore_stream(&mut self, state: StreamState) -> Result<Option<Vec<f64>>, EnvError> {
-        Resumable::restore_stream(self, state)
     }
 }
 

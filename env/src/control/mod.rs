@@ -445,12 +445,7 @@ impl<T: ControlTask> ControlEnv<T> {
 
 impl<T: ControlTask> crate::stream::Resumable for ControlEnv<T> {
     fn stream_state(&self) -> crate::stream::StreamState {
-        let (base, next_index) = self.seeds.position();
-        crate::stream::StreamState {
-            base,
-            next_index,
-            episode_running: self.running.is_some(),
-        }
+        self.seeds.state(self.running.is_some())
     }
 
     /// Between episodes: the physics of a running episode is not part of the state, so the
