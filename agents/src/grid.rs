@@ -66,10 +66,8 @@ pub enum GridError {
 /// The scale a grid name stands for.
 pub fn scale_of(name: &str) -> Option<Scale> {
     match name {
-        "paper" | "full" => Some(Scale::Full),
-        "quick" => Some(Scale::Quick),
-        "smoke" => Some(Scale::Smoke),
-        _ => None,
+        "full" => Some(Scale::Full),
+        _ => Scale::ALL.into_iter().find(|s| s.grid_name() == name),
     }
 }
 

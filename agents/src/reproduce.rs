@@ -28,6 +28,7 @@ use crate::set_summary::SetSummary;
 use crate::sweep::{SweepSpec, run_sweep};
 use crate::sweep_task::{PegInHoleTask, PickUpTask, SweepTask};
 use crate::targets::targets;
+use crate::task_kind::TaskKind;
 
 /// Arguments of [`reproduce`].
 #[derive(Debug, Clone)]
@@ -81,6 +82,43 @@ pub enum ReproduceError {
     },
 }
 
+/// One of the reproduction's two sweeps: its task, grid, results file and seeding. A sweep
+/// shared out over a cluster (`python -m bottlegym reproduce --executor ray`) fills exactly these
+/// files first; [`reproduce`] then finds every set done and goes on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceSweep {
+    /// The task swept.
+    pub task: TaskKind,
+    /// The scale's grid name (`bottlegym_agents::grid`).
+    pub grid: &'static str,
+    /// The results CSV, in the output directory.
+    pub results_path: PathBuf,
+    /// Episodes per parameter set.
+    pub repetitions: u32,
+    /// The sweep's base seed, derived from the run's.
+    pub base_seed: u64,
+}
+
+/// The two sweeps of the reproduction `opts` runs, Pick-Up first.
+pub fn sweeps(opts: &ReproduceOptions) -> [ReproduceSweep; 2] {
+    let ScaleGrids {
+        pick_up_repetitions,
+        peg_in_hole_repetitions,
+        ..
+    } = grids(opts.scale);
+    let plan = |task: TaskKind, repetitions, stream| ReproduceSweep {
+        task,
+        grid: opts.scale.grid_name(),
+        results_path: opts.out.join(format!("{}_sweep.csv", task.name())),
+        repetitions,
+        base_seed: derive_seed(opts.seed, stream),
+    };
+    [
+        plan(TaskKind::PickUp, pick_up_repetitions, 1),
+        plan(TaskKind::PegInHole, peg_in_hole_repetitions, 2),
+    ]
+}
+
 /// Runs the whole reproduction and writes its outputs into `opts.out`.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let start = Instant::now();
@@ -89,20 +127,16 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         path: out.clone(),
         source,
     })?;
-    let ScaleGrids {
-        pick_up_repetitions: pu_reps,
-        peg_in_hole_repetitions: pih_reps,
-        robot_episodes,
-        ..
-    } = grids(opts.scale);
+    let ScaleGrids { robot_episodes, .. } = grids(opts.scale);
     let ScaleLattices {
         pick_up: pu_lattice,
         peg_in_hole: pih_lattice,
     } = lattices(opts.scale);
     let threads = worker_count(opts.threads);
-    let spec = |reps, seed| SweepSpec {
-        repetitions: reps,
-        base_seed: seed,
+    let [pu_plan, pih_plan] = sweeps(opts);
+    let spec = |plan: &ReproduceSweep| SweepSpec {
+        repetitions: plan.repetitions,
+        base_seed: plan.base_seed,
         threads,
         progress: opts.progress,
         stop_after: None,
@@ -121,22 +155,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let pu_task = PickUpTask {
         config: opts.pick_up.clone(),
     };
-    let pu_sweep = run_sweep(
-        &pu_task,
-        &pu_lattice,
-        &spec(pu_reps, derive_seed(opts.seed, 1)),
-        Some(&out.join("pick_up_sweep.csv")),
-    )?;
+    let pu_sweep = run_sweep(&pu_task, &pu_lattice, &spec(&pu_plan), Some(&pu_plan.results_path))?;
     lap("Pick-Up sweep");
     let pih_task = PegInHoleTask {
         config: opts.peg_in_hole.clone(),
     };
-    let pih_sweep = run_sweep(
-        &pih_task,
-        &pih_lattice,
-        &spec(pih_reps, derive_seed(opts.seed, 2)),
-        Some(&out.join("peg_in_hole_sweep.csv")),
-    )?;
+    let pih_sweep = run_sweep(&pih_task, &pih_lattice, &spec(&pih_plan), Some(&pih_plan.results_path))?;
     lap("Peg-in-Hole sweep");
 
     let pu_kde = pick_up_kde(&pu_lattice, &pu_sweep)?;
@@ -151,8 +175,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let clips = robot_clips(&pu_task, &pih_task, robot_seed)?;
     lap("clips");
 
-    let pu_report = pick_up_report(&pu_lattice, pu_reps, &pu_sweep, &pu_kde);
-    let pih_report = peg_in_hole_report(&pih_lattice, pih_reps, &pih_kde);
+    let pu_report = pick_up_report(&pu_lattice, pu_plan.repetitions, &pu_sweep, &pu_kde);
+    let pih_report = peg_in_hole_report(&pih_lattice, pih_plan.repetitions, &pih_kde);
     let episodes =
         pu_report.episodes + pih_report.episodes + real_robot_sets.iter().map(|s| u64::from(s.episodes)).sum::<u64>();
     let targets = targets(opts.preset, &pu_report, &pih_report, &real_robot_sets);

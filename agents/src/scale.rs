@@ -14,3 +14,17 @@ pub enum Scale {
     /// A few hundred episodes on a very coarse lattice: checks that the pipeline runs, for tests.
     Smoke,
 }
+
+impl Scale {
+    /// Every scale.
+    pub const ALL: [Self; 3] = [Self::Quick, Self::Full, Self::Smoke];
+
+    /// Its name as a sweep grid (`grid="quick"` in Python): `quick`, `paper` or `smoke`.
+    pub const fn grid_name(self) -> &'static str {
+        match self {
+            Self::Quick => "quick",
+            Self::Full => "paper",
+            Self::Smoke => "smoke",
+        }
+    }
+}

@@ -253,3 +253,143 @@ fn the_paper_preset_stops_at_150_newtons_and_v0_does_not() {
     let v0 = json_of(&args("v0"));
     assert_eq!(v0["stopped"], false, "{v0}");
 }
+
+#[test]
+fn the_binary_refuses_ray_and_ray_flags_need_it() {
+    let out = bottlegym(&[
+        "reproduce",
+        "--scale",
+        "smoke",
+        "--executor",
+        "ray",
+        "--out",
+        "/nonexistent/x",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("python -m bottlegym reproduce --executor ray"), "{err}");
+    for (flag, value) in [
+        ("--address", "auto"),
+        ("--chunk-size", "4"),
+        ("--num-cpus", "2"),
+        ("--max-retries", "1"),
+    ] {
+        let out = bottlegym(&["reproduce", "--scale", "smoke", flag, value, "--out", "/nonexistent/x"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{flag}: {err}");
+        assert!(err.contains(&format!("{flag} needs --executor ray")), "{err}");
+    }
+    for (flag, value, range) in [
+        ("--chunk-size", "0", "1.."),
+        ("--num-cpus", "0", "(0, 1024]"),
+        ("--max-retries", "101", "0..=100"),
+    ] {
+        let out = bottlegym(&["reproduce", "--executor", "ray", flag, value]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(err.contains(flag) && err.contains(range), "{flag}: {err}");
+    }
+}
+
+mod ray_plan {
+    use bottlegym_agents::cli::{Host, main_from, ray_plan};
+    use bottlegym_agents::reproduce::{ReproduceOptions, sweeps};
+    use bottlegym_agents::scale::Scale;
+    use bottlegym_env::rng::derive_seed;
+    use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
+
+    #[test]
+    fn is_the_reproductions_own_sweeps() {
+        let dir = std::env::temp_dir().join(format!("bottlegym-plan-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cfg = dir.join("pih.toml");
+        std::fs::write(&cfg, "[reward]\nforce_cap_n = 120.0\n").unwrap();
+        let out = dir.join("out");
+        let (out_s, cfg_s) = (out.to_str().unwrap(), cfg.to_str().unwrap());
+        let args = [
+            "bottlegym",
+            "reproduce",
+            "--scale",
+            "smoke",
+            "--seed",
+            "7",
+            "--preset",
+            "robot",
+            "--out",
+            out_s,
+            "--peg-in-hole-config",
+            cfg_s,
+            "--executor",
+            "ray",
+            "--address",
+            "auto",
+            "--chunk-size",
+            "5",
+            "--quiet",
+        ];
+        let plan = ray_plan(args).unwrap().expect("a Ray plan");
+        assert_eq!(plan.address.as_deref(), Some("auto"));
+        assert_eq!(
+            (plan.chunk_size, plan.num_cpus, plan.max_retries),
+            (Some(5), None, None)
+        );
+        assert!(!plan.progress);
+        let opts = ReproduceOptions {
+            scale: Scale::Smoke,
+            out: out.clone(),
+            threads: 0,
+            seed: 7,
+            progress: false,
+            preset: Preset::Robot,
+            pick_up: PickUpConfig::preset(Preset::Robot),
+            peg_in_hole: PegInHoleConfig::preset(Preset::Robot),
+        };
+        let expected = sweeps(&opts);
+        assert_eq!(plan.sweeps.len(), 2);
+        for (planned, want) in plan.sweeps.iter().zip(&expected) {
+            assert_eq!(&planned.sweep, want);
+            assert_eq!(planned.preset, "robot");
+            assert_eq!(planned.sweep.grid, "smoke");
+        }
+        // The seeding rule, written out: sweep k of a run seeded s is seeded derive_seed(s, k).
+        assert_eq!(plan.sweeps[0].sweep.base_seed, derive_seed(7, 1));
+        assert_eq!(plan.sweeps[1].sweep.base_seed, derive_seed(7, 2));
+        assert_eq!(plan.sweeps[0].sweep.results_path, out.join("pick_up_sweep.csv"));
+        assert_eq!(plan.sweeps[1].sweep.results_path, out.join("peg_in_hole_sweep.csv"));
+        assert_eq!(plan.sweeps[0].config_toml, "");
+        assert_eq!(plan.sweeps[1].config_toml, "[reward]\nforce_cap_n = 120.0\n");
+
+        // No plan without Ray, nor for another command or a command line that does not parse.
+        assert_eq!(ray_plan(["bottlegym", "reproduce", "--scale", "smoke"]).unwrap(), None);
+        assert_eq!(ray_plan(["bottlegym", "demo"]).unwrap(), None);
+        assert_eq!(ray_plan(["bottlegym", "reproduce", "--scale", "huge"]).unwrap(), None);
+        // A configuration file that cannot be read is an error naming it.
+        let err = ray_plan([
+            "bottlegym",
+            "reproduce",
+            "--executor",
+            "ray",
+            "--pick-up-config",
+            "/no/such.toml",
+        ])
+        .unwrap_err();
+        assert!(err.contains("/no/such.toml"), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn main_from_returns_the_exit_code_instead_of_exiting() {
+        assert_eq!(main_from(["bottlegym", "--version"], Host::Python), 0);
+        assert_eq!(
+            main_from(["bottlegym", "reproduce", "--scale", "huge"], Host::Python),
+            2
+        );
+        assert_eq!(
+            main_from(
+                ["bottlegym", "episode", "pih", "--x", "1", "--phi-deg", "0"],
+                Host::Binary
+            ),
+            1
+        );
+    }
+}

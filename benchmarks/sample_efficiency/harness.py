@@ -284,7 +284,7 @@ def run_task(args: argparse.Namespace, task_name: str, out: Path, log: Any) -> N
         print(f"[{task_name}] WARNING: the box centre reaches {REFERENCE_FRACTION:.0%} of the reference: "
               "this benchmark cannot separate learners from no learning (see --box)", file=log, flush=True)
 
-    for seed_index in range(args.seeds):
+    for seed_index in range(args.first_seed, args.seeds):
         # Every run's seed derives from the base seed and the run index (never from time).
         seed = int(derive_seed(args.base_seed, seed_index))
         for name in args.learners:
@@ -804,6 +804,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--task", default="both", choices=["both", "pick_up", "peg_in_hole"])
     parser.add_argument("--learners", default=",".join(LEARNER_NAMES), help=f"comma-separated from {', '.join(LEARNER_NAMES)}")
     parser.add_argument("--seeds", type=int, default=10, help="runs per learner (seed indices 0..N-1)")
+    parser.add_argument("--first-seed", type=int, default=0,
+                        help="run only seed indices from this one on (to share one table's runs among processes, "
+                             "each with its own --out; their runs_<task>.jsonl files concatenate)")
     parser.add_argument("--base-seed", type=int, default=0)
     parser.add_argument("--checkpoints", default=None, help="comma-separated episode counts (default: per task)")
     parser.add_argument("--eval-episodes", type=int, default=200, help="held-out episodes per recommendation (>= 200)")
@@ -838,6 +841,8 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
         parser.error("--eval-episodes must be at least 200 (issue #6); --quick allows fewer")
     if args.seeds < 1:
         parser.error("--seeds must be >= 1")
+    if not 0 <= args.first_seed < args.seeds:
+        parser.error(f"--first-seed must be in [0, --seeds - 1] = [0, {args.seeds - 1}], got {args.first_seed}")
     return args
 
 

@@ -117,7 +117,7 @@ fn panic_error(py: Python<'_>, message: &str) -> PyErr {
 }
 
 /// Runs `f` with the GIL released; a panic becomes `InternalError`.
-fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
     py.detach(|| catch_panic(f))
         .map_err(|message| panic_error(py, &message))
 }

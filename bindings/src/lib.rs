@@ -8,6 +8,7 @@
 //! | module | what it holds |
 //! |---|---|
 //! | [`agents`] | sweeps, the KDE grid search and evaluations (`bottlegym-agents`) |
+//! | [`cli`] | the `bottlegym` command line for `python -m bottlegym` |
 //! | [`errors`] | the exception classes and the Rust → Python error mapping |
 //! | [`conv`] | numpy in and out |
 //! | [`config`] | configuration layers (dicts, TOML strings) merged into one TOML document |
@@ -17,6 +18,7 @@
 //! | [`vector`] | `NativeVectorEnv` (`bottlegym_env::vector_env::VectorEnv`) |
 
 pub mod agents;
+pub mod cli;
 pub mod config;
 pub mod conv;
 pub mod env;
@@ -88,6 +90,9 @@ mod _bottlegym {
         NativeOnlineKde, evaluate, grid_search, paper_facts, run_episodes, sweep_chunk, sweep_pending, task_names,
         task_parameter_names,
     };
+
+    #[pymodule_export]
+    use crate::cli::{cli_main, cli_ray_plan};
 
     #[pymodule_export]
     use crate::env::NativeEnv;

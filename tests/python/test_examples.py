@@ -56,3 +56,25 @@ def test_compare_with_kde_runs_in_reduced_mode(tmp_path: pathlib.Path) -> None:
     assert int(match[4]) == 50
     # The smoke grid's KDE optimum inserts reliably; random actions often miss.
     assert float(match[1]) >= 0.9 and float(match[1]) > float(match[3])
+
+
+def test_rllib_example_trains_ppo_on_the_native_vector_env(tmp_path: pathlib.Path) -> None:
+    """examples/train_rllib.py in its reduced mode: RLlib's PPO, one env runner (a Ray actor)
+    stepping the native vector environment through ``vector_entry_point``, one iteration."""
+    pytest.importorskip("ray.rllib")
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / "train_rllib.py"), "--quick"],
+        capture_output=True,
+        text=True,
+        timeout=900,  # Ray's start and RLlib's imports; an actor at Ray's niceness is slow on a busy machine
+        cwd=tmp_path,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr[-4000:]
+    lines = result.stdout.strip().splitlines()
+    # RLlib steps bottlegym's own vector environment, not a vector of single ones it built.
+    assert lines[0] == "env runners step PegInHoleControlVectorEnv", lines
+    assert lines[1].startswith("trained 1 iterations of 128 steps"), lines
+    match = LAST_LINE.match(lines[-1])
+    assert match, lines[-1]
+    assert int(match[3]) == 4

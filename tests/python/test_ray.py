@@ -4,6 +4,7 @@ reported with nothing lost."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -137,3 +138,37 @@ def test_executor_arguments_are_checked() -> None:
     for bad, field in (({"chunk_size": 0}, "chunk_size"), ({"num_cpus": -1}, "num_cpus"), ({"max_retries": 1000}, "max_retries")):
         with pytest.raises(bottlegym.ConfigError, match=f"executor_options.{field}"):
             agents.sweep("peg_in_hole", executor="ray", executor_options=bad)
+
+
+def test_reproduce_on_ray_writes_the_local_runs_files(
+    local_ray: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``python -m bottlegym reproduce --executor ray``: both sweeps run as Ray tasks, then the
+    reproduction resumes them; every sweep file and the report's results equal a local run's."""
+    from bottlegym import cli, distributed
+
+    ran: list[tuple[str, int]] = []
+    fill = distributed.fill_results
+
+    def counting_fill(task: str, *args: Any, **kwargs: Any) -> int:
+        n = fill(task, *args, **kwargs)
+        ran.append((task, n))
+        return n
+
+    monkeypatch.setattr(distributed, "fill_results", counting_fill)
+    common = ["reproduce", "--scale", "smoke", "--seed", "4", "--quiet"]
+    local, on_ray = tmp_path / "local", tmp_path / "ray"
+    assert cli.main([*common, "--out", str(local)]) == 0
+    assert ran == []
+    assert cli.main([*common, "--out", str(on_ray), "--executor", "ray", "--chunk-size", "7"]) == 0
+    sizes = {"pick_up": 5 * 5 * 7, "peg_in_hole": 7 * 10}  # the smoke lattices
+    assert ran == list(sizes.items())
+    for name in ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json"):
+        assert (on_ray / name).read_bytes() == (local / name).read_bytes(), name
+    a, b = (json.loads((d / "report.json").read_text()) for d in (local, on_ray))
+    for key in ("pick_up", "peg_in_hole", "real_robot_sets", "targets", "episodes"):
+        assert a[key] == b[key], key
+    # A rerun finds both sweeps done and sends nothing to Ray.
+    ran.clear()
+    assert cli.main([*common, "--out", str(on_ray), "--executor", "ray"]) == 0
+    assert ran == [("pick_up", 0), ("peg_in_hole", 0)]

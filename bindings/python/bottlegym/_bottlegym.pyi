@@ -24,6 +24,8 @@ __all__ = [
     "ResetNeeded",
     "__version__",
     "_check_panic_guard",
+    "cli_main",
+    "cli_ray_plan",
     "derive_seed",
     "env_names",
     "evaluate",
@@ -114,6 +116,12 @@ def sweep_chunk(
     preset: str | None = None,
 ) -> list[str]:
     """Runs the sets ``sets`` of a sweep; their results-file rows, in the order of ``sets``."""
+
+def cli_main(argv: Sequence[str]) -> int:
+    """Runs the ``bottlegym`` command line ``argv`` (program name first); its exit code."""
+
+def cli_ray_plan(argv: Sequence[str]) -> dict[str, Any] | None:
+    """The sweeps ``reproduce --executor ray`` runs on Ray first; ``None`` for other command lines."""
 
 def evaluate(
     task: str,

@@ -1,0 +1,227 @@
+"""Ray's cost and reach for bottlegym's sweeps (issue #20).
+
+1. **Overhead on one machine**: the quick reproduction (``python -m bottlegym reproduce --scale
+   quick``) run locally (2 Rust threads) and with ``--executor ray`` on a local Ray of the same
+   CPUs (one task per chunk, one Rust thread per task), alternated, ``--rounds`` times each. It
+   reports the sweeps' time (what Ray changes; the KDEs, figures and robot sets after it run
+   locally in both) and the whole command's, with Ray's start-up apart, and checks that both runs
+   wrote the same sweep files.
+2. **Scaling** (an analytic model from the figures measured in 1, no cluster needed): a sweep of
+   ``S`` sets of ``d`` CPU-seconds each in chunks of ``c`` sets costs each task ``c·d + o`` (``o``:
+   the measured per-task overhead: scheduling, argument and result transfer, the driver's
+   append); ``N`` nodes of ``p`` CPUs finish ``K = S/c`` tasks in ``⌈K / (N·p)⌉`` waves, plus the
+   start-up ``u``. It prints and plots the speed-up over one node up to 64 nodes for the quick
+   and the full reproduction's sweeps, at the default chunk size (four tasks per CPU, at most 64
+   sets) and at 1 set per task.
+
+Run from the repository on an otherwise idle machine (ratios are only meaningful side by side in
+one run)::
+
+    python benchmarks/ray/overhead.py                     # 2 rounds: ~6 min on 2 cores
+    python benchmarks/ray/overhead.py --scale smoke --rounds 1   # seconds: a check that it runs
+
+Writes ``--out`` (default ``benchmarks/results/ray``): ``overhead.json``, ``overhead.md`` and
+``scaling.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import filecmp
+import json
+import math
+import os
+import platform
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from bottlegym import cli, distributed
+
+DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "ray"
+SWEEP_FILES = ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json")
+SWEEP_PHASES = ("Pick-Up sweep", "Peg-in-Hole sweep")
+#: The reproductions' sweeps, sets and repetitions (agents/src/paper.rs, `grids`): what the model
+#: scales. Each set's cost is measured per episode, so the full reproduction's is derived from it.
+SWEEPS = {
+    "quick": {"pick_up": (9 * 13 * 19, 3), "peg_in_hole": (13 * 46, 3)},
+    "full": {"pick_up": (17 * 25 * 37, 10), "peg_in_hole": (13 * 46, 5)},
+}
+NODES = (1, 2, 4, 8, 16, 32, 64)
+
+
+def sweep_seconds(report_dir: Path) -> float:
+    """The sweeps' wall time in a reproduction's report."""
+    timings = json.loads((report_dir / "report.json").read_text())["timings"]
+    return sum(t["seconds"] for t in timings if t["phase"] in SWEEP_PHASES)
+
+
+def run_local(out: Path, common: list[str]) -> dict[str, float]:
+    start = time.perf_counter()
+    assert cli.main([*common, "--out", str(out)]) == 0
+    return {"total_s": time.perf_counter() - start, "sweeps_s": sweep_seconds(out)}
+
+
+def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
+    """One reproduction on a fresh local Ray: start-up, the sweeps on Ray (timed around
+    ``fill_results``), the rest locally."""
+    import ray
+
+    filled: list[tuple[int, float]] = []
+    fill = distributed.fill_results
+
+    def timed_fill(*args: Any, **kwargs: Any) -> int:
+        t0 = time.perf_counter()
+        n = fill(*args, **kwargs)
+        filled.append((n, time.perf_counter() - t0))
+        return n
+
+    distributed.fill_results = timed_fill
+    try:
+        start = time.perf_counter()
+        ray.init(num_cpus=cpus, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
+        # The first task starts the worker processes; a cluster's are up before a sweep.
+        ray.get(ray.remote(lambda: None).remote())
+        startup = time.perf_counter() - start
+        assert cli.main([*common, "--out", str(out), "--executor", "ray"]) == 0
+        total = time.perf_counter() - start
+    finally:
+        distributed.fill_results = fill
+        ray.shutdown()
+    sets = sum(n for n, _ in filled)
+    # The resumed reproduction still reads the filled files and rewrites them in order.
+    return {"total_s": total, "startup_s": startup, "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets}
+
+
+def chunk_size(sets: int, cpus: float) -> int:
+    """``bottlegym.distributed``'s default: four tasks per CPU, at most 64 sets each."""
+    return max(1, min(64, math.ceil(sets / (4 * cpus))))
+
+
+def model_time(sets: int, d: float, o: float, nodes: int, per_node: int, chunk: int | None) -> float:
+    """The model's time of one sweep of ``sets`` sets of ``d`` CPU-seconds on ``nodes`` nodes."""
+    cpus = nodes * per_node
+    c = chunk or chunk_size(sets, cpus)
+    tasks = math.ceil(sets / c)
+    return math.ceil(tasks / cpus) * (c * d + o)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scale", default="quick", choices=["quick", "smoke"])
+    parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--cpus", type=int, default=os.cpu_count() or 2, help="local Ray CPUs and local threads")
+    parser.add_argument("--per-node", type=int, default=2, help="CPUs per node in the scaling model")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    args = parser.parse_args(argv)
+    if args.rounds < 1:
+        parser.error("--rounds must be >= 1")
+    args.out.mkdir(parents=True, exist_ok=True)
+    common = ["reproduce", "--scale", args.scale, "--quiet", "--threads", str(args.cpus)]
+    rows: dict[str, list[dict[str, float]]] = {"local": [], "ray": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(args.rounds):
+            # Alternate which goes first, so that drift in the machine's speed cancels.
+            order = ("local", "ray") if r % 2 == 0 else ("ray", "local")
+            for kind in order:
+                out = Path(tmp) / f"{kind}{r}"
+                rows[kind].append(run_local(out, common) if kind == "local" else run_ray(out, common, args.cpus))
+                print(f"round {r + 1} {kind}: " + ", ".join(f"{k} {v:.2f}" for k, v in rows[kind][-1].items()), flush=True)
+            for name in SWEEP_FILES:
+                if not filecmp.cmp(Path(tmp) / f"local{r}" / name, Path(tmp) / f"ray{r}" / name, shallow=False):
+                    print(f"MISMATCH: {name} differs between the local and the Ray run", file=sys.stderr)
+                    return 1
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    med = {kind: {k: statistics.median(row[k] for row in rs) for k in rs[0]} for kind, rs in rows.items()}
+    local, ray_ = med["local"], med["ray"]
+    sets = int(ray_["sets"])
+    episodes = sum(n * reps for n, reps in SWEEPS["quick"].values()) if args.scale == "quick" else None
+    sweep_overhead = ray_["sweeps_s"] / local["sweeps_s"] - 1
+    total_overhead = ray_["total_s"] / local["total_s"] - 1
+    work_overhead = (ray_["total_s"] - ray_["startup_s"]) / local["total_s"] - 1
+    # Per-task overhead o: the CPU-seconds the Ray sweeps spent beyond the local sweeps', per task.
+    tasks = sum(math.ceil(n / chunk_size(n, args.cpus)) for n in _sets_per_sweep(args.scale))
+    o = max(0.0, (ray_["sweeps_s"] - local["sweeps_s"]) * args.cpus / tasks)
+    d_episode = local["sweeps_s"] * args.cpus / episodes if episodes else None
+    result: dict[str, Any] = {
+        "command": "python benchmarks/ray/overhead.py" + ("" if args.scale == "quick" else f" --scale {args.scale}")
+        + ("" if args.rounds == 2 else f" --rounds {args.rounds}"),
+        "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
+        "date": time.strftime("%Y-%m-%d"),
+        "scale": args.scale, "rounds": args.rounds, "cpus": args.cpus, "runs": rows, "median": med,
+        "sweep_sets": sets, "tasks": tasks,
+        "overhead": {"sweeps": sweep_overhead, "total": total_overhead, "total_without_startup": work_overhead},
+        "per_task_overhead_s": o, "startup_s": ray_["startup_s"], "cpu_s_per_episode": d_episode,
+    }
+    lines = [
+        "# Sweeps on Ray: overhead on one machine, scaling by model (issue #20)",
+        "",
+        f"Command: `{result['command']}` ({result['date']}, {os.cpu_count()} CPUs, {platform.platform()}). "
+        f"Median of {args.rounds} rounds, local and Ray alternated; the reproduction's sweep files were identical in every round.",
+        "",
+        "| | local (Rust threads) | Ray (local, same CPUs) | overhead |",
+        "|---|---|---|---|",
+        f"| both sweeps ({sets} sets) | {local['sweeps_s']:.1f} s | {ray_['sweeps_s']:.1f} s | {sweep_overhead:+.1%} |",
+        f"| whole command, without Ray's start-up | {local['total_s']:.1f} s | {ray_['total_s'] - ray_['startup_s']:.1f} s | {work_overhead:+.1%} |",
+        f"| whole command | {local['total_s']:.1f} s | {ray_['total_s']:.1f} s (start-up {ray_['startup_s']:.1f} s) | {total_overhead:+.1%} |",
+        "",
+        f"Per-task overhead o = {o * 1e3:.1f} ms over {tasks} tasks (the Ray sweeps' extra CPU-seconds per task)"
+        + (f"; a Pick-Up/Peg-in-Hole episode costs d = {d_episode * 1e3:.1f} CPU-ms on average." if d_episode else "."),
+    ]
+    if d_episode:
+        lines += scaling(result, d_episode, o, ray_["startup_s"], args.per_node, args.out)
+    (args.out / "overhead.json").write_text(json.dumps(result, indent=2) + "\n")
+    (args.out / "overhead.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+def _sets_per_sweep(scale: str) -> list[int]:
+    if scale == "quick":
+        return [n for n, _ in SWEEPS["quick"].values()]
+    return [5 * 5 * 7, 7 * 10]  # smoke
+
+
+def scaling(result: dict[str, Any], d_episode: float, o: float, u: float, per_node: int, out: Path) -> list[str]:
+    """The model's speed-ups, as a table and ``scaling.png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lines = ["", f"## Scaling model: nodes of {per_node} CPUs, speed-up over one node", "",
+             "| sweeps | chunks | " + " | ".join(f"{n} nodes" for n in NODES) + " |",
+             "|---|---|" + "---|" * len(NODES)]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    model: dict[str, Any] = {}
+    for scale, sweeps in SWEEPS.items():
+        for label, chunk in (("default", None), ("1 set", 1)):
+            times = []
+            for n in NODES:
+                # Ray starts once; the two sweeps run one after the other, each over the whole cluster.
+                times.append(u + sum(model_time(sets, reps * d_episode, o, n, per_node, chunk) for sets, reps in sweeps.values()))
+            speedup = [times[0] / t for t in times]
+            model[f"{scale}/{label}"] = {"seconds": times, "speedup": speedup}
+            lines.append(f"| {scale} | {label} | " + " | ".join(f"{s:.1f}× ({t:.0f} s)" for s, t in zip(speedup, times, strict=True)) + " |")
+            ax.plot(NODES, speedup, marker="o", label=f"{scale} reproduction, {label} chunks")
+    ax.plot(NODES, NODES, color="grey", linestyle=":", label="ideal")
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log", base=2)
+    ax.set_xlabel(f"nodes ({per_node} CPUs each)")
+    ax.set_ylabel("speed-up over one node")
+    ax.set_title(f"Sweeps on Ray (model: d = {d_episode * 1e3:.1f} ms/episode, o = {o * 1e3:.1f} ms/task, start-up {u:.1f} s)", fontsize=8)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "scaling.png", dpi=120)
+    result["model"] = {"nodes": list(NODES), "per_node": per_node, **model}
+    lines += ["", "![scaling](scaling.png)"]
+    return lines
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,5 @@
+"""``python -m bottlegym``: the command line (:mod:`bottlegym.cli`)."""
+
+from bottlegym.cli import main
+
+raise SystemExit(main())
