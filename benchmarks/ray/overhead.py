@@ -40,18 +40,29 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bottlegym import cli, distributed
+from bottlegym import _bottlegym, cli, distributed
+from bottlegym.distributed import default_chunk_size
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "ray"
 SWEEP_FILES = ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json")
 SWEEP_PHASES = ("Pick-Up sweep", "Peg-in-Hole sweep")
-#: The reproductions' sweeps, sets and repetitions (agents/src/paper.rs, `grids`): what the model
-#: scales. Each set's cost is measured per episode, so the full reproduction's is derived from it.
-SWEEPS = {
-    "quick": {"pick_up": (9 * 13 * 19, 3), "peg_in_hole": (13 * 46, 3)},
-    "full": {"pick_up": (17 * 25 * 37, 10), "peg_in_hole": (13 * 46, 5)},
-}
 NODES = (1, 2, 4, 8, 16, 32, 64)
+
+
+def reproduction_sweeps(scale: str) -> dict[str, tuple[int, int]]:
+    """``(sets, repetitions)`` of each sweep of the reproduction at ``scale``, as the command line
+    plans it (the model scales them; an episode's cost is measured, so the full reproduction's
+    follows from the quick one's)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        plan = _bottlegym.cli_ray_plan(["bottlegym", "reproduce", "--scale", scale, "--out", tmp, "--executor", "ray"])
+        sweeps = {}
+        for s in plan["sweeps"]:
+            pending = _bottlegym.sweep_pending(
+                s["task"], s["grid"], s["results_path"], repetitions=s["repetitions"], seed=s["seed"],
+                config=[s["config"]], preset=s["preset"],
+            )
+            sweeps[s["task"]] = (int(pending["n_sets"]), int(pending["repetitions"]))
+    return sweeps
 
 
 def sweep_seconds(report_dir: Path) -> float:
@@ -97,15 +108,10 @@ def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
     return {"total_s": total, "startup_s": startup, "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets}
 
 
-def chunk_size(sets: int, cpus: float) -> int:
-    """``bottlegym.distributed``'s default: four tasks per CPU, at most 64 sets each."""
-    return max(1, min(64, math.ceil(sets / (4 * cpus))))
-
-
 def model_time(sets: int, d: float, o: float, nodes: int, per_node: int, chunk: int | None) -> float:
     """The model's time of one sweep of ``sets`` sets of ``d`` CPU-seconds on ``nodes`` nodes."""
     cpus = nodes * per_node
-    c = chunk or chunk_size(sets, cpus)
+    c = chunk or default_chunk_size(sets, cpus)
     tasks = math.ceil(sets / c)
     return math.ceil(tasks / cpus) * (c * d + o)
 
@@ -140,14 +146,15 @@ def main(argv: list[str] | None = None) -> int:
     med = {kind: {k: statistics.median(row[k] for row in rs) for k in rs[0]} for kind, rs in rows.items()}
     local, ray_ = med["local"], med["ray"]
     sets = int(ray_["sets"])
-    episodes = sum(n * reps for n, reps in SWEEPS["quick"].values()) if args.scale == "quick" else None
+    measured = reproduction_sweeps(args.scale)
+    episodes = sum(n * reps for n, reps in measured.values())
     sweep_overhead = ray_["sweeps_s"] / local["sweeps_s"] - 1
     total_overhead = ray_["total_s"] / local["total_s"] - 1
     work_overhead = (ray_["total_s"] - ray_["startup_s"]) / local["total_s"] - 1
     # Per-task overhead o: the CPU-seconds the Ray sweeps spent beyond the local sweeps', per task.
-    tasks = sum(math.ceil(n / chunk_size(n, args.cpus)) for n in _sets_per_sweep(args.scale))
+    tasks = sum(math.ceil(n / default_chunk_size(n, args.cpus)) for n, _ in measured.values())
     o = max(0.0, (ray_["sweeps_s"] - local["sweeps_s"]) * args.cpus / tasks)
-    d_episode = local["sweeps_s"] * args.cpus / episodes if episodes else None
+    d_episode = local["sweeps_s"] * args.cpus / episodes
     result: dict[str, Any] = {
         "command": "python benchmarks/ray/overhead.py" + ("" if args.scale == "quick" else f" --scale {args.scale}")
         + ("" if args.rounds == 2 else f" --rounds {args.rounds}"),
@@ -171,23 +178,18 @@ def main(argv: list[str] | None = None) -> int:
         f"| whole command | {local['total_s']:.1f} s | {ray_['total_s']:.1f} s (start-up {ray_['startup_s']:.1f} s) | {total_overhead:+.1%} |",
         "",
         f"Per-task overhead o = {o * 1e3:.1f} ms over {tasks} tasks (the Ray sweeps' extra CPU-seconds per task)"
-        + (f"; a Pick-Up/Peg-in-Hole episode costs d = {d_episode * 1e3:.1f} CPU-ms on average." if d_episode else "."),
+        f"; an episode of the sweeps costs d = {d_episode * 1e3:.1f} CPU-ms on average.",
     ]
-    if d_episode:
-        lines += scaling(result, d_episode, o, ray_["startup_s"], args.per_node, args.out)
+    sweeps = {args.scale: measured, "full": reproduction_sweeps("full")}
+    lines += scaling(result, sweeps, d_episode, o, ray_["startup_s"], args.per_node, args.out)
     (args.out / "overhead.json").write_text(json.dumps(result, indent=2) + "\n")
     (args.out / "overhead.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 
 
-def _sets_per_sweep(scale: str) -> list[int]:
-    if scale == "quick":
-        return [n for n, _ in SWEEPS["quick"].values()]
-    return [5 * 5 * 7, 7 * 10]  # smoke
-
-
-def scaling(result: dict[str, Any], d_episode: float, o: float, u: float, per_node: int, out: Path) -> list[str]:
+def scaling(
+    result: dict[str, Any], sweeps_by_scale: dict[str, dict[str, tuple[int, int]]], d_episode: float, o: float, u: float, per_node: int, out: Path) -> list[str]:
     """The model's speed-ups, as a table and ``scaling.png``."""
     import matplotlib
 
@@ -199,7 +201,7 @@ def scaling(result: dict[str, Any], d_episode: float, o: float, u: float, per_no
              "|---|---|" + "---|" * len(NODES)]
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     model: dict[str, Any] = {}
-    for scale, sweeps in SWEEPS.items():
+    for scale, sweeps in sweeps_by_scale.items():
         for label, chunk in (("default", None), ("1 set", 1)):
             times = []
             for n in NODES:
@@ -218,7 +220,7 @@ def scaling(result: dict[str, Any], d_episode: float, o: float, u: float, per_no
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "scaling.png", dpi=120)
-    result["model"] = {"nodes": list(NODES), "per_node": per_node, **model}
+    result["model"] = {"nodes": list(NODES), "per_node": per_node, "sweeps": sweeps_by_scale, **model}
     lines += ["", "![scaling](scaling.png)"]
     return lines
 

@@ -32,7 +32,7 @@ from typing import Any
 from bottlegym import _bottlegym
 from bottlegym._bottlegym import BottlegymError, ConfigError
 
-__all__ = ["ChunksFailed", "RayOptions", "fill_results"]
+__all__ = ["ChunksFailed", "RayOptions", "default_chunk_size", "fill_results"]
 
 #: The executors the sweeps accept.
 EXECUTORS = ("local", "ray")
@@ -138,6 +138,12 @@ def _run_chunk(
     return list(_bottlegym.sweep_chunk(sets=list(sets), threads=threads, **args))
 
 
+def default_chunk_size(sets: int, cpus: float) -> int:
+    """The chunk size of a sweep of ``sets`` sets on ``cpus`` CPUs when none is given: four tasks
+    per CPU (short tasks balance the load), at most 64 sets each."""
+    return max(1, min(64, math.ceil(sets / (4 * cpus))))
+
+
 def _chunks(pending: Sequence[int], size: int) -> list[list[int]]:
     return [list(pending[i : i + size]) for i in range(0, len(pending), size)]
 
@@ -172,7 +178,7 @@ def fill_results(
     if not ray.is_initialized():
         ray.init(address=options.address, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
     cpus = max(1.0, float(ray.cluster_resources().get("CPU", 1.0)))
-    size = options.chunk_size or max(1, min(64, math.ceil(len(pending) / (4 * cpus))))
+    size = options.chunk_size or default_chunk_size(len(pending), cpus)
     chunks = _chunks(pending, size)
     threads = max(1, int(options.num_cpus))
     remote = ray.remote(_run_chunk).options(
