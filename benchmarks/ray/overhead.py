@@ -45,7 +45,9 @@ from bottlegym.distributed import default_chunk_size
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "ray"
 SWEEP_FILES = ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json")
-SWEEP_PHASES = ("Pick-Up sweep", "Peg-in-Hole sweep")
+SWEEP_PHASES = {"pick_up": "Pick-Up sweep", "peg_in_hole": "Peg-in-Hole sweep"}
+#: Empty Ray tasks timed for the per-task overhead: a sweep's few dozen tasks cannot resolve it.
+NOOP_TASKS = 400
 NODES = (1, 2, 4, 8, 16, 32, 64)
 
 
@@ -65,16 +67,22 @@ def reproduction_sweeps(scale: str) -> dict[str, tuple[int, int]]:
     return sweeps
 
 
+def phase_seconds(report_dir: Path) -> dict[str, float]:
+    """Each sweep's wall time in a reproduction's report, by task."""
+    timings = {t["phase"]: t["seconds"] for t in json.loads((report_dir / "report.json").read_text())["timings"]}
+    return {task: timings[phase] for task, phase in SWEEP_PHASES.items()}
+
+
 def sweep_seconds(report_dir: Path) -> float:
     """The sweeps' wall time in a reproduction's report."""
-    timings = json.loads((report_dir / "report.json").read_text())["timings"]
-    return sum(t["seconds"] for t in timings if t["phase"] in SWEEP_PHASES)
+    return sum(phase_seconds(report_dir).values())
 
 
 def run_local(out: Path, common: list[str]) -> dict[str, float]:
     start = time.perf_counter()
     assert cli.main([*common, "--out", str(out)]) == 0
-    return {"total_s": time.perf_counter() - start, "sweeps_s": sweep_seconds(out)}
+    phases = phase_seconds(out)
+    return {"total_s": time.perf_counter() - start, "sweeps_s": sum(phases.values()), **{f"{k}_s": v for k, v in phases.items()}}
 
 
 def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
@@ -98,6 +106,11 @@ def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
         # The first task starts the worker processes; a cluster's are up before a sweep.
         ray.get(ray.remote(lambda: None).remote())
         startup = time.perf_counter() - start
+        noop = ray.remote(lambda: None)
+        t0 = time.perf_counter()
+        ray.get([noop.remote() for _ in range(NOOP_TASKS)])
+        noop_s = (time.perf_counter() - t0) * cpus / NOOP_TASKS
+        start += time.perf_counter() - t0  # not part of the reproduction
         assert cli.main([*common, "--out", str(out), "--executor", "ray"]) == 0
         total = time.perf_counter() - start
     finally:
@@ -105,7 +118,8 @@ def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
         ray.shutdown()
     sets = sum(n for n, _ in filled)
     # The resumed reproduction still reads the filled files and rewrites them in order.
-    return {"total_s": total, "startup_s": startup, "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets}
+    return {"total_s": total, "startup_s": startup, "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets,
+            "noop_task_cpu_s": noop_s}
 
 
 def model_time(sets: int, d: float, o: float, nodes: int, per_node: int, chunk: int | None) -> float:
@@ -153,8 +167,12 @@ def main(argv: list[str] | None = None) -> int:
     work_overhead = (ray_["total_s"] - ray_["startup_s"]) / local["total_s"] - 1
     # Per-task overhead o: the CPU-seconds the Ray sweeps spent beyond the local sweeps', per task.
     tasks = sum(math.ceil(n / default_chunk_size(n, args.cpus)) for n, _ in measured.values())
-    o = max(0.0, (ray_["sweeps_s"] - local["sweeps_s"]) * args.cpus / tasks)
+    o_sweeps = (ray_["sweeps_s"] - local["sweeps_s"]) * args.cpus / tasks
+    # The model takes the larger: the sweeps' difference is within the machine's noise when small.
+    o = max(o_sweeps, ray_["noop_task_cpu_s"])
     d_episode = local["sweeps_s"] * args.cpus / episodes
+    # CPU-seconds per episode of each task: a Pick-Up episode costs more than a Peg-in-Hole one.
+    d_task = {task: local[f"{task}_s"] * args.cpus / (n * reps) for task, (n, reps) in measured.items()}
     result: dict[str, Any] = {
         "command": "python benchmarks/ray/overhead.py" + ("" if args.scale == "quick" else f" --scale {args.scale}")
         + ("" if args.rounds == 2 else f" --rounds {args.rounds}"),
@@ -163,8 +181,10 @@ def main(argv: list[str] | None = None) -> int:
         "scale": args.scale, "rounds": args.rounds, "cpus": args.cpus, "runs": rows, "median": med,
         "sweep_sets": sets, "tasks": tasks,
         "overhead": {"sweeps": sweep_overhead, "total": total_overhead, "total_without_startup": work_overhead},
-        "per_task_overhead_s": o, "startup_s": ray_["startup_s"], "cpu_s_per_episode": d_episode,
+        "per_task_overhead_s": o, "per_task_overhead_from_sweeps_s": o_sweeps, "noop_task_cpu_s": ray_["noop_task_cpu_s"],
+        "startup_s": ray_["startup_s"], "cpu_s_per_episode": d_task,
     }
+    d_text = ", ".join(f"{task} {d * 1e3:.1f}" for task, d in d_task.items())
     lines = [
         "# Sweeps on Ray: overhead on one machine, scaling by model (issue #20)",
         "",
@@ -177,11 +197,12 @@ def main(argv: list[str] | None = None) -> int:
         f"| whole command, without Ray's start-up | {local['total_s']:.1f} s | {ray_['total_s'] - ray_['startup_s']:.1f} s | {work_overhead:+.1%} |",
         f"| whole command | {local['total_s']:.1f} s | {ray_['total_s']:.1f} s (start-up {ray_['startup_s']:.1f} s) | {total_overhead:+.1%} |",
         "",
-        f"Per-task overhead o = {o * 1e3:.1f} ms over {tasks} tasks (the Ray sweeps' extra CPU-seconds per task)"
-        f"; an episode of the sweeps costs d = {d_episode * 1e3:.1f} CPU-ms on average.",
+        f"Per-task overhead: the Ray sweeps' extra CPU-seconds per task, {o_sweeps * 1e3:.1f} ms over {tasks} tasks, "
+        f"and an empty task's, {ray_['noop_task_cpu_s'] * 1e3:.2f} CPU-ms ({NOOP_TASKS} tasks); the model takes "
+        f"o = {o * 1e3:.2f} ms. An episode costs d = {d_text} CPU-ms (mean {d_episode * 1e3:.1f}).",
     ]
     sweeps = {args.scale: measured, "full": reproduction_sweeps("full")}
-    lines += scaling(result, sweeps, d_episode, o, ray_["startup_s"], args.per_node, args.out)
+    lines += scaling(result, sweeps, d_task, o, ray_["startup_s"], args.per_node, args.out)
     (args.out / "overhead.json").write_text(json.dumps(result, indent=2) + "\n")
     (args.out / "overhead.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -189,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def scaling(
-    result: dict[str, Any], sweeps_by_scale: dict[str, dict[str, tuple[int, int]]], d_episode: float, o: float, u: float, per_node: int, out: Path) -> list[str]:
+    result: dict[str, Any], sweeps_by_scale: dict[str, dict[str, tuple[int, int]]], d_task: dict[str, float], o: float, u: float, per_node: int, out: Path) -> list[str]:
     """The model's speed-ups, as a table and ``scaling.png``."""
     import matplotlib
 
@@ -206,7 +227,7 @@ def scaling(
             times = []
             for n in NODES:
                 # Ray starts once; the two sweeps run one after the other, each over the whole cluster.
-                times.append(u + sum(model_time(sets, reps * d_episode, o, n, per_node, chunk) for sets, reps in sweeps.values()))
+                times.append(u + sum(model_time(sets, reps * d_task[task], o, n, per_node, chunk) for task, (sets, reps) in sweeps.items()))
             speedup = [times[0] / t for t in times]
             model[f"{scale}/{label}"] = {"seconds": times, "speedup": speedup}
             lines.append(f"| {scale} | {label} | " + " | ".join(f"{s:.1f}× ({t:.0f} s)" for s, t in zip(speedup, times, strict=True)) + " |")
@@ -216,7 +237,8 @@ def scaling(
     ax.set_yscale("log", base=2)
     ax.set_xlabel(f"nodes ({per_node} CPUs each)")
     ax.set_ylabel("speed-up over one node")
-    ax.set_title(f"Sweeps on Ray (model: d = {d_episode * 1e3:.1f} ms/episode, o = {o * 1e3:.1f} ms/task, start-up {u:.1f} s)", fontsize=8)
+    d_text = ", ".join(f"{d * 1e3:.1f}" for d in d_task.values())
+    ax.set_title(f"Sweeps on Ray, model: d = {d_text} ms/episode, o = {o * 1e3:.2f} ms/task, start-up {u:.1f} s", fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "scaling.png", dpi=120)
