@@ -52,7 +52,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(_bottlegym.cli_main(args))
     finally:
-        if in_main:
+        # None: the handler was not set from Python, and cannot be put back from it.
+        if in_main and previous is not None:
             signal.signal(signal.SIGINT, previous)
 
 
