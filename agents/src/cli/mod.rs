@@ -221,11 +221,18 @@ pub(super) fn read_config<T>(
     preset: Preset,
     parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
 ) -> Result<T, String> {
-    let Some(p) = path else {
-        return parse("", preset).map_err(|e| e.to_string());
-    };
-    let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))?;
-    parse(&text, preset).map_err(|e| format!("in '{}': {e}", p.display()))
+    let text = config_text(path)?;
+    parse(&text, preset).map_err(|e| match path {
+        Some(p) => format!("in '{}': {e}", p.display()),
+        None => e.to_string(),
+    })
+}
+
+/// The text of the (partial) TOML file at `path`; empty without a file.
+pub(super) fn config_text(path: Option<&PathBuf>) -> Result<String, String> {
+    path.map_or(Ok(String::new()), |p| {
+        std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))
+    })
 }
 
 fn load_config(path: Option<&PathBuf>, preset: Preset, noise: &PegInHoleNoiseArgs) -> Result<PegInHoleConfig, String> {

@@ -6,7 +6,7 @@ use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
 use clap::{Args, ValueEnum};
 
 use super::executor::{ExecutorArgs, PlannedSweep, RayPlan};
-use super::{Host, preset_parser, read_config};
+use super::{Host, config_text, preset_parser, read_config};
 use crate::reproduce::{ReproduceOptions, reproduce, sweeps};
 use crate::scale::Scale;
 
@@ -74,22 +74,17 @@ impl ReproduceArgs {
             return Ok(None);
         }
         let opts = self.options()?;
-        let text = |path: Option<&PathBuf>| -> Result<String, String> {
-            path.map_or(Ok(String::new()), |p| {
-                std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))
-            })
-        };
         let [pick_up, peg_in_hole] = sweeps(&opts);
         let planned = vec![
             PlannedSweep {
                 sweep: pick_up,
                 preset: self.preset.name(),
-                config_toml: text(self.pick_up_config.as_ref())?,
+                config_toml: config_text(self.pick_up_config.as_ref())?,
             },
             PlannedSweep {
                 sweep: peg_in_hole,
                 preset: self.preset.name(),
-                config_toml: text(self.peg_in_hole_config.as_ref())?,
+                config_toml: config_text(self.peg_in_hole_config.as_ref())?,
             },
         ];
         Ok(Some(self.executor.plan(planned, !self.quiet)))
