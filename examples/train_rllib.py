@@ -118,7 +118,9 @@ def main() -> None:
     print(f"trained {args.iterations} iterations of {args.batch} steps in {time.perf_counter() - start:.1f} s")
 
     module = algo.get_module()
-    space = make_env(env_config).action_space
+    probe = make_env(env_config)
+    space = probe.action_space
+    probe.close()
     dist_cls = module.get_inference_action_dist_cls()
 
     def trained(obs: np.ndarray) -> np.ndarray:

@@ -32,7 +32,6 @@ import json
 import math
 import os
 import platform
-import shutil
 import statistics
 import sys
 import tempfile
@@ -155,7 +154,6 @@ def main(argv: list[str] | None = None) -> int:
                 if not filecmp.cmp(Path(tmp) / f"local{r}" / name, Path(tmp) / f"ray{r}" / name, shallow=False):
                     print(f"MISMATCH: {name} differs between the local and the Ray run", file=sys.stderr)
                     return 1
-        shutil.rmtree(tmp, ignore_errors=True)
 
     med = {kind: {k: statistics.median(row[k] for row in rs) for k in rs[0]} for kind, rs in rows.items()}
     local, ray_ = med["local"], med["ray"]
