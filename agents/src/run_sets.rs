@@ -173,11 +173,12 @@ fn parallel_episodes<T: SweepTask>(
     threads: usize,
     episode: impl Fn(&mut T::Env, usize) -> Result<()> + Sync,
 ) -> Result<()> {
-    // Build one environment before starting threads, for a clear error.
-    task.make_env()?;
+    // Build one environment before starting threads, for a clear error; the first job then runs
+    // on it rather than build its own (a chunk of a shared-out sweep is often a single job).
+    let first = Mutex::new(Some(task.make_env()?));
     thread_pool(threads)?.install(|| {
         (0..count).into_par_iter().try_for_each_init(
-            || task.make_env(),
+            || lock(&first).take().map_or_else(|| task.make_env(), Ok),
             |env, k| episode(env.as_mut().map_err(|e| SweepError::Env(e.clone()))?, k),
         )
     })

@@ -104,8 +104,8 @@ struct Metadata {
     bottlegym_version: String,
 }
 
-/// The checks every sweep makes before it runs anything, and the results file's header and
-/// metadata.
+/// The argument checks every sweep makes before it runs anything, and the results file's header
+/// and metadata.
 fn prepare<T: SweepTask>(task: &T, lattice: &Lattice, spec: &SweepSpec) -> Result<(String, Metadata)> {
     if spec.repetitions == 0 {
         return Err(SweepError::InvalidArgument {
@@ -121,8 +121,6 @@ fn prepare<T: SweepTask>(task: &T, lattice: &Lattice, spec: &SweepSpec) -> Resul
             expected: "must have one axis per parameter of the task",
         });
     }
-    // Check the environment builds before the results file is touched, for a clear error.
-    task.make_env()?;
     let header = csv_header(task);
     let meta = Metadata {
         task: task.name().to_owned(),
@@ -165,6 +163,8 @@ pub fn run_sweep<T: SweepTask>(
     csv: Option<&Path>,
 ) -> Result<Vec<SetSummary>> {
     let (header, meta) = prepare(task, lattice, spec)?;
+    // Check the environment builds before the results file is touched, for a clear error.
+    task.make_env()?;
     let cols = SweepTask::summary_columns(task);
     let mut done: Vec<SetSummary> = match csv {
         Some(path) => open_results(path, &header, &meta, task.parameter_columns().len(), cols)?,
@@ -248,6 +248,7 @@ fn missing(lattice: &Lattice, done: &[SetSummary]) -> Vec<usize> {
 /// [`run_sweep`] does before it runs anything. The first step of a sweep shared out in chunks.
 pub fn pending_sets<T: SweepTask>(task: &T, lattice: &Lattice, spec: &SweepSpec, csv: &Path) -> Result<Vec<usize>> {
     let (header, meta) = prepare(task, lattice, spec)?;
+    task.make_env()?;
     let cols = SweepTask::summary_columns(task);
     let done = open_results(csv, &header, &meta, task.parameter_columns().len(), cols)?;
     Ok(missing(lattice, &done))
@@ -262,6 +263,8 @@ pub fn run_chunk<T: SweepTask>(
     spec: &SweepSpec,
     indices: &[usize],
 ) -> Result<Vec<String>> {
+    // No environment check here: `run_sets` builds one before anything runs and runs on it, and
+    // a chunk touches no file (an environment takes 6-18 ms to build, paid by every chunk).
     prepare(task, lattice, spec)?;
     if let Some(&bad) = indices.iter().find(|&&i| i >= lattice.len()) {
         return Err(SweepError::InvalidArgument {

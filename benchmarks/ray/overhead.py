@@ -4,15 +4,17 @@
    quick``) run locally (2 Rust threads) and with ``--executor ray`` on a local Ray of the same
    CPUs (one task per chunk, one Rust thread per task), alternated, ``--rounds`` times each. It
    reports the sweeps' time (what Ray changes; the KDEs, figures and robot sets after it run
-   locally in both) and the whole command's, with Ray's start-up apart, and checks that both runs
-   wrote the same sweep files.
+   locally in both) and the whole command's, with Ray's start-up and shut-down apart, each as the
+   median over rounds of the round's own Ray/local ratio (the machine's speed drifts between
+   rounds more than Ray costs), with the smallest and largest; and checks that both runs wrote
+   the same sweep files.
 2. **Scaling** (an analytic model from the figures measured in 1, no cluster needed): a sweep of
-   ``S`` sets of ``d`` CPU-seconds each in chunks of ``c`` sets costs each task ``c·d + o`` (``o``:
-   the measured per-task overhead: scheduling, argument and result transfer, the driver's
-   append); ``N`` nodes of ``p`` CPUs finish ``K = S/c`` tasks in ``⌈K / (N·p)⌉`` waves, plus the
-   start-up ``u``. It prints and plots the speed-up over one node up to 64 nodes for the quick
-   and the full reproduction's sweeps, at the default chunk size (four tasks per CPU, at most 64
-   sets) and at 1 set per task.
+   ``S`` sets of ``d`` CPU-seconds each goes out in the chunks ``distributed.chunk_sizes`` gives
+   it; a chunk of ``c`` sets costs its task ``c·d + o`` (``o``: the measured fixed cost of a task,
+   an empty Ray task plus a chunk's own set-up, building the task's environment), and each task
+   starts on the CPU that frees first (Ray starts queued tasks in order), after the start-up
+   ``u``. It prints and plots the speed-up over one node up to 64 nodes for the quick and the
+   full reproduction's sweeps, at the default (guided) chunks and at 1 set per task.
 
 Run from the repository on an otherwise idle machine (ratios are only meaningful side by side in
 one run)::
@@ -28,11 +30,12 @@ from __future__ import annotations
 
 import argparse
 import filecmp
+import heapq
 import json
-import math
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -40,7 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from bottlegym import _bottlegym, cli, distributed
-from bottlegym.distributed import default_chunk_size
+from bottlegym.distributed import chunk_sizes
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "ray"
 SWEEP_FILES = ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json")
@@ -50,20 +53,35 @@ NOOP_TASKS = 400
 NODES = (1, 2, 4, 8, 16, 32, 64)
 
 
+def plan(scale: str, out: str) -> list[dict[str, Any]]:
+    """The reproduction's sweeps at ``scale`` as the command line plans them for Ray."""
+    return _bottlegym.cli_ray_plan(["bottlegym", "reproduce", "--scale", scale, "--out", out, "--executor", "ray"])["sweeps"]
+
+
 def reproduction_sweeps(scale: str) -> dict[str, tuple[int, int]]:
     """``(sets, repetitions)`` of each sweep of the reproduction at ``scale``, as the command line
     plans it (the model scales them; an episode's cost is measured, so the full reproduction's
     follows from the quick one's)."""
     with tempfile.TemporaryDirectory() as tmp:
-        plan = _bottlegym.cli_ray_plan(["bottlegym", "reproduce", "--scale", scale, "--out", tmp, "--executor", "ray"])
         sweeps = {}
-        for s in plan["sweeps"]:
+        for s in plan(scale, tmp):
             pending = _bottlegym.sweep_pending(
                 s["task"], s["grid"], s["results_path"], repetitions=s["repetitions"], seed=s["seed"],
                 config=[s["config"]], preset=s["preset"],
             )
             sweeps[s["task"]] = (int(pending["n_sets"]), int(pending["repetitions"]))
     return sweeps
+
+
+def ray_import_seconds() -> float:
+    """What importing Ray adds to a fresh process that imports bottlegym (median of 3): the Ray
+    command pays it, the local one does not."""
+    def run(code: str) -> float:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True)
+        return time.perf_counter() - t0
+
+    return statistics.median(run("import bottlegym, ray") - run("import bottlegym") for _ in range(3))
 
 
 def phase_seconds(report_dir: Path) -> dict[str, float]:
@@ -85,8 +103,10 @@ def run_local(out: Path, common: list[str]) -> dict[str, float]:
 
 
 def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
-    """One reproduction on a fresh local Ray: start-up, the sweeps on Ray (timed around
-    ``fill_results``), the rest locally."""
+    """One reproduction on a fresh local Ray, as ``python -m bottlegym reproduce --executor ray``
+    runs it: Ray's start-up, the sweeps on Ray (timed around ``fill_results``), Ray's shut-down,
+    the rest locally. (Started here rather than by the command, for its CPU count and to time
+    empty tasks on it.)"""
     import ray
 
     filled: list[tuple[int, float]] = []
@@ -100,33 +120,54 @@ def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
 
     distributed.fill_results = timed_fill
     try:
-        start = time.perf_counter()
+        t0 = time.perf_counter()
         ray.init(num_cpus=cpus, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
         # The first task starts the worker processes; a cluster's are up before a sweep.
         ray.get(ray.remote(lambda: None).remote())
-        startup = time.perf_counter() - start
+        startup = time.perf_counter() - t0
         noop = ray.remote(lambda: None)
         t0 = time.perf_counter()
         ray.get([noop.remote() for _ in range(NOOP_TASKS)])
         noop_s = (time.perf_counter() - t0) * cpus / NOOP_TASKS
-        start += time.perf_counter() - t0  # not part of the reproduction
+        # The command shuts down a Ray it started after the sweeps; this one is started here,
+        # so the command leaves it: it is shut down just after the command instead.
+        t0 = time.perf_counter()
         assert cli.main([*common, "--out", str(out), "--executor", "ray"]) == 0
-        total = time.perf_counter() - start
+        work = time.perf_counter() - t0
     finally:
         distributed.fill_results = fill
+        t0 = time.perf_counter()
         ray.shutdown()
+        shutdown = time.perf_counter() - t0
     sets = sum(n for n, _ in filled)
     # The resumed reproduction still reads the filled files and rewrites them in order.
-    return {"total_s": total, "startup_s": startup, "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets,
-            "noop_task_cpu_s": noop_s}
+    return {"total_s": startup + work + shutdown, "startup_s": startup, "shutdown_s": shutdown,
+            "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets, "noop_task_cpu_s": noop_s}
 
 
 def model_time(sets: int, d: float, o: float, nodes: int, per_node: int, chunk: int | None) -> float:
-    """The model's time of one sweep of ``sets`` sets of ``d`` CPU-seconds on ``nodes`` nodes."""
-    cpus = nodes * per_node
-    c = chunk or default_chunk_size(sets, cpus)
-    tasks = math.ceil(sets / c)
-    return math.ceil(tasks / cpus) * (c * d + o)
+    """The model's time of one sweep of ``sets`` sets of ``d`` CPU-seconds on ``nodes`` nodes of
+    ``per_node`` CPUs: the chunks go out in order, each to the CPU that frees first, and take
+    ``c·d + o``."""
+    free = [0.0] * (nodes * per_node)
+    for c in chunk_sizes(sets, nodes * per_node, chunk):
+        heapq.heappush(free, heapq.heappop(free) + c * d + o)
+    return max(free)
+
+
+def chunk_setup_seconds(sweeps: list[dict[str, Any]]) -> dict[str, float]:
+    """Each task's fixed cost of a chunk in CPU-seconds: ``sweep_chunk`` with no sets (build the
+    task, check the arguments, build the environment the sets would run on), median of 10."""
+    costs = {}
+    for s in sweeps:
+        args = {k: s[k] for k in ("task", "grid", "repetitions", "seed", "preset")}
+        times = []
+        for _ in range(10):
+            t0 = time.process_time()
+            _bottlegym.sweep_chunk(sets=[], threads=1, config=[s["config"]], **args)
+            times.append(time.process_time() - t0)
+        costs[s["task"]] = statistics.median(times)
+    return costs
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -160,16 +201,29 @@ def main(argv: list[str] | None = None) -> int:
     sets = int(ray_["sets"])
     measured = reproduction_sweeps(args.scale)
     episodes = sum(n * reps for n, reps in measured.values())
-    sweep_overhead = ray_["sweeps_s"] / local["sweeps_s"] - 1
-    total_overhead = ray_["total_s"] / local["total_s"] - 1
-    work_overhead = (ray_["total_s"] - ray_["startup_s"]) / local["total_s"] - 1
-    # Per-task overhead o: the CPU-seconds the Ray sweeps spent beyond the local sweeps', per task.
-    tasks = sum(math.ceil(n / default_chunk_size(n, args.cpus)) for n, _ in measured.values())
+    import_s = ray_import_seconds()
+
+    def spent(row: dict[str, float], kind: str) -> float:
+        return row["total_s"] + (import_s if kind == "ray" else 0.0)
+
+    # Each round's own ratio: both runs of a round meet the same machine speed.
+    paired = {
+        "sweeps": [r["sweeps_s"] / l_["sweeps_s"] - 1 for l_, r in zip(rows["local"], rows["ray"], strict=True)],
+        "total_without_startup": [(r["total_s"] - r["startup_s"] - r["shutdown_s"]) / l_["total_s"] - 1
+                                  for l_, r in zip(rows["local"], rows["ray"], strict=True)],
+        "total": [spent(r, "ray") / spent(l_, "local") - 1 for l_, r in zip(rows["local"], rows["ray"], strict=True)],
+    }
+    overhead = {k: {"median": statistics.median(v), "min": min(v), "max": max(v)} for k, v in paired.items()}
+    # A task's fixed cost o, measured in its parts: an empty Ray task, and a chunk's own set-up.
+    with tempfile.TemporaryDirectory() as tmp:
+        setup = chunk_setup_seconds(plan(args.scale, tmp))
+    o_task = {task: ray_["noop_task_cpu_s"] + setup[task] for task in measured}
+    tasks = sum(len(chunk_sizes(n, args.cpus)) for n, _ in measured.values())
+    # The same cost seen from outside, for comparison: the Ray sweeps' extra CPU-seconds per task
+    # (within the machine's noise, which is larger).
     o_sweeps = (ray_["sweeps_s"] - local["sweeps_s"]) * args.cpus / tasks
-    # The model takes the larger: the sweeps' difference is within the machine's noise when small.
-    o = max(o_sweeps, ray_["noop_task_cpu_s"])
     d_episode = local["sweeps_s"] * args.cpus / episodes
-    # CPU-seconds per episode of each task: a Pick-Up episode costs more than a Peg-in-Hole one.
+    # CPU-seconds per episode of each task: a Pick-Up episode costs less than a Peg-in-Hole one.
     d_task = {task: local[f"{task}_s"] * args.cpus / (n * reps) for task, (n, reps) in measured.items()}
     result: dict[str, Any] = {
         "command": "python benchmarks/ray/overhead.py" + ("" if args.scale == "quick" else f" --scale {args.scale}")
@@ -177,30 +231,42 @@ def main(argv: list[str] | None = None) -> int:
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
         "date": time.strftime("%Y-%m-%d"),
         "scale": args.scale, "rounds": args.rounds, "cpus": args.cpus, "runs": rows, "median": med,
-        "sweep_sets": sets, "tasks": tasks,
-        "overhead": {"sweeps": sweep_overhead, "total": total_overhead, "total_without_startup": work_overhead},
-        "per_task_overhead_s": o, "per_task_overhead_from_sweeps_s": o_sweeps, "noop_task_cpu_s": ray_["noop_task_cpu_s"],
-        "startup_s": ray_["startup_s"], "cpu_s_per_episode": d_task,
+        "sweep_sets": sets, "tasks": tasks, "overhead": overhead, "overhead_by_round": paired,
+        "ray_import_s": import_s, "chunk_setup_cpu_s": setup, "per_task_overhead_s": o_task,
+        "per_task_overhead_from_sweeps_s": o_sweeps, "noop_task_cpu_s": ray_["noop_task_cpu_s"],
+        "startup_s": ray_["startup_s"], "shutdown_s": ray_["shutdown_s"], "cpu_s_per_episode": d_task,
     }
-    d_text = ", ".join(f"{task} {d * 1e3:.1f}" for task, d in d_task.items())
+
+    def cell(key: str) -> str:
+        o = overhead[key]
+        return f"**{o['median']:+.1%}** ({o['min']:+.1%} to {o['max']:+.1%})" if args.rounds > 1 else f"**{o['median']:+.1%}**"
+
+    fixed = ray_["startup_s"] + ray_["shutdown_s"] + import_s
     lines = [
         "# Sweeps on Ray: overhead on one machine, scaling by model (issue #20)",
         "",
         f"Command: `{result['command']}` ({result['date']}, {os.cpu_count()} CPUs, {platform.platform()}). "
-        f"Median of {args.rounds} rounds, local and Ray alternated; the reproduction's sweep files were identical in every round.",
+        f"{args.rounds} rounds, local and Ray alternated; the reproduction's sweep files were identical in every round. "
+        "Times are medians over rounds; an overhead is the median (smallest to largest) of each round's own Ray/local ratio.",
         "",
         "| | local (Rust threads) | Ray (local, same CPUs) | overhead |",
         "|---|---|---|---|",
-        f"| both sweeps ({sets} sets) | {local['sweeps_s']:.1f} s | {ray_['sweeps_s']:.1f} s | {sweep_overhead:+.1%} |",
-        f"| whole command, without Ray's start-up | {local['total_s']:.1f} s | {ray_['total_s'] - ray_['startup_s']:.1f} s | {work_overhead:+.1%} |",
-        f"| whole command | {local['total_s']:.1f} s | {ray_['total_s']:.1f} s (start-up {ray_['startup_s']:.1f} s) | {total_overhead:+.1%} |",
+        f"| both sweeps ({sets} sets, {tasks} tasks) | {local['sweeps_s']:.1f} s | {ray_['sweeps_s']:.1f} s | {cell('sweeps')} |",
+        f"| whole command, without Ray's start-up and shut-down | {local['total_s']:.1f} s | "
+        f"{ray_['total_s'] - ray_['startup_s'] - ray_['shutdown_s']:.1f} s | {cell('total_without_startup')} |",
+        f"| whole command | {local['total_s']:.1f} s | {ray_['total_s'] + import_s:.1f} s | {cell('total')} |",
         "",
-        f"Per-task overhead: the Ray sweeps' extra CPU-seconds per task, {o_sweeps * 1e3:.1f} ms over {tasks} tasks, "
-        f"and an empty task's, {ray_['noop_task_cpu_s'] * 1e3:.2f} CPU-ms ({NOOP_TASKS} tasks); the model takes "
-        f"o = {o * 1e3:.2f} ms. An episode costs d = {d_text} CPU-ms (mean {d_episode * 1e3:.1f}).",
+        f"Ray's fixed cost, paid once per command: {fixed:.1f} s (import {import_s:.1f} s, `ray.init` and the first "
+        f"task {ray_['startup_s']:.1f} s, `ray.shutdown` {ray_['shutdown_s']:.1f} s).",
+        "",
+        f"A task's fixed cost o = an empty Ray task ({ray_['noop_task_cpu_s'] * 1e3:.2f} CPU-ms, {NOOP_TASKS} tasks) + a "
+        "chunk's set-up (" + ", ".join(f"{t} {c * 1e3:.1f}" for t, c in setup.items()) + " CPU-ms) = "
+        + ", ".join(f"{t} {c * 1e3:.1f}" for t, c in o_task.items()) + " ms. From outside, the Ray sweeps spent "
+        f"{o_sweeps * 1e3:+.1f} CPU-ms per task beyond the local sweeps. An episode costs d = "
+        + ", ".join(f"{t} {d * 1e3:.1f}" for t, d in d_task.items()) + f" CPU-ms (mean {d_episode * 1e3:.1f}).",
     ]
     sweeps = {args.scale: measured, "full": reproduction_sweeps("full")}
-    lines += scaling(result, sweeps, d_task, o, ray_["startup_s"], args.per_node, args.out)
+    lines += scaling(result, sweeps, d_task, o_task, fixed, args.per_node, args.out)
     (args.out / "overhead.json").write_text(json.dumps(result, indent=2) + "\n")
     (args.out / "overhead.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -208,8 +274,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def scaling(
-    result: dict[str, Any], sweeps_by_scale: dict[str, dict[str, tuple[int, int]]], d_task: dict[str, float], o: float, u: float, per_node: int, out: Path) -> list[str]:
-    """The model's speed-ups, as a table and ``scaling.png``."""
+    result: dict[str, Any], sweeps_by_scale: dict[str, dict[str, tuple[int, int]]], d_task: dict[str, float],
+    o_task: dict[str, float], u: float, per_node: int, out: Path) -> list[str]:
+    """The model's speed-ups, as a table and ``scaling.png``; ``u`` is Ray's fixed cost per command."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -225,7 +292,8 @@ def scaling(
             times = []
             for n in NODES:
                 # Ray starts once; the two sweeps run one after the other, each over the whole cluster.
-                times.append(u + sum(model_time(sets, reps * d_task[task], o, n, per_node, chunk) for task, (sets, reps) in sweeps.items()))
+                times.append(u + sum(model_time(sets, reps * d_task[task], o_task[task], n, per_node, chunk)
+                                     for task, (sets, reps) in sweeps.items()))
             speedup = [times[0] / t for t in times]
             model[f"{scale}/{label}"] = {"seconds": times, "speedup": speedup}
             lines.append(f"| {scale} | {label} | " + " | ".join(f"{s:.1f}× ({t:.0f} s)" for s, t in zip(speedup, times, strict=True)) + " |")
@@ -236,7 +304,8 @@ def scaling(
     ax.set_xlabel(f"nodes ({per_node} CPUs each)")
     ax.set_ylabel("speed-up over one node")
     d_text = ", ".join(f"{d * 1e3:.1f}" for d in d_task.values())
-    ax.set_title(f"Sweeps on Ray, model: d = {d_text} ms/episode, o = {o * 1e3:.2f} ms/task, start-up {u:.1f} s", fontsize=8)
+    o_text = ", ".join(f"{o * 1e3:.1f}" for o in o_task.values())
+    ax.set_title(f"Sweeps on Ray, model: d = {d_text} ms/episode, o = {o_text} ms/task, fixed {u:.1f} s", fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "scaling.png", dpi=120)

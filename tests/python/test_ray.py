@@ -20,13 +20,31 @@ import pytest
 
 import bottlegym
 from bottlegym import agents
-from bottlegym.distributed import ChunksFailed
+from bottlegym.distributed import MAX_CHUNK, ChunksFailed, chunk_sizes
 
 ray = pytest.importorskip("ray")
 
 #: 5 × 5 Peg-in-Hole sets, 2 episodes each: big enough for many chunks, small enough for CI.
 GRID = {"x_pih_m": (-0.01, 0.01, 0.005), "phi_pih_rad": (-0.2, 0.2, 0.1)}
 ARGS: dict[str, Any] = {"grid": GRID, "repetitions": 2}
+
+
+def test_a_given_chunk_size_cuts_the_sets_evenly_and_the_last_chunk_takes_the_rest() -> None:
+    assert chunk_sizes(10, 2, 3) == [3, 3, 3, 1]
+    assert chunk_sizes(6, 2, 3) == [3, 3]
+    assert chunk_sizes(0, 2, 3) == chunk_sizes(0, 2) == []
+
+
+def test_default_chunks_are_guided_a_share_of_what_is_left_large_first_single_sets_last() -> None:
+    # 8 sets on 2 CPUs: a quarter of what is left, rounded up: 8/4, 6/4, 4/4, 3/4, ...
+    assert chunk_sizes(8, 2) == [2, 2, 1, 1, 1, 1]
+    for sets, cpus in ((2223, 2), (598, 2), (70, 2), (15725, 128), (3, 64), (1, 1)):
+        sizes = chunk_sizes(sets, cpus)
+        assert sum(sizes) == sets
+        assert all(1 <= c <= MAX_CHUNK for c in sizes)
+        assert sizes == sorted(sizes, reverse=True), "large chunks first"
+        assert sizes[-1] == 1, "the sweep ends on single sets"
+    assert chunk_sizes(2223, 2)[:30] == [MAX_CHUNK] * 30, "capped while much is left"
 
 
 @pytest.fixture(scope="module")
@@ -150,9 +168,12 @@ def test_reproduce_on_ray_writes_the_local_runs_files(
     ran: list[tuple[str, int]] = []
     fill = distributed.fill_results
 
+    chunk_size: list[int | None] = []
+
     def counting_fill(task: str, *args: Any, **kwargs: Any) -> int:
         n = fill(task, *args, **kwargs)
         ran.append((task, n))
+        chunk_size.append(kwargs["options"].chunk_size)
         return n
 
     monkeypatch.setattr(distributed, "fill_results", counting_fill)
@@ -160,9 +181,11 @@ def test_reproduce_on_ray_writes_the_local_runs_files(
     local, on_ray = tmp_path / "local", tmp_path / "ray"
     assert cli.main([*common, "--out", str(local)]) == 0
     assert ran == []
-    assert cli.main([*common, "--out", str(on_ray), "--executor", "ray", "--chunk-size", "7"]) == 0
+    # The default, guided chunks: of every size from 44 sets down to 1.
+    assert cli.main([*common, "--out", str(on_ray), "--executor", "ray"]) == 0
     sizes = {"pick_up": 5 * 5 * 7, "peg_in_hole": 7 * 10}  # the smoke lattices
     assert ran == list(sizes.items())
+    assert chunk_size == [None, None]
     for name in ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json"):
         assert (on_ray / name).read_bytes() == (local / name).read_bytes(), name
     a, b = (json.loads((d / "report.json").read_text()) for d in (local, on_ray))
@@ -170,5 +193,7 @@ def test_reproduce_on_ray_writes_the_local_runs_files(
         assert a[key] == b[key], key
     # A rerun finds both sweeps done and sends nothing to Ray.
     ran.clear()
-    assert cli.main([*common, "--out", str(on_ray), "--executor", "ray"]) == 0
+    chunk_size.clear()
+    assert cli.main([*common, "--out", str(on_ray), "--executor", "ray", "--chunk-size", "7"]) == 0
     assert ran == [("pick_up", 0), ("peg_in_hole", 0)]
+    assert chunk_size == [7, 7], "--chunk-size reaches the sweeps"

@@ -19,8 +19,8 @@ pub(super) struct ExecutorArgs {
     /// started on this machine.
     #[arg(long)]
     address: Option<String>,
-    /// With `--executor ray`: parameter sets per Ray task, at least 1 (default: four tasks per
-    /// CPU of the cluster, at most 64 sets each).
+    /// With `--executor ray`: parameter sets per Ray task, at least 1 (default: guided chunks,
+    /// each a share 1 / (2 · the cluster's CPUs) of the sets left, 1 to 64 sets).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     chunk_size: Option<u64>,
     /// With `--executor ray`: CPUs each task reserves and Rust threads it runs, in (0, 1024]

@@ -239,7 +239,8 @@ class KdeGridSearch:
             included, is the local run's, bit for bit. Needs ``pip install "bottlegym[ray]"``.
         executor_options: for ``"ray"``: ``address`` (``"auto"`` for the cluster of ``ray
             start``; ``None``: a local Ray, or the one already initialised), ``chunk_size``
-            (sets per task; ``None``: four tasks per CPU, at most 64 sets each), ``num_cpus``
+            (sets per task; ``None``: guided chunks of 1 to 64 sets, large first, see
+            :func:`bottlegym.distributed.chunk_sizes`), ``num_cpus``
             (per task, 1: one Rust thread each), ``max_retries`` (3).
 
     Raises:

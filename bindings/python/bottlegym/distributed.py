@@ -22,6 +22,7 @@ Ray (PyPI ``ray``) is an optional dependency: ``pip install "bottlegym[ray]"``.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -32,7 +33,7 @@ from typing import Any
 from bottlegym import _bottlegym
 from bottlegym._bottlegym import BottlegymError, ConfigError
 
-__all__ = ["ChunksFailed", "RayOptions", "default_chunk_size", "fill_results"]
+__all__ = ["ChunksFailed", "RayOptions", "chunk_sizes", "fill_results"]
 
 #: The executors the sweeps accept.
 EXECUTORS = ("local", "ray")
@@ -61,9 +62,9 @@ class RayOptions:
         address: the cluster to connect to when Ray is not initialised yet (``"auto"``: the
             cluster of ``ray start``; ``None``: a local Ray on this machine). An initialised Ray
             is used as it is.
-        chunk_size: parameter sets per task; ``None``: enough chunks for four per CPU of the
-            cluster, at most 64 sets each (short tasks balance; Ray's per-task overhead is about
-            a millisecond, a set a few hundred).
+        chunk_size: parameter sets per task; ``None``: guided chunks, each ``1 / (2 · CPUs)``
+            of the sets still left, 1 to 64 sets (:func:`chunk_sizes`): few tasks while much is
+            left, small ones at the end so that the CPUs finish together.
         num_cpus: CPUs each task reserves; the task runs that many Rust threads.
         max_retries: times Ray retries a task that raised or whose worker died.
     """
@@ -138,14 +139,35 @@ def _run_chunk(
     return list(_bottlegym.sweep_chunk(sets=list(sets), threads=threads, **args))
 
 
-def default_chunk_size(sets: int, cpus: float) -> int:
-    """The chunk size of a sweep of ``sets`` sets on ``cpus`` CPUs when none is given: four tasks
-    per CPU (short tasks balance the load), at most 64 sets each."""
-    return max(1, min(64, math.ceil(sets / (4 * cpus))))
+#: The largest chunk the default chunking sends out.
+MAX_CHUNK = 64
 
 
-def _chunks(pending: Sequence[int], size: int) -> list[list[int]]:
-    return [list(pending[i : i + size]) for i in range(0, len(pending), size)]
+def chunk_sizes(sets: int, cpus: float, chunk_size: int | None = None) -> list[int]:
+    """The sizes, in the order they go out, of the chunks of a sweep of ``sets`` pending sets on
+    ``cpus`` CPUs.
+
+    With ``chunk_size``, chunks of that many sets (the last one what is left). Without it, guided
+    chunks: each takes ``1 / (2 · cpus)`` of the sets still left, at least 1 and at most
+    :data:`MAX_CHUNK`. The first chunks are large, so the tasks and their fixed cost (a few
+    milliseconds each for Ray, plus building the task's environment) stay few; the last ones are
+    small, so that the CPUs run out of work at nearly the same time rather than one finishing a
+    large last chunk while the others wait. Ray starts tasks in the order they are sent.
+    """
+    if chunk_size is not None:
+        return [min(chunk_size, sets - start) for start in range(0, sets, chunk_size)]
+    sizes = []
+    left = sets
+    while left > 0:
+        size = max(1, min(MAX_CHUNK, math.ceil(left / (2 * cpus))))
+        sizes.append(size)
+        left -= size
+    return sizes
+
+
+def _chunks(pending: Sequence[int], sizes: Sequence[int]) -> list[list[int]]:
+    ends = list(itertools.accumulate(sizes))
+    return [list(pending[a:b]) for a, b in zip([0, *ends[:-1]], ends, strict=True)]
 
 
 def fill_results(
@@ -178,8 +200,7 @@ def fill_results(
     if not ray.is_initialized():
         ray.init(address=options.address, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
     cpus = max(1.0, float(ray.cluster_resources().get("CPU", 1.0)))
-    size = options.chunk_size or default_chunk_size(len(pending), cpus)
-    chunks = _chunks(pending, size)
+    chunks = _chunks(pending, chunk_sizes(len(pending), cpus, options.chunk_size))
     threads = max(1, int(options.num_cpus))
     remote = ray.remote(_run_chunk).options(
         num_cpus=options.num_cpus, max_retries=options.max_retries, retry_exceptions=True
