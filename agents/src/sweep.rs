@@ -264,7 +264,7 @@ pub fn run_chunk<T: SweepTask>(
     indices: &[usize],
 ) -> Result<Vec<String>> {
     // No environment check here: `run_sets` builds one before anything runs and runs on it, and
-    // a chunk touches no file (an environment takes 6-18 ms to build, paid by every chunk).
+    // a chunk touches no file (an environment takes 4-12 ms to build, paid by every chunk).
     prepare(task, lattice, spec)?;
     if let Some(&bad) = indices.iter().find(|&&i| i >= lattice.len()) {
         return Err(SweepError::InvalidArgument {

@@ -166,8 +166,7 @@ def chunk_sizes(sets: int, cpus: float, chunk_size: int | None = None) -> list[i
 
 
 def _chunks(pending: Sequence[int], sizes: Sequence[int]) -> list[list[int]]:
-    ends = list(itertools.accumulate(sizes))
-    return [list(pending[a:b]) for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+    return [list(pending[a:b]) for a, b in itertools.pairwise([0, *itertools.accumulate(sizes)])]
 
 
 def fill_results(
