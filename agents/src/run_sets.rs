@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use bottlegym_env::rng::derive_seed;
 use rayon::prelude::*;
 
-use crate::pool::thread_pool;
+use crate::pool::{thread_pool, worker_count};
 use crate::set_summary::EpisodeRecord;
 use crate::set_summary::SetSummary;
 use crate::sweep_error::{Result, SweepError};
@@ -173,10 +173,17 @@ fn parallel_episodes<T: SweepTask>(
     threads: usize,
     episode: impl Fn(&mut T::Env, usize) -> Result<()> + Sync,
 ) -> Result<()> {
-    // Build one environment before starting threads, for a clear error; the first job then runs
-    // on it rather than build its own (a chunk of a shared-out sweep is often a single job).
-    let first = Mutex::new(Some(task.make_env()?));
-    thread_pool(threads)?.install(|| {
+    // Build one environment before starting threads, for a clear error; the work then runs on it
+    // rather than build its own.
+    let mut checked = task.make_env()?;
+    let pool = thread_pool(threads)?;
+    if worker_count(threads) == 1 {
+        // One worker (a Ray task's chunk, by default): rayon would still split the range and
+        // build an environment per piece; one serves every episode.
+        return pool.install(|| (0..count).try_for_each(|k| episode(&mut checked, k)));
+    }
+    let first = Mutex::new(Some(checked));
+    pool.install(|| {
         (0..count).into_par_iter().try_for_each_init(
             || lock(&first).take().map_or_else(|| task.make_env(), Ok),
             |env, k| episode(env.as_mut().map_err(|e| SweepError::Env(e.clone()))?, k),

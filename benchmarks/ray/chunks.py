@@ -5,7 +5,8 @@ Both sweeps of the reproduction at ``--scale`` go out as Ray tasks of ``sweep_ch
 thread each) on a local Ray of ``--cpus`` CPUs, alternated round by round:
 
 - ``guided``: ``distributed.chunk_sizes``'s default, what ``fill_results`` sends;
-- ``even``: chunks of ``min(64, ⌈sets / (4 · CPUs)⌉)`` sets, the rule before it.
+- ``even``: chunks of ``min(64, ⌈sets / (4 · CPUs)⌉)`` sets, the rule before it
+  (``overhead.even_chunk``).
 
 Each task reports when it started and ended and in which worker; the *tail* of a sweep is the
 time between the first and the last worker's last task ending (a CPU idle while another ends the
@@ -17,7 +18,6 @@ sweep). Run on an otherwise idle machine::
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import statistics
 import sys
@@ -27,11 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from bottlegym import _bottlegym
-from bottlegym.distributed import MAX_CHUNK, _chunks, chunk_sizes
+from bottlegym.distributed import _chunks, chunk_sizes
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from overhead import plan  # noqa: E402
+from overhead import even_chunk, plan  # noqa: E402
 
 
 def timed_chunk(args: dict[str, Any], sets: list[int]) -> tuple[float, float, int]:
@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
                 wall = tail = 0.0
                 tasks = 0
                 for sweep_args, pending in sweeps:
-                    even = min(MAX_CHUNK, math.ceil(len(pending) / (4 * args.cpus)))
+                    even = even_chunk(len(pending), args.cpus)
                     sizes = chunk_sizes(len(pending), args.cpus, even if kind == "even" else None)
                     t0 = time.perf_counter()
                     out = ray.get([remote.remote(sweep_args, c) for c in _chunks(pending, sizes)])
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
                     last: dict[int, float] = {}
                     for _, end, worker in out:
                         last[worker] = max(last.get(worker, end), end)
-                    tail += max(last.values()) - min(last.values())
+                    tail += max(last.values()) - min(last.values()) if last else 0.0
                     tasks += len(sizes)
                 rows[kind].append((wall, tail, tasks))
                 print(f"round {r + 1} {kind}: sweeps {wall:.2f} s, tail {tail:.2f} s, {tasks} tasks", flush=True)

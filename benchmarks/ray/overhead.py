@@ -12,9 +12,10 @@
    ``S`` sets of ``d`` CPU-seconds each goes out in the chunks ``distributed.chunk_sizes`` gives
    it; a chunk of ``c`` sets costs its task ``c·d + o`` (``o``: the measured fixed cost of a task,
    an empty Ray task plus a chunk's own set-up, building the task's environment), and each task
-   starts on the CPU that frees first (Ray starts queued tasks in order), after the start-up
+   starts on the CPU that frees first (Ray starts queued tasks in about that order), after the start-up
    ``u``. It prints and plots the speed-up over one node up to 64 nodes for the quick and the
-   full reproduction's sweeps, at the default (guided) chunks and at 1 set per task.
+   full reproduction's sweeps, at the default (guided) chunks, at the even chunks of before (four
+   per CPU, at most 64 sets) and at 1 set per task.
 
 Run from the repository on an otherwise idle machine (ratios are only meaningful side by side in
 one run)::
@@ -32,6 +33,7 @@ import argparse
 import filecmp
 import heapq
 import json
+import math
 import os
 import platform
 import statistics
@@ -40,10 +42,11 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from bottlegym import _bottlegym, cli, distributed
-from bottlegym.distributed import chunk_sizes
+from bottlegym.distributed import MAX_CHUNK, chunk_sizes
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "ray"
 SWEEP_FILES = ("pick_up_sweep.csv", "pick_up_sweep.meta.json", "peg_in_hole_sweep.csv", "peg_in_hole_sweep.meta.json")
@@ -102,15 +105,34 @@ def run_local(out: Path, common: list[str]) -> dict[str, float]:
     return {"total_s": time.perf_counter() - start, "sweeps_s": sum(phases.values()), **{f"{k}_s": v for k, v in phases.items()}}
 
 
-def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
-    """One reproduction on a fresh local Ray, as ``python -m bottlegym reproduce --executor ray``
-    runs it: Ray's start-up, the sweeps on Ray (timed around ``fill_results``), Ray's shut-down,
-    the rest locally. (Started here rather than by the command, for its CPU count and to time
-    empty tasks on it.)"""
+def ray_parts(cpus: int) -> dict[str, float]:
+    """Ray's costs measured apart, on a local Ray of their own: an empty task's CPU-seconds
+    (``NOOP_TASKS`` of them: a sweep's few dozen tasks cannot resolve it) and ``ray.shutdown``."""
     import ray
 
+    ray.init(num_cpus=cpus, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
+    try:
+        noop = ray.remote(lambda: None)
+        ray.get([noop.remote() for _ in range(2 * cpus)])  # the workers are up
+        t0 = time.perf_counter()
+        ray.get([noop.remote() for _ in range(NOOP_TASKS)])
+        noop_s = (time.perf_counter() - t0) * cpus / NOOP_TASKS
+    finally:
+        t0 = time.perf_counter()
+        ray.shutdown()
+    return {"noop_task_cpu_s": noop_s, "shutdown_s": time.perf_counter() - t0}
+
+
+def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
+    """One reproduction as ``python -m bottlegym reproduce --executor ray`` runs it with no Ray
+    running: it starts a local Ray (``ray.init``, timed; given ``cpus``, where the command would
+    take all the machine's), shares the sweeps out (``fill_results``, timed), and shuts Ray down
+    beside the local rest of the reproduction."""
+    import ray
+
+    inits: list[float] = []
     filled: list[tuple[int, float]] = []
-    fill = distributed.fill_results
+    fill, init = distributed.fill_results, ray.init
 
     def timed_fill(*args: Any, **kwargs: Any) -> int:
         t0 = time.perf_counter()
@@ -118,31 +140,30 @@ def run_ray(out: Path, common: list[str], cpus: int) -> dict[str, float]:
         filled.append((n, time.perf_counter() - t0))
         return n
 
-    distributed.fill_results = timed_fill
+    def timed_init(*args: Any, **kwargs: Any) -> Any:
+        t0 = time.perf_counter()
+        context = init(*args, **{**kwargs, "num_cpus": cpus})
+        inits.append(time.perf_counter() - t0)
+        return context
+
+    distributed.fill_results, ray.init = timed_fill, timed_init
     try:
         t0 = time.perf_counter()
-        ray.init(num_cpus=cpus, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
-        # The first task starts the worker processes; a cluster's are up before a sweep.
-        ray.get(ray.remote(lambda: None).remote())
-        startup = time.perf_counter() - t0
-        noop = ray.remote(lambda: None)
-        t0 = time.perf_counter()
-        ray.get([noop.remote() for _ in range(NOOP_TASKS)])
-        noop_s = (time.perf_counter() - t0) * cpus / NOOP_TASKS
-        # The command shuts down a Ray it started after the sweeps; this one is started here,
-        # so the command leaves it: it is shut down just after the command instead.
-        t0 = time.perf_counter()
         assert cli.main([*common, "--out", str(out), "--executor", "ray"]) == 0
-        work = time.perf_counter() - t0
+        total = time.perf_counter() - t0
     finally:
-        distributed.fill_results = fill
-        t0 = time.perf_counter()
-        ray.shutdown()
-        shutdown = time.perf_counter() - t0
-    sets = sum(n for n, _ in filled)
-    # The resumed reproduction still reads the filled files and rewrites them in order.
-    return {"total_s": startup + work + shutdown, "startup_s": startup, "shutdown_s": shutdown,
-            "sweeps_s": sum(t for _, t in filled) + sweep_seconds(out), "sets": sets, "noop_task_cpu_s": noop_s}
+        distributed.fill_results, ray.init = fill, init
+    assert len(inits) == 1 and not ray.is_initialized(), "the command starts a local Ray and stops it"
+    # The first fill_results starts Ray; the resumed reproduction then still reads the filled
+    # files and rewrites them in order.
+    sweeps = sum(t for _, t in filled) - inits[0] + sweep_seconds(out)
+    return {"total_s": total, "startup_s": inits[0], "sweeps_s": sweeps, "sets": sum(n for n, _ in filled)}
+
+
+def even_chunk(sets: int, cpus: int) -> int:
+    """The chunk size before guided chunks (kept for comparison): four tasks per CPU, at most
+    ``MAX_CHUNK`` sets each."""
+    return min(MAX_CHUNK, math.ceil(sets / (4 * cpus)))
 
 
 def model_time(sets: int, d: float, o: float, nodes: int, per_node: int, chunk: int | None) -> float:
@@ -209,15 +230,16 @@ def main(argv: list[str] | None = None) -> int:
     # Each round's own ratio: both runs of a round meet the same machine speed.
     paired = {
         "sweeps": [r["sweeps_s"] / l_["sweeps_s"] - 1 for l_, r in zip(rows["local"], rows["ray"], strict=True)],
-        "total_without_startup": [(r["total_s"] - r["startup_s"] - r["shutdown_s"]) / l_["total_s"] - 1
+        "total_without_startup": [(r["total_s"] - r["startup_s"]) / l_["total_s"] - 1
                                   for l_, r in zip(rows["local"], rows["ray"], strict=True)],
         "total": [spent(r, "ray") / spent(l_, "local") - 1 for l_, r in zip(rows["local"], rows["ray"], strict=True)],
     }
     overhead = {k: {"median": statistics.median(v), "min": min(v), "max": max(v)} for k, v in paired.items()}
     # A task's fixed cost o, measured in its parts: an empty Ray task, and a chunk's own set-up.
+    parts = ray_parts(args.cpus)
     with tempfile.TemporaryDirectory() as tmp:
         setup = chunk_setup_seconds(plan(args.scale, tmp))
-    o_task = {task: ray_["noop_task_cpu_s"] + setup[task] for task in measured}
+    o_task = {task: parts["noop_task_cpu_s"] + setup[task] for task in measured}
     tasks = sum(len(chunk_sizes(n, args.cpus)) for n, _ in measured.values())
     # The same cost seen from outside, for comparison: the Ray sweeps' extra CPU-seconds per task
     # (within the machine's noise, which is larger).
@@ -233,15 +255,17 @@ def main(argv: list[str] | None = None) -> int:
         "scale": args.scale, "rounds": args.rounds, "cpus": args.cpus, "runs": rows, "median": med,
         "sweep_sets": sets, "tasks": tasks, "overhead": overhead, "overhead_by_round": paired,
         "ray_import_s": import_s, "chunk_setup_cpu_s": setup, "per_task_overhead_s": o_task,
-        "per_task_overhead_from_sweeps_s": o_sweeps, "noop_task_cpu_s": ray_["noop_task_cpu_s"],
-        "startup_s": ray_["startup_s"], "shutdown_s": ray_["shutdown_s"], "cpu_s_per_episode": d_task,
+        "per_task_overhead_from_sweeps_s": o_sweeps, "noop_task_cpu_s": parts["noop_task_cpu_s"],
+        "startup_s": ray_["startup_s"], "shutdown_s": parts["shutdown_s"], "cpu_s_per_episode": d_task,
     }
 
     def cell(key: str) -> str:
         o = overhead[key]
         return f"**{o['median']:+.1%}** ({o['min']:+.1%} to {o['max']:+.1%})" if args.rounds > 1 else f"**{o['median']:+.1%}**"
 
-    fixed = ray_["startup_s"] + ray_["shutdown_s"] + import_s
+    # What Ray costs a command on one machine: its import, start-up and shut-down (the shut-down
+    # runs beside the local rest of the reproduction, so only what outlasts that adds).
+    fixed = ray_["startup_s"] + parts["shutdown_s"] + import_s
     lines = [
         "# Sweeps on Ray: overhead on one machine, scaling by model (issue #20)",
         "",
@@ -252,14 +276,15 @@ def main(argv: list[str] | None = None) -> int:
         "| | local (Rust threads) | Ray (local, same CPUs) | overhead |",
         "|---|---|---|---|",
         f"| both sweeps ({sets} sets, {tasks} tasks) | {local['sweeps_s']:.1f} s | {ray_['sweeps_s']:.1f} s | {cell('sweeps')} |",
-        f"| whole command, without Ray's start-up and shut-down | {local['total_s']:.1f} s | "
-        f"{ray_['total_s'] - ray_['startup_s'] - ray_['shutdown_s']:.1f} s | {cell('total_without_startup')} |",
+        f"| whole command, without importing and starting Ray | {local['total_s']:.1f} s | "
+        f"{ray_['total_s'] - ray_['startup_s']:.1f} s | {cell('total_without_startup')} |",
         f"| whole command | {local['total_s']:.1f} s | {ray_['total_s'] + import_s:.1f} s | {cell('total')} |",
         "",
-        f"Ray's fixed cost, paid once per command: {fixed:.1f} s (import {import_s:.1f} s, `ray.init` and the first "
-        f"task {ray_['startup_s']:.1f} s, `ray.shutdown` {ray_['shutdown_s']:.1f} s).",
+        f"Ray's own cost, once per command: import {import_s:.1f} s and `ray.init` {ray_['startup_s']:.1f} s before "
+        f"the sweeps; `ray.shutdown` {parts['shutdown_s']:.1f} s (timed on a Ray of its own), which the command runs "
+        "beside the local rest of the reproduction, so only what outlasts that adds to it.",
         "",
-        f"A task's fixed cost o = an empty Ray task ({ray_['noop_task_cpu_s'] * 1e3:.2f} CPU-ms, {NOOP_TASKS} tasks) + a "
+        f"A task's fixed cost o = an empty Ray task ({parts['noop_task_cpu_s'] * 1e3:.2f} CPU-ms, {NOOP_TASKS} tasks) + a "
         "chunk's set-up (" + ", ".join(f"{t} {c * 1e3:.1f}" for t, c in setup.items()) + " CPU-ms) = "
         + ", ".join(f"{t} {c * 1e3:.1f}" for t, c in o_task.items()) + " ms. From outside, the Ray sweeps spent "
         f"{o_sweeps * 1e3:+.1f} CPU-ms per task beyond the local sweeps. An episode costs d = "
@@ -288,16 +313,18 @@ def scaling(
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     model: dict[str, Any] = {}
     for scale, sweeps in sweeps_by_scale.items():
-        for label, chunk in (("default", None), ("1 set", 1)):
+        rules: tuple[tuple[str, Callable[[int, int], int | None]], ...] = (
+            ("guided (default)", lambda sets, cpus: None), ("even, 4 per CPU (before)", even_chunk), ("1 set", lambda sets, cpus: 1))
+        for label, rule in rules:
             times = []
             for n in NODES:
                 # Ray starts once; the two sweeps run one after the other, each over the whole cluster.
-                times.append(u + sum(model_time(sets, reps * d_task[task], o_task[task], n, per_node, chunk)
+                times.append(u + sum(model_time(sets, reps * d_task[task], o_task[task], n, per_node, rule(sets, n * per_node))
                                      for task, (sets, reps) in sweeps.items()))
             speedup = [times[0] / t for t in times]
             model[f"{scale}/{label}"] = {"seconds": times, "speedup": speedup}
             lines.append(f"| {scale} | {label} | " + " | ".join(f"{s:.1f}× ({t:.0f} s)" for s, t in zip(speedup, times, strict=True)) + " |")
-            ax.plot(NODES, speedup, marker="o", label=f"{scale} reproduction, {label} chunks")
+            ax.plot(NODES, speedup, marker="o", label=f"{scale} reproduction, {label}")
     ax.plot(NODES, NODES, color="grey", linestyle=":", label="ideal")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log", base=2)

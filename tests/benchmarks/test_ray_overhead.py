@@ -15,6 +15,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks" / "ray
 import overhead  # noqa: E402
 
 
+def test_the_even_rule_of_before_is_four_tasks_per_cpu_at_most_64_sets() -> None:
+    assert overhead.even_chunk(128, 2) == 16  # 8 tasks on 2 CPUs
+    assert overhead.even_chunk(15725, 2) == 64  # capped
+    assert overhead.even_chunk(3, 64) == 1
+
+
 def test_the_model_runs_each_chunk_on_the_cpu_that_frees_first() -> None:
     # 8 sets of 1 s on 2 CPUs: guided chunks 2, 2, 1, 1, 1, 1; both CPUs take 2 + 1 + 1 sets.
     assert overhead.model_time(8, 1.0, 0.0, 1, 2, None) == pytest.approx(4.0)

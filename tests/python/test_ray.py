@@ -45,6 +45,14 @@ def test_default_chunks_are_guided_a_share_of_what_is_left_large_first_single_se
         assert sizes == sorted(sizes, reverse=True), "large chunks first"
         assert sizes[-1] == 1, "the sweep ends on single sets"
     assert chunk_sizes(2223, 2)[:30] == [MAX_CHUNK] * 30, "capped while much is left"
+    # Tasks of 2 CPUs on 4 CPUs: 2 run at once, so the chunks are those of 2 slots.
+    assert chunk_sizes(8, 4 / 2) == [2, 2, 1, 1, 1, 1]
+
+
+def test_chunk_sizes_refuses_what_would_drop_or_never_end() -> None:
+    for bad, field in (((-1, 2), "sets"), ((8, 0), "slots"), ((8, 2, 0), "chunk_size"), ((8, 2, -1), "chunk_size")):
+        with pytest.raises(ValueError, match=field):
+            chunk_sizes(*bad)
 
 
 @pytest.fixture(scope="module")
@@ -117,6 +125,43 @@ def test_a_killed_driver_resumes_to_the_same_csv(local_ray: str, local_run: tupl
     assert path.read_bytes() == expected
 
 
+def test_a_ray_sweep_without_results_path_equals_the_local_one_and_leaves_no_file(
+    local_ray: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Without ``results_path`` the rows come back to a scratch file, removed afterwards."""
+    import dataclasses
+    import tempfile
+
+    local = agents.sweep("peg_in_hole", seed=3, threads=2, **ARGS)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    on_ray = agents.sweep("peg_in_hole", seed=3, executor="ray", executor_options={"chunk_size": 4}, **ARGS)
+    for f in dataclasses.fields(local):
+        a, b = getattr(local, f.name), getattr(on_ray, f.name)
+        if f.name == "wall_time_s":
+            continue
+        assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b, f.name
+    assert list(tmp_path.iterdir()) == [], "the scratch folder is removed"
+
+
+def test_tasks_of_two_cpus_are_chunked_for_the_tasks_that_run_at_once(
+    local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``num_cpus=2`` on 2 CPUs: one task at a time, each on 2 Rust threads; the same file."""
+    from bottlegym import distributed
+
+    seen: list[float] = []
+
+    def recording(sets: int, slots: float, chunk_size: int | None = None) -> list[int]:
+        seen.append(slots)
+        return chunk_sizes(sets, slots, chunk_size)
+
+    monkeypatch.setattr(distributed, "chunk_sizes", recording)
+    path = tmp_path / "sweep.csv"
+    agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options={"num_cpus": 2}, **ARGS)
+    assert seen == [1.0]
+    assert path.read_bytes() == local_run[0]
+
+
 def test_a_failing_task_is_retried(local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path) -> None:
     expected = local_run[0]
     path = tmp_path / "ray" / "sweep.csv"
@@ -181,7 +226,7 @@ def test_reproduce_on_ray_writes_the_local_runs_files(
     local, on_ray = tmp_path / "local", tmp_path / "ray"
     assert cli.main([*common, "--out", str(local)]) == 0
     assert ran == []
-    # The default, guided chunks: of every size from 44 sets down to 1.
+    # The default, guided chunks: 44, 33, 25, ... sets down to single ones.
     assert cli.main([*common, "--out", str(on_ray), "--executor", "ray"]) == 0
     sizes = {"pick_up": 5 * 5 * 7, "peg_in_hole": 7 * 10}  # the smoke lattices
     assert ran == list(sizes.items())
@@ -197,3 +242,22 @@ def test_reproduce_on_ray_writes_the_local_runs_files(
     assert cli.main([*common, "--out", str(on_ray), "--executor", "ray", "--chunk-size", "7"]) == 0
     assert ran == [("pick_up", 0), ("peg_in_hole", 0)]
     assert chunk_size == [7, 7], "--chunk-size reaches the sweeps"
+
+
+def test_reproduce_shuts_down_the_local_ray_it_started_before_it_returns(tmp_path: Path) -> None:
+    """Without a Ray running, ``reproduce --executor ray`` starts a local one, and stops it beside
+    the local rest of the reproduction; none of its processes outlive the command."""
+    code = textwrap.dedent(
+        """
+        import sys, psutil, ray
+        from bottlegym import cli
+        rc = cli.main(["reproduce", "--scale", "smoke", "--quiet", "--out", sys.argv[1], "--executor", "ray"])
+        left = [p.name() for p in psutil.Process().children(recursive=True) if p.is_running()]
+        print("RESULT", rc, ray.is_initialized(), left)
+        """
+    )
+    run = subprocess.run([sys.executable, "-c", code, str(tmp_path / "out")], capture_output=True, text=True,
+                         timeout=300, env={**os.environ, "RAY_ADDRESS": ""})
+    result = [line for line in run.stdout.splitlines() if line.startswith("RESULT")]
+    assert result == ["RESULT 0 False []"], run.stdout + run.stderr
+    assert (tmp_path / "out" / "report.json").exists()

@@ -20,7 +20,7 @@ pub(super) struct ExecutorArgs {
     #[arg(long)]
     address: Option<String>,
     /// With `--executor ray`: parameter sets per Ray task, at least 1 (default: guided chunks,
-    /// each a share 1 / (2 · the cluster's CPUs) of the sets left, 1 to 64 sets).
+    /// each 1 / (2 · the tasks the cluster runs at once) of the sets left, 1 to 64 sets).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     chunk_size: Option<u64>,
     /// With `--executor ray`: CPUs each task reserves and Rust threads it runs, in (0, 1024]

@@ -31,6 +31,7 @@ random numbers). Results are identical whatever the thread count.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import tempfile
@@ -317,8 +318,14 @@ def _run_grid(search: KdeGridSearch, seed: int, *, kde: bool) -> dict[str, Any]:
         return _grid_search(search, seed, kde, None if search.results_path is None else str(search.results_path))
     from bottlegym.distributed import fill_results
 
-    with tempfile.TemporaryDirectory(prefix="bottlegym-sweep-") as scratch:
-        path = str(search.results_path) if search.results_path is not None else os.path.join(scratch, "sweep.csv")
+    # The rows need a file to come back to: a scratch one when the caller keeps none.
+    scratch = (
+        tempfile.TemporaryDirectory(prefix="bottlegym-sweep-")
+        if search.results_path is None
+        else contextlib.nullcontext(None)
+    )
+    with scratch as folder:
+        path = str(search.results_path) if folder is None else os.path.join(folder, "sweep.csv")
         fill_results(
             search.task,
             search.grid,

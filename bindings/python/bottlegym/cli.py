@@ -39,8 +39,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"Error: {exc}", file=sys.stderr)
         return 1
+    stopping: threading.Thread | None = None
     if plan is not None:
-        code = _run_on_ray(plan)
+        code, stopping = _run_on_ray(plan)
         if code:
             return code
     sys.stdout.flush()
@@ -55,10 +56,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         # None: the handler was not set from Python, and cannot be put back from it.
         if in_main and previous is not None:
             signal.signal(signal.SIGINT, previous)
+        if stopping is not None:
+            stopping.join()
 
 
-def _run_on_ray(plan: dict) -> int:
-    """Fills both sweeps' results files on Ray; returns 0, or 1 after printing the error."""
+def _run_on_ray(plan: dict) -> tuple[int, threading.Thread | None]:
+    """Fills both sweeps' results files on Ray; returns 0, or 1 after printing the error, and the
+    thread shutting down a local Ray this started (``None`` when there is none)."""
     from bottlegym.distributed import RayOptions, _ray, fill_results
 
     keys = ("address", "chunk_size", "num_cpus", "max_retries")
@@ -67,7 +71,7 @@ def _run_on_ray(plan: dict) -> int:
         ray = _ray()
     except ImportError as exc:
         print(f"Error: {exc}", file=sys.stderr)
-        return 1
+        return 1, None
     started_here = not ray.is_initialized()
     try:
         for sweep in plan["sweeps"]:
@@ -82,12 +86,20 @@ def _run_on_ray(plan: dict) -> int:
                 options=options,
                 progress=plan["progress"],
             )
-    except (BottlegymError, OSError) as exc:
-        print(f"Error: {exc}", file=sys.stderr)
-        return 1
-    finally:
-        # The reproduction's KDEs, figures and robot sets run here, on this machine's cores:
-        # give back the ones a local Ray holds.
+    except BaseException as exc:
+        # Nothing runs after a failed sweep: Ray stops before the error is reported.
         if started_here and ray.is_initialized():
             ray.shutdown()
-    return 0
+        if not isinstance(exc, (BottlegymError, OSError)):
+            raise
+        print(f"Error: {exc}", file=sys.stderr)
+        return 1, None
+    if not (started_here and ray.is_initialized()):
+        return 0, None
+    # The reproduction's KDEs, figures and robot sets run next, on this machine's cores: give
+    # back the ones a local Ray holds. Ray's shut-down mostly waits (up to a second for each of
+    # its processes to exit), so it runs beside the reproduction, which is Rust without the GIL,
+    # rather than before it.
+    stopping = threading.Thread(target=ray.shutdown, name="bottlegym-ray-shutdown")
+    stopping.start()
+    return 0, stopping

@@ -62,9 +62,10 @@ class RayOptions:
         address: the cluster to connect to when Ray is not initialised yet (``"auto"``: the
             cluster of ``ray start``; ``None``: a local Ray on this machine). An initialised Ray
             is used as it is.
-        chunk_size: parameter sets per task; ``None``: guided chunks, each ``1 / (2 · CPUs)``
-            of the sets still left, 1 to 64 sets (:func:`chunk_sizes`): few tasks while much is
-            left, small ones at the end so that the CPUs finish together.
+        chunk_size: parameter sets per task; ``None``: guided chunks, each ``1 / (2 · T)`` of
+            the sets still left (``T``: the tasks the cluster runs at once, its CPUs over
+            ``num_cpus``), 1 to 64 sets (:func:`chunk_sizes`): few tasks while much is left,
+            small ones at the end so that the CPUs finish together.
         num_cpus: CPUs each task reserves; the task runs that many Rust threads.
         max_retries: times Ray retries a task that raised or whose worker died.
     """
@@ -143,23 +144,33 @@ def _run_chunk(
 MAX_CHUNK = 64
 
 
-def chunk_sizes(sets: int, cpus: float, chunk_size: int | None = None) -> list[int]:
+def chunk_sizes(sets: int, slots: float, chunk_size: int | None = None) -> list[int]:
     """The sizes, in the order they go out, of the chunks of a sweep of ``sets`` pending sets on
-    ``cpus`` CPUs.
+    a cluster that runs ``slots`` tasks at once (its CPUs over each task's ``num_cpus``).
 
     With ``chunk_size``, chunks of that many sets (the last one what is left). Without it, guided
-    chunks: each takes ``1 / (2 · cpus)`` of the sets still left, at least 1 and at most
+    chunks: each takes ``1 / (2 · slots)`` of the sets still left, at least 1 and at most
     :data:`MAX_CHUNK`. The first chunks are large, so the tasks and their fixed cost (a few
     milliseconds each for Ray, plus building the task's environment) stay few; the last ones are
     small, so that the CPUs run out of work at nearly the same time rather than one finishing a
-    large last chunk while the others wait. Ray starts tasks in the order they are sent.
+    large last chunk while the others wait. (Ray starts queued tasks in about the order they are
+    sent; it does not promise it.)
+
+    Raises:
+        ValueError: ``sets`` below 0, ``slots`` not above 0, or ``chunk_size`` below 1.
     """
+    if sets < 0:
+        raise ValueError(f"sets = {sets}: must be >= 0")
+    if not slots > 0:
+        raise ValueError(f"slots = {slots}: must be > 0")
+    if chunk_size is not None and chunk_size < 1:
+        raise ValueError(f"chunk_size = {chunk_size}: must be >= 1 (or None)")
     if chunk_size is not None:
         return [min(chunk_size, sets - start) for start in range(0, sets, chunk_size)]
     sizes = []
     left = sets
     while left > 0:
-        size = max(1, min(MAX_CHUNK, math.ceil(left / (2 * cpus))))
+        size = max(1, min(MAX_CHUNK, math.ceil(left / (2 * slots))))
         sizes.append(size)
         left -= size
     return sizes
@@ -198,8 +209,9 @@ def fill_results(
     ray = _ray()
     if not ray.is_initialized():
         ray.init(address=options.address, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
-    cpus = max(1.0, float(ray.cluster_resources().get("CPU", 1.0)))
-    chunks = _chunks(pending, chunk_sizes(len(pending), cpus, options.chunk_size))
+    # Tasks that run at once: a task of num_cpus CPUs takes that many of the cluster's.
+    slots = max(1.0, float(ray.cluster_resources().get("CPU", 1.0)) / options.num_cpus)
+    chunks = _chunks(pending, chunk_sizes(len(pending), slots, options.chunk_size))
     threads = max(1, int(options.num_cpus))
     remote = ray.remote(_run_chunk).options(
         num_cpus=options.num_cpus, max_retries=options.max_retries, retry_exceptions=True
