@@ -31,7 +31,7 @@ from bottlegym.distributed import _chunks, chunk_sizes
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from overhead import even_chunk, plan  # noqa: E402
+from overhead import even_chunk, plan, sweep_args  # noqa: E402
 
 
 def timed_chunk(args: dict[str, Any], sets: list[int]) -> tuple[float, float, int]:
@@ -59,9 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         sweeps = []
         for s in plan(args.scale, tmp):
-            sweep_args = {k: s[k] for k in ("task", "grid", "repetitions", "seed", "preset")} | {"config": [s["config"]]}
-            pending = _bottlegym.sweep_pending(results_path=s["results_path"], **sweep_args)["pending"]
-            sweeps.append((sweep_args, list(pending)))
+            pending = _bottlegym.sweep_pending(results_path=s["results_path"], **sweep_args(s))["pending"]
+            sweeps.append((sweep_args(s), list(pending)))
     ray.init(num_cpus=args.cpus, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
     try:
         remote = ray.remote(timed_chunk).options(num_cpus=1)
@@ -72,11 +71,11 @@ def main(argv: list[str] | None = None) -> int:
             for kind in ("guided", "even") if r % 2 == 0 else ("even", "guided"):
                 wall = tail = 0.0
                 tasks = 0
-                for sweep_args, pending in sweeps:
+                for chunk_args, pending in sweeps:
                     even = even_chunk(len(pending), args.cpus)
                     sizes = chunk_sizes(len(pending), args.cpus, even if kind == "even" else None)
                     t0 = time.perf_counter()
-                    out = ray.get([remote.remote(sweep_args, c) for c in _chunks(pending, sizes)])
+                    out = ray.get([remote.remote(chunk_args, c) for c in _chunks(pending, sizes)])
                     wall += time.perf_counter() - t0
                     last: dict[int, float] = {}
                     for _, end, worker in out:

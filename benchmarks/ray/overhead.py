@@ -41,8 +41,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from bottlegym import _bottlegym, cli, distributed
@@ -61,6 +61,12 @@ def plan(scale: str, out: str) -> list[dict[str, Any]]:
     return _bottlegym.cli_ray_plan(["bottlegym", "reproduce", "--scale", scale, "--out", out, "--executor", "ray"])["sweeps"]
 
 
+def sweep_args(planned: dict[str, Any]) -> dict[str, Any]:
+    """A planned sweep's arguments to ``sweep_pending`` and ``sweep_chunk`` (all but the sets and
+    the results file), as ``fill_results`` passes them."""
+    return {k: planned[k] for k in ("task", "grid", "repetitions", "seed", "preset")} | {"config": [planned["config"]]}
+
+
 def reproduction_sweeps(scale: str) -> dict[str, tuple[int, int]]:
     """``(sets, repetitions)`` of each sweep of the reproduction at ``scale``, as the command line
     plans it (the model scales them; an episode's cost is measured, so the full reproduction's
@@ -68,10 +74,7 @@ def reproduction_sweeps(scale: str) -> dict[str, tuple[int, int]]:
     with tempfile.TemporaryDirectory() as tmp:
         sweeps = {}
         for s in plan(scale, tmp):
-            pending = _bottlegym.sweep_pending(
-                s["task"], s["grid"], s["results_path"], repetitions=s["repetitions"], seed=s["seed"],
-                config=[s["config"]], preset=s["preset"],
-            )
+            pending = _bottlegym.sweep_pending(results_path=s["results_path"], **sweep_args(s))
             sweeps[s["task"]] = (int(pending["n_sets"]), int(pending["repetitions"]))
     return sweeps
 
@@ -181,11 +184,10 @@ def chunk_setup_seconds(sweeps: list[dict[str, Any]]) -> dict[str, float]:
     task, check the arguments, build the environment the sets would run on), median of 10."""
     costs = {}
     for s in sweeps:
-        args = {k: s[k] for k in ("task", "grid", "repetitions", "seed", "preset")}
         times = []
         for _ in range(10):
             t0 = time.process_time()
-            _bottlegym.sweep_chunk(sets=[], threads=1, config=[s["config"]], **args)
+            _bottlegym.sweep_chunk(sets=[], threads=1, **sweep_args(s))
             times.append(time.process_time() - t0)
         costs[s["task"]] = statistics.median(times)
     return costs

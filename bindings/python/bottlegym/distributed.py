@@ -163,9 +163,9 @@ def chunk_sizes(sets: int, slots: float, chunk_size: int | None = None) -> list[
         raise ValueError(f"sets = {sets}: must be >= 0")
     if not slots > 0:
         raise ValueError(f"slots = {slots}: must be > 0")
-    if chunk_size is not None and chunk_size < 1:
-        raise ValueError(f"chunk_size = {chunk_size}: must be >= 1 (or None)")
     if chunk_size is not None:
+        if chunk_size < 1:
+            raise ValueError(f"chunk_size = {chunk_size}: must be >= 1 (or None)")
         return [min(chunk_size, sets - start) for start in range(0, sets, chunk_size)]
     sizes = []
     left = sets
