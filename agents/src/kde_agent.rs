@@ -14,8 +14,15 @@
 //!   the mesh node of largest product (it need not be a lattice point, like the paper's
 //!   0.0035 m) within the swept box, and the secondary peaks are the other local maxima there above
 //!   10 % of it.
+//!
+//!   The estimator's domain is a [`KdeDomain`]: by default kde2d's own (`kde2d(data)` in Matlab:
+//!   the data's range widened by a quarter on each side), the call the paper most likely made,
+//!   since it names no domain. The diffusion estimator reflects at its domain's walls, so on a
+//!   domain as tight as the lattice the mass that would leave the box piles up at its edge and
+//!   draws the optimum there (`benchmarks/results/identification/README.md`); that domain stays
+//!   reachable as [`KdeDomain::Lattice`].
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::kde::{Kde2d, KdeError, ProductGaussianKde, WeightedKde2dOptions, kde2d_weighted, lattice_density};
 use crate::lattice::Lattice;
@@ -76,16 +83,93 @@ pub struct PegInHoleKde {
     pub peaks: Vec<Peak>,
     /// Warnings, e.g. a bandwidth that collapsed below half a lattice step.
     pub warnings: Vec<String>,
+    /// The box the estimator was solved on.
+    pub domain: KdeDomain,
 }
 
 /// Mesh size of the Peg-in-Hole KDEs.
 pub const PIH_MESH: usize = 256;
 
-/// Runs the Peg-in-Hole KDEs over a finished sweep (`summaries` in lattice order).
+/// The box on which the Peg-in-Hole's diffusion KDE is solved.
+///
+/// Botev's estimator solves the heat equation with reflecting walls at the box's edges, so the
+/// box is part of the estimate: mass that would diffuse out of a tight box is reflected back and
+/// piles up at its walls, and the plug-in bandwidth grows with it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KdeDomain {
+    /// kde2d's default (`kde2d(data)` in Matlab, [`default_limits`](crate::kde::default_limits)):
+    /// the lattice's range widened by a quarter of it on each side. The paper names no domain,
+    /// so this is the likeliest call; the walls are far enough from the lattice that a map rising
+    /// towards the box's edge keeps its maximum where the data put it.
+    #[default]
+    Data,
+    /// The lattice's box widened by half a step (0.55 below, 0.45 above, off the histogram's bin
+    /// edges): the domain of bottlegym 0.1's reproductions, before issue #30.
+    Lattice,
+}
+
+impl KdeDomain {
+    /// The accepted names, as the CLI and Python spell them.
+    pub const NAMES: [&'static str; 2] = ["data", "lattice"];
+
+    /// The domain's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Data => "data",
+            Self::Lattice => "lattice",
+        }
+    }
+
+    /// The box `(min_xy, max_xy)` for these lattice points.
+    fn limits(
+        self,
+        points: &[[f64; 2]],
+        lo: [f64; 2],
+        hi: [f64; 2],
+        step: [f64; 2],
+    ) -> Result<([f64; 2], [f64; 2]), KdeError> {
+        match self {
+            Self::Data => crate::kde::default_limits(points),
+            // An asymmetric margin keeps the lattice off the histogram's bin edges (a point
+            // exactly on an edge would fall into one bin or the other with the last bit of
+            // rounding).
+            Self::Lattice => Ok((
+                [0, 1].map(|a| lo[a] - 0.55 * step[a]),
+                [0, 1].map(|a| hi[a] + 0.45 * step[a]),
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for KdeDomain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for KdeDomain {
+    type Err = KdeError;
+
+    fn from_str(s: &str) -> Result<Self, KdeError> {
+        match s {
+            "data" => Ok(Self::Data),
+            "lattice" => Ok(Self::Lattice),
+            other => Err(KdeError::InvalidArgument {
+                field: "kde_domain",
+                value: other.to_string(),
+                expected: format!("one of {}", Self::NAMES.join(", ")),
+            }),
+        }
+    }
+}
+
+/// Runs the Peg-in-Hole KDEs over a finished sweep (`summaries` in lattice order) on `domain`.
 pub fn peg_in_hole_kde(
     lattice: &Lattice,
     summaries: &[SetSummary],
     force_cap_n: f64,
+    domain: KdeDomain,
 ) -> Result<PegInHoleKde, KdeError> {
     check_complete(lattice, summaries)?;
     let points: Vec<[f64; 2]> = (0..lattice.len())
@@ -100,10 +184,7 @@ pub fn peg_in_hole_kde(
     let step = [lattice.step()[0], lattice.step()[1]];
     let lo = [lattice.origin()[0], lattice.origin()[1]];
     let hi = [lattice.end()[0], lattice.end()[1]];
-    // An asymmetric margin keeps the lattice off the histogram's bin edges (a point exactly on an
-    // edge would fall into one bin or the other with the last bit of rounding).
-    let min_xy = [0, 1].map(|a| lo[a] - 0.55 * step[a]);
-    let max_xy = [0, 1].map(|a| hi[a] + 0.45 * step[a]);
+    let (min_xy, max_xy) = domain.limits(&points, lo, hi, step)?;
     let options = WeightedKde2dOptions {
         lattice_step: Some(step),
         ..Default::default()
@@ -194,10 +275,50 @@ pub fn peg_in_hole_kde(
         optimum,
         peaks,
         warnings,
+        domain,
     })
 }
 
 impl PegInHoleKde {
+    /// The product surface at `(x_pih_m, phi_pih_rad)` (bilinear between mesh nodes) relative to
+    /// the optimum's: 1 at the optimum, `None` outside the estimator's box.
+    ///
+    /// A continuous reading of the surface, where the argmax jumps between distant plateaus: the
+    /// identification's features are built from it.
+    pub fn relative_product_at(&self, x_pih_m: f64, phi_pih_rad: f64) -> Option<f64> {
+        let value = |x: f64, phi: f64| Some(self.success.interpolate(x, phi)? * self.force.interpolate(x, phi)?);
+        let max = value(self.optimum.x_pih_m, self.optimum.phi_pih_rad)?;
+        Some(value(x_pih_m, phi_pih_rad)? / max)
+    }
+
+    /// The product at `(x_pih_m, phi_pih_rad)` relative to the largest product within
+    /// `radius` (`[m, rad]`, an axis-aligned box) around it: 1 where the point is the top of its
+    /// neighbourhood (a peak there), below 1 on a slope. `None` outside the box.
+    pub fn local_prominence(&self, x_pih_m: f64, phi_pih_rad: f64, radius: [f64; 2]) -> Option<f64> {
+        let here = self.relative_product_at(x_pih_m, phi_pih_rad)?;
+        let (xm, ym) = (&self.success.x_mesh, &self.success.y_mesh);
+        let n = self.success.n;
+        let near = |mesh: &[f64], c: f64, r: f64| (0..n).filter(|&k| (mesh[k] - c).abs() <= r).collect::<Vec<_>>();
+        let max = self.product[self.index_of(self.optimum)];
+        let iys = near(ym, phi_pih_rad, radius[1]);
+        let top = near(xm, x_pih_m, radius[0])
+            .into_iter()
+            .flat_map(|ix| iys.iter().map(move |&iy| ix * n + iy))
+            .map(|k| self.product[k] / max)
+            .fold(here, f64::max);
+        Some(here / top)
+    }
+
+    fn index_of(&self, p: Peak) -> usize {
+        let n = self.success.n;
+        let nearest = |mesh: &[f64], v: f64| {
+            (0..n)
+                .min_by(|&a, &b| (mesh[a] - v).abs().total_cmp(&(mesh[b] - v).abs()))
+                .unwrap_or(0)
+        };
+        nearest(&self.success.x_mesh, p.x_pih_m) * n + nearest(&self.success.y_mesh, p.phi_pih_rad)
+    }
+
     /// The lowest product density on the straight segment from peak `a` to peak `b` (in the mesh's
     /// index space, one sample per mesh step), relative to the lower of the two peaks: 1 means no
     /// valley between them, 0.6 that the surface drops to 60 % of the lower peak on the way

@@ -67,8 +67,30 @@ pub struct PegInHoleReport {
     pub bandwidths: [[f64; 2]; 2],
     /// Warnings of the KDEs.
     pub warnings: Vec<String>,
+    /// The box the diffusion KDE was solved on.
+    pub kde_domain: crate::kde_agent::KdeDomain,
+    /// Continuous readings of the product surface at the paper's two sets.
+    pub features: PegInHoleFeatures,
     /// Episodes swept.
     pub episodes: u64,
+}
+
+/// Continuous readings of the Peg-in-Hole product surface at the paper's optimum and second peak
+/// (§4.3), which move smoothly with the scene where the argmax jumps: the identification's
+/// features (`benchmarks/identification/`). The paper's figure has 1, 1 and a valley well
+/// below 1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PegInHoleFeatures {
+    /// The product at the paper's optimum [3.5 mm, 5°] relative to the surface's maximum.
+    pub at_paper_optimum: f64,
+    /// The product at the paper's second peak [-10 mm, -30°] relative to the surface's maximum.
+    pub at_paper_second_peak: f64,
+    /// The product at the paper's second peak relative to the largest product within 5 mm and
+    /// 10° of it: 1 when a peak is there.
+    pub second_peak_prominence: f64,
+    /// The lowest product on the segment between the paper's two sets relative to the lower of
+    /// the two (1: no valley).
+    pub valley_between_paper_sets: f64,
 }
 
 /// The simulated success at a parameter set the paper tried on the robot.

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::clips::{Clip, clip, clip_render_config};
 use crate::figures::{Heatmap, Mark, draw_panels};
-use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
+use crate::kde_agent::{KdeDomain, PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
 use crate::paper::{
     PAPER_PIH_OPTIMUM, PAPER_PIH_ROBOT_SETS, PAPER_PIH_SECOND_PEAK, PAPER_PU_FIGURE_XS_M, PAPER_PU_OPTIMUM,
@@ -49,6 +49,8 @@ pub struct ReproduceOptions {
     pub pick_up: PickUpConfig,
     /// Peg-in-Hole configuration.
     pub peg_in_hole: PegInHoleConfig,
+    /// The box of the Peg-in-Hole's diffusion KDE (default: kde2d's own).
+    pub kde_domain: KdeDomain,
 }
 
 pub use crate::run_report::{Report, Timing};
@@ -164,7 +166,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     lap("Peg-in-Hole sweep");
 
     let pu_kde = pick_up_kde(&pu_lattice, &pu_sweep)?;
-    let pih_kde = peg_in_hole_kde(&pih_lattice, &pih_sweep, opts.peg_in_hole.reward.force_cap_n)?;
+    let pih_kde = peg_in_hole_kde(
+        &pih_lattice,
+        &pih_sweep,
+        opts.peg_in_hole.reward.force_cap_n,
+        opts.kde_domain,
+    )?;
     lap("KDEs");
 
     let robot_seed = derive_seed(opts.seed, 3);
@@ -330,7 +337,31 @@ pub fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> P
         ],
         bandwidths: [kde.success.bandwidth, kde.force.bandwidth],
         warnings: kde.warnings.clone(),
+        kde_domain: kde.domain,
+        features: peg_in_hole_features(kde),
         episodes: lattice.len() as u64 * u64::from(reps),
+    }
+}
+
+/// The surface's readings at the paper's two sets (both lie inside the paper's lattice, so
+/// inside every estimator box built on it; NaN if a custom lattice leaves them out).
+pub fn peg_in_hole_features(kde: &PegInHoleKde) -> crate::report::PegInHoleFeatures {
+    let at = |p: PegInHoleParams| (p.x_pih_m, p.phi_pih_deg.to_radians());
+    let (ox, ophi) = at(PAPER_PIH_OPTIMUM);
+    let (sx, sphi) = at(PAPER_PIH_SECOND_PEAK);
+    let relative = |x, phi| kde.relative_product_at(x, phi).unwrap_or(f64::NAN);
+    let as_peak = |x_pih_m, phi_pih_rad| crate::kde_agent::Peak {
+        x_pih_m,
+        phi_pih_rad,
+        relative_height: relative(x_pih_m, phi_pih_rad),
+    };
+    crate::report::PegInHoleFeatures {
+        at_paper_optimum: relative(ox, ophi),
+        at_paper_second_peak: relative(sx, sphi),
+        second_peak_prominence: kde
+            .local_prominence(sx, sphi, [0.005, 10f64.to_radians()])
+            .unwrap_or(f64::NAN),
+        valley_between_paper_sets: kde.valley_between(&as_peak(ox, ophi), &as_peak(sx, sphi)),
     }
 }
 
@@ -670,6 +701,15 @@ fn markdown(r: &Report) -> String {
             ),
             _ => "there is no second peak here".to_owned(),
         }
+    ));
+    let f = &pih.features;
+    s.push_str(&format!(
+        "\nPeg-in-Hole's diffusion KDE on the `{}` domain. The product surface at the paper's optimum is {:.0} % of its maximum, at the paper's second peak {:.0} % ({:.0} % of the largest within 5 mm and 10° of it); between the two it falls to {:.0} % of the lower.\n",
+        pih.kde_domain,
+        100.0 * f.at_paper_optimum,
+        100.0 * f.at_paper_second_peak,
+        100.0 * f.second_peak_prominence,
+        100.0 * f.valley_between_paper_sets
     ));
     s.push_str(&format!(
         "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep (none, missed, tipped, pushed away, slipped, diverged): {:?}.\n",

@@ -250,6 +250,13 @@ mod tests {
             within_one_step: [true, true],
             bandwidths: [[0.0; 2]; 2],
             warnings: vec![],
+            kde_domain: Default::default(),
+            features: crate::report::PegInHoleFeatures {
+                at_paper_optimum: 1.0,
+                at_paper_second_peak: 0.8,
+                second_peak_prominence: 1.0,
+                valley_between_paper_sets: valley.unwrap_or(1.0),
+            },
             episodes: 1,
         };
         (pu, pih)

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::evaluate::evaluate;
 use crate::kde::KdeError;
-use crate::kde_agent::{PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
+use crate::kde_agent::{KdeDomain, PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
 use crate::paper::{grids, lattices};
 use crate::run_sets::run_episodes;
@@ -161,13 +161,13 @@ impl AnyTask {
         }
     }
 
-    /// The paper's KDE of this task over a finished sweep (`summaries` in lattice order).
-    pub fn kde(&self, lattice: &Lattice, summaries: &[SetSummary]) -> Result<AnyKde, KdeError> {
+    /// The paper's KDE of this task over a finished sweep (`summaries` in lattice order); `domain`
+    /// is the box of Peg-in-Hole's diffusion KDE (Pick-Up's fixed-bandwidth KDE has none).
+    pub fn kde(&self, lattice: &Lattice, summaries: &[SetSummary], domain: KdeDomain) -> Result<AnyKde, KdeError> {
         match self {
             Self::PickUp(_) => pick_up_kde(lattice, summaries).map(AnyKde::PickUp),
-            Self::PegInHole(t) => {
-                peg_in_hole_kde(lattice, summaries, t.config.reward.force_cap_n).map(|k| AnyKde::PegInHole(Box::new(k)))
-            }
+            Self::PegInHole(t) => peg_in_hole_kde(lattice, summaries, t.config.reward.force_cap_n, domain)
+                .map(|k| AnyKde::PegInHole(Box::new(k))),
         }
     }
 }

@@ -291,6 +291,17 @@ fn the_binary_refuses_ray_and_ray_flags_need_it() {
     }
 }
 
+#[test]
+fn the_kde_domain_is_chosen_by_name() {
+    let out = bottlegym(&["reproduce", "--kde-domain", "box"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--kde-domain") && err.contains("data") && err.contains("lattice"),
+        "{err}"
+    );
+}
+
 mod ray_plan {
     use bottlegym_agents::cli::{Host, main_from, ray_plan};
     use bottlegym_agents::reproduce::{ReproduceOptions, sweeps};
@@ -343,6 +354,7 @@ mod ray_plan {
             preset: Preset::Robot,
             pick_up: PickUpConfig::preset(Preset::Robot),
             peg_in_hole: PegInHoleConfig::preset(Preset::Robot),
+            kde_domain: Default::default(),
         };
         let expected = sweeps(&opts);
         assert_eq!(plan.sweeps.len(), 2);

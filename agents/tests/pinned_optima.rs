@@ -29,6 +29,7 @@ fn optima(preset: Preset) -> serde_json::Value {
         preset,
         pick_up: PickUpConfig::preset(preset),
         peg_in_hole: PegInHoleConfig::preset(preset),
+        kde_domain: Default::default(),
     })
     .unwrap();
     let _ = std::fs::remove_dir_all(&out);

@@ -17,6 +17,7 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
         preset: Preset::V0,
         pick_up: Default::default(),
         peg_in_hole: Default::default(),
+        kde_domain: Default::default(),
     };
     let report = reproduce(&opts).unwrap();
     let json: serde_json::Value =

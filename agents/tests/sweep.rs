@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use bottlegym_agents::kde_agent::{peg_in_hole_kde, pick_up_kde};
+use bottlegym_agents::kde_agent::{KdeDomain, peg_in_hole_kde, pick_up_kde};
 use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::run_sets::CancelToken;
 use bottlegym_agents::set_summary::PEG_IN_HOLE_COLUMNS;
@@ -155,23 +155,32 @@ fn the_peg_in_hole_agent_prefers_success_with_low_force() {
             summary(i, p, (a + b).min(1.0), 0.0, 120.0 * a)
         })
         .collect();
-    let kde = peg_in_hole_kde(&lattice, &sets, 150.0).unwrap();
-    assert!((kde.optimum.x_pih_m - -0.015).abs() < 0.005, "{:?}", kde.optimum);
-    assert!((kde.optimum.phi_pih_rad - -0.3).abs() < 0.1, "{:?}", kde.optimum);
-    // This force field is too uniform for a plug-in bandwidth: the agent says it fell back.
-    assert!(
-        kde.warnings
+    for domain in [KdeDomain::Data, KdeDomain::Lattice] {
+        let kde = peg_in_hole_kde(&lattice, &sets, 150.0, domain).unwrap();
+        assert!(
+            (kde.optimum.x_pih_m - -0.015).abs() < 0.005,
+            "{domain}: {:?}",
+            kde.optimum
+        );
+        assert!(
+            (kde.optimum.phi_pih_rad - -0.3).abs() < 0.1,
+            "{domain}: {:?}",
+            kde.optimum
+        );
+        // The forceful bump remains as a lower secondary peak.
+        let second = kde.peaks.first().expect("a second peak");
+        assert!(
+            (second.x_pih_m - 0.01).abs() < 0.006 && second.relative_height < 1.0,
+            "{domain}: {second:?}"
+        );
+        // On the lattice's tight box this force field is too uniform for a plug-in bandwidth:
+        // the agent says it fell back to a fixed one. kde2d's wider box finds one.
+        let fell_back = kde
+            .warnings
             .iter()
-            .any(|w| w.contains("force KDE has no diffusion bandwidth")),
-        "{:?}",
-        kde.warnings
-    );
-    // The forceful bump remains as a lower secondary peak.
-    let second = kde.peaks.first().expect("a second peak");
-    assert!(
-        (second.x_pih_m - 0.01).abs() < 0.006 && second.relative_height < 1.0,
-        "{second:?}"
-    );
+            .any(|w| w.contains("force KDE has no diffusion bandwidth"));
+        assert_eq!(fell_back, domain == KdeDomain::Lattice, "{domain}: {:?}", kde.warnings);
+    }
 }
 
 #[test]
@@ -207,4 +216,75 @@ fn a_cancelled_sweep_keeps_its_finished_sets_and_resumes_to_the_same_result() {
     let whole = run_sweep(&task, &lattice(), &spec(2, None), Some(&reference)).unwrap();
     assert_eq!(resumed, whole);
     assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&reference).unwrap());
+}
+
+/// The paper's Peg-in-Hole lattice (13 × 46) with success `f(x, phi)` and no force.
+fn pih_map(f: impl Fn(f64, f64) -> f64) -> (Lattice, Vec<SetSummary>) {
+    let lattice = bottlegym_agents::paper::lattices(bottlegym_agents::scale::Scale::Full).peg_in_hole;
+    let sets = (0..lattice.len())
+        .map(|i| {
+            let p = lattice.point(i);
+            summary(i, p.clone(), f(p[0], p[1]).clamp(0.0, 1.0), 0.0, 0.0)
+        })
+        .collect();
+    (lattice, sets)
+}
+
+fn bump(x: f64, phi: f64, centre: [f64; 2], sigma: [f64; 2]) -> f64 {
+    (-0.5 * (((x - centre[0]) / sigma[0]).powi(2) + ((phi - centre[1]) / sigma[1]).powi(2))).exp()
+}
+
+#[test]
+fn kde2d_s_default_domain_keeps_a_peak_near_the_box_edge_where_the_lattice_domain_pulls_it_out() {
+    // A success field peaked at Φ = 35°, 10° inside the box's +45° edge: its smoothed density
+    // peaks there. The diffusion estimator reflects at its walls: on the lattice's box the bump's
+    // mirror image beyond +45.9° adds to it and drags the mode towards the wall.
+    let truth = 35f64.to_radians();
+    let (lattice, sets) = pih_map(|x, phi| bump(x, phi, [0.0, truth], [0.008, 12f64.to_radians()]));
+    let mode = |domain| {
+        let kde = peg_in_hole_kde(&lattice, &sets, 150.0, domain).unwrap();
+        let (ix, iy) = kde.success.argmax();
+        (kde.success.x_mesh[ix], kde.success.y_mesh[iy], kde.domain)
+    };
+    let (x_data, phi_data, d) = mode(KdeDomain::Data);
+    assert_eq!(d, KdeDomain::Data);
+    let (_, phi_lattice, _) = mode(KdeDomain::Lattice);
+    let step = 2f64.to_radians();
+    assert!(x_data.abs() < 0.0025, "x mode {x_data}");
+    assert!(
+        (phi_data - truth).abs() <= step,
+        "data domain: mode {:.2}° against 35°",
+        phi_data.to_degrees()
+    );
+    assert!(
+        phi_lattice - truth > 2.0 * (phi_data - truth).abs().max(0.25 * step),
+        "lattice domain: mode {:.2}°, data domain {:.2}°: the wall should pull the first outward",
+        phi_lattice.to_degrees(),
+        phi_data.to_degrees()
+    );
+}
+
+#[test]
+fn the_features_read_the_paper_s_two_peaks_and_the_valley_of_a_known_map() {
+    use bottlegym_agents::reproduce::peg_in_hole_features;
+    let (opt, second) = ([0.0035, 5f64.to_radians()], [-0.01, -30f64.to_radians()]);
+    let sigma = [0.004, 7f64.to_radians()];
+    // The paper's figure: the optimum, a lower second peak, success dropping between them.
+    let (lattice, sets) = pih_map(|x, phi| bump(x, phi, opt, sigma) + 0.8 * bump(x, phi, second, sigma));
+    let kde = peg_in_hole_kde(&lattice, &sets, 150.0, KdeDomain::Data).unwrap();
+    let f = peg_in_hole_features(&kde);
+    assert!(f.at_paper_optimum > 0.95, "{f:?}");
+    assert!(f.second_peak_prominence > 0.95, "{f:?}");
+    assert!((0.6..0.95).contains(&f.at_paper_second_peak), "{f:?}");
+    assert!(f.valley_between_paper_sets < 0.6, "{f:?}");
+    // Mirrored in Φ, neither set is a peak and nothing separates them.
+    let (lattice, sets) =
+        pih_map(|x, phi| bump(x, phi, [opt[0], -opt[1]], sigma) + 0.8 * bump(x, phi, [second[0], -second[1]], sigma));
+    let kde = peg_in_hole_kde(&lattice, &sets, 150.0, KdeDomain::Data).unwrap();
+    let g = peg_in_hole_features(&kde);
+    assert!(g.at_paper_optimum < 0.8 && g.second_peak_prominence < 0.5, "{g:?}");
+    assert!(
+        g.at_paper_optimum < f.at_paper_optimum && g.second_peak_prominence < f.second_peak_prominence,
+        "{f:?} {g:?}"
+    );
 }

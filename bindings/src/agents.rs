@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use bottlegym_agents::grid::{self, GridSpec};
 use bottlegym_agents::kde::KdeError;
-use bottlegym_agents::kde_agent::Peak;
+use bottlegym_agents::kde_agent::{KdeDomain, Peak};
 use bottlegym_agents::lattice::Lattice;
 use bottlegym_agents::online_kde::{OnlineKde, OnlineKdeOptions};
 use bottlegym_agents::task::{AnyKde, AnyTask};
@@ -247,7 +247,7 @@ fn write_kde(py: Python<'_>, out: &Bound<'_, PyDict>, kde: AnyKde) -> PyResult<(
 /// stream to that CSV and a rerun resumes it. Returns a dict of numpy arrays (see
 /// `bottlegym.agents`).
 #[pyfunction]
-#[pyo3(signature = (task, grid, repetitions = None, seed = 0, config = None, threads = 0, results_path = None, progress = false, kde = true, preset = None))]
+#[pyo3(signature = (task, grid, repetitions = None, seed = 0, config = None, threads = 0, results_path = None, progress = false, kde = true, preset = None, kde_domain = "data"))]
 #[allow(clippy::too_many_arguments)]
 pub fn grid_search<'py>(
     py: Python<'py>,
@@ -261,7 +261,11 @@ pub fn grid_search<'py>(
     progress: bool,
     kde: bool,
     preset: Option<&str>,
+    kde_domain: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let domain: KdeDomain = kde_domain
+        .parse()
+        .map_err(|e: KdeError| raise(config_error(py), e.to_string()))?;
     let task = build_task(py, task, config, preset)?;
     let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
     let cancel = CancelToken::default();
@@ -279,7 +283,7 @@ pub fn grid_search<'py>(
             .sweep(&lattice, &spec, results_path.as_deref())
             .map_err(Outcome::Sweep)?;
         let estimate = if kde {
-            Some(task.kde(&lattice, &summaries).map_err(Outcome::Kde)?)
+            Some(task.kde(&lattice, &summaries, domain).map_err(Outcome::Kde)?)
         } else {
             None
         };

@@ -39,6 +39,37 @@ fn an_aligned_insertion_succeeds_with_small_forces() {
 }
 
 #[test]
+fn a_fixed_end_depth_brings_every_start_height_to_the_same_depth() {
+    // With the stroke a start 10 mm higher ends 10 mm shallower; with an end depth both end at
+    // it, measured by the physics (the bottle's bottom centre in the true hole frame).
+    let depth_at = |end_depth: Option<f64>, x: f64| {
+        let mut config = PegInHoleConfig {
+            noise: PegInHoleNoise::none(),
+            ..Default::default()
+        };
+        config.motion.insertion_end_depth_m = end_depth;
+        let mut env = PegInHole::new(config).unwrap();
+        env.reset(Some(0)).unwrap();
+        let o = env.step(&[x, 0.0]).unwrap().info.outcome;
+        assert!(o.success, "{o:?}");
+        o.bottle_depth_m
+    };
+    let (low, high) = (depth_at(None, -0.005), depth_at(None, 0.005));
+    assert!((low - high - 0.01).abs() < 1e-3, "stroke: {low} vs {high}");
+    for x in [-0.005, 0.005] {
+        let d = depth_at(Some(0.03), x);
+        assert!((d - 0.03).abs() < 1e-3, "end depth 30 mm from x = {x}: {d}");
+    }
+    let mut bad = PegInHoleConfig::default();
+    bad.motion.insertion_end_depth_m = Some(0.07);
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(
+        err.contains("motion.insertion_end_depth_m") && err.contains("max_depth_m"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_five_millimetre_lateral_error_fails_or_pushes_hard() {
     let mut env = noiseless();
     let o = with_lateral_error(&mut env, [0.0, 0.0], 0.005);

@@ -63,6 +63,21 @@ def test_sweep_statistics_are_the_native_episodes_with_the_documented_seeds(
     assert r.failure_counts[:, r.failure_causes.index("none")].sum() == round(r.success_rate.sum() * 2)
 
 
+def test_the_kde_domain_is_kde2ds_default_unless_asked_for_the_lattices_box(tmp_path: Path) -> None:
+    # The same sweep (read back from its file) on both domains: kde2d's default widens the
+    # lattice's range by a quarter each side, the lattice's box by half a step.
+    path = tmp_path / "pih.csv"
+    search = {"task": "peg_in_hole", "grid": PIH_GRID, "repetitions": 2, "results_path": path}
+    default = agents.KdeGridSearch(**search).run(seed=5)
+    tight = agents.KdeGridSearch(**search, kde_domain="lattice").run(seed=5)
+    np.testing.assert_array_equal(default.success_rate, tight.success_rate)
+    # Data range 0.04 m: the default mesh spans 0.06 m, the lattice's box 0.05 m.
+    assert default.x_mesh[-1] - default.x_mesh[0] == pytest.approx(0.06, rel=1e-12)
+    assert tight.x_mesh[-1] - tight.x_mesh[0] == pytest.approx(0.05, rel=1e-12)
+    with pytest.raises(bottlegym.ConfigError, match="kde_domain = box: one of data, lattice"):
+        agents.KdeGridSearch(**search, kde_domain="box").run(seed=5)
+
+
 def test_peg_in_hole_optimum_is_the_densitys_maximum_inside_the_grid(pih_result: agents.KdeGridResult) -> None:
     r = pih_result
     assert r.density.shape == (256, 256) and r.x_mesh is not None and r.y_mesh is not None

@@ -214,6 +214,12 @@ pub(super) fn preset_parser() -> impl TypedValueParser<Value = Preset> {
     clap::builder::PossibleValuesParser::new(Preset::NAMES).map(|name| name.parse().expect("a listed preset name"))
 }
 
+/// `--kde-domain`'s parser: one of [`KdeDomain::NAMES`](crate::kde_agent::KdeDomain::NAMES).
+pub(super) fn kde_domain_parser() -> impl TypedValueParser<Value = crate::kde_agent::KdeDomain> {
+    clap::builder::PossibleValuesParser::new(crate::kde_agent::KdeDomain::NAMES)
+        .map(|name| name.parse().expect("a listed domain name"))
+}
+
 /// The configuration of `preset` with the (partial) TOML file at `path` merged over it (`parse`
 /// is `from_toml_str_over`); the preset's own without a file.
 pub(super) fn read_config<T>(

@@ -6,7 +6,8 @@ use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
 use clap::{Args, ValueEnum};
 
 use super::executor::{ExecutorArgs, PlannedSweep, RayPlan};
-use super::{Host, config_text, preset_parser, read_config};
+use super::{Host, config_text, kde_domain_parser, preset_parser, read_config};
+use crate::kde_agent::KdeDomain;
 use crate::reproduce::{ReproduceOptions, reproduce, sweeps};
 use crate::scale::Scale;
 
@@ -37,6 +38,11 @@ pub(super) struct ReproduceArgs {
     /// TOML file overriding parts of the Peg-in-Hole configuration.
     #[arg(long)]
     peg_in_hole_config: Option<PathBuf>,
+    /// The box of the Peg-in-Hole's diffusion KDE: `data` (kde2d's default, the data's range
+    /// widened by a quarter on each side) or `lattice` (the lattice plus half a step, as before
+    /// issue #30; its reflecting walls pull the optimum onto the box's edge).
+    #[arg(long, default_value_t = KdeDomain::Data, value_parser = kde_domain_parser())]
+    kde_domain: KdeDomain,
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
@@ -65,6 +71,7 @@ impl ReproduceArgs {
                 self.preset,
                 PegInHoleConfig::from_toml_str_over,
             )?,
+            kde_domain: self.kde_domain,
         })
     }
 

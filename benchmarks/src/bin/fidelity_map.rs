@@ -4,23 +4,28 @@
 //!
 //! ```text
 //! fidelity_map [--preset v0|paper|robot] [--config FILE.toml] [--seed S] [--reps R]
-//!              [--robot-episodes N] [--csv FILE]
+//!              [--robot-episodes N] [--csv FILE] [--kde-domain data|lattice]
+//!              [--scale full|quick|smoke] [--tolerance]
 //! ```
 //!
 //! The TOML overrides the preset's `PegInHoleConfig` (default `v0`, so that a study row names
-//! every switch it turns on). Prints one JSON object.
+//! every switch it turns on). `--scale` picks the lattice (default `full`, the paper's; the
+//! smaller ones are for tests of the identification pipeline). `--tolerance` adds §3.3's
+//! tolerance cases at the paper's optimum [3.5 mm, 5°]: the hole perceived off by 1.5 mm and
+//! 3.5 mm along its x and y, and by 0.4° and 1.5° about them, each alone and without other noise.
+//! Prints one JSON object.
 
 use bottlegym_agents::evaluate::evaluate;
-use bottlegym_agents::kde_agent::peg_in_hole_kde;
+use bottlegym_agents::kde_agent::{KdeDomain, peg_in_hole_kde};
 use bottlegym_agents::paper::{PAPER_PIH_ROBOT_SETS, lattices};
 use bottlegym_agents::reproduce::peg_in_hole_report;
 use bottlegym_agents::scale::Scale;
 use bottlegym_agents::sweep::{SweepSpec, run_sweep};
 use bottlegym_agents::sweep_task::PegInHoleTask;
 use bottlegym_benchmarks::{take_config_arg, take_flag};
-use bottlegym_env::PegInHoleConfig;
 use bottlegym_env::preset::Preset;
 use bottlegym_env::rng::derive_seed;
+use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig};
 
 fn number<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, default: T) -> Result<T, String> {
     take_flag(args, flag, "a number")?.map_or(Ok(default), |v| {
@@ -35,6 +40,16 @@ fn run() -> Result<(), String> {
     let reps: u32 = number(&mut args, "--reps", 5)?;
     let robot_episodes: u32 = number(&mut args, "--robot-episodes", 200)?;
     let csv = take_flag(&mut args, "--csv", "a file")?;
+    let tolerance = take_switch(&mut args, "--tolerance");
+    let domain: KdeDomain = take_flag(&mut args, "--kde-domain", "data or lattice")?
+        .map_or(Ok(KdeDomain::default()), |d| d.parse())
+        .map_err(|e: bottlegym_agents::kde::KdeError| e.to_string())?;
+    let scale = match take_flag(&mut args, "--scale", "full, quick or smoke")?.as_deref() {
+        None | Some("full") => Scale::Full,
+        Some("quick") => Scale::Quick,
+        Some("smoke") => Scale::Smoke,
+        Some(other) => return Err(format!("--scale: expected full, quick or smoke, got {other}")),
+    };
     let preset: Preset = take_flag(&mut args, "--preset", "v0, paper or robot")?
         .map_or(Ok(Preset::V0), |p| p.parse())
         .map_err(|e: bottlegym_env::EnvError| e.to_string())?;
@@ -44,7 +59,7 @@ fn run() -> Result<(), String> {
     let config_text = config.unwrap_or_default();
     let config = PegInHoleConfig::from_toml_str_over(&config_text, preset).map_err(|e| e.to_string())?;
     let task = PegInHoleTask { config };
-    let lattice = lattices(Scale::Full).peg_in_hole;
+    let lattice = lattices(scale).peg_in_hole;
     let start = std::time::Instant::now();
     let spec = SweepSpec {
         repetitions: reps,
@@ -60,7 +75,7 @@ fn run() -> Result<(), String> {
     }
     let sweep =
         run_sweep(&task, &lattice, &spec, csv.as_deref().map(std::path::Path::new)).map_err(|e| e.to_string())?;
-    let kde = peg_in_hole_kde(&lattice, &sweep, task.config.reward.force_cap_n).map_err(|e| e.to_string())?;
+    let kde = peg_in_hole_kde(&lattice, &sweep, task.config.reward.force_cap_n, domain).map_err(|e| e.to_string())?;
     let report = peg_in_hole_report(&lattice, reps, &kde);
     // The robot's sets on common random numbers, as `evaluate` runs them everywhere else.
     let sets: Vec<Vec<f64>> = PAPER_PIH_ROBOT_SETS
@@ -78,9 +93,15 @@ fn run() -> Result<(), String> {
                 serde_json::json!({
                     "x_pih_m": set.x_pih_m, "phi_pih_deg": set.phi_pih_deg,
                     "success": s.success_rate, "mean_max_force_n": s.mean_max_force_n,
+                    "mean_crate_displacement_m": s.mean_crate_displacement_m,
                 })
             })
             .collect()
+    };
+    let tolerance = if tolerance {
+        tolerance_cases(&task.config)?
+    } else {
+        Vec::new()
     };
     let overall = sweep.iter().map(|s| s.success_rate).sum::<f64>() / sweep.len() as f64;
     // The box centre [0 m, 0°] lies between two lattice angles (±1°): their mean.
@@ -94,15 +115,64 @@ fn run() -> Result<(), String> {
         "preset": preset,
         "config": config_text,
         "seed": seed,
+        "scale": scale,
         "peg_in_hole": report,
         "mean_success_over_map": overall,
         "success_at_centre": centre,
         "robot_sets": robot,
         "robot_episodes": robot_episodes,
+        "tolerance": tolerance,
         "wall_time_s": start.elapsed().as_secs_f64(),
     });
     println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
     Ok(())
+}
+
+/// `--flag` present (and taken out of `args`).
+fn take_switch(args: &mut Vec<String>, flag: &str) -> bool {
+    let found = args.iter().position(|a| a == flag);
+    if let Some(i) = found {
+        args.remove(i);
+    }
+    found.is_some()
+}
+
+/// §3.3's cases at [3.5 mm, 5°]: "a positional error larger than 0.0025m on one of the XY-axes or
+/// a rotational error larger than 0.8° on one of the PY-Euler angles will lead to failure or to
+/// the appearance of forces": each error alone, through the `fixed` noise model.
+fn tolerance_cases(config: &PegInHoleConfig) -> Result<Vec<serde_json::Value>, String> {
+    let mut out = Vec::new();
+    let cases = [
+        ("offset_m", 0.0015, false),
+        ("offset_m", 0.0035, true),
+        ("rotation_deg", 0.4, false),
+        ("rotation_deg", 1.5, true),
+    ];
+    for (kind, size, large) in cases {
+        for axis in [0usize, 1] {
+            for sign in [1.0, -1.0] {
+                let mut cfg = config.clone();
+                cfg.noise.model = NoiseModel::Fixed;
+                let mut error = [0.0; 6];
+                error[if kind == "offset_m" { axis } else { 3 + axis }] = sign * size;
+                cfg.noise.hole.fixed_error = error;
+                cfg.noise.bottle.fixed_error = [0.0; 6];
+                let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
+                env.reset(Some(0)).map_err(|e| e.to_string())?;
+                let o = env
+                    .step(&[0.0035, 5f64.to_radians()])
+                    .map_err(|e| e.to_string())?
+                    .info
+                    .outcome;
+                let axis_name = ["x", "y"][axis];
+                out.push(serde_json::json!({
+                    "kind": kind, "axis": axis_name, "value": sign * size, "large": large,
+                    "success": o.success, "max_force_uncapped_n": o.max_force_uncapped_n,
+                }));
+            }
+        }
+    }
+    Ok(out)
 }
 
 fn main() -> std::process::ExitCode {

@@ -91,6 +91,7 @@ def grid_search(
     progress: bool = False,
     kde: bool = True,
     preset: str | None = None,
+    kde_domain: str = "data",
 ) -> dict[str, Any]:
     """Sweeps ``task`` over ``grid`` and, with ``kde``, runs the paper's KDE; a dict of arrays."""
 

@@ -243,6 +243,10 @@ class KdeGridSearch:
             (sets per task; ``None``: guided chunks of 1 to 64 sets, large first, see
             :func:`bottlegym.distributed.chunk_sizes`), ``num_cpus``
             (per task, 1: one Rust thread each), ``max_retries`` (3).
+        kde_domain: the box of Peg-in-Hole's diffusion KDE: ``"data"`` (default, kde2d's own:
+            the lattice's range widened by a quarter on each side) or ``"lattice"`` (the lattice
+            plus half a step, bottlegym 0.1's; its reflecting walls pull the optimum onto the
+            box's edge). Pick-Up's fixed-bandwidth KDE ignores it.
 
     Raises:
         ConfigError: an unknown task, grid, parameter or configuration field (on ``run``), an
@@ -266,6 +270,7 @@ class KdeGridSearch:
         progress: bool = False,
         executor: str = "local",
         executor_options: Mapping[str, Any] | None = None,
+        kde_domain: str = "data",
     ) -> None:
         from bottlegym.distributed import check_executor
 
@@ -278,6 +283,7 @@ class KdeGridSearch:
         self.results_path = results_path
         self.progress = bool(progress)
         self.preset = preset
+        self.kde_domain = kde_domain
         self._layers = config_layers(config, noise_model, noise)
 
     def run(self, seed: int = 0) -> KdeGridResult:
@@ -354,6 +360,7 @@ def _grid_search(search: KdeGridSearch, seed: int, kde: bool, path: str | None) 
         progress=search.progress,
         kde=kde,
         preset=search.preset,
+        kde_domain=search.kde_domain,
     )
     return raw
 

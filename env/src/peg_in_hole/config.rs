@@ -61,6 +61,15 @@ impl PegInHoleConfig {
                 format!("must be in [0, scene.deposit_crate.divider_height_m = {divider}]"),
             ));
         }
+        if let Some(depth) = m.insertion_end_depth_m
+            && !(depth.is_finite() && depth > 0.0 && depth <= divider)
+        {
+            return Err(config_error(
+                "motion.insertion_end_depth_m",
+                depth,
+                format!("must be in (0, scene.deposit_crate.divider_height_m = {divider}]"),
+            ));
+        }
         check_motion_timing(m.speed_m_per_s, m.angular_speed_deg_per_s, m.min_phase_s, m.settle_s)?;
         if let Some(stop) = m.protective_stop_n {
             check_positive("motion.protective_stop_n", stop, 1e4)?;
@@ -82,6 +91,18 @@ impl PegInHoleConfig {
                 "success.max_depth_m",
                 s.max_depth_m,
                 format!("must be in (success.min_depth_m = {}, 0.5]", s.min_depth_m),
+            ));
+        }
+        if let Some(depth) = m.insertion_end_depth_m
+            && depth >= s.max_depth_m
+        {
+            return Err(config_error(
+                "motion.insertion_end_depth_m",
+                depth,
+                format!(
+                    "must be below success.max_depth_m = {} (deeper always fails)",
+                    s.max_depth_m
+                ),
             ));
         }
         check_positive("success.max_lateral_m", s.max_lateral_m, 0.1)?;
@@ -163,6 +184,13 @@ pub struct PegInHoleMotion {
     /// high does not get into the hole before the robot lets go, which bounds Xpih from above as in
     /// the paper's success map.
     pub insertion_stroke_m: f64,
+    /// The other reading of the second linear motion's end: when set, the motion ends with the
+    /// bottom centre this far below the (perceived) hole plane whatever Xpih was, instead of a
+    /// fixed `insertion_stroke_m` below where the rotation ended; a bottle already deeper than
+    /// this goes no further. EST: the paper says only "the bottle is moved linearly down the
+    /// hole" (§3.2). Off when absent (v0, `paper`, `robot`). Accepted: (0,
+    /// `scene.deposit_crate.divider_height_m`].
+    pub insertion_end_depth_m: Option<f64>,
     /// Average linear speed of the motions. EST: a careful robot arm.
     /// Accepted: [`MIN_SPEED_M_PER_S`](crate::trajectory::MIN_SPEED_M_PER_S), 5 m/s.
     pub speed_m_per_s: f64,
@@ -194,6 +222,7 @@ impl Default for PegInHoleMotion {
         Self {
             approach_height_m: 0.05,
             insertion_stroke_m: 0.025,
+            insertion_end_depth_m: None,
             speed_m_per_s: 0.1,
             angular_speed_deg_per_s: 60.0,
             min_phase_s: 0.05,

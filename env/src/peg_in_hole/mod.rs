@@ -13,7 +13,8 @@
 //! 3. *Circular motion*: rotation back to upright **about the bottom centre** (the pivot), about
 //!    the hole's y axis.
 //! 4. *Second linear motion*: straight down by a fixed stroke, `insertion_stroke_m`, so that the
-//!    bottom centre ends `insertion_stroke_m − Xpih` below the hole plane.
+//!    bottom centre ends `insertion_stroke_m − Xpih` below the hole plane; or, with
+//!    `insertion_end_depth_m` set, straight down to that depth below the hole plane.
 //! 5. Depending on the preset: the evaluation right there, the bottle still in the fingers
 //!    (`paper`, §3.2 "After the second linear motion, the PiH action is evaluated"); the release
 //!    (`robot`: the fingers open, the gripper tilts its prongs' tips down by

@@ -29,7 +29,16 @@ pub(super) fn insertion(m: &PegInHoleMotion, x: f64, phi: f64) -> PathBuilder {
     Path::starting_at(bottle_at(m.approach_height_m, phi))
         .move_at(bottle_at(x, phi), v, w, t_min)
         .move_at(bottle_at(x, 0.0), v, w, t_min)
-        .move_at(bottle_at(x - m.insertion_stroke_m, 0.0), v, w, t_min)
+        .move_at(bottle_at(insertion_end(m, x), 0.0), v, w, t_min)
+}
+
+/// Where the second linear motion leaves the bottom centre, above the hole plane (negative:
+/// below), for an action that starts it at `x`.
+pub(super) fn insertion_end(m: &PegInHoleMotion, x: f64) -> f64 {
+    match m.insertion_end_depth_m {
+        Some(depth) => (-depth).min(x),
+        None => x - m.insertion_stroke_m,
+    }
 }
 
 /// The path of the action `[x, phi]` for a bottle held at `perceived_bottle` in the TCP frame.

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The whole identification study of issue #30, in order; every map is a row of
+# benchmarks/results/identification/evaluations.csv, and a rerun skips the rows it has. About
+# 50 minutes on the 2-core machine from nothing (the step study another 6).
+set -euo pipefail
+cd "$(dirname "$0")"
+id() { python3 identify.py "$@"; }
+bash step_study.sh && id step
+id screen --trajectories 6
+# The screen nests the stroke inside `end_depth_m`; with the end depth left as the stroke
+# (the paper preset's), the stroke gets its own elementary effects.
+id screen --trajectories 4 --seed 1 --unknowns stroke_m,min_depth_m,clearance_m,heel_radius_m,squeeze_n \
+    --out ../results/identification/screen_stroke.md
+# Recovery first: a synthetic paper at a known clearance and heel radius.
+id recover --unknowns clearance_m,heel_radius_m --truth clearance_m=0.0015 heel_radius_m=0.0035 --budget 20 \
+    | tee ../results/identification/recover.json
+# The fit of the continuous unknowns the screen ranked first, for each reading of the choices
+# it ranked first (the noise's axes, the hole error's frame, the end of the second motion).
+for fixed in "noise_axes=paper hole_error_frame=crate end_depth_m=0.045" \
+             "noise_axes=paper hole_error_frame=hole end_depth_m=0.045" \
+             "noise_axes=isotropic hole_error_frame=hole end_depth_m=0.045"; do
+    label=$(echo "$fixed" | tr ' =' '__')
+    # shellcheck disable=SC2086
+    id fit --unknowns clearance_m,heel_radius_m,min_depth_m,squeeze_n --budget 30 --fixed $fixed \
+        | tee "../results/identification/fit_$label.json"
+done
+id plot

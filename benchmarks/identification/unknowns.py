@@ -1,0 +1,261 @@
+"""The Peg-in-Hole scene's declared unknowns (issue #30): what the paper does not state, each with
+the range it may take and the source of that range.
+
+One home for the table: `identify.py table` prints it for README.md beside the results, and
+`tests/benchmarks/test_identification.py` checks that the README's copy is current.
+
+A value θ of the unknowns is a dict `{name: value}`; `to_toml` turns it into the partial
+`PegInHoleConfig` TOML that `fidelity_map --config` merges over the `paper` preset. Every unknown
+also has a unit coordinate u ∈ [0, 1] (`from_unit`), which the screening and the fit work in: a
+continuous unknown maps u linearly onto its range, a choice splits [0, 1] into equal parts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+Value = float | str
+
+
+@dataclass(frozen=True)
+class Unknown:
+    """One unknown of the scene.
+
+    Attributes:
+        name: short name, the column in the study's CSV.
+        path: the dotted `PegInHoleConfig` field it sets (`scene.deposit_crate.clearance_m`).
+        low, high: the range of a continuous unknown, in the field's unit.
+        choices: the values of a discrete unknown (then `low`/`high` are unused).
+        paper: the `paper` preset's value today.
+        unit: the field's unit, as a person reads it.
+        source: where the range comes from (a sentence of the paper, a measured object, a law).
+        to_field: turns the unknown's value into the field's (e.g. "cap" into 10 kN).
+    """
+
+    name: str
+    path: str
+    paper: Value
+    source: str
+    unit: str = ""
+    low: float = math.nan
+    high: float = math.nan
+    choices: tuple[Value, ...] = ()
+    to_field: Mapping[Value, Any] = field(default_factory=dict)
+
+    @property
+    def is_choice(self) -> bool:
+        return bool(self.choices)
+
+    def from_unit(self, u: float) -> Value:
+        """The value at unit coordinate `u` (clipped into [0, 1])."""
+        u = min(max(float(u), 0.0), 1.0)
+        if self.is_choice:
+            return self.choices[min(int(u * len(self.choices)), len(self.choices) - 1)]
+        # This form hits both ends exactly (low + u·(high − low) overshoots high by an ulp).
+        return (1.0 - u) * self.low + u * self.high
+
+    def to_unit(self, value: Value) -> float:
+        """The unit coordinate of `value`: a choice's at the middle of its part."""
+        if self.is_choice:
+            return (self.choices.index(value) + 0.5) / len(self.choices)
+        return (float(value) - self.low) / (self.high - self.low)
+
+    def range_text(self) -> str:
+        if self.is_choice:
+            return " / ".join(str(c) for c in self.choices)
+        scale = 1e3 if self.unit == "mm" else 1.0
+        return f"{self.low * scale:g} to {self.high * scale:g} {self.unit}".strip()
+
+
+# The clearance per side and the heel radius change the cell and the bottle; everything else is a
+# field of the action, the noise or the success rule. Values in SI except where the unit says.
+UNKNOWNS: tuple[Unknown, ...] = (
+    Unknown(
+        "stroke_m",
+        "motion.insertion_stroke_m",
+        paper=0.025,
+        low=0.015,
+        high=0.045,
+        unit="mm",
+        source="§3.2 gives no length for the second linear motion; from below, the 15 mm least depth "
+        "from Xpih = 0; from above, a bottle from Xpih = +30 mm still ends 15 mm deep",
+    ),
+    Unknown(
+        "end_depth_m",
+        "motion.insertion_end_depth_m",
+        paper="stroke",
+        choices=("stroke", 0.03, 0.045),
+        unit="mm",
+        source="§3.2 'moved linearly down the hole': a fixed stroke, or to a fixed depth below the hole "
+        "plane (30 mm: a quarter of the 120 mm divider; 45 mm: below the 65 mm limit with margin)",
+        to_field={"stroke": None},
+    ),
+    Unknown(
+        "min_depth_m",
+        "success.min_depth_m",
+        paper=0.015,
+        low=0.005,
+        high=0.03,
+        unit="mm",
+        source="§3.2 'partially inside the crate hole': from the 5 mm heel (only the rounded heel in) "
+        "to 30 mm (a quarter of the divider)",
+    ),
+    Unknown(
+        "max_lateral_m",
+        "success.max_lateral_m",
+        paper=0.005,
+        low=0.0025,
+        high=0.008,
+        unit="mm",
+        source="the cell's clearance per side (2.5 mm) to the bottle's heel radius plus it, plus margin",
+    ),
+    Unknown(
+        "max_tilt_deg",
+        "success.max_tilt_deg",
+        paper=8.0,
+        low=4.0,
+        high=15.0,
+        unit="°",
+        source="§3.2 'checking the alignment between the bottle frame and the hole frame': from half "
+        "the ≈ 7° a bottle in the cell can lean to twice it",
+    ),
+    Unknown(
+        "clearance_m",
+        "scene.deposit_crate.clearance_m",
+        paper=0.0025,
+        low=0.001,
+        high=0.004,
+        unit="mm",
+        source="§3.3: errors above 2.5 mm start to fail; crates: radial 2-4 mm "
+        "(robot-and-scene.md), RobWorkSim's PiH example 0.6 mm; 1 mm keeps the 61 mm bottle insertable",
+    ),
+    Unknown(
+        "heel_radius_m",
+        "scene.bottle.heel_radius_m",
+        paper=0.005,
+        low=0.002,
+        high=0.008,
+        unit="mm",
+        source="the bottle's heel, the chamfer that captures lateral errors (Whitney): a moulded glass "
+        "heel of 2-8 mm (EST, no drawing)",
+    ),
+    Unknown(
+        "hole_error_frame",
+        "noise.hole_error_frame",
+        paper="crate",
+        choices=("hole", "crate"),
+        source="§3.3 adds the noise 'to ... the crate hole frames'; the marker is on the crate "
+        "(§3.1), and §3.3's 2.5 mm / 0.8° pair needs a 0.18 m lever",
+    ),
+    Unknown(
+        "noise_axes",
+        "noise.model",
+        paper="paper",
+        choices=("paper", "isotropic"),
+        source="§3.3 'randomly choosing a direction from the XYZ-axes': one axis, or (another "
+        "reading) all three",
+    ),
+    Unknown(
+        "squeeze_n",
+        "scene.grasp.squeeze.force_n",
+        paper=30.0,
+        low=15.0,
+        high=60.0,
+        unit="N",
+        source="the friction law: 25 N per pad holds the bottle at 45° (fidelity study, H2); from "
+        "0.6 of it to a firm grip",
+    ),
+    Unknown(
+        "stop",
+        "motion.protective_stop_n",
+        paper="stop",
+        choices=("stop", "cap"),
+        source="§3.4 'the maximum allowed force is limited to 150N': a stop the arm respects, or a "
+        "cap on the record only",
+        to_field={"stop": 150.0, "cap": 10000.0},
+    ),
+    Unknown(
+        "glass_friction",
+        "scene.materials.glass_friction",
+        paper=0.5,
+        low=0.3,
+        high=0.9,
+        source="RobWorkSim's material database: glass-metal 0.5, glass-glass μs 0.9; glass on "
+        "plastic 0.3-0.5",
+    ),
+)
+
+BY_NAME: dict[str, Unknown] = {u.name: u for u in UNKNOWNS}
+
+
+def select(names: Sequence[str] | None) -> tuple[Unknown, ...]:
+    """The unknowns named, in declaration order; all of them for `None`.
+
+    Raises:
+        ValueError: a name that is not declared, naming the declared ones.
+    """
+    if names is None:
+        return UNKNOWNS
+    unknown = [n for n in names if n not in BY_NAME]
+    if unknown:
+        raise ValueError(f"unknowns: {unknown} not declared; declared: {', '.join(BY_NAME)}")
+    return tuple(u for u in UNKNOWNS if u.name in names)
+
+
+def paper_theta(unknowns: Sequence[Unknown] = UNKNOWNS) -> dict[str, Value]:
+    """The `paper` preset's value of each unknown."""
+    return {u.name: u.paper for u in unknowns}
+
+
+def from_unit(unknowns: Sequence[Unknown], u: Sequence[float]) -> dict[str, Value]:
+    """θ at unit coordinates `u` (one per unknown)."""
+    if len(u) != len(unknowns):
+        raise ValueError(f"u: {len(u)} coordinates for {len(unknowns)} unknowns")
+    return {k.name: k.from_unit(x) for k, x in zip(unknowns, u, strict=True)}
+
+
+def to_toml(theta: Mapping[str, Value]) -> str:
+    """The partial `PegInHoleConfig` TOML that sets θ (a field whose value maps to `None` is left
+    as the preset has it).
+
+    Raises:
+        ValueError: a name that is not declared.
+    """
+    tables: dict[str, dict[str, Any]] = {}
+    for name, value in theta.items():
+        if name not in BY_NAME:
+            raise ValueError(f"theta: {name!r} is not a declared unknown; declared: {', '.join(BY_NAME)}")
+        unknown = BY_NAME[name]
+        field_value = unknown.to_field.get(value, value)
+        if field_value is None:
+            continue
+        table, _, key = unknown.path.rpartition(".")
+        tables.setdefault(table, {})[key] = field_value
+    lines: list[str] = []
+    for table in sorted(tables):
+        lines.append(f"[{table}]")
+        for key, value in sorted(tables[table].items()):
+            lines.append(f"{key} = {_toml_value(value)}")
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(float(value))
+
+
+def markdown_table() -> str:
+    """The README's table of the unknowns."""
+    rows = ["| unknown | field | range | `paper` today | source of the range |", "|---|---|---|---|---|"]
+    for u in UNKNOWNS:
+        paper = u.paper
+        if not u.is_choice and u.unit == "mm":
+            paper = f"{float(paper) * 1e3:g} mm"
+        rows.append(f"| `{u.name}` | `{u.path}` | {u.range_text()} | {paper} | {u.source} |")
+    return "\n".join(rows) + "\n"

@@ -1,0 +1,135 @@
+"""The identification study (benchmarks/identification/, issue #30): its declared unknowns, its
+screening on an analytic function with known influential inputs, its objective, and the recovery
+test at a small scale (the full study is a benchmark).
+"""
+
+from __future__ import annotations
+
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "benchmarks" / "identification"))
+
+import features
+import identify
+import unknowns
+from screening import morris_screen
+
+
+def test_the_readme_carries_the_declared_unknowns() -> None:
+    readme = (REPO / "benchmarks" / "results" / "identification" / "README.md").read_text()
+    assert unknowns.markdown_table() in readme, "rerun `identify.py table` into the README"
+
+
+def test_theta_becomes_the_fields_it_names() -> None:
+    theta = {"clearance_m": 0.002, "stop": "cap", "end_depth_m": "stroke", "hole_error_frame": "hole"}
+    parsed = tomllib.loads(unknowns.to_toml(theta))
+    assert parsed["scene"]["deposit_crate"]["clearance_m"] == 0.002
+    assert parsed["motion"]["protective_stop_n"] == 10000.0
+    assert "insertion_end_depth_m" not in parsed["motion"]  # the stroke: the preset's own
+    assert parsed["noise"]["hole_error_frame"] == "hole"
+    with pytest.raises(ValueError, match="not a declared unknown"):
+        unknowns.to_toml({"clearence_m": 0.002})
+
+
+def test_unit_coordinates_map_onto_each_range_and_back() -> None:
+    for u in unknowns.UNKNOWNS:
+        for x in (0.0, 0.3, 0.99, 1.0):
+            value = u.from_unit(x)
+            if u.is_choice:
+                assert value in u.choices
+                assert u.from_unit(u.to_unit(value)) == value
+            else:
+                assert u.low <= float(value) <= u.high
+                assert u.to_unit(value) == pytest.approx(x)
+    # The paper preset's value of every unknown lies in its declared range.
+    for u in unknowns.UNKNOWNS:
+        assert u.paper in u.choices if u.is_choice else u.low <= float(u.paper) <= u.high, u.name
+
+
+def test_assignments_are_checked_against_the_declared_ranges() -> None:
+    assert identify.parse_assignments(["clearance_m=0.002", "stop=cap"]) == {"clearance_m": 0.002, "stop": "cap"}
+    with pytest.raises(ValueError, match=r"clearance_m = 0.01: must be in \[0.001, 0.004\]"):
+        identify.parse_assignments(["clearance_m=0.01"])
+    with pytest.raises(ValueError, match="must be one of stop, cap"):
+        identify.parse_assignments(["stop=halt"])
+    with pytest.raises(ValueError, match="not declared"):
+        identify.parse_assignments(["friction=0.3"])
+
+
+def test_the_objective_is_zero_only_for_the_paper_s_figure() -> None:
+    paper = {"at_paper_optimum": 1.0, "second_peak_prominence": 1.0, "valley_between_paper_sets": 0.5}
+    assert features.discrepancy(paper) == 0.0
+    # Today's `paper` preset, as the step study reads it at 240 Hz x 4.
+    today = {"at_paper_optimum": 0.47, "second_peak_prominence": 0.93, "valley_between_paper_sets": 1.0}
+    assert features.discrepancy(today) == pytest.approx(0.53**2 + 0.07**2 + 0.4**2)
+    # Against a synthetic target it is the squared distance, zero at the target itself.
+    assert features.discrepancy(today, today) == 0.0
+    assert features.discrepancy(paper, today) > 0.0
+
+
+def test_morris_finds_the_influential_inputs_of_a_known_function() -> None:
+    # y = 4 a + 2 b^2 + 0.5 a c, and d does nothing: μ* ranks a > b > c and d gets exactly 0;
+    # c acts only through its interaction, so its σ is of the order of its μ*.
+    def f(u: np.ndarray, _: int) -> list[float]:
+        a, b, c, _d = u
+        return [4 * a + 2 * b**2 + 0.5 * a * c]
+
+    result = morris_screen(["a", "b", "c", "d"], ["y"], f, trajectories=10, seed=3)
+    ranking = result.ranking("y")
+    assert [name for name, _ in ranking] == ["a", "b", "c", "d"]
+    mu = dict(ranking)
+    assert mu["a"] == pytest.approx(4.0 + 0.25, abs=0.3)  # ∂y/∂a = 4 + 0.5 c, c ~ U{0,1/3,2/3,1}
+    assert 1.0 < mu["b"] < 3.0  # (2 b²)' over the grid's steps: between 2·(2/3)Δ and 2·2
+    assert mu["d"] == 0.0
+    assert result.sigma[2, 0] > 0.1 * mu["c"]
+
+
+@pytest.fixture(scope="module")
+def fidelity_map() -> Path:
+    from evaluator import build
+
+    return build()
+
+
+def test_the_recovery_test_finds_a_known_clearance_at_smoke_scale(tmp_path: Path, fidelity_map: Path) -> None:
+    """The pipeline's own check (issue #30, step 3) at a test's size: a synthetic paper at a known
+    clearance, fitted on other seeds, is recovered within a third of the range, and two truths
+    at opposite ends come back in order. At this size the figure's three features alone do not
+    identify the clearance (their noise over seeds is as large as its effect; README), so the
+    synthetic paper also gives its map's mean. The full-scale run is `identify.py recover`."""
+    pytest.importorskip("botorch")
+    recovered = {}
+    for truth in (0.0015, 0.0035):
+        args = identify.main_parser().parse_args(
+            [
+                "recover",
+                "--scale",
+                "smoke",
+                "--reps",
+                "3",
+                "--budget",
+                "9",
+                "--unknowns",
+                "clearance_m",
+                "--truth",
+                f"clearance_m={truth}",
+                "--features",
+                "all",
+                "--csv",
+                str(tmp_path / "evaluations.csv"),
+            ]
+        )
+        out = identify.recover(args)
+        recovered[truth] = out["recovered"]["clearance_m"]
+        assert out["error_in_range"]["clearance_m"] < 1 / 3, out
+        assert out["evaluations"] == 9
+    assert recovered[0.0015] < recovered[0.0035], recovered
+    # Every map is a row of the study's CSV: 2 targets + 2 × 9 fit evaluations.
+    rows = (tmp_path / "evaluations.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 + 18
