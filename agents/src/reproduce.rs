@@ -637,7 +637,8 @@ fn targets_markdown(r: &Report) -> String {
         format!(
             "\n**Finding:** {met} of {} targets are met by this scene. The others are findings, not tuned away: \
              the fidelity study (`benchmarks/results/fidelity/README.md`) lists each hypothesis tried, its physical \
-             or textual reason and what it did to the maps.\n",
+             or textual reason and what it did to the maps, and the identification \
+             (`benchmarks/results/identification/README.md`) what no declared unknown of the scene can reach.\n",
             r.targets.len()
         )
     });

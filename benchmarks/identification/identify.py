@@ -251,11 +251,15 @@ def validate(args: argparse.Namespace) -> dict[str, Any]:
 
     theta = {**paper_theta(), **parse_assignments(args.theta)}
     build()
-    maps = [run_map(theta, seed=s, reps=5, robot_episodes=0) for s in range(1, args.seeds)]
-    first = run_map(theta, seed=0, reps=5, robot_episodes=args.robot_episodes, extra_args=["--tolerance"])
+    maps = [run_map(theta, seed=s, scale=args.scale, reps=args.reps) for s in range(1, args.seeds)]
+    first = run_map(
+        theta, seed=0, scale=args.scale, reps=args.reps, robot_episodes=args.robot_episodes, extra_args=["--tolerance"]
+    )
     maps.insert(0, first)
     robot_theta = {k: v for k, v in theta.items() if k not in ROBOT_EXCLUDES}
-    robot = run_map(robot_theta, seed=0, reps=5, robot_episodes=args.robot_episodes, preset="robot")
+    robot = run_map(
+        robot_theta, seed=0, scale=args.scale, reps=args.reps, robot_episodes=args.robot_episodes, preset="robot"
+    )
     optima = [(1e3 * m["peg_in_hole"]["optimum"]["x_pih_m"], m["peg_in_hole"]["optimum"]["phi_pih_deg"]) for m in maps]
     spread_x = max(o[0] for o in optima) - min(o[0] for o in optima)
     spread_phi = max(o[1] for o in optima) - min(o[1] for o in optima)
@@ -293,38 +297,73 @@ def validate(args: argparse.Namespace) -> dict[str, Any]:
 
 def cmd_validate(args: argparse.Namespace) -> None:
     out = validate(args)
-    path = RESULTS / f"validation_{args.label}.json"
+    path = Path(args.out) if args.out else RESULTS / f"validation_{args.label}.json"
     path.write_text(json.dumps(out, indent=2) + "\n")
     for name, ok in out["checks"].items():
         print(f"{'met    ' if ok else 'not met'} {name}")
     print(f"{out['met']} of {len(out['checks'])} held-out checks met; {path}")
 
 
+def cmd_validations(_: argparse.Namespace) -> None:
+    """The held-out checks of every `validation_*.json`, side by side (`validation.md`)."""
+    results = {p.stem.removeprefix("validation_"): json.loads(p.read_text()) for p in sorted(RESULTS.glob("validation_*.json"))}
+    if not results:
+        raise ValueError(f"no validation_*.json in {RESULTS}: run `identify.py validate` first")
+    labels = list(results)
+    lines = ["| check | " + " | ".join(f"`{k}`" for k in labels) + " |", "|---|" + "---|" * len(labels)]
+    for check in next(iter(results.values()))["checks"]:
+        lines.append(f"| {check} | " + " | ".join("met" if results[k]["checks"][check] else "not met" for k in labels) + " |")
+
+    def row(name: str, cell: Any) -> None:
+        lines.append(f"| {name} | " + " | ".join(cell(results[k]) for k in labels) + " |")
+
+    def robot(i: int) -> Any:
+        return lambda d: f"{d['robot_sets'][i]['success']:.2f} ({1e3 * d['robot_sets'][i]['mean_crate_displacement_m']:.1f} mm)"
+
+    for i, name in enumerate(("[3.5 mm, 5°]", "[-10 mm, -30°]", "[-2.5 mm, -15°]", "[5 mm, 25°]")):
+        row(f"robot: success at {name} (crate moved)", robot(i))
+    row("large §3.3 errors inserting at ≤ 10 N", lambda d: str(sum(t["success"] and t["max_force_uncapped_n"] <= 10 for t in d["tolerance"] if t["large"])) + " of 8")
+    row("optima over seeds 0-4", lambda d: ", ".join(f"[{x:.1f}, {p:+.0f}°]" for x, p in d["optima"]))
+    row("map mean, seed 0", lambda d: f"{d['features_seed0']['map_mean']:.2f}")
+    row("met", lambda d: f"{d['met']} of {len(d['checks'])}")
+    text = "\n".join(lines) + "\n"
+    (RESULTS / "validation.md").write_text(text)
+    print(text, end="")
+
+
 def cmd_plot(args: argparse.Namespace) -> None:
+    """The objective and the two peak features against each unknown, over every screened or
+    fitted map (`objective_by_unknown.png`)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     rows = [r for r in read_rows(Path(args.csv)) if r["study"] in ("screen", "fit")]
-    continuous = [u for u in UNKNOWNS if not u.is_choice]
-    fig, axes = plt.subplots(3, 4, figsize=(14, 9))
+    series = (
+        ("objective", "objective", "tab:red"),
+        ("at_paper_optimum", "at [3.5 mm, 5°]", "tab:blue"),
+        ("second_peak_prominence", "prominence at [-10 mm, -30°]", "tab:green"),
+    )
+    fig, axes = plt.subplots(3, 4, figsize=(15, 10))
     for ax, u in zip(axes.flat, UNKNOWNS, strict=False):
         if u.is_choice:
-            xs = [u.choices.index(_choice(r[u.name])) for r in rows]
+            xs = np.array([u.choices.index(_choice(r[u.name])) for r in rows], dtype=float)
             ax.set_xticks(range(len(u.choices)), [str(c) for c in u.choices])
+            xs += np.linspace(-0.15, 0.15, len(xs))  # spread the points of one choice
         else:
             scale = 1e3 if u.unit == "mm" else 1.0
-            xs = [float(r[u.name]) * scale for r in rows]
-        ax.scatter(xs, [float(r["objective"]) for r in rows], s=10, alpha=0.6)
+            xs = np.array([float(r[u.name]) * scale for r in rows])
+        for key, label, colour in series:
+            ax.scatter(xs, [float(r[key]) for r in rows], s=8, alpha=0.5, color=colour, label=label)
         ax.set_title(f"{u.name} ({u.unit})" if u.unit else u.name, fontsize=9)
-        ax.set_ylabel("objective")
-    for ax in list(axes.flat)[len(UNKNOWNS):]:
-        ax.axis("off")
+        ax.set_ylim(-0.05, 1.05)
+    axes.flat[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"{len(rows)} maps of the screening and the fits (identify.py plot)")
     fig.tight_layout()
     out = RESULTS / "objective_by_unknown.png"
-    fig.savefig(out, dpi=90)
-    print(f"{out} ({len(rows)} evaluations, {len(continuous)} continuous unknowns)")
+    fig.savefig(out, dpi=80)
+    print(f"{out} ({len(rows)} maps)")
 
 
 def _choice(text: str) -> Value:
@@ -375,11 +414,14 @@ def main_parser() -> argparse.ArgumentParser:
             )
         q.set_defaults(run=run)
     q = sub.add_parser("validate", help="the held-out checks of a θ")
+    common(q)
     q.add_argument("--theta", nargs="*", default=[], help="name=value over the paper preset's")
     q.add_argument("--seeds", type=int, default=5, help="maps for the optimum's spread")
     q.add_argument("--robot-episodes", type=int, default=200, help="episodes per robot set")
     q.add_argument("--label", default="paper", help="names the output validation_LABEL.json")
+    q.add_argument("--out", default="", help="the JSON written (default: results/identification/validation_LABEL.json)")
     q.set_defaults(run=cmd_validate)
+    sub.add_parser("validations", help="tabulate every validation (validation.md)").set_defaults(run=cmd_validations)
     q = sub.add_parser("plot", help="the objective against each unknown (objective_by_unknown.png)")
     q.add_argument("--csv", default=str(RESULTS / "evaluations.csv"))
     q.set_defaults(run=cmd_plot)

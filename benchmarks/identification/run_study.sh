@@ -24,4 +24,13 @@ for fixed in "noise_axes=paper hole_error_frame=crate end_depth_m=0.045" \
     id fit --unknowns clearance_m,heel_radius_m,min_depth_m,squeeze_n --budget 30 --fixed $fixed \
         | tee "../results/identification/fit_$label.json"
 done
+# The held-out checks: today's preset and each fit's θ (the values are the fit_*.json's "best").
+id validate --label paper
+id validate --label fit_crate --theta noise_axes=paper hole_error_frame=crate end_depth_m=0.045 \
+    clearance_m=0.00206876426955143 heel_radius_m=0.008 min_depth_m=0.03 squeeze_n=49.1188331660495
+id validate --label fit_hole --theta noise_axes=paper hole_error_frame=hole end_depth_m=0.045 \
+    clearance_m=0.0034009190512843484 heel_radius_m=0.005832228954270425 min_depth_m=0.03 squeeze_n=60
+id validate --label fit_hole_isotropic --theta noise_axes=isotropic hole_error_frame=hole end_depth_m=0.045 \
+    clearance_m=0.004 heel_radius_m=0.007429455375630004 min_depth_m=0.005 squeeze_n=32.322001088544845
+id validations
 id plot

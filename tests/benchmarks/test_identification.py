@@ -133,3 +133,29 @@ def test_the_recovery_test_finds_a_known_clearance_at_smoke_scale(tmp_path: Path
     # Every map is a row of the study's CSV: 2 targets + 2 × 9 fit evaluations.
     rows = (tmp_path / "evaluations.csv").read_text().splitlines()
     assert len(rows) == 1 + 2 + 18
+
+
+def test_the_held_out_checks_read_the_physics_of_the_paper_preset(tmp_path: Path, fidelity_map: Path) -> None:
+    """`identify.py validate` at a test's size on today's `paper` preset: §3.3's sixteen cases
+    are run and judged (the small errors insert below 10 N, as `env/tests/fork_grasp.rs` also
+    finds), the robot's four sets come from the `robot` preset, and the seven checks are booleans
+    none of which the objective saw."""
+    out = tmp_path / "validation.json"
+    code = identify.main(
+        ["validate", "--scale", "smoke", "--reps", "1", "--seeds", "2", "--robot-episodes", "10", "--out", str(out)]
+    )
+    assert code == 0
+    import json
+
+    result = json.loads(out.read_text())
+    assert len(result["tolerance"]) == 16 and sum(t["large"] for t in result["tolerance"]) == 8
+    assert result["checks"]["small errors insert below 10 N (§3.3)"] is True
+    assert len(result["checks"]) == 7 and result["met"] == sum(result["checks"].values())
+    assert [(round(1e3 * s["x_pih_m"], 1), s["phi_pih_deg"]) for s in result["robot_sets"]] == [
+        (3.5, 5.0),
+        (-10.0, -30.0),
+        (-2.5, -15.0),
+        (5.0, 25.0),
+    ]
+    assert len(result["optima"]) == 2
+    assert identify.main(["validate", "--theta", "clearance_m=9"]) == 2
