@@ -130,6 +130,12 @@ impl KdeDomain {
         step: [f64; 2],
     ) -> Result<([f64; 2], [f64; 2]), KdeError> {
         match self {
+            Self::Data if (0..2).any(|a| hi[a] <= lo[a]) => Err(KdeError::InvalidArgument {
+                field: "kde_domain",
+                value: self.name().to_owned(),
+                expected: "kde2d's default box needs at least two lattice values on each axis; use \"lattice\""
+                    .to_owned(),
+            }),
             Self::Data => crate::kde::default_limits(points),
             // An asymmetric margin keeps the lattice off the histogram's bin edges (a point
             // exactly on an edge would fall into one bin or the other with the last bit of
@@ -284,7 +290,10 @@ impl PegInHoleKde {
     /// the optimum's: 1 at the optimum, `None` outside the estimator's box.
     ///
     /// A continuous reading of the surface, where the argmax jumps between distant plateaus: the
-    /// identification's features are built from it.
+    /// identification's features are built from it. It is the product of the two surfaces, each
+    /// read bilinearly; between mesh nodes that differs from a bilinear reading of `product` by
+    /// a second-order term (4e-6 of the maximum at the paper's sets on the `paper` map), so it
+    /// can exceed 1 by as much next to the optimum.
     pub fn relative_product_at(&self, x_pih_m: f64, phi_pih_rad: f64) -> Option<f64> {
         let value = |x: f64, phi: f64| Some(self.success.interpolate(x, phi)? * self.force.interpolate(x, phi)?);
         let max = value(self.optimum.x_pih_m, self.optimum.phi_pih_rad)?;

@@ -343,8 +343,9 @@ pub fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> P
     }
 }
 
-/// The surface's readings at the paper's two sets (both lie inside the paper's lattice, so
-/// inside every estimator box built on it; NaN if a custom lattice leaves them out).
+/// The surface's readings at the paper's two sets. Both lie inside the paper's lattice; on a
+/// custom lattice that leaves them out they read the estimator's margin beyond it (kde2d's box
+/// reaches a quarter of the range further), and they are NaN only outside that box.
 pub fn peg_in_hole_features(kde: &PegInHoleKde) -> crate::report::PegInHoleFeatures {
     let at = |p: PegInHoleParams| (p.x_pih_m, p.phi_pih_deg.to_radians());
     let (ox, ophi) = at(PAPER_PIH_OPTIMUM);

@@ -244,11 +244,10 @@ fn kde2d_s_default_domain_keeps_a_peak_near_the_box_edge_where_the_lattice_domai
     let mode = |domain| {
         let kde = peg_in_hole_kde(&lattice, &sets, 150.0, domain).unwrap();
         let (ix, iy) = kde.success.argmax();
-        (kde.success.x_mesh[ix], kde.success.y_mesh[iy], kde.domain)
+        (kde.success.x_mesh[ix], kde.success.y_mesh[iy])
     };
-    let (x_data, phi_data, d) = mode(KdeDomain::Data);
-    assert_eq!(d, KdeDomain::Data);
-    let (_, phi_lattice, _) = mode(KdeDomain::Lattice);
+    let (x_data, phi_data) = mode(KdeDomain::Data);
+    let (_, phi_lattice) = mode(KdeDomain::Lattice);
     let step = 2f64.to_radians();
     assert!(x_data.abs() < 0.0025, "x mode {x_data}");
     assert!(
@@ -277,7 +276,7 @@ fn the_features_read_the_paper_s_two_peaks_and_the_valley_of_a_known_map() {
     assert!(f.second_peak_prominence > 0.95, "{f:?}");
     assert!((0.6..0.95).contains(&f.at_paper_second_peak), "{f:?}");
     assert!(f.valley_between_paper_sets < 0.6, "{f:?}");
-    // Mirrored in Φ, neither set is a peak and nothing separates them.
+    // Mirrored in Φ, neither of the paper's sets is a peak.
     let (lattice, sets) =
         pih_map(|x, phi| bump(x, phi, [opt[0], -opt[1]], sigma) + 0.8 * bump(x, phi, [second[0], -second[1]], sigma));
     let kde = peg_in_hole_kde(&lattice, &sets, 150.0, KdeDomain::Data).unwrap();
@@ -286,5 +285,20 @@ fn the_features_read_the_paper_s_two_peaks_and_the_valley_of_a_known_map() {
     assert!(
         g.at_paper_optimum < f.at_paper_optimum && g.second_peak_prominence < f.second_peak_prominence,
         "{f:?} {g:?}"
+    );
+}
+
+#[test]
+fn kde2d_s_default_domain_names_itself_when_an_axis_has_one_value() {
+    let lattice = Lattice::from_ranges(&[(0.0, 0.0, 0.005), (-0.8, 0.8, 0.04)]).unwrap();
+    let sets: Vec<SetSummary> = (0..lattice.len())
+        .map(|i| summary(i, lattice.point(i), 0.5, 0.0, 0.0))
+        .collect();
+    let err = peg_in_hole_kde(&lattice, &sets, 150.0, KdeDomain::Data)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("kde_domain") && err.contains("two lattice values") && err.contains("lattice"),
+        "{err}"
     );
 }

@@ -3,7 +3,8 @@ merged over it (`fidelity_map`) → its features, appended to the study's CSV.
 
 Every evaluation is a row (θ, features, seed, scale, repetitions, wall time), written as soon as
 it is done, so a study killed part-way loses nothing: a rerun finds the rows it has (same θ, seed,
-scale and repetitions) and runs only the rest.
+scale and repetitions) and runs only the rest. The key holds nothing of the code: after a change
+of the scene, the presets or the features, move the CSV aside, or its rows are reused.
 """
 
 from __future__ import annotations

@@ -323,7 +323,7 @@ def cmd_validations(_: argparse.Namespace) -> None:
     for i, name in enumerate(("[3.5 mm, 5°]", "[-10 mm, -30°]", "[-2.5 mm, -15°]", "[5 mm, 25°]")):
         row(f"robot: success at {name} (crate moved)", robot(i))
     row("large §3.3 errors inserting at ≤ 10 N", lambda d: str(sum(t["success"] and t["max_force_uncapped_n"] <= 10 for t in d["tolerance"] if t["large"])) + " of 8")
-    row("optima over seeds 0-4", lambda d: ", ".join(f"[{x:.1f}, {p:+.0f}°]" for x, p in d["optima"]))
+    row("optima over seeds 0, 1, ...", lambda d: ", ".join(f"[{x:.1f}, {p:+.0f}°]" for x, p in d["optima"]))
     row("map mean, seed 0", lambda d: f"{d['features_seed0']['map_mean']:.2f}")
     row("met", lambda d: f"{d['met']} of {len(d['checks'])}")
     text = "\n".join(lines) + "\n"

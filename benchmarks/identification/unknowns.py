@@ -64,9 +64,9 @@ class Unknown:
         return (float(value) - self.low) / (self.high - self.low)
 
     def range_text(self) -> str:
-        if self.is_choice:
-            return " / ".join(str(c) for c in self.choices)
         scale = 1e3 if self.unit == "mm" else 1.0
+        if self.is_choice:
+            return " / ".join(f"{c * scale:g} {self.unit}" if isinstance(c, float) else str(c) for c in self.choices)
         return f"{self.low * scale:g} to {self.high * scale:g} {self.unit}".strip()
 
 
@@ -255,7 +255,7 @@ def markdown_table() -> str:
     rows = ["| unknown | field | range | `paper` today | source of the range |", "|---|---|---|---|---|"]
     for u in UNKNOWNS:
         paper = u.paper
-        if not u.is_choice and u.unit == "mm":
-            paper = f"{float(paper) * 1e3:g} mm"
+        if isinstance(paper, float) and u.unit == "mm":
+            paper = f"{paper * 1e3:g} mm"
         rows.append(f"| `{u.name}` | `{u.path}` | {u.range_text()} | {paper} | {u.source} |")
     return "\n".join(rows) + "\n"

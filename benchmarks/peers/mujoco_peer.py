@@ -636,6 +636,8 @@ class PegInHolePeer(_Peer):
                 f"the peer models the joint grasp on a rigid arm (preset v0), not "
                 f"scene.grasp.model = {grasp!r} with scene.compliance.model = {arm!r}"
             )
+        if cfg["motion"].get("insertion_end_depth_m") is not None:
+            raise ValueError("the peer models the fixed stroke, not motion.insertion_end_depth_m")
         super().__init__(cfg, peg_in_hole_mjcf(cfg))
         m = self.model
         self.crate = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "crate")
