@@ -320,12 +320,7 @@ impl PegInHoleKde {
 
     fn index_of(&self, p: Peak) -> usize {
         let n = self.success.n;
-        let nearest = |mesh: &[f64], v: f64| {
-            (0..n)
-                .min_by(|&a, &b| (mesh[a] - v).abs().total_cmp(&(mesh[b] - v).abs()))
-                .unwrap_or(0)
-        };
-        nearest(&self.success.x_mesh, p.x_pih_m) * n + nearest(&self.success.y_mesh, p.phi_pih_rad)
+        node(&self.success.x_mesh, p.x_pih_m) as usize * n + node(&self.success.y_mesh, p.phi_pih_rad) as usize
     }
 
     /// The lowest product density on the straight segment from peak `a` to peak `b` (in the mesh's
@@ -334,17 +329,13 @@ impl PegInHoleKde {
     /// (the paper's valley where "the bottle gets stuck on the edge of the hole", §4.3).
     pub fn valley_between(&self, a: &Peak, b: &Peak) -> f64 {
         let n = self.success.n;
-        let index = |mesh: &[f64], v: f64| {
-            let step = (mesh[n - 1] - mesh[0]) / (n - 1) as f64;
-            ((v - mesh[0]) / step).round().clamp(0.0, (n - 1) as f64)
-        };
         let (ax, ay) = (
-            index(&self.success.x_mesh, a.x_pih_m),
-            index(&self.success.y_mesh, a.phi_pih_rad),
+            node(&self.success.x_mesh, a.x_pih_m),
+            node(&self.success.y_mesh, a.phi_pih_rad),
         );
         let (bx, by) = (
-            index(&self.success.x_mesh, b.x_pih_m),
-            index(&self.success.y_mesh, b.phi_pih_rad),
+            node(&self.success.x_mesh, b.x_pih_m),
+            node(&self.success.y_mesh, b.phi_pih_rad),
         );
         let samples = (bx - ax).abs().max((by - ay).abs()).max(1.0) as usize;
         let at = |ix: f64, iy: f64| self.product[ix.round() as usize * n + iy.round() as usize];
@@ -356,6 +347,13 @@ impl PegInHoleKde {
             .fold(f64::INFINITY, f64::min);
         lowest / at(ax, ay).min(at(bx, by))
     }
+}
+
+/// The index of the node of the evenly spaced `mesh` nearest `v`, clamped to the mesh.
+fn node(mesh: &[f64], v: f64) -> f64 {
+    let last = (mesh.len() - 1) as f64;
+    let step = (mesh[mesh.len() - 1] - mesh[0]) / last;
+    ((v - mesh[0]) / step).round().clamp(0.0, last)
 }
 
 /// A product-Gaussian KDE with the lattice step as bandwidth, on kde2d's mesh, normalised like it.

@@ -124,26 +124,23 @@ class Evaluator:
         self.csv_path = Path(self.csv_path)
         self._done: dict[tuple[str, ...], dict[str, str]] = {}
         if self.csv_path.exists():
-            with self.csv_path.open(newline="") as f:
-                for row in csv.DictReader(f):
-                    self._done[self._key_of_row(row)] = row
+            for row in read_rows(self.csv_path):
+                self._done[_key(row)] = row
 
-    def _key(self, theta: Mapping[str, Value], seed: int) -> tuple[str, ...]:
-        return (
-            self.study,
-            *(_text(theta.get(u.name, u.paper)) for u in UNKNOWNS),
-            str(seed),
-            self.scale,
-            str(self.reps),
-        )
-
-    @staticmethod
-    def _key_of_row(row: Mapping[str, str]) -> tuple[str, ...]:
-        return (row["study"], *(row[u.name] for u in UNKNOWNS), row["seed"], row["scale"], row["reps"])
+    def _identity(self, theta: Mapping[str, Value], seed: int) -> dict[str, str]:
+        """The columns that name an evaluation: the study, θ, the seed, scale and repetitions."""
+        return {
+            "study": self.study,
+            **{u.name: _text(theta.get(u.name, u.paper)) for u in UNKNOWNS},
+            "seed": str(seed),
+            "scale": self.scale,
+            "reps": str(self.reps),
+        }
 
     def __call__(self, theta: Mapping[str, Value], seed: int, index: int = 0) -> dict[str, float]:
         """The features (and `objective`) of θ's map on `seed`, from the CSV when it has them."""
-        key = self._key(theta, seed)
+        identity = self._identity(theta, seed)
+        key = _key(identity)
         if key in self._done:
             # The features are the map's; the objective is this study's, so it is worked out
             # again (a recovery test's target differs from run to run).
@@ -157,12 +154,8 @@ class Evaluator:
         feats["objective"] = float(self.objective(feats))
         optimum = result["peg_in_hole"]["optimum"]
         row = {
-            "study": self.study,
+            **identity,
             "index": str(index),
-            **{u.name: _text(theta.get(u.name, u.paper)) for u in UNKNOWNS},
-            "seed": str(seed),
-            "scale": self.scale,
-            "reps": str(self.reps),
             **{k: repr(v) for k, v in feats.items()},
             "optimum_x_mm": repr(1e3 * optimum["x_pih_m"]),
             "optimum_phi_deg": repr(optimum["phi_pih_deg"]),
@@ -178,28 +171,15 @@ class Evaluator:
         self._done[key] = row
         return feats
 
-    def rows(self, study: str | None = None) -> list[dict[str, str]]:
-        """The CSV's rows (of `study` only, when given)."""
-        return [r for r in self._done.values() if study is None or r["study"] == study]
+def _key(row: Mapping[str, str]) -> tuple[str, ...]:
+    return (row["study"], *(row[u.name] for u in UNKNOWNS), row["seed"], row["scale"], row["reps"])
 
 
 def _text(value: Value) -> str:
     return value if isinstance(value, str) else repr(float(value))
 
 
-def read_rows(path: Path, study: str | None = None) -> list[dict[str, str]]:
-    """The rows of a study CSV (of `study` only, when given)."""
+def read_rows(path: Path) -> list[dict[str, str]]:
+    """The rows of a study CSV."""
     with Path(path).open(newline="") as f:
-        return [r for r in csv.DictReader(f) if study is None or r["study"] == study]
-
-
-def theta_of_row(row: Mapping[str, str], names: Sequence[str]) -> dict[str, Value]:
-    """θ as a row records it, for the unknowns `names`."""
-    out: dict[str, Value] = {}
-    for name in names:
-        text = row[name]
-        try:
-            out[name] = float(text)
-        except ValueError:
-            out[name] = text
-    return out
+        return list(csv.DictReader(f))

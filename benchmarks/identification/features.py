@@ -19,6 +19,7 @@ sets, the crate's displacement (`identify.py validate`).
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -73,8 +74,4 @@ def discrepancy(features: Mapping[str, float], target: Mapping[str, float] | Non
 def spread(rows: Sequence[Mapping[str, float]], name: str) -> tuple[float, float]:
     """Mean and sample standard deviation of feature `name` over `rows` (e.g. over seeds)."""
     values = [float(r[name]) for r in rows]
-    mean = sum(values) / len(values)
-    if len(values) < 2:
-        return mean, float("nan")
-    var = sum((v - mean) ** 2 for v in values) / (len(values) - 1)
-    return mean, var**0.5
+    return statistics.mean(values), statistics.stdev(values) if len(values) > 1 else float("nan")

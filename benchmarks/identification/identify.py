@@ -44,6 +44,7 @@ from unknowns import (
     from_unit,
     markdown_table,
     paper_theta,
+    parse_value,
     select,
 )
 
@@ -63,11 +64,7 @@ def parse_assignments(items: Sequence[str]) -> dict[str, Value]:
         if not sep:
             raise ValueError(f"{item!r}: expected name=value")
         unknown = select([name])[0]
-        value: Value
-        try:
-            value = float(text)
-        except ValueError:
-            value = text
+        value = parse_value(text)
         if unknown.is_choice:
             if value not in unknown.choices:
                 raise ValueError(f"{name} = {text}: must be one of {', '.join(map(str, unknown.choices))}")
@@ -348,7 +345,7 @@ def cmd_plot(args: argparse.Namespace) -> None:
     fig, axes = plt.subplots(3, 4, figsize=(15, 10))
     for ax, u in zip(axes.flat, UNKNOWNS, strict=False):
         if u.is_choice:
-            xs = np.array([u.choices.index(_choice(r[u.name])) for r in rows], dtype=float)
+            xs = np.array([u.choices.index(parse_value(r[u.name])) for r in rows], dtype=float)
             ax.set_xticks(range(len(u.choices)), [str(c) for c in u.choices])
             xs += np.linspace(-0.15, 0.15, len(xs))  # spread the points of one choice
         else:
@@ -364,13 +361,6 @@ def cmd_plot(args: argparse.Namespace) -> None:
     out = RESULTS / "objective_by_unknown.png"
     fig.savefig(out, dpi=80)
     print(f"{out} ({len(rows)} maps)")
-
-
-def _choice(text: str) -> Value:
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def main_parser() -> argparse.ArgumentParser:

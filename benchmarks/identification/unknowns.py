@@ -205,6 +205,14 @@ def select(names: Sequence[str] | None) -> tuple[Unknown, ...]:
     return tuple(u for u in UNKNOWNS if u.name in names)
 
 
+def parse_value(text: str) -> Value:
+    """A value as the CSV and the command line write it: a number, or a choice's name."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def paper_theta(unknowns: Sequence[Unknown] = UNKNOWNS) -> dict[str, Value]:
     """The `paper` preset's value of each unknown."""
     return {u.name: u.paper for u in unknowns}

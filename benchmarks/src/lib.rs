@@ -32,6 +32,14 @@ pub fn take_flag(args: &mut Vec<String>, flag: &str, what: &str) -> Result<Optio
     Ok(Some(value))
 }
 
+/// Whether the switch `flag` (a flag without a value) is on the command line; takes every
+/// occurrence out of `args`.
+pub fn take_switch(args: &mut Vec<String>, flag: &str) -> bool {
+    let found = args.iter().any(|a| a == flag);
+    args.retain(|a| a != flag);
+    found
+}
+
 /// Removes `--config FILE` from `args` and returns the file's text, for the programs that run
 /// the environments with a TOML override of their defaults.
 pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String> {

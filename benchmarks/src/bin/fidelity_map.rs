@@ -16,13 +16,14 @@
 //! Prints one JSON object.
 
 use bottlegym_agents::evaluate::evaluate;
+use bottlegym_agents::grid::scale_of;
 use bottlegym_agents::kde_agent::{KdeDomain, peg_in_hole_kde};
 use bottlegym_agents::paper::{PAPER_PIH_ROBOT_SETS, lattices};
 use bottlegym_agents::reproduce::peg_in_hole_report;
 use bottlegym_agents::scale::Scale;
 use bottlegym_agents::sweep::{SweepSpec, run_sweep};
 use bottlegym_agents::sweep_task::PegInHoleTask;
-use bottlegym_benchmarks::{take_config_arg, take_flag};
+use bottlegym_benchmarks::{take_config_arg, take_flag, take_switch};
 use bottlegym_env::preset::Preset;
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig};
@@ -44,11 +45,9 @@ fn run() -> Result<(), String> {
     let domain: KdeDomain = take_flag(&mut args, "--kde-domain", "data or lattice")?
         .map_or(Ok(KdeDomain::default()), |d| d.parse())
         .map_err(|e: bottlegym_agents::kde::KdeError| e.to_string())?;
-    let scale = match take_flag(&mut args, "--scale", "full, quick or smoke")?.as_deref() {
-        None | Some("full") => Scale::Full,
-        Some("quick") => Scale::Quick,
-        Some("smoke") => Scale::Smoke,
-        Some(other) => return Err(format!("--scale: expected full, quick or smoke, got {other}")),
+    let scale = match take_flag(&mut args, "--scale", "full, quick or smoke")? {
+        None => Scale::Full,
+        Some(name) => scale_of(&name).ok_or(format!("--scale: expected full, quick or smoke, got {name}"))?,
     };
     let preset: Preset = take_flag(&mut args, "--preset", "v0, paper or robot")?
         .map_or(Ok(Preset::V0), |p| p.parse())
@@ -126,15 +125,6 @@ fn run() -> Result<(), String> {
     });
     println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
     Ok(())
-}
-
-/// `--flag` present (and taken out of `args`).
-fn take_switch(args: &mut Vec<String>, flag: &str) -> bool {
-    let found = args.iter().position(|a| a == flag);
-    if let Some(i) = found {
-        args.remove(i);
-    }
-    found.is_some()
 }
 
 /// §3.3's cases at [3.5 mm, 5°]: "a positional error larger than 0.0025m on one of the XY-axes or

@@ -19,6 +19,7 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, BufWriter, Write};
 use std::process::ExitCode;
 
+use bottlegym_benchmarks::take_switch;
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PegInHole, PegInHoleConfig, PickUp, PickUpConfig};
 
@@ -209,8 +210,7 @@ fn compare(old: &str, new: &str) -> Result<bool, String> {
 
 fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let full = args.iter().any(|a| a == "--full");
-    args.retain(|a| a != "--full");
+    let full = take_switch(&mut args, "--full");
     let result = bottlegym_benchmarks::take_config_arg(&mut args).and_then(|overrides| {
         match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
             ["dump", path] => dump(path, 2000, full, overrides.as_deref()).map(|_| true),
