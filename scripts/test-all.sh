@@ -46,10 +46,14 @@ step "cargo fmt"
 cargo fmt --all -- --check
 step "cargo clippy"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
-step "cargo test"
-cargo test --quiet
+# One build profile and one feature resolution for the tests, the benches and the tests' own
+# `cargo build --release`: the dependencies (rapier, parry, nalgebra, clarabel, ...) are compiled
+# once, not for the dev profile and again for release (`cargo bench` would add a third build: its
+# profile has another name). Debug assertions stay on in plain `cargo test`.
+step "cargo test --release"
+cargo test --release --quiet
 step "benches compile"
-cargo bench --quiet --no-run -p bottlegym-benchmarks
+cargo test --release --quiet --benches --no-run
 
 step "pip install ./bindings (maturin, release build)"
 pip_install ./bindings
@@ -62,7 +66,7 @@ rm -rf "$stubtest_dir"
 step "pytest"
 set +e
 # The stubs were checked just above; tests/python/test_stubs.py would run the same check again.
-BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q
+BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q --durations=25
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then

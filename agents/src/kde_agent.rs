@@ -56,6 +56,25 @@ pub fn pick_up_kde(lattice: &Lattice, summaries: &[SetSummary]) -> Result<PickUp
     })
 }
 
+impl PickUpKde {
+    /// The density at `point` (`[h_pu_m, x_pu_m, phi_pu_rad]`, anywhere, not only on the
+    /// lattice) relative to the optimum's: the same product-Gaussian estimator on `lattice`'s
+    /// points with the sweep's weights and the lattice step as bandwidth, read off the lattice.
+    /// A continuous reading for the identification's features, where the argmax jumps by whole
+    /// steps. Errors when `lattice` is not the one the KDE was run on.
+    pub fn relative_density_at(&self, lattice: &Lattice, point: [f64; 3]) -> Result<f64, KdeError> {
+        if lattice.len() != self.density.len() {
+            return Err(KdeError::LengthMismatch {
+                field: "lattice",
+                expected: self.density.len(),
+                got: lattice.len(),
+            });
+        }
+        let kde = ProductGaussianKde::new(&lattice.points(), 3, Some(&self.weights), lattice.step())?;
+        Ok(kde.evaluate(&point)? / self.density[self.optimum_index])
+    }
+}
+
 /// One peak of the Peg-in-Hole product surface.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Peak {

@@ -37,6 +37,16 @@ pub struct PickUpReport {
     pub episodes: u64,
     /// Failure causes over the whole sweep.
     pub causes: [u64; 6],
+    /// The density's reading at the paper's optimum (identification's features).
+    pub features: PickUpFeatures,
+}
+
+/// Continuous readings of the Pick-Up density for the identification
+/// (`benchmarks/identification/`): the paper's Fig. 10 has its maximum at its optimum, so 1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PickUpFeatures {
+    /// The density at the paper's optimum [2.5 mm, −27.5 mm, −7.5°] relative to its maximum.
+    pub at_paper_optimum: f64,
 }
 
 /// The Peg-in-Hole part of the report.

@@ -263,7 +263,8 @@ fn write(path: &Path, text: &str) -> Result<(), ReproduceError> {
     })
 }
 
-fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &PickUpKde) -> PickUpReport {
+/// The Pick-Up part of the report from its sweep over `lattice` with `reps` repetitions and its KDE.
+pub fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &PickUpKde) -> PickUpReport {
     let [h, x, phi] = kde.optimum;
     let paper = PAPER_PU_OPTIMUM;
     let step = lattice.step();
@@ -292,6 +293,17 @@ fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &Pick
         sweep_grasp_score_at_optimum: at.mean_grasp_score,
         episodes: sweep.iter().map(|s| u64::from(s.episodes)).sum(),
         causes,
+        features: pick_up_features(lattice, kde),
+    }
+}
+
+/// The density's reading at the paper's optimum; NaN only when `lattice` is not the KDE's.
+pub fn pick_up_features(lattice: &Lattice, kde: &PickUpKde) -> crate::report::PickUpFeatures {
+    let p = PAPER_PU_OPTIMUM;
+    crate::report::PickUpFeatures {
+        at_paper_optimum: kde
+            .relative_density_at(lattice, [p.h_pu_m, p.x_pu_m, p.phi_pu_deg.to_radians()])
+            .unwrap_or(f64::NAN),
     }
 }
 
@@ -347,9 +359,19 @@ pub fn peg_in_hole_report(lattice: &Lattice, reps: u32, kde: &PegInHoleKde) -> P
 /// custom lattice that leaves them out they read the estimator's margin beyond it (kde2d's box
 /// reaches a quarter of the range further), and they are NaN only outside that box.
 pub fn peg_in_hole_features(kde: &PegInHoleKde) -> crate::report::PegInHoleFeatures {
+    peg_in_hole_features_at(kde, PAPER_PIH_OPTIMUM, PAPER_PIH_SECOND_PEAK)
+}
+
+/// The same readings at any two sets `optimum` and `second` (e.g. the paper's mirrored in Φpih,
+/// which is where they lie for a fork whose open side faces the other way).
+pub fn peg_in_hole_features_at(
+    kde: &PegInHoleKde,
+    optimum: PegInHoleParams,
+    second: PegInHoleParams,
+) -> crate::report::PegInHoleFeatures {
     let at = |p: PegInHoleParams| (p.x_pih_m, p.phi_pih_deg.to_radians());
-    let (ox, ophi) = at(PAPER_PIH_OPTIMUM);
-    let (sx, sphi) = at(PAPER_PIH_SECOND_PEAK);
+    let (ox, ophi) = at(optimum);
+    let (sx, sphi) = at(second);
     let relative = |x, phi| kde.relative_product_at(x, phi).unwrap_or(f64::NAN);
     let as_peak = |x_pih_m, phi_pih_rad| crate::kde_agent::Peak {
         x_pih_m,
@@ -714,10 +736,11 @@ fn markdown(r: &Report) -> String {
         100.0 * f.valley_between_paper_sets
     ));
     s.push_str(&format!(
-        "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep (none, missed, tipped, pushed away, slipped, diverged): {:?}.\n",
+        "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep (none, missed, tipped, pushed away, slipped, diverged): {:?}. The density at the paper's optimum is {:.0} % of its maximum.\n",
         100.0 * pu.sweep_success_at_optimum,
         pu.sweep_grasp_score_at_optimum,
-        pu.causes
+        pu.causes,
+        100.0 * pu.features.at_paper_optimum
     ));
     s.push_str(&targets_markdown(r));
     for w in &pih.warnings {

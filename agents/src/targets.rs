@@ -231,6 +231,7 @@ mod tests {
             sweep_grasp_score_at_optimum: 1.0,
             episodes: 1,
             causes: [0; 6],
+            features: crate::report::PickUpFeatures { at_paper_optimum: 1.0 },
         };
         let second = second.map(|(p, h)| PegInHolePeak {
             x_pih_m: p.x_pih_m,

@@ -302,3 +302,44 @@ fn kde2d_s_default_domain_names_itself_when_an_axis_has_one_value() {
         "{err}"
     );
 }
+
+#[test]
+fn the_pick_up_feature_reads_a_known_density_off_the_lattice() {
+    use bottlegym_agents::reproduce::pick_up_features;
+    let lattice = bottlegym_agents::paper::lattices(bottlegym_agents::scale::Scale::Full).pick_up;
+    let paper = [0.0025, -0.0275, (-7.5f64).to_radians()];
+    let sigma = [0.006, 0.008, 8f64.to_radians()];
+    let field = |centre: [f64; 3]| -> Vec<SetSummary> {
+        (0..lattice.len())
+            .map(|i| {
+                let p = lattice.point(i);
+                let z2: f64 = (0..3).map(|a| ((p[a] - centre[a]) / sigma[a]).powi(2)).sum();
+                summary(i, p, 1.0, (-0.5 * z2).exp(), 0.0)
+            })
+            .collect()
+    };
+    let at_paper = pick_up_kde(&lattice, &field(paper)).unwrap();
+    let f = pick_up_features(&lattice, &at_paper);
+    assert!((f.at_paper_optimum - 1.0).abs() < 1e-9, "{f:?}");
+    // A grasp field 10 mm deeper in Xpu: the KDE (bandwidth h, the step) smooths the Gaussian
+    // of width σ into one of width √(σ² + h²), so the paper's point reads exp(−Δ² / 2(σ² + h²)).
+    let deeper = pick_up_kde(&lattice, &field([paper[0], paper[1] - 0.01, paper[2]])).unwrap();
+    let g = pick_up_features(&lattice, &deeper);
+    let h = lattice.step()[1];
+    let want = (-0.01f64.powi(2) / (2.0 * (sigma[1].powi(2) + h * h))).exp();
+    assert!((g.at_paper_optimum - want).abs() < 0.02, "{g:?} against {want}");
+    // Off the lattice too: halfway between two Xpu nodes the reading is continuous.
+    let mid = deeper
+        .relative_density_at(&lattice, [paper[0], paper[1] - 0.00125, paper[2]])
+        .unwrap();
+    let near = deeper
+        .relative_density_at(&lattice, [paper[0], paper[1] - 0.0025, paper[2]])
+        .unwrap();
+    assert!(
+        g.at_paper_optimum < mid && mid < near,
+        "{} {mid} {near}",
+        g.at_paper_optimum
+    );
+    let other = bottlegym_agents::paper::lattices(bottlegym_agents::scale::Scale::Smoke).pick_up;
+    assert!(deeper.relative_density_at(&other, paper).is_err());
+}

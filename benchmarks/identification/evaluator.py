@@ -1,5 +1,6 @@
-"""One evaluation of the identification: θ → the Peg-in-Hole map of the `paper` preset with θ
-merged over it (`fidelity_map`) → its features, appended to the study's CSV.
+"""One evaluation of the identification: θ → the map of the `paper` preset with θ merged over it
+(`fidelity_map` for Peg-in-Hole, `pick_up_map` for Pick-Up: a `Problem`) → its features, appended
+to the study's CSV.
 
 Every evaluation is a row (θ, features, seed, scale, repetitions, wall time), written as soon as
 it is done, so a study killed part-way loses nothing: a rerun finds the rows it has (same θ, seed,
@@ -15,52 +16,143 @@ import os
 import subprocess
 import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from features import FEATURES, features_of
-from unknowns import UNKNOWNS, Value, to_toml
+from features import FEATURES, PICK_UP_FEATURES, discrepancy, features_of, pick_up_discrepancy, pick_up_features_of
+from unknowns import PICK_UP_UNKNOWNS, UNKNOWNS, Unknown, Value, flags_of, to_toml
 
 REPO = Path(__file__).resolve().parents[2]
-FIDELITY_MAP = REPO / "target" / "release" / "fidelity_map"
+RESULTS = REPO / "benchmarks" / "results" / "identification"
 
 
-def build() -> Path:
-    """Builds `fidelity_map` (release) and returns its path."""
-    subprocess.run(
-        ["cargo", "build", "--release", "-q", "-p", "bottlegym-benchmarks", "--bin", "fidelity_map"],
-        cwd=REPO,
-        check=True,
-    )
-    return FIDELITY_MAP
+@dataclass(frozen=True)
+class Problem:
+    """What one task's identification evaluates.
+
+    Attributes:
+        name: `peg_in_hole` or `pick_up` (the `--task` of `identify.py`).
+        program: the release binary that simulates one map (`target/release/<program>`).
+        unknowns: the declared unknowns.
+        features: the features the program reports (each row's columns).
+        objective_features: those the paper's objective weighs (a recovery test matches them).
+        features_of: a program's JSON result → the features and `map_mean`.
+        discrepancy: features (and an optional synthetic target) → the objective.
+        optimum_of: a program's JSON result → the optimum's CSV columns (`optimum_columns`).
+        optimum_columns: the columns `optimum_of` fills.
+        reps: the repetitions per set of a full map (the paper's).
+        csv: the study's CSV.
+    """
+
+    name: str
+    program: str
+    unknowns: tuple[Unknown, ...]
+    features: tuple[str, ...]
+    objective_features: tuple[str, ...]
+    features_of: Callable[[Mapping[str, Any]], dict[str, float]]
+    discrepancy: Callable[[Mapping[str, float], Mapping[str, float] | None], float]
+    optimum_of: Callable[[Mapping[str, Any]], dict[str, float]]
+    optimum_columns: tuple[str, ...]
+    reps: int
+    csv: Path
+
+    @property
+    def binary(self) -> Path:
+        return REPO / "target" / "release" / self.program
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return (
+            "study",
+            "index",
+            *(u.name for u in self.unknowns),
+            "seed",
+            "scale",
+            "reps",
+            *self.features,
+            "map_mean",
+            "objective",
+            *self.optimum_columns,
+            "wall_time_s",
+        )
+
+
+def _pih_optimum(result: Mapping[str, Any]) -> dict[str, float]:
+    o = result["peg_in_hole"]["optimum"]
+    return {"optimum_x_mm": 1e3 * o["x_pih_m"], "optimum_phi_deg": o["phi_pih_deg"]}
+
+
+def _pu_optimum(result: Mapping[str, Any]) -> dict[str, float]:
+    o = result["pick_up"]["optimum"]
+    return {"optimum_h_mm": 1e3 * o["h_pu_m"], "optimum_x_mm": 1e3 * o["x_pu_m"], "optimum_phi_deg": o["phi_pu_deg"]}
+
+
+PEG_IN_HOLE = Problem(
+    name="peg_in_hole",
+    program="fidelity_map",
+    unknowns=UNKNOWNS,
+    features=FEATURES,
+    objective_features=("at_paper_optimum", "second_peak_prominence", "valley_between_paper_sets"),
+    features_of=features_of,
+    discrepancy=discrepancy,
+    optimum_of=_pih_optimum,
+    optimum_columns=("optimum_x_mm", "optimum_phi_deg"),
+    reps=5,
+    csv=RESULTS / "evaluations.csv",
+)
+
+PICK_UP = Problem(
+    name="pick_up",
+    program="pick_up_map",
+    unknowns=PICK_UP_UNKNOWNS,
+    features=PICK_UP_FEATURES,
+    objective_features=PICK_UP_FEATURES,
+    features_of=pick_up_features_of,
+    discrepancy=pick_up_discrepancy,
+    optimum_of=_pu_optimum,
+    optimum_columns=("optimum_h_mm", "optimum_x_mm", "optimum_phi_deg"),
+    reps=10,
+    csv=RESULTS / "evaluations_pick_up.csv",
+)
+
+PROBLEMS: dict[str, Problem] = {p.name: p for p in (PEG_IN_HOLE, PICK_UP)}
+
+
+def build() -> None:
+    """Builds the identification's binaries (release), with the package selection and dev
+    targets of the test command's `cargo test --release` (`tests/release_build.py`), whose
+    dependencies it then reuses instead of building them again with another feature set."""
+    subprocess.run(["cargo", "build", "--release", "--quiet", "--bins", "--examples"], cwd=REPO, check=True)
 
 
 def run_map(
     theta: Mapping[str, Value],
     *,
     seed: int,
+    problem: Problem = PEG_IN_HOLE,
     scale: str = "full",
-    reps: int = 5,
+    reps: int | None = None,
     robot_episodes: int = 0,
     preset: str = "paper",
     extra_toml: str = "",
     extra_args: Sequence[str] = (),
 ) -> dict[str, Any]:
-    """`fidelity_map`'s JSON for θ over `preset` (`extra_toml` is merged after θ).
+    """The JSON of `problem`'s program for θ over `preset` (`extra_toml` is merged after θ;
+    `reps` defaults to the problem's).
 
     Raises:
-        RuntimeError: `fidelity_map` failed (its message included), e.g. a θ out of a field's range.
+        RuntimeError: the program failed (its message included), e.g. a θ out of a field's range.
     """
-    text = to_toml(theta) + extra_toml
+    text = to_toml(theta, problem.unknowns) + extra_toml
     with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
         f.write(text)
         path = f.name
     try:
         done = subprocess.run(
             [
-                str(FIDELITY_MAP),
+                str(problem.binary),
                 "--preset",
                 preset,
                 "--config",
@@ -70,9 +162,10 @@ def run_map(
                 "--scale",
                 scale,
                 "--reps",
-                str(reps),
+                str(problem.reps if reps is None else reps),
                 "--robot-episodes",
                 str(robot_episodes),
+                *flags_of(theta, problem.unknowns),
                 *extra_args,
             ],
             capture_output=True,
@@ -82,25 +175,9 @@ def run_map(
     finally:
         os.unlink(path)
     if done.returncode != 0:
-        raise RuntimeError(f"fidelity_map failed for {dict(theta)}: {done.stderr.strip()}")
+        raise RuntimeError(f"{problem.program} failed for {dict(theta)}: {done.stderr.strip()}")
     result: dict[str, Any] = json.loads(done.stdout)
     return result
-
-
-COLUMNS: tuple[str, ...] = (
-    "study",
-    "index",
-    *(u.name for u in UNKNOWNS),
-    "seed",
-    "scale",
-    "reps",
-    *FEATURES,
-    "map_mean",
-    "objective",
-    "optimum_x_mm",
-    "optimum_phi_deg",
-    "wall_time_s",
-)
 
 
 @dataclass
@@ -112,6 +189,7 @@ class Evaluator:
         study: the name written in each row's `study` column (`screen`, `fit`, `recover`...).
         scale, reps: the lattice and repetitions of each map.
         objective: the function of a row's features that the study minimises.
+        problem: the task whose maps these are.
     """
 
     csv_path: Path
@@ -119,19 +197,31 @@ class Evaluator:
     objective: Any
     scale: str = "full"
     reps: int = 5
+    problem: Problem = PEG_IN_HOLE
 
     def __post_init__(self) -> None:
         self.csv_path = Path(self.csv_path)
         self._done: dict[tuple[str, ...], dict[str, str]] = {}
         if self.csv_path.exists():
-            for row in read_rows(self.csv_path):
-                self._done[_key(row)] = row
+            rows = read_rows(self.csv_path)
+            columns = self.problem.columns
+            if rows and tuple(rows[0]) != columns:
+                # Written before an unknown was declared: its maps had the preset's value, which
+                # the new column records, so that the rows keep their keys.
+                defaults = {u.name: _text(u.paper) for u in self.problem.unknowns}
+                rows = [{c: row.get(c, defaults.get(c, "")) for c in columns} for row in rows]
+                with self.csv_path.open("w", newline="") as f:
+                    writer = csv.DictWriter(f, fieldnames=columns)
+                    writer.writeheader()
+                    writer.writerows(rows)
+            for row in rows:
+                self._done[self._key(row)] = row
 
     def _identity(self, theta: Mapping[str, Value], seed: int) -> dict[str, str]:
         """The columns that name an evaluation: the study, θ, the seed, scale and repetitions."""
         return {
             "study": self.study,
-            **{u.name: _text(theta.get(u.name, u.paper)) for u in UNKNOWNS},
+            **{u.name: _text(theta.get(u.name, u.paper)) for u in self.problem.unknowns},
             "seed": str(seed),
             "scale": self.scale,
             "reps": str(self.reps),
@@ -140,39 +230,37 @@ class Evaluator:
     def __call__(self, theta: Mapping[str, Value], seed: int, index: int = 0) -> dict[str, float]:
         """The features (and `objective`) of θ's map on `seed`, from the CSV when it has them."""
         identity = self._identity(theta, seed)
-        key = _key(identity)
+        key = self._key(identity)
         if key in self._done:
             # The features are the map's; the objective is this study's, so it is worked out
             # again (a recovery test's target differs from run to run).
             row = self._done[key]
-            cached = {k: float(row[k]) for k in (*FEATURES, "map_mean")}
+            cached = {k: float(row[k]) for k in (*self.problem.features, "map_mean")}
             cached["objective"] = float(self.objective(cached))
             return cached
         started = time.perf_counter()
-        result = run_map(theta, seed=seed, scale=self.scale, reps=self.reps)
-        feats = features_of(result)
+        result = run_map(theta, seed=seed, problem=self.problem, scale=self.scale, reps=self.reps)
+        feats = self.problem.features_of(result)
         feats["objective"] = float(self.objective(feats))
-        optimum = result["peg_in_hole"]["optimum"]
         row = {
             **identity,
             "index": str(index),
             **{k: repr(v) for k, v in feats.items()},
-            "optimum_x_mm": repr(1e3 * optimum["x_pih_m"]),
-            "optimum_phi_deg": repr(optimum["phi_pih_deg"]),
+            **{k: repr(v) for k, v in self.problem.optimum_of(result).items()},
             "wall_time_s": f"{time.perf_counter() - started:.2f}",
         }
         new = not self.csv_path.exists()
         self.csv_path.parent.mkdir(parents=True, exist_ok=True)
         with self.csv_path.open("a", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=COLUMNS)
+            writer = csv.DictWriter(f, fieldnames=self.problem.columns)
             if new:
                 writer.writeheader()
             writer.writerow(row)
         self._done[key] = row
         return feats
 
-def _key(row: Mapping[str, str]) -> tuple[str, ...]:
-    return (row["study"], *(row[u.name] for u in UNKNOWNS), row["seed"], row["scale"], row["reps"])
+    def _key(self, row: Mapping[str, str]) -> tuple[str, ...]:
+        return (row["study"], *(row[u.name] for u in self.problem.unknowns), row["seed"], row["scale"], row["reps"])
 
 
 def _text(value: Value) -> str:

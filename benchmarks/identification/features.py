@@ -1,5 +1,6 @@
-"""The identification's features and objective (issue #30): continuous readings of a Peg-in-Hole
-map, never its argmax, and the declared discrepancy to the paper's Fig. 11c.
+"""The identification's features and objectives (issue #30): continuous readings of a Peg-in-Hole
+map and of a Pick-Up density, never their argmax, and the declared discrepancies to the paper's
+Fig. 11c and Fig. 10.
 
 `fidelity_map` computes the readings in Rust (`reproduce::peg_in_hole_features`, from the KDE
 product surface); this module only names them and weighs them. What the paper's figure shows,
@@ -15,6 +16,10 @@ read as features:
 
 Held out, never in the objective: §3.3's tolerance, the optimum's spread over seeds, the robot's
 sets, the crate's displacement (`identify.py validate`).
+
+Pick-Up (`pick_up_map`, `reproduce::pick_up_features`): `at_paper_optimum`, the density at
+[2.5 mm, −27.5 mm, −7.5°] relative to its maximum; the paper has 1 (its optimum, §4.1). Held out:
+the optimum's spread over three seeds, the robot set's success (§4.2: 90 %, the failure a slip).
 """
 
 from __future__ import annotations
@@ -68,6 +73,11 @@ def discrepancy(features: Mapping[str, float], target: Mapping[str, float] | Non
             + (1.0 - features["second_peak_prominence"]) ** 2
             + max(0.0, features["valley_between_paper_sets"] - VALLEY_TARGET) ** 2
         )
+    return distance(features, target)
+
+
+def distance(features: Mapping[str, float], target: Mapping[str, float]) -> float:
+    """The squared distance of `features` from a synthetic `target` over the target's features."""
     return sum((features[k] - target[k]) ** 2 for k in target)
 
 
@@ -75,3 +85,23 @@ def spread(rows: Sequence[Mapping[str, float]], name: str) -> tuple[float, float
     """Mean and sample standard deviation of feature `name` over `rows` (e.g. over seeds)."""
     values = [float(r[name]) for r in rows]
     return statistics.mean(values), statistics.stdev(values) if len(values) > 1 else float("nan")
+
+
+PICK_UP_FEATURES: tuple[str, ...] = ("at_paper_optimum",)
+"""The readings of the Pick-Up density that `pick_up_map` reports (`pick_up.features`)."""
+
+
+def pick_up_features_of(result: Mapping[str, Any]) -> dict[str, float]:
+    """The features of one `pick_up_map` result, plus the map's mean grasp score S·G."""
+    f = result["pick_up"]["features"]
+    out = {name: float(f[name]) for name in PICK_UP_FEATURES}
+    out["map_mean"] = float(result["mean_grasp_score_over_map"])
+    return out
+
+
+def pick_up_discrepancy(features: Mapping[str, float], target: Mapping[str, float] | None = None) -> float:
+    """The declared Pick-Up objective: (1 − at_paper_optimum)² against the paper, the squared
+    distance over the target's features against a synthetic `target`."""
+    if target is None:
+        return (1.0 - features["at_paper_optimum"]) ** 2
+    return distance(features, target)

@@ -1,4 +1,4 @@
-"""The identification study of the Peg-in-Hole scene (issue #30): declared unknowns
+"""The identification study of the Peg-in-Hole and Pick-Up scenes (issue #30): declared unknowns
 (`unknowns.py`), continuous features and a declared objective (`features.py`), screening by Morris
 elementary effects (`screening.py`), a BoTorch fit (`fit.py`), a recovery test on a synthetic
 paper, every evaluation a row of `benchmarks/results/identification/evaluations.csv`.
@@ -10,6 +10,10 @@ paper, every evaluation a row of `benchmarks/results/identification/evaluations.
     python benchmarks/identification/identify.py fit --unknowns clearance_m,heel_radius_m --budget 30
     python benchmarks/identification/identify.py recover --unknowns clearance_m --truth clearance_m=0.0015
     python benchmarks/identification/identify.py plot             # the objective against each unknown
+    python benchmarks/identification/identify.py screen --task pick_up --scale quick   # Pick-Up's unknowns
+
+`--task pick_up` runs any of them on the Pick-Up scene (`pick_up_map`, its own CSV
+`evaluations_pick_up.csv`).
 
 Each command appends to the CSV and skips the evaluations it already holds, so a killed study
 resumes. `--scale smoke --reps 2` runs any of them at a test's size.
@@ -28,18 +32,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from evaluator import Evaluator, build, read_rows
-from features import (
-    ALL_FEATURES,
-    FEATURES,
-    OBJECTIVE_FEATURES,
-    discrepancy,
-    features_of,
-    spread,
-)
+from evaluator import PEG_IN_HOLE, PROBLEMS, RESULTS, Evaluator, Problem, build, read_rows
+from features import features_of, spread
 from unknowns import (
-    BY_NAME,
     UNKNOWNS,
+    Unknown,
     Value,
     from_unit,
     markdown_table,
@@ -48,10 +45,8 @@ from unknowns import (
     select,
 )
 
-RESULTS = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "identification"
 
-
-def parse_assignments(items: Sequence[str]) -> dict[str, Value]:
+def parse_assignments(items: Sequence[str], table: Sequence[Unknown] = UNKNOWNS) -> dict[str, Value]:
     """`name=value` pairs as θ (a choice's value as its text, a number as a float).
 
     Raises:
@@ -63,7 +58,7 @@ def parse_assignments(items: Sequence[str]) -> dict[str, Value]:
         name, sep, text = item.partition("=")
         if not sep:
             raise ValueError(f"{item!r}: expected name=value")
-        unknown = select([name])[0]
+        unknown = select([name], table)[0]
         value = parse_value(text)
         if unknown.is_choice:
             if value not in unknown.choices:
@@ -74,8 +69,12 @@ def parse_assignments(items: Sequence[str]) -> dict[str, Value]:
     return out
 
 
-def cmd_table(_: argparse.Namespace) -> None:
-    print(markdown_table(), end="")
+def _problem(args: argparse.Namespace) -> Problem:
+    return PROBLEMS[getattr(args, "task", PEG_IN_HOLE.name)]
+
+
+def cmd_table(args: argparse.Namespace) -> None:
+    print(markdown_table(_problem(args).unknowns), end="")
 
 
 def cmd_step(args: argparse.Namespace) -> None:
@@ -119,20 +118,23 @@ def cmd_step(args: argparse.Namespace) -> None:
 
 def _evaluator(args: argparse.Namespace, study: str, target: Mapping[str, float] | None = None) -> Evaluator:
     build()
+    problem = _problem(args)
     return Evaluator(
-        Path(args.csv),
+        Path(args.csv) if args.csv else problem.csv,
         study=study,
-        objective=lambda f: discrepancy(f, target),
+        objective=lambda f: problem.discrepancy(f, target),
         scale=args.scale,
-        reps=args.reps,
+        reps=args.reps or problem.reps,
+        problem=problem,
     )
 
 
 def cmd_noise(args: argparse.Namespace) -> None:
     """The features' sampling noise at the `paper` preset: the same θ over seeds."""
+    problem = _problem(args)
     ev = _evaluator(args, "noise")
-    rows = [ev(paper_theta(), seed, i) for i, seed in enumerate(range(args.seeds))]
-    for name in (*FEATURES, "map_mean", "objective"):
+    rows = [ev(paper_theta(problem.unknowns), seed, i) for i, seed in enumerate(range(args.seeds))]
+    for name in (*problem.features, "map_mean", "objective"):
         mean, sd = spread(rows, name)
         print(f"{name}: {mean:.3f} ± {sd:.3f} over {len(rows)} seeds")
 
@@ -140,22 +142,23 @@ def cmd_noise(args: argparse.Namespace) -> None:
 def cmd_screen(args: argparse.Namespace) -> None:
     from screening import morris_screen
 
-    unknowns = select(args.unknowns.split(",") if args.unknowns else None)
+    problem = _problem(args)
+    unknowns = select(args.unknowns.split(",") if args.unknowns else None, problem.unknowns)
     names = [u.name for u in unknowns]
     ev = _evaluator(args, "screen")
-    outputs = (*FEATURES, "map_mean", "objective")
+    outputs = (*problem.features, "map_mean", "objective")
 
     def evaluate(u: np.ndarray, index: int) -> list[float]:
         # Common random numbers: every point on one seed, so an elementary effect is the
         # unknown's, not the noise's.
-        theta = {**paper_theta(), **from_unit(unknowns, u)}
+        theta = {**paper_theta(problem.unknowns), **from_unit(unknowns, u)}
         f = ev(theta, args.seed, index)
         return [f[k] for k in outputs]
 
     result = morris_screen(names, outputs, evaluate, args.trajectories, seed=args.seed)
     lines = [
         (f"Morris screening, {args.trajectories} trajectories × {len(names) + 1} points = "
-        f"{len(result.samples)} maps ({args.scale}, {args.reps} reps, seed {args.seed}). μ* per unit "
+        f"{len(result.samples)} maps ({args.scale}, {ev.reps} reps, seed {args.seed}). μ* per unit "
         "of each unknown's range (± its bootstrap 95 % half-width); σ in brackets."),
         "",
         "| unknown | " + " | ".join(outputs) + " |",
@@ -169,7 +172,7 @@ def cmd_screen(args: argparse.Namespace) -> None:
         lines.append(f"| `{name}` | " + " | ".join(cells) + " |")
     lines += ["", "Ranked by μ* on the objective: " + ", ".join(f"{n} {v:.3f}" for n, v in result.ranking("objective"))]
     text = "\n".join(lines) + "\n"
-    out = Path(args.out) if args.out else RESULTS / "screen.md"
+    out = Path(args.out) if args.out else RESULTS / ("screen.md" if problem is PEG_IN_HOLE else f"screen_{problem.name}.md")
     out.write_text(text)
     print(text, end="")
 
@@ -179,12 +182,13 @@ def _fit(
 ) -> tuple[dict[str, Value], Any]:
     from fit import minimise
 
-    unknowns = select(args.unknowns.split(","))
+    problem = _problem(args)
+    unknowns = select(args.unknowns.split(","), problem.unknowns)
     choices = [u.name for u in unknowns if u.is_choice]
     if choices:
         raise ValueError(f"--unknowns: {choices} are choices; fix them with --fixed name=value and fit each")
     ev = _evaluator(args, study, target)
-    base = {**paper_theta(), **fixed}
+    base = {**paper_theta(problem.unknowns), **fixed}
 
     def objective(u: np.ndarray, index: int) -> float:
         # A fresh seed per point: the GP sees the objective's sampling noise as noise.
@@ -197,7 +201,7 @@ def _fit(
 
 
 def cmd_fit(args: argparse.Namespace) -> None:
-    fixed = parse_assignments(args.fixed)
+    fixed = parse_assignments(args.fixed, _problem(args).unknowns)
     best, result = _fit(args, "fit", None, fixed)
     names = args.unknowns.split(",")
     print(json.dumps({"best": {n: best[n] for n in names}, "fixed": fixed, "posterior_mean": result.best_mean,
@@ -207,23 +211,24 @@ def cmd_fit(args: argparse.Namespace) -> None:
 def recover(args: argparse.Namespace) -> dict[str, Any]:
     """The recovery test: the features of θ* on a seed of its own (the synthetic paper), then the
     fit against them on other seeds; the recovered θ beside θ*."""
-    truth = parse_assignments(args.truth)
-    fixed = parse_assignments(args.fixed)
+    problem = _problem(args)
+    truth = parse_assignments(args.truth, problem.unknowns)
+    fixed = parse_assignments(args.fixed, problem.unknowns)
     names = args.unknowns.split(",")
     missing = [n for n in names if n not in truth]
     if missing:
         raise ValueError(f"--truth: no value for {missing}")
     synthetic = _evaluator(args, "recover-target")
     # The target's seed is kept apart from the fit's seeds (seed + 1 + index).
-    target = synthetic({**paper_theta(), **fixed, **truth}, seed=args.seed + 100_000)
+    target = synthetic({**paper_theta(problem.unknowns), **fixed, **truth}, seed=args.seed + 100_000)
     label = "recover " + " ".join(f"{n}={truth[n]}" for n in names)
-    matched = OBJECTIVE_FEATURES if args.features == "paper" else ALL_FEATURES
+    matched = problem.objective_features if args.features == "paper" else (*problem.features, "map_mean")
     label += f" on {args.features}"
     best, result = _fit(args, label, {k: target[k] for k in matched}, fixed)
     return {
         "truth": {n: truth[n] for n in names},
         "recovered": {n: best[n] for n in names},
-        "error_in_range": {n: abs(float(best[n]) - float(truth[n])) / (BY_NAME[n].high - BY_NAME[n].low) for n in names},
+        "error_in_range": {n: abs(float(best[n]) - float(truth[n])) / (u.high - u.low) for u in select(names, problem.unknowns) for n in [u.name]},
         "target_features": {k: target[k] for k in matched},
         "posterior_mean": result.best_mean,
         "posterior_sd": result.best_sd,
@@ -241,6 +246,53 @@ ROBOT_EXCLUDES = ("stop",)
 
 
 def validate(args: argparse.Namespace) -> dict[str, Any]:
+    """The held-out checks of θ for the task of `args` (`validate_peg_in_hole`,
+    `validate_pick_up`)."""
+    return validate_pick_up(args) if _problem(args).name == "pick_up" else validate_peg_in_hole(args)
+
+
+def validate_pick_up(args: argparse.Namespace) -> dict[str, Any]:
+    """The held-out checks of a Pick-Up θ, none of which is in the objective: the optimum's spread
+    over `--seeds` maps (the issue: 3) within one lattice step, and the `robot` preset built on θ
+    at the paper's optimum: 80-100 % with slipping the main failure (§4.2: 9 of 10, a slip)."""
+    from evaluator import PICK_UP, run_map
+
+    theta = {**paper_theta(PICK_UP.unknowns), **parse_assignments(args.theta, PICK_UP.unknowns)}
+    build()
+    maps = [run_map(theta, seed=s, problem=PICK_UP, scale=args.scale, reps=args.reps) for s in range(args.seeds)]
+    # Only the robot set is read from this run: its map is the smallest there is.
+    robot = run_map(
+        theta, seed=0, problem=PICK_UP, scale="smoke", reps=1, robot_episodes=args.robot_episodes, preset="robot"
+    )
+    optima = [PICK_UP.optimum_of(m) for m in maps]
+    step_mm = 1e3 * maps[0]["pick_up"]["lattice"][0][2]
+    step_deg = float(np.degrees(maps[0]["pick_up"]["lattice"][2][2]))
+    within = all(
+        max(o[k] for o in optima) - min(o[k] for o in optima) <= limit + 1e-9
+        for k, limit in (("optimum_h_mm", step_mm), ("optimum_x_mm", step_mm), ("optimum_phi_deg", step_deg))
+    )
+    r = robot["robot_set"]
+    failures = {cause: n for cause, n in r["causes"].items() if cause != "none"}
+    checks = {
+        f"optimum's spread over {args.seeds} seeds within one step ({step_mm:g} mm, {step_deg:g}°)": within,
+        "robot: the paper's optimum succeeds 80-100 % (§4.2: 90 %)": r["success"] >= 0.8,
+        # Strictly: a tie with another cause does not make slipping the main failure.
+        "robot: slipping is the main failure (§4.2)": failures["slipped"]
+        > max(n for cause, n in failures.items() if cause != "slipped"),
+    }
+    return {
+        "task": PICK_UP.name,
+        "theta": theta,
+        "checks": checks,
+        "met": sum(checks.values()),
+        "features_seed0": PICK_UP.features_of(maps[0]),
+        "optima": optima,
+        "robot_set": r,
+        "robot_failures": failures,
+    }
+
+
+def validate_peg_in_hole(args: argparse.Namespace) -> dict[str, Any]:
     """The held-out checks of θ, none of which is in the objective: §3.3's tolerance at
     [3.5 mm, 5°], the optimum's spread over seeds, the `robot` preset built on θ at the robot's
     sets (§4.2, §4.4), and the crate's displacement there."""
@@ -294,7 +346,8 @@ def validate(args: argparse.Namespace) -> dict[str, Any]:
 
 def cmd_validate(args: argparse.Namespace) -> None:
     out = validate(args)
-    path = Path(args.out) if args.out else RESULTS / f"validation_{args.label}.json"
+    prefix = "validation_" if _problem(args) is PEG_IN_HOLE else f"validation_{_problem(args).name}_"
+    path = Path(args.out) if args.out else RESULTS / f"{prefix}{args.label}.json"
     path.write_text(json.dumps(out, indent=2) + "\n")
     for name, ok in out["checks"].items():
         print(f"{'met    ' if ok else 'not met'} {name}")
@@ -303,7 +356,11 @@ def cmd_validate(args: argparse.Namespace) -> None:
 
 def cmd_validations(_: argparse.Namespace) -> None:
     """The held-out checks of every `validation_*.json`, side by side (`validation.md`)."""
-    results = {p.stem.removeprefix("validation_"): json.loads(p.read_text()) for p in sorted(RESULTS.glob("validation_*.json"))}
+    results = {
+        p.stem.removeprefix("validation_"): json.loads(p.read_text())
+        for p in sorted(RESULTS.glob("validation_*.json"))
+        if not p.stem.startswith("validation_pick_up_")
+    }
     if not results:
         raise ValueError(f"no validation_*.json in {RESULTS}: run `identify.py validate` first")
     labels = list(results)
@@ -336,21 +393,30 @@ def cmd_plot(args: argparse.Namespace) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [r for r in read_rows(Path(args.csv)) if r["study"] in ("screen", "fit")]
-    series = (
-        ("objective", "objective", "tab:red"),
-        ("at_paper_optimum", "at [3.5 mm, 5°]", "tab:blue"),
-        ("second_peak_prominence", "prominence at [-10 mm, -30°]", "tab:green"),
-    )
-    fig, axes = plt.subplots(3, 4, figsize=(15, 10))
-    for ax, u in zip(axes.flat, UNKNOWNS, strict=False):
+    problem = _problem(args)
+    rows = [r for r in read_rows(Path(args.csv) if args.csv else problem.csv) if r["study"] in ("screen", "fit")]
+    if problem is PEG_IN_HOLE:
+        series = (
+            ("objective", "objective", "tab:red"),
+            ("at_paper_optimum", "at [3.5 mm, 5°]", "tab:blue"),
+            ("second_peak_prominence", "prominence at [-10 mm, -30°]", "tab:green"),
+        )
+    else:
+        series = (("objective", "objective", "tab:red"), ("at_paper_optimum", "at [2.5, -27.5 mm, -7.5°]", "tab:blue"))
+    columns = 4
+    fig, axes = plt.subplots(-(-len(problem.unknowns) // columns), columns, figsize=(15, 3.4 * -(-len(problem.unknowns) // columns)), squeeze=False)
+    for ax in axes.flat[len(problem.unknowns):]:
+        ax.set_visible(False)
+    for ax, u in zip(axes.flat, problem.unknowns, strict=False):
+        # Rows from before an unknown was declared had the preset's value.
+        value = [r.get(u.name) or str(u.paper) for r in rows]
         if u.is_choice:
-            xs = np.array([u.choices.index(parse_value(r[u.name])) for r in rows], dtype=float)
+            xs = np.array([u.choices.index(parse_value(v)) for v in value], dtype=float)
             ax.set_xticks(range(len(u.choices)), [str(c) for c in u.choices])
             xs += np.linspace(-0.15, 0.15, len(xs))  # spread the points of one choice
         else:
             scale = 1e3 if u.unit == "mm" else 1.0
-            xs = np.array([float(r[u.name]) * scale for r in rows])
+            xs = np.array([float(v) * scale for v in value])
         for key, label, colour in series:
             ax.scatter(xs, [float(r[key]) for r in rows], s=8, alpha=0.5, color=colour, label=label)
         ax.set_title(f"{u.name} ({u.unit})" if u.unit else u.name, fontsize=9)
@@ -358,7 +424,7 @@ def cmd_plot(args: argparse.Namespace) -> None:
     axes.flat[0].legend(fontsize=7, loc="lower left")
     fig.suptitle(f"{len(rows)} maps of the screening and the fits (identify.py plot)")
     fig.tight_layout()
-    out = RESULTS / "objective_by_unknown.png"
+    out = RESULTS / ("objective_by_unknown.png" if problem is PEG_IN_HOLE else f"objective_by_unknown_{problem.name}.png")
     fig.savefig(out, dpi=80)
     print(f"{out} ({len(rows)} maps)")
 
@@ -368,13 +434,21 @@ def main_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
 
+    def task(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--task", choices=tuple(PROBLEMS), default=PEG_IN_HOLE.name, help="the scene identified")
+
     def common(q: argparse.ArgumentParser) -> None:
-        q.add_argument("--csv", default=str(RESULTS / "evaluations.csv"), help="the study's CSV (appended)")
+        task(q)
+        q.add_argument(
+            "--csv", default="", help="the study's CSV, appended (default: results/identification/evaluations[_pick_up].csv)"
+        )
         q.add_argument("--scale", choices=("full", "quick", "smoke"), default="full", help="the lattice")
-        q.add_argument("--reps", type=int, default=5, help="repetitions per set (the paper's 5)")
+        q.add_argument("--reps", type=int, default=None, help="repetitions per set (default: the paper's, 5 or 10)")
         q.add_argument("--seed", type=int, default=0, help="the study's base seed")
 
-    sub.add_parser("table", help="the unknowns as a markdown table").set_defaults(run=cmd_table)
+    q = sub.add_parser("table", help="the unknowns as a markdown table")
+    task(q)
+    q.set_defaults(run=cmd_table)
     q = sub.add_parser("step", help="tabulate the step study (step_study.sh)")
     q.add_argument("--folder", default=str(RESULTS / "step"))
     q.set_defaults(run=cmd_step)
@@ -406,14 +480,15 @@ def main_parser() -> argparse.ArgumentParser:
     q = sub.add_parser("validate", help="the held-out checks of a θ")
     common(q)
     q.add_argument("--theta", nargs="*", default=[], help="name=value over the paper preset's")
-    q.add_argument("--seeds", type=int, default=5, help="maps for the optimum's spread")
+    q.add_argument("--seeds", type=int, default=5, help="maps for the optimum's spread (the issue: 5, Pick-Up 3)")
     q.add_argument("--robot-episodes", type=int, default=200, help="episodes per robot set")
     q.add_argument("--label", default="paper", help="names the output validation_LABEL.json")
     q.add_argument("--out", default="", help="the JSON written (default: results/identification/validation_LABEL.json)")
     q.set_defaults(run=cmd_validate)
     sub.add_parser("validations", help="tabulate every validation (validation.md)").set_defaults(run=cmd_validations)
-    q = sub.add_parser("plot", help="the objective against each unknown (objective_by_unknown.png)")
-    q.add_argument("--csv", default=str(RESULTS / "evaluations.csv"))
+    q = sub.add_parser("plot", help="the objective against each unknown (objective_by_unknown[_pick_up].png)")
+    task(q)
+    q.add_argument("--csv", default="", help="default: the task's CSV")
     q.set_defaults(run=cmd_plot)
     return p
 

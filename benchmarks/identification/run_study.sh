@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole identification study of issue #30, in order; every map is a row of
 # benchmarks/results/identification/evaluations.csv, and a rerun skips the rows it has. About
-# 50 minutes on the 2-core machine from nothing (the step study another 6).
+# 50 minutes on the 2-core machine from nothing (the step study another 6), the second step and
+# Pick-Up another 45.
 set -euo pipefail
 cd "$(dirname "$0")"
 id() { python3 identify.py "$@"; }
@@ -34,3 +35,22 @@ id validate --label fit_hole_isotropic --theta noise_axes=isotropic hole_error_f
     clearance_m=0.004 heel_radius_m=0.007429455375630004 min_depth_m=0.005 squeeze_n=32.322001088544845
 id validations
 id plot
+# The second step: where Xpih is measured from, and the fork's side (README section 7).
+id fit --unknowns hole_plane_m --budget 10 | tee ../results/identification/fit_hole_plane.json
+id fit --unknowns hole_plane_m,clearance_m,heel_radius_m --budget 20 \
+    --fixed noise_axes=paper hole_error_frame=crate end_depth_m=0.045 | tee ../results/identification/fit_hole_plane_crate.json
+id fit --unknowns hole_plane_m --budget 10 --fixed fork_side=+x | tee ../results/identification/fit_hole_plane_mirrored.json
+# Pick-Up (README section 8): the quick lattice for the screen, the recovery and the fits, the
+# paper's lattice at 2 repetitions for the held-out checks.
+pu() { id "$1" --task pick_up "${@:2}"; }
+pu noise --scale quick --reps 3 --seeds 3 | tee ../results/identification/noise_pick_up_quick.txt
+pu screen --scale quick --reps 3 --trajectories 5
+pu recover --scale quick --reps 3 --unknowns approach_m --truth approach_m=0.06 --budget 12 \
+    | tee ../results/identification/recover_pick_up.json
+pu fit --scale quick --reps 3 --unknowns approach_m --budget 12 | tee ../results/identification/fit_pick_up_approach.json
+pu fit --scale quick --reps 3 --unknowns approach_m,grasp_length_m --budget 16 \
+    | tee ../results/identification/fit_pick_up_approach_length.json
+pu validate --reps 2 --seeds 3 --label paper
+pu validate --reps 2 --seeds 3 --label fit_approach --theta approach_m=0.04301909571486185
+pu validate --reps 2 --seeds 3 --label fit_approach_length --theta approach_m=0.044474504347649386 \
+    grasp_length_m=0.04569874104039586

@@ -1,5 +1,6 @@
-"""The Peg-in-Hole scene's declared unknowns (issue #30): what the paper does not state, each with
-the range it may take and the source of that range.
+"""The declared unknowns of the Peg-in-Hole scene (`UNKNOWNS`) and of the Pick-Up scene
+(`PICK_UP_UNKNOWNS`) (issue #30): what the paper does not state, each with the range it may take
+and the source of that range.
 
 One home for the table: `identify.py table` prints it for README.md beside the results, and
 `tests/benchmarks/test_identification.py` checks that the README's copy is current.
@@ -33,6 +34,8 @@ class Unknown:
         unit: the field's unit, as a person reads it.
         source: where the range comes from (a sentence of the paper, a measured object, a law).
         to_field: turns the unknown's value into the field's (e.g. "cap" into 10 kN).
+        flags: the map program's switches that a value turns on instead of a field (the fork's
+            side is a reading of the map, `fidelity_map --mirror-fork`).
     """
 
     name: str
@@ -44,6 +47,7 @@ class Unknown:
     high: float = math.nan
     choices: tuple[Value, ...] = ()
     to_field: Mapping[Value, Any] = field(default_factory=dict)
+    flags: Mapping[Value, str] = field(default_factory=dict)
 
     @property
     def is_choice(self) -> bool:
@@ -70,6 +74,15 @@ class Unknown:
         return f"{self.low * scale:g} to {self.high * scale:g} {self.unit}".strip()
 
 
+# Both tasks' noise has the paper's one-axis law or the isotropic one.
+NOISE_AXES = Unknown(
+    "noise_axes",
+    "noise.model",
+    paper="paper",
+    choices=("paper", "isotropic"),
+    source="§3.3 'randomly choosing a direction from the XYZ-axes': one axis, or (another reading) all three",
+)
+
 # The clearance per side and the heel radius change the cell and the bottle; everything else is a
 # field of the action, the noise or the success rule. Values in SI except where the unit says.
 UNKNOWNS: tuple[Unknown, ...] = (
@@ -92,6 +105,17 @@ UNKNOWNS: tuple[Unknown, ...] = (
         source="§3.2 'moved linearly down the hole': a fixed stroke, or to a fixed depth below the hole "
         "plane (30 mm: a quarter of the 120 mm divider; 45 mm: below the 65 mm limit with margin)",
         to_field={"stroke": None},
+    ),
+    Unknown(
+        "hole_plane_m",
+        "motion.hole_plane_offset_m",
+        paper=0.0,
+        low=-0.015,
+        high=0.015,
+        unit="mm",
+        source="§3.2 measures Xpih from 'the horizontal plane defined by the hole', whose height Fig. 5 "
+        "draws at the hole's top without a dimension: the dividers' top (today) ± 15 mm, a crate "
+        "model's chamfer, bead or rim",
     ),
     Unknown(
         "min_depth_m",
@@ -150,13 +174,17 @@ UNKNOWNS: tuple[Unknown, ...] = (
         source="§3.3 adds the noise 'to ... the crate hole frames'; the marker is on the crate "
         "(§3.1), and §3.3's 2.5 mm / 0.8° pair needs a 0.18 m lever",
     ),
+    NOISE_AXES,
     Unknown(
-        "noise_axes",
-        "noise.model",
-        paper="paper",
-        choices=("paper", "isotropic"),
-        source="§3.3 'randomly choosing a direction from the XYZ-axes': one axis, or (another "
-        "reading) all three",
+        "fork_side",
+        "",
+        paper="-x",
+        choices=("-x", "+x"),
+        to_field={"-x": None, "+x": None},
+        flags={"+x": "--mirror-fork"},
+        source="§3.2 does not say which way the fingers' open side faces in the hole frame (Fig. 6 draws "
+        "the bottle, not the fingers): −x (today) or +x, the map mirrored in Φpih (the cell and the "
+        "noise are symmetric under x → −x; `fidelity_map --mirror-fork`); y would need a new grasp",
     ),
     Unknown(
         "squeeze_n",
@@ -190,19 +218,60 @@ UNKNOWNS: tuple[Unknown, ...] = (
 
 BY_NAME: dict[str, Unknown] = {u.name: u for u in UNKNOWNS}
 
+# The Pick-Up scene's unknowns: `PickUpConfig` fields, merged over the `paper` preset by
+# `pick_up_map --config`. The fork's geometry is the measured bottle's (EST in the scene); what
+# the paper leaves open is where Xpu starts and what the grasp score G weighs.
+PICK_UP_UNKNOWNS: tuple[Unknown, ...] = (
+    Unknown(
+        "approach_m",
+        "motion.approach_distance_m",
+        paper=0.05,
+        low=0.04,
+        high=0.0785,
+        unit="mm",
+        source="§3.2 'the gripper's TCP is at a horizontal distance of 0.05m from the bottle's neck' "
+        "(SRC), from a TCP whose place on the hand the paper does not give, to the neck's axis or its "
+        "surface (+12.5 mm, the neck's radius at the neck plane); the physics sees only the slot's back "
+        "(this fork's TCP): a TCP from the palm's back face (−10 mm) to the prongs' middle (+16 mm)",
+    ),
+    Unknown(
+        "grasp_length_m",
+        "reward.grasp_score_length_m",
+        paper=0.032,
+        low=0.0125,
+        high=0.064,
+        unit="mm",
+        source="§3.2 'the more alignment will there be between the two frames' names no distance "
+        "scale for G: from half the slot's width (12.5 mm) to twice the prongs' length (64 mm); "
+        "today the 32 mm prongs",
+    ),
+    Unknown(
+        "grasp_angle_deg",
+        "reward.grasp_score_angle_deg",
+        paper=45.0,
+        low=15.0,
+        high=90.0,
+        unit="°",
+        source="as `grasp_length_m`, for G's angle scale: from 15° to 90° (a bottle lying in the fork "
+        "scores 0); today 45°",
+    ),
+    NOISE_AXES,
+)
 
-def select(names: Sequence[str] | None) -> tuple[Unknown, ...]:
-    """The unknowns named, in declaration order; all of them for `None`.
+
+def select(names: Sequence[str] | None, table: Sequence[Unknown] = UNKNOWNS) -> tuple[Unknown, ...]:
+    """The unknowns of `table` named, in declaration order; all of them for `None`.
 
     Raises:
         ValueError: a name that is not declared, naming the declared ones.
     """
     if names is None:
-        return UNKNOWNS
-    unknown = [n for n in names if n not in BY_NAME]
+        return tuple(table)
+    declared = [u.name for u in table]
+    unknown = [n for n in names if n not in declared]
     if unknown:
-        raise ValueError(f"unknowns: {unknown} not declared; declared: {', '.join(BY_NAME)}")
-    return tuple(u for u in UNKNOWNS if u.name in names)
+        raise ValueError(f"unknowns: {unknown} not declared; declared: {', '.join(declared)}")
+    return tuple(u for u in table if u.name in names)
 
 
 def parse_value(text: str) -> Value:
@@ -225,18 +294,19 @@ def from_unit(unknowns: Sequence[Unknown], u: Sequence[float]) -> dict[str, Valu
     return {k.name: k.from_unit(x) for k, x in zip(unknowns, u, strict=True)}
 
 
-def to_toml(theta: Mapping[str, Value]) -> str:
-    """The partial `PegInHoleConfig` TOML that sets θ (a field whose value maps to `None` is left
-    as the preset has it).
+def to_toml(theta: Mapping[str, Value], table: Sequence[Unknown] = UNKNOWNS) -> str:
+    """The partial configuration TOML (`PegInHoleConfig` for the default `table`) that sets θ (a
+    field whose value maps to `None` is left as the preset has it).
 
     Raises:
         ValueError: a name that is not declared.
     """
+    by_name = {u.name: u for u in table}
     tables: dict[str, dict[str, Any]] = {}
     for name, value in theta.items():
-        if name not in BY_NAME:
-            raise ValueError(f"theta: {name!r} is not a declared unknown; declared: {', '.join(BY_NAME)}")
-        unknown = BY_NAME[name]
+        if name not in by_name:
+            raise ValueError(f"theta: {name!r} is not a declared unknown; declared: {', '.join(by_name)}")
+        unknown = by_name[name]
         field_value = unknown.to_field.get(value, value)
         if field_value is None:
             continue
@@ -258,12 +328,18 @@ def _toml_value(value: Any) -> str:
     return repr(float(value))
 
 
-def markdown_table() -> str:
-    """The README's table of the unknowns."""
+def markdown_table(table: Sequence[Unknown] = UNKNOWNS) -> str:
+    """The README's table of the unknowns of `table`."""
     rows = ["| unknown | field | range | `paper` today | source of the range |", "|---|---|---|---|---|"]
-    for u in UNKNOWNS:
+    for u in table:
         paper = u.paper
         if isinstance(paper, float) and u.unit == "mm":
             paper = f"{paper * 1e3:g} mm"
-        rows.append(f"| `{u.name}` | `{u.path}` | {u.range_text()} | {paper} | {u.source} |")
+        where = f"`{u.path}`" if u.path else " ".join(f"`{f}`" for f in u.flags.values())
+        rows.append(f"| `{u.name}` | {where} | {u.range_text()} | {paper} | {u.source} |")
     return "\n".join(rows) + "\n"
+
+
+def flags_of(theta: Mapping[str, Value], table: Sequence[Unknown] = UNKNOWNS) -> list[str]:
+    """The map program's switches that θ turns on (`Unknown.flags`)."""
+    return [u.flags[theta[u.name]] for u in table if u.name in theta and theta[u.name] in u.flags]

@@ -5,8 +5,11 @@ Every learner (``learners.py``) gets a budget and yields recommendations at chec
 recommendation is judged on the same ``--eval-episodes`` held-out episodes (common random
 numbers: one vector environment of that many sub-environments reset with the evaluation seed, so
 sub-environment ``e`` is the episode seeded ``derive_seed(eval_seed, e)`` for every learner, fixed
-sets through ``FixedAction``, policies through their ``predict``). The reference is the recorded
-full-grid KDE optimum (``benchmarks/results/reproduce_full/report.json``), judged the same way.
+sets through ``FixedAction``, policies through their ``predict``). The reference is the best set
+of a dense held-out evaluation (``reference.py``, recorded as ``reference_<task>.json`` in the
+output folder), judged the same way, with the recorded full-grid KDE optimum
+(``benchmarks/results/reproduce_full_<preset>/report.json``) beside it; where no dense reference
+is recorded the KDE optimum is the reference.
 
 Run from the repository root::
 
@@ -85,6 +88,8 @@ METRIC = {"peg_in_hole": "success_rate", "pick_up": "mean_grasp_score"}
 METRIC_LABEL = {"success_rate": "true success", "mean_grasp_score": "mean S·G"}
 #: Seeded random parameter sets judged as baselines (the "is it hard enough" check).
 RANDOM_POINTS = 5
+#: The labels of the fixed sets judged beside the learners (:func:`baselines`).
+BASELINES = ("reference", "KDE optimum", "box centre", "random point")
 #: The learners that ship in ``bottlegym.agents`` (the targets are theirs to meet).
 BUILT_IN = ("grid+KDE", "online KDE", "online KDE (lower-bound rec.)")
 
@@ -174,12 +179,18 @@ def run_config(args: argparse.Namespace, task: str) -> dict[str, Any]:
             "grid_max_episodes": args.grid_max_episodes, "preset": args.preset, "box": args.box or BENCHMARK_BOX[task]}
 
 
-def select_runs(args: argparse.Namespace, task: str, runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+def baseline_key(task: str, label: str, index: int, params: NDArray[np.float64], config: dict[str, Any]) -> str:
+    """The resume key of a fixed baseline set: its parameters are part of it, so that a new
+    reference is judged again instead of read back."""
+    return run_key(task, label, index, {**config, "params": [float(v) for v in params]})
+
+
+def select_runs(args: argparse.Namespace, task: str, runs: dict[str, dict[str, Any]], out: Path) -> list[dict[str, Any]]:
     """The finished runs that belong to these arguments (other runs in the same file are kept
-    there but not reported), in learner then seed order; reference and box centre first."""
+    there but not reported), in learner then seed order; the baselines first."""
     config = run_config(args, task)
-    keys = [run_key(task, label, 0, config) for label in ("reference", "box centre")]
-    keys += [run_key(task, "random point", i, config) for i in range(RANDOM_POINTS)]
+    spec = TaskSpec.create(task, args.preset, args.box)
+    keys = [baseline_key(task, label, i, params, config) for label, i, params in baselines(spec, args.recorded_report, args.base_seed, out)]
     keys += [run_key(task, name, s, config) for name in args.learners for s in range(args.seeds)]
     return [runs[k] for k in keys if k in runs]
 
@@ -231,14 +242,21 @@ def run_one(
     return points
 
 
-def baselines(task: TaskSpec, recorded_report: Path, base_seed: int) -> list[tuple[str, int, NDArray[np.float64]]]:
-    """``(label, index, params)`` of the fixed sets judged like the learners: the reference (the
-    recorded full-grid KDE optimum of the same preset), the box centre and :data:`RANDOM_POINTS`
-    seeded uniform points of the box.
+def baselines(
+    task: TaskSpec, recorded_report: Path, base_seed: int, out: Path | None = None
+) -> list[tuple[str, int, NDArray[np.float64]]]:
+    """``(label, index, params)`` of the fixed sets judged like the learners: the reference, the
+    box centre and :data:`RANDOM_POINTS` seeded uniform points of the box. The reference is the
+    best set of the dense held-out evaluation recorded in ``out`` (``reference.py``), with the
+    recorded full-grid KDE optimum of the same preset beside it (``KDE optimum``); without one
+    (a quick run's fresh folder) the KDE optimum is the reference.
 
     Raises:
-        ValueError: the report is of another preset, or its optimum lies outside the box.
+        ValueError: the report or the recorded reference is of another preset, or its set lies
+            outside the box.
     """
+    from reference import load_reference
+
     with open(recorded_report, encoding="utf-8") as handle:
         report = json.load(handle)
     if report.get("preset", "v0") != task.preset:
@@ -248,10 +266,12 @@ def baselines(task: TaskSpec, recorded_report: Path, base_seed: int) -> list[tup
     reference = np.array([_optimum_value(report[task.name]["optimum"], n) for n in task.parameter_names])
     if not task.contains(reference):
         raise ValueError(f"the reference {reference} lies outside the {task.box} box [{task.low}, {task.high}]")
+    dense = None if out is None else load_reference(out, task)
     rng = np.random.default_rng(derive_seed(base_seed, EVAL_STREAM + 1))
-    out = [("reference", 0, reference), ("box centre", 0, task.to_physical(np.zeros(task.dim)))]
-    out += [("random point", i, task.to_physical(rng.uniform(-1.0, 1.0, task.dim))) for i in range(RANDOM_POINTS)]
-    return out
+    sets = [("reference", 0, reference)] if dense is None else [("reference", 0, dense), ("KDE optimum", 0, reference)]
+    sets.append(("box centre", 0, task.to_physical(np.zeros(task.dim))))
+    sets += [("random point", i, task.to_physical(rng.uniform(-1.0, 1.0, task.dim))) for i in range(RANDOM_POINTS)]
+    return sets
 
 
 def run_task(args: argparse.Namespace, task_name: str, out: Path, log: Any) -> None:
@@ -266,14 +286,14 @@ def run_task(args: argparse.Namespace, task_name: str, out: Path, log: Any) -> N
 
     # The reference, the box centre and random sets, judged exactly like the learners.
     judged_baselines = {}
-    for label, index, params in baselines(task, args.recorded_report, args.base_seed):
-        key = run_key(task_name, label, index, config)
+    for label, index, params in baselines(task, args.recorded_report, args.base_seed, out):
+        key = baseline_key(task_name, label, index, params, config)
         if key not in done:
             judged = evaluator(FixedParams(params))
             done[key] = {"key": key, "task": task_name, "learner": label, "seed_index": index, "seed": None,
                          "settings": {}, "points": [{"episodes": 0, **judged, "recommendation": list(map(float, params)), "info": {}, "train_wall_s": 0.0}]}
             _append(path, done[key])
-        judged_baselines.setdefault(label, []).append(done[key]["points"][0]["success_rate"])
+        judged_baselines.setdefault(label, []).append(done[key]["points"][0][METRIC[task_name]])
     ref = judged_baselines["reference"][0]
     centre = judged_baselines["box centre"][0]
     rand = judged_baselines["random point"]
@@ -356,7 +376,7 @@ def aggregate(records: list[dict[str, Any]], task: str, budgets: Sequence[int], 
     Simple regret of a recommendation = the best held-out success of any judged fixed set (the
     reference, the baselines and every learner's recommendations) minus its own.
     """
-    by_label = {label: [r for r in records if r["learner"] == label] for label in ("reference", "box centre", "random point")}
+    by_label = {label: [r for r in records if r["learner"] == label] for label in BASELINES}
     reference = by_label["reference"][0]["points"][0]
     centre = by_label["box centre"][0]["points"][0]
     randoms = [r["points"][0] for r in sorted(by_label["random point"], key=lambda r: r["seed_index"])]
@@ -417,8 +437,13 @@ def aggregate(records: list[dict[str, Any]], task: str, budgets: Sequence[int], 
             "target_met": bool(at_budget["iqm"] is not None and at_budget["iqm"] >= threshold),
             "wall_s_total": float(sum(r.get("wall_s", 0.0) for r in runs)),
         }
+    kde = by_label["KDE optimum"]
     return {
         "reference": reference,
+        # The dense held-out evaluation's best set when one is recorded (reference.py), else the
+        # full-grid KDE optimum, which is then the reference itself.
+        "reference_source": "dense held-out evaluation" if kde else "full-grid KDE optimum",
+        "kde_optimum": kde[0]["points"][0] if kde else reference,
         "box_centre": centre,
         "random_points": randoms,
         "check": {
@@ -521,7 +546,10 @@ def plot(task: str, summary: dict[str, Any], path: Path, ecdf_path: Path) -> Non
         axes[1].plot(x, rg, style, color=colour, label=name, ms=3.5, lw=1.4)
         axes[1].fill_between(x, np.maximum([c["regret_ci_low"] for c in curve], floor),
                              np.maximum([c["regret_ci_high"] for c in curve], floor), color=colour, alpha=0.12)
-    axes[0].axhline(ref, color="k", lw=1, label=f"reference (full-grid KDE optimum) {ref:.3f}")
+    axes[0].axhline(ref, color="k", lw=1, label=f"reference ({summary.get('reference_source', 'full-grid KDE optimum')}) {ref:.3f}")
+    if summary.get("reference_source") == "dense held-out evaluation":
+        kde = summary["kde_optimum"][metric]
+        axes[0].axhline(kde, color="0.5", lw=1, ls=":", label=f"full-grid KDE optimum {kde:.3f}")
     axes[0].axhline(summary["threshold"], color="k", lw=1, ls="--", label=f"95 % of reference {summary['threshold']:.3f}")
     centre = summary["box_centre"][metric]
     axes[0].axhline(centre, color="grey", lw=1, ls="-.", label=f"box centre, no learning {centre:.3f}")
@@ -584,7 +612,7 @@ def write_outputs(out: Path, tasks: Sequence[str], command: str, args: argparse.
                                "eval_seed": int(derive_seed(args.base_seed, EVAL_STREAM)), "tasks": {}}
     rows = []
     for task in tasks:
-        records = select_runs(args, task, load_runs(out / f"runs_{task}.jsonl"))
+        records = select_runs(args, task, load_runs(out / f"runs_{task}.jsonl"), out)
         if not any(r["learner"] == "reference" for r in records) or not any(r["learner"] == "box centre" for r in records):
             print(f"[{task}] no finished runs for these arguments in {out}", file=sys.stderr)
             continue
@@ -669,13 +697,17 @@ def report_markdown(summary: dict[str, Any]) -> str:
         lines += [
             f"## {task}",
             "",
-            f"Action box `{box['name']}`: {bounds} (SI units). Reference (the recorded full-grid KDE optimum of this preset, "
-            f"{ref['recommendation']}): true success **{ref['success_rate']:.3f}**"
+            f"Action box `{box['name']}`: {bounds} (SI units). Reference ("
+            + ("the best set of a dense held-out evaluation, `reference.py`" if data.get("reference_source") == "dense held-out evaluation"
+               else "the recorded full-grid KDE optimum of this preset")
+            + f", {ref['recommendation']}): true success **{ref['success_rate']:.3f}**"
             + (f", mean max force {ref['mean_max_force_n']:.1f} N" if task == "peg_in_hole" else f", mean S·G {ref['mean_grasp_score']:.3f}")
             + f". Judged by **{label}**"
             + ("" if metric == "success_rate" else " (success × grasp score, the objective the paper's Pick-Up KDE and every oracle learner maximise)")
             + f": the reference's {ref[metric]:.3f}, 95 % of it {data['threshold']:.3f}; best held-out {label} of any judged set: "
-            f"{data['best_known']:.3f}.",
+            f"{data['best_known']:.3f}."
+            + (f" The full-grid KDE optimum ({data['kde_optimum']['recommendation']}) scores {data['kde_optimum'][metric]:.3f} "
+               "on the same episodes." if data.get("reference_source") == "dense held-out evaluation" else ""),
             "",
             f"**Is the benchmark hard enough?** Box centre without learning: {label} {data['box_centre'][metric]:.3f} "
             f"({check['centre_fraction_of_reference']:.0%} of the reference, "

@@ -51,6 +51,52 @@ pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String>
         .map_err(|e| format!("--config {path}: {e}"))
 }
 
+/// Removes `FLAG NUMBER` from `args` and parses it, `default` without the flag.
+pub fn take_number<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, default: T) -> Result<T, String> {
+    take_flag(args, flag, "a number")?.map_or(Ok(default), |v| {
+        v.parse().map_err(|_| format!("{flag}: not a number: {v}"))
+    })
+}
+
+/// Removes `--scale full|quick|smoke` from `args` (`full` without it).
+pub fn take_scale(args: &mut Vec<String>) -> Result<bottlegym_agents::scale::Scale, String> {
+    match take_flag(args, "--scale", "full, quick or smoke")? {
+        None => Ok(bottlegym_agents::scale::Scale::Full),
+        Some(name) => {
+            bottlegym_agents::grid::scale_of(&name).ok_or(format!("--scale: expected full, quick or smoke, got {name}"))
+        }
+    }
+}
+
+/// Removes `--preset v0|paper|robot` from `args` (`v0` without it, so that a study row names
+/// every switch it turns on).
+pub fn take_preset(args: &mut Vec<String>) -> Result<bottlegym_env::preset::Preset, String> {
+    take_flag(args, "--preset", "v0, paper or robot")?
+        .map_or(Ok(bottlegym_env::preset::Preset::V0), |p| p.parse())
+        .map_err(|e: bottlegym_env::EnvError| e.to_string())
+}
+
+/// The sweep of one study map: `reps` repetitions per set from `base_seed`, on every core, no
+/// progress bar.
+pub fn map_spec(reps: u32, base_seed: u64) -> bottlegym_agents::sweep::SweepSpec {
+    bottlegym_agents::sweep::SweepSpec {
+        repetitions: reps,
+        base_seed,
+        threads: 0,
+        progress: false,
+        stop_after: None,
+        cancel: None,
+    }
+}
+
+/// Ends a program's argument parsing: an argument left over is an error naming it.
+pub fn no_more_args(args: &[String]) -> Result<(), String> {
+    match args.first() {
+        Some(extra) => Err(format!("unknown argument {extra}")),
+        None => Ok(()),
+    }
+}
+
 /// The value after `name` on the command line parsed as a `T`, or `default` without it; a value
 /// that does not parse ends the program with a message naming the flag.
 pub fn flag_or<T: std::str::FromStr>(name: &str, default: T) -> T {

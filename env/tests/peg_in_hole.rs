@@ -60,6 +60,38 @@ fn a_fixed_end_depth_brings_every_start_height_to_the_same_depth() {
         let d = depth_at(Some(0.03), x);
         assert!((d - 0.03).abs() < 1e-3, "end depth 30 mm from x = {x}: {d}");
     }
+    // The hole frame's plane 10 mm below the dividers' top: Xpih = 0 and the 0.05 m approach
+    // from it are the dividers' Xpih = −10 mm from a 0.04 m approach, to the last bit.
+    let shifted = |offset: Option<f64>, approach: f64, x: f64| {
+        let mut config = PegInHoleConfig {
+            noise: PegInHoleNoise::none(),
+            ..Default::default()
+        };
+        config.motion.hole_plane_offset_m = offset;
+        config.motion.approach_height_m = approach;
+        let mut env = PegInHole::new(config).unwrap();
+        env.reset(Some(3)).unwrap();
+        env.step(&[x, 0.2]).unwrap().info.outcome
+    };
+    let offset = -0.01;
+    let (a, b) = (
+        shifted(Some(offset), 0.05, 0.0),
+        shifted(None, 0.05 + offset, 0.0 + offset),
+    );
+    assert_eq!(a.bottle_depth_m.to_bits(), b.bottle_depth_m.to_bits(), "{a:?} {b:?}");
+    assert_eq!(a.max_force_n.to_bits(), b.max_force_n.to_bits());
+    let higher = shifted(Some(0.01), 0.05, 0.0).bottle_depth_m;
+    assert!(
+        (higher - shifted(None, 0.05, 0.0).bottle_depth_m + 0.01).abs() < 1e-3,
+        "{higher}"
+    );
+    let mut bad = PegInHoleConfig::default();
+    bad.motion.hole_plane_offset_m = Some(0.05);
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(
+        err.contains("motion.hole_plane_offset_m") && err.contains("0.03"),
+        "{err}"
+    );
     let mut bad = PegInHoleConfig::default();
     bad.motion.insertion_end_depth_m = Some(0.07);
     let err = bad.validate().unwrap_err().to_string();

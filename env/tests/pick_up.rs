@@ -219,3 +219,72 @@ fn deciding_failures_early_gives_the_outcomes_of_the_whole_path() {
         "early stopping saved too little: {early_steps} of {full_steps} steps"
     );
 }
+
+#[test]
+fn the_grasp_score_s_scales_act_on_its_own_two_terms() {
+    // d and θ read independently from the episode's last poses (the bottle's axis met at the
+    // TCP's height, against the ideal neck at x = −gap/2), then G for each pair of scales
+    // rebuilt from them: a scale applied to the wrong term, or not at all, fails.
+    let action = [0.0025, -0.03, (-10.0f64).to_radians()];
+    let episode = |length: Option<f64>, angle: Option<f64>| {
+        let mut cfg = PickUpConfig {
+            noise: PickUpNoise::none(),
+            ..Default::default()
+        };
+        cfg.reward.grasp_score_length_m = length;
+        cfg.reward.grasp_score_angle_deg = angle;
+        let mut env = PickUp::new(cfg).unwrap();
+        let bottle = env.task().true_bottle();
+        let mut trace: Vec<PickUpTraceSample> = Vec::new();
+        let o = env
+            .task_mut()
+            .simulate(&action, &bottle, &Iso::identity(), Some(&mut trace))
+            .unwrap();
+        (o, *trace.last().unwrap())
+    };
+    let (base, last) = episode(None, None);
+    assert!(base.success, "{base:?}");
+    let fork = PickUpConfig::default().scene.fork;
+    let rel = last.gripper.inverse() * last.bottle;
+    let axis = rel.rotation * nalgebra::Vector3::z();
+    let at_tcp = rel.translation.vector - axis * (rel.translation.vector.z / axis.z);
+    let d = (at_tcp.x + fork.gap_m / 2.0).hypot(at_tcp.y);
+    let theta = axis.z.acos();
+    assert!(
+        d > 1e-4 && theta > 1e-3,
+        "a case with both terms below 1: d {d}, θ {theta}"
+    );
+    let expected =
+        |d0: f64, theta0_deg: f64| (1.0 - d / d0).max(0.0) * (1.0 - theta / theta0_deg.to_radians()).max(0.0);
+    assert!((base.grasp_score - expected(fork.prong_length_m, 45.0)).abs() < 1e-9);
+    for (length, angle) in [
+        (0.06, 45.0),
+        (fork.prong_length_m, 20.0),
+        (0.015, 80.0),
+        (0.5 * d, 45.0),
+    ] {
+        let (o, _) = episode(Some(length), Some(angle));
+        let want = expected(length, angle);
+        assert!(
+            (o.grasp_score - want).abs() < 1e-9,
+            "d₀ {length}, θ₀ {angle}: G {} against {want}",
+            o.grasp_score
+        );
+    }
+}
+
+#[test]
+fn the_grasp_score_s_scales_are_validated() {
+    for (length, angle, field) in [
+        (Some(0.0), None, "reward.grasp_score_length_m"),
+        (Some(0.3), None, "reward.grasp_score_length_m"),
+        (None, Some(f64::NAN), "reward.grasp_score_angle_deg"),
+        (None, Some(120.0), "reward.grasp_score_angle_deg"),
+    ] {
+        let mut cfg = PickUpConfig::default();
+        cfg.reward.grasp_score_length_m = length;
+        cfg.reward.grasp_score_angle_deg = angle;
+        let err = PickUp::new(cfg).err().expect("rejected").to_string();
+        assert!(err.contains(field), "{err}");
+    }
+}

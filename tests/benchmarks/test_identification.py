@@ -24,6 +24,7 @@ from screening import morris_screen
 def test_the_readme_carries_the_declared_unknowns() -> None:
     readme = (REPO / "benchmarks" / "results" / "identification" / "README.md").read_text()
     assert unknowns.markdown_table() in readme, "rerun `identify.py table` into the README"
+    assert unknowns.markdown_table(unknowns.PICK_UP_UNKNOWNS) in readme, "rerun `identify.py table --task pick_up`"
 
 
 def test_theta_becomes_the_fields_it_names() -> None:
@@ -35,10 +36,30 @@ def test_theta_becomes_the_fields_it_names() -> None:
     assert parsed["noise"]["hole_error_frame"] == "hole"
     with pytest.raises(ValueError, match="not a declared unknown"):
         unknowns.to_toml({"clearence_m": 0.002})
+    # The fork's side is a reading of the map, a switch of the program, not a field.
+    assert unknowns.to_toml({"fork_side": "+x"}) == ""
+    assert unknowns.flags_of({"fork_side": "+x", "clearance_m": 0.002}) == ["--mirror-fork"]
+    assert unknowns.flags_of({"fork_side": "-x"}) == []
+    assert tomllib.loads(unknowns.to_toml({"hole_plane_m": -0.01})) == {"motion": {"hole_plane_offset_m": -0.01}}
+
+
+def test_the_pick_up_unknowns_become_pick_up_fields() -> None:
+    theta = {"approach_m": 0.04, "grasp_length_m": 0.02, "grasp_angle_deg": 30.0, "noise_axes": "isotropic"}
+    parsed = tomllib.loads(unknowns.to_toml(theta, unknowns.PICK_UP_UNKNOWNS))
+    assert parsed == {
+        "motion": {"approach_distance_m": 0.04},
+        "reward": {"grasp_score_length_m": 0.02, "grasp_score_angle_deg": 30.0},
+        "noise": {"model": "isotropic"},
+    }
+    # A Peg-in-Hole unknown is not a Pick-Up one.
+    with pytest.raises(ValueError, match="not a declared unknown"):
+        unknowns.to_toml({"clearance_m": 0.002}, unknowns.PICK_UP_UNKNOWNS)
+    assert features.pick_up_discrepancy({"at_paper_optimum": 1.0}) == 0.0
+    assert features.pick_up_discrepancy({"at_paper_optimum": 0.6}) == pytest.approx(0.16)
 
 
 def test_unit_coordinates_map_onto_each_range_and_back() -> None:
-    for u in unknowns.UNKNOWNS:
+    for u in (*unknowns.UNKNOWNS, *unknowns.PICK_UP_UNKNOWNS):
         for x in (0.0, 0.3, 0.99, 1.0):
             value = u.from_unit(x)
             if u.is_choice:
@@ -48,7 +69,7 @@ def test_unit_coordinates_map_onto_each_range_and_back() -> None:
                 assert u.low <= float(value) <= u.high
                 assert u.to_unit(value) == pytest.approx(x)
     # The paper preset's value of every unknown lies in its declared range.
-    for u in unknowns.UNKNOWNS:
+    for u in (*unknowns.UNKNOWNS, *unknowns.PICK_UP_UNKNOWNS):
         assert u.paper in u.choices if u.is_choice else u.low <= float(u.paper) <= u.high, u.name
 
 
@@ -91,13 +112,14 @@ def test_morris_finds_the_influential_inputs_of_a_known_function() -> None:
 
 
 @pytest.fixture(scope="module")
-def fidelity_map() -> Path:
+def fidelity_map() -> None:
+    """Builds the identification's binaries (`fidelity_map`, `pick_up_map`) once."""
     from evaluator import build
 
-    return build()
+    build()
 
 
-def test_the_recovery_test_finds_a_known_clearance_at_smoke_scale(tmp_path: Path, fidelity_map: Path) -> None:
+def test_the_recovery_test_finds_a_known_clearance_at_smoke_scale(tmp_path: Path, fidelity_map: None) -> None:
     """The pipeline's own check (issue #30, step 3) at a test's size: a synthetic paper at a known
     clearance, fitted on other seeds, is recovered within a third of the range, and two truths
     at opposite ends come back in order. At this size the figure's three features alone do not
@@ -134,7 +156,7 @@ def test_the_recovery_test_finds_a_known_clearance_at_smoke_scale(tmp_path: Path
     assert len(rows) == 1 + 2 + 18
 
 
-def test_the_held_out_checks_read_the_physics_of_the_paper_preset(tmp_path: Path, fidelity_map: Path) -> None:
+def test_the_held_out_checks_read_the_physics_of_the_paper_preset(tmp_path: Path, fidelity_map: None) -> None:
     """`identify.py validate` at a test's size on today's `paper` preset: §3.3's sixteen cases
     are run and judged (the small errors insert below 10 N, as `env/tests/fork_grasp.rs` also
     finds), the robot's four sets come from the `robot` preset, and the seven checks are booleans
@@ -157,3 +179,42 @@ def test_the_held_out_checks_read_the_physics_of_the_paper_preset(tmp_path: Path
         (5.0, 25.0),
     ]
     assert identify.main(["validate", "--theta", "clearance_m=9"]) == 2
+
+
+def test_the_pick_up_recovery_finds_a_known_approach_at_smoke_scale(tmp_path: Path, fidelity_map: None) -> None:
+    """Pick-Up's recovery test at a test's size: a synthetic paper whose Xpu starts 45 mm or
+    70 mm from the neck, fitted on other seeds from the density's reading at the paper's optimum
+    and the map's mean S·G, comes back within a third of the range and in order."""
+    pytest.importorskip("botorch")
+    recovered = {}
+    for truth in (0.045, 0.07):
+        out = identify.recover(
+            identify.main_parser().parse_args(
+                [
+                    "recover", "--task", "pick_up", "--scale", "smoke", "--reps", "2", "--budget", "8",
+                    "--unknowns", "approach_m", "--truth", f"approach_m={truth}", "--features", "all",
+                    "--csv", str(tmp_path / "pick_up.csv"),
+                ]
+            )
+        )
+        recovered[truth] = out["recovered"]["approach_m"]
+        assert out["error_in_range"]["approach_m"] < 1 / 3, out
+    assert recovered[0.045] < recovered[0.07], recovered
+    header = (tmp_path / "pick_up.csv").read_text().splitlines()[0].split(",")
+    assert {"approach_m", "grasp_length_m", "optimum_h_mm", "at_paper_optimum"} <= set(header)
+
+
+def test_the_pick_up_held_out_checks_run_on_the_robot_preset(tmp_path: Path, fidelity_map: None) -> None:
+    out = tmp_path / "validation.json"
+    code = identify.main(
+        ["validate", "--task", "pick_up", "--scale", "smoke", "--reps", "1", "--seeds", "2",
+         "--robot-episodes", "20", "--out", str(out)]
+    )
+    assert code == 0
+    import json
+
+    result = json.loads(out.read_text())
+    assert len(result["checks"]) == 3 and all(isinstance(v, bool) for v in result["checks"].values())
+    assert sum(result["robot_failures"].values()) == round(20 * (1 - result["robot_set"]["success"]))
+    assert len(result["optima"]) == 2
+    assert identify.main(["validate", "--task", "pick_up", "--theta", "approach_m=0.2"]) == 2

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import subprocess
 import sys
 import time
@@ -32,6 +33,7 @@ sys.path.insert(0, str(HARNESS.parent))
 
 import harness  # noqa: E402
 import learners  # noqa: E402
+import reference  # noqa: E402
 import stats  # noqa: E402
 
 
@@ -313,3 +315,33 @@ def test_model_based_learners_find_a_known_optimum(name: str) -> None:
     first, last = (task.to_normalized(c.recommendation.params) for c in checkpoints)
     assert oracle.episodes_used == 160
     assert np.linalg.norm(last - peak) < 0.25, (first, last)
+
+
+# --------------------------------------------------------------------------------------------
+# The dense reference (issue #30): the best set of a held-out evaluation, not the KDE optimum
+# --------------------------------------------------------------------------------------------
+
+
+def test_the_dense_reference_confirms_the_best_screened_sets_and_becomes_the_baseline(tmp_path: Path) -> None:
+    task = learners.TaskSpec.create("peg_in_hole")
+    grid = reference.lattice(task, (0.03, math.radians(45.0)))
+    assert len(grid) == 9 and all(task.contains(p) for p in grid)
+    np.testing.assert_allclose(grid.min(axis=0), task.low)
+    np.testing.assert_allclose(grid.max(axis=0), task.high)
+    out = reference.dense_reference(task, tmp_path, harness.RECORDED_REPORTS["paper"], screen_episodes=12, confirm=3,
+                                    confirm_episodes=30, steps=(0.03, math.radians(45.0)))
+    assert out["candidates"] == 10 and out["candidate_sources"] == {"KDE optimum": 1, "run": 0, "lattice": 9}
+    confirmed = out["confirmed"]
+    # The three best of the screen, confirmed on their own episodes; the chosen is the best there.
+    assert len(confirmed) == 3 and [r["screen"] for r in confirmed] == sorted((r["screen"] for r in confirmed), reverse=True)
+    assert out["chosen"]["confirmed"] == max(r["confirmed"] for r in confirmed)
+    # Its value is the metric on the confirmation's own stream, independent of the screen's.
+    again = bottlegym.agents.evaluate("peg_in_hole", np.array([out["chosen"]["params"]]), episodes=30,
+                                      seed=int(harness.derive_seed(0, reference.CONFIRM_STREAM)), **task.env_kwargs())
+    assert float(again.success_rate[0]) == out["chosen"]["confirmed"]
+    reference.reference_path(tmp_path, "peg_in_hole").write_text(json.dumps(out))
+    labels = [(label, list(params)) for label, _, params in harness.baselines(task, harness.RECORDED_REPORTS["paper"], 0, tmp_path)]
+    assert labels[0] == ("reference", out["chosen"]["params"]) and labels[1][0] == "KDE optimum"
+    robot = learners.TaskSpec.create("peg_in_hole", preset="robot")
+    with pytest.raises(ValueError, match="preset"):
+        reference.load_reference(tmp_path, robot)

@@ -2,27 +2,25 @@
 
 import json
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-BINARY = REPO / "target" / "release" / "examples" / "kde_eval"
+sys.path.insert(0, str(REPO / "tests"))
+
+from release_build import release_build  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def kde_eval():
     """Build `agents/examples/kde_eval.rs` once, and return `call(request) -> (status, reply)`."""
-    subprocess.run(
-        ["cargo", "build", "--release", "-p", "bottlegym-agents", "--example", "kde_eval"],
-        cwd=REPO,
-        check=True,
-        capture_output=True,
-    )
+    binary = release_build() / "examples" / "kde_eval"
 
     def call(request, expect_ok=True):
         done = subprocess.run(
-            [str(BINARY)], input=json.dumps(request), capture_output=True, text=True, timeout=60
+            [str(binary)], input=json.dumps(request), capture_output=True, text=True, timeout=60
         )
         reply = json.loads(done.stdout)
         if expect_ok:

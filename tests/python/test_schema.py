@@ -4,10 +4,12 @@ carry the same fields with the same names, units and values (both come from
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import pathlib
 import subprocess
+import sys
 
 import gymnasium as gym
 import numpy as np
@@ -16,14 +18,22 @@ import pytest
 import bottlegym  # noqa: F401  (registers the ids)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from release_build import release_build  # noqa: E402
 
 #: What the JSON adds to the step's info.
 EPISODE_KEYS = {"task", "reward", "terminated", "truncated"}
 
 
+@functools.cache
+def _cli() -> pathlib.Path:
+    return release_build() / "bottlegym"
+
+
 def cli_json(*args: str) -> dict:
     out = subprocess.run(
-        ["cargo", "run", "--quiet", "-p", "bottlegym-agents", "--bin", "bottlegym", "--", "episode", *args, "--json"],
+        [str(_cli()), "episode", *args, "--json"],
         cwd=ROOT,
         check=True,
         capture_output=True,

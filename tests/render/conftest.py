@@ -2,29 +2,18 @@
 
 from __future__ import annotations
 
-import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tests"))
+
+from release_build import release_build  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def cli() -> Path:
     """The `bottlegym` binary of this checkout, release build."""
-    subprocess.run(
-        [
-            "cargo",
-            "build",
-            "--release",
-            "--quiet",
-            "-p",
-            "bottlegym-agents",
-            "--bin",
-            "bottlegym",
-        ],
-        cwd=REPO,
-        check=True,
-    )
-    return REPO / "target" / "release" / "bottlegym"
+    return release_build() / "bottlegym"

@@ -5,7 +5,7 @@
 //! ```text
 //! fidelity_map [--preset v0|paper|robot] [--config FILE.toml] [--seed S] [--reps R]
 //!              [--robot-episodes N] [--csv FILE] [--kde-domain data|lattice]
-//!              [--scale full|quick|smoke] [--tolerance]
+//!              [--scale full|quick|smoke] [--tolerance] [--mirror-fork]
 //! ```
 //!
 //! The TOML overrides the preset's `PegInHoleConfig` (default `v0`, so that a study row names
@@ -13,61 +13,54 @@
 //! smaller ones are for tests of the identification pipeline). `--tolerance` adds §3.3's
 //! tolerance cases at the paper's optimum [3.5 mm, 5°]: the hole perceived off by 1.5 mm and
 //! 3.5 mm along its x and y, and by 0.4° and 1.5° about them, each alone and without other noise.
+//! `--mirror-fork` reads the map as the world whose fork's open side faces +x instead of −x: the
+//! cell and the noise's law are symmetric under x → −x, which maps (Xpih, Φpih) to (Xpih, −Φpih)
+//! (Xpih is a height), so the features, the robot's sets and §3.3's cases are taken at the
+//! paper's sets with Φpih negated, and the optimum and peaks are reported with it negated (DER;
+//! the crate's other cells, off-centre around the target cell, break the symmetry slightly).
 //! Prints one JSON object.
 
 use bottlegym_agents::evaluate::evaluate;
-use bottlegym_agents::grid::scale_of;
 use bottlegym_agents::kde_agent::{KdeDomain, peg_in_hole_kde};
-use bottlegym_agents::paper::{PAPER_PIH_ROBOT_SETS, lattices};
-use bottlegym_agents::reproduce::peg_in_hole_report;
-use bottlegym_agents::scale::Scale;
-use bottlegym_agents::sweep::{SweepSpec, run_sweep};
+use bottlegym_agents::paper::{
+    PAPER_PIH_OPTIMUM, PAPER_PIH_ROBOT_SETS, PAPER_PIH_SECOND_PEAK, PegInHoleParams, lattices,
+};
+use bottlegym_agents::reproduce::{peg_in_hole_features_at, peg_in_hole_report};
+use bottlegym_agents::sweep::run_sweep;
 use bottlegym_agents::sweep_task::PegInHoleTask;
-use bottlegym_benchmarks::{take_config_arg, take_flag, take_switch};
-use bottlegym_env::preset::Preset;
+use bottlegym_benchmarks::{
+    map_spec, no_more_args, take_config_arg, take_flag, take_number, take_preset, take_scale, take_switch,
+};
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, NoiseModel, PegInHole, PegInHoleConfig};
-
-fn number<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, default: T) -> Result<T, String> {
-    take_flag(args, flag, "a number")?.map_or(Ok(default), |v| {
-        v.parse().map_err(|_| format!("{flag}: not a number: {v}"))
-    })
-}
 
 fn run() -> Result<(), String> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let config = take_config_arg(&mut args)?;
-    let seed: u64 = number(&mut args, "--seed", 0)?;
-    let reps: u32 = number(&mut args, "--reps", 5)?;
-    let robot_episodes: u32 = number(&mut args, "--robot-episodes", 200)?;
+    let seed: u64 = take_number(&mut args, "--seed", 0)?;
+    let reps: u32 = take_number(&mut args, "--reps", 5)?;
+    let robot_episodes: u32 = take_number(&mut args, "--robot-episodes", 200)?;
     let csv = take_flag(&mut args, "--csv", "a file")?;
     let tolerance = take_switch(&mut args, "--tolerance");
+    let mirror = take_switch(&mut args, "--mirror-fork");
+    // Φpih of the paper's sets in the world read: negated for the mirrored fork.
+    let phi_sign = if mirror { -1.0 } else { 1.0 };
+    let mirrored = |p: PegInHoleParams| PegInHoleParams {
+        x_pih_m: p.x_pih_m,
+        phi_pih_deg: phi_sign * p.phi_pih_deg,
+    };
     let domain: KdeDomain = take_flag(&mut args, "--kde-domain", "data or lattice")?
         .map_or(Ok(KdeDomain::default()), |d| d.parse())
         .map_err(|e: bottlegym_agents::kde::KdeError| e.to_string())?;
-    let scale = match take_flag(&mut args, "--scale", "full, quick or smoke")? {
-        None => Scale::Full,
-        Some(name) => scale_of(&name).ok_or(format!("--scale: expected full, quick or smoke, got {name}"))?,
-    };
-    let preset: Preset = take_flag(&mut args, "--preset", "v0, paper or robot")?
-        .map_or(Ok(Preset::V0), |p| p.parse())
-        .map_err(|e: bottlegym_env::EnvError| e.to_string())?;
-    if let Some(extra) = args.first() {
-        return Err(format!("unknown argument {extra}"));
-    }
+    let scale = take_scale(&mut args)?;
+    let preset = take_preset(&mut args)?;
+    no_more_args(&args)?;
     let config_text = config.unwrap_or_default();
     let config = PegInHoleConfig::from_toml_str_over(&config_text, preset).map_err(|e| e.to_string())?;
     let task = PegInHoleTask { config };
     let lattice = lattices(scale).peg_in_hole;
     let start = std::time::Instant::now();
-    let spec = SweepSpec {
-        repetitions: reps,
-        base_seed: derive_seed(seed, 2),
-        threads: 0,
-        progress: false,
-        stop_after: None,
-        cancel: None,
-    };
+    let spec = map_spec(reps, derive_seed(seed, 2));
     if let Some(path) = &csv {
         let _ = std::fs::remove_file(path);
         let _ = std::fs::remove_file(format!("{path}.meta.json"));
@@ -75,11 +68,21 @@ fn run() -> Result<(), String> {
     let sweep =
         run_sweep(&task, &lattice, &spec, csv.as_deref().map(std::path::Path::new)).map_err(|e| e.to_string())?;
     let kde = peg_in_hole_kde(&lattice, &sweep, task.config.reward.force_cap_n, domain).map_err(|e| e.to_string())?;
-    let report = peg_in_hole_report(&lattice, reps, &kde);
+    let mut report = peg_in_hole_report(&lattice, reps, &kde);
+    if mirror {
+        report.features = peg_in_hole_features_at(&kde, mirrored(PAPER_PIH_OPTIMUM), mirrored(PAPER_PIH_SECOND_PEAK));
+        report.optimum = mirrored(report.optimum);
+        for p in report.peaks.iter_mut().chain(report.second_peak.as_mut()) {
+            p.phi_pih_deg = -p.phi_pih_deg;
+        }
+        report.warnings.push(
+            "--mirror-fork: within_one_step, second_peak_near_paper and valley are the unmirrored map's".to_owned(),
+        );
+    }
     // The robot's sets on common random numbers, as `evaluate` runs them everywhere else.
     let sets: Vec<Vec<f64>> = PAPER_PIH_ROBOT_SETS
         .iter()
-        .map(|(set, _, _)| set.point().to_vec())
+        .map(|(set, _, _)| mirrored(*set).point().to_vec())
         .collect();
     let robot: Vec<serde_json::Value> = if robot_episodes == 0 {
         Vec::new()
@@ -98,7 +101,7 @@ fn run() -> Result<(), String> {
             .collect()
     };
     let tolerance = if tolerance {
-        tolerance_cases(&task.config)?
+        tolerance_cases(&task.config, mirrored(PAPER_PIH_OPTIMUM))?
     } else {
         Vec::new()
     };
@@ -116,6 +119,7 @@ fn run() -> Result<(), String> {
         "seed": seed,
         "scale": scale,
         "peg_in_hole": report,
+        "mirror_fork": mirror,
         "mean_success_over_map": overall,
         "success_at_centre": centre,
         "robot_sets": robot,
@@ -130,7 +134,7 @@ fn run() -> Result<(), String> {
 /// §3.3's cases at [3.5 mm, 5°]: "a positional error larger than 0.0025m on one of the XY-axes or
 /// a rotational error larger than 0.8° on one of the PY-Euler angles will lead to failure or to
 /// the appearance of forces": each error alone, through the `fixed` noise model.
-fn tolerance_cases(config: &PegInHoleConfig) -> Result<Vec<serde_json::Value>, String> {
+fn tolerance_cases(config: &PegInHoleConfig, at: PegInHoleParams) -> Result<Vec<serde_json::Value>, String> {
     let mut out = Vec::new();
     let cases = [
         ("offset_m", 0.0015, false),
@@ -149,11 +153,7 @@ fn tolerance_cases(config: &PegInHoleConfig) -> Result<Vec<serde_json::Value>, S
                 cfg.noise.bottle.fixed_error = [0.0; 6];
                 let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
                 env.reset(Some(0)).map_err(|e| e.to_string())?;
-                let o = env
-                    .step(&[0.0035, 5f64.to_radians()])
-                    .map_err(|e| e.to_string())?
-                    .info
-                    .outcome;
+                let o = env.step(&at.point()).map_err(|e| e.to_string())?.info.outcome;
                 let axis_name = ["x", "y"][axis];
                 out.push(serde_json::json!({
                     "kind": kind, "axis": axis_name, "value": sign * size, "large": large,

@@ -61,6 +61,9 @@ impl PegInHoleConfig {
                 format!("must be in [0, scene.deposit_crate.divider_height_m = {divider}]"),
             ));
         }
+        if let Some(offset) = m.hole_plane_offset_m {
+            check_range("motion.hole_plane_offset_m", offset, -0.03, 0.03)?;
+        }
         if let Some(depth) = m.insertion_end_depth_m
             && !(depth.is_finite() && depth > 0.0 && depth <= divider)
         {
@@ -191,6 +194,13 @@ pub struct PegInHoleMotion {
     /// hole" (§3.2). Off when absent (v0, `paper`, `robot`). Accepted: (0,
     /// `scene.deposit_crate.divider_height_m`].
     pub insertion_end_depth_m: Option<f64>,
+    /// Height of the plane Xpih and the initial 0.05 m are measured from (the hole frame's
+    /// origin) above the dividers' top, along the perceived hole's z. EST: the paper draws the
+    /// hole frame at the hole (Fig. 5, 7b) without a dimension; a model's frame may sit on a
+    /// chamfer, a bead or a rim instead of the divider's edge. It shifts the plan, not the cell:
+    /// `insertion_end_depth_m` and the success rule stay below the dividers' top. Absent: 0 (v0,
+    /// `paper`, `robot`). Accepted: [-0.03, 0.03] m.
+    pub hole_plane_offset_m: Option<f64>,
     /// Average linear speed of the motions. EST: a careful robot arm.
     /// Accepted: [`MIN_SPEED_M_PER_S`](crate::trajectory::MIN_SPEED_M_PER_S), 5 m/s.
     pub speed_m_per_s: f64,
@@ -223,6 +233,7 @@ impl Default for PegInHoleMotion {
             approach_height_m: 0.05,
             insertion_stroke_m: 0.025,
             insertion_end_depth_m: None,
+            hole_plane_offset_m: None,
             speed_m_per_s: 0.1,
             angular_speed_deg_per_s: 60.0,
             min_phase_s: 0.05,

@@ -99,6 +99,7 @@ impl PickUpConfig {
         check_positive("outcome.lifted_threshold_m", o.lifted_threshold_m, o.min_lift_m)?;
         check_positive("outcome.tipped_tilt_deg", o.tipped_tilt_deg, 90.0)?;
         check_positive("outcome.pushed_distance_m", o.pushed_distance_m, 1.0)?;
+        self.reward.validate()?;
         self.action_bounds.validate()?;
         self.start_pose.validate("start_pose")?;
         self.robot.validate_at("robot")
@@ -217,6 +218,36 @@ impl Default for PickUpOutcomeThresholds {
 pub struct PickUpReward {
     /// Reward the grasp score G instead of success.
     pub use_grasp_score: bool,
+    /// The distance scale d₀ of G's position term `max(0, 1 − d / d₀)`. EST: the paper says only
+    /// "the more alignment ... between the two frames, the higher the score" (§3.2), and names
+    /// neither a distance nor a weight. Absent: the fork's `scene.fork.prong_length_m` (v0,
+    /// `paper`, `robot`). Accepted: (0, 0.2] m.
+    pub grasp_score_length_m: Option<f64>,
+    /// The angle scale θ₀ of G's rotation term `max(0, 1 − θ / θ₀)`, in degrees. EST, as
+    /// `grasp_score_length_m`. Absent: 45°. Accepted: (0, 90].
+    pub grasp_score_angle_deg: Option<f64>,
+}
+
+impl PickUpReward {
+    /// G's distance scale d₀ for a fork with prongs `prong_length_m` long.
+    pub fn grasp_length_m(&self, prong_length_m: f64) -> f64 {
+        self.grasp_score_length_m.unwrap_or(prong_length_m)
+    }
+
+    /// G's angle scale θ₀, in radians.
+    pub fn grasp_angle_rad(&self) -> f64 {
+        self.grasp_score_angle_deg.unwrap_or(45.0).to_radians()
+    }
+
+    fn validate(&self) -> Result<()> {
+        if let Some(d) = self.grasp_score_length_m {
+            check_positive("reward.grasp_score_length_m", d, 0.2)?;
+        }
+        if let Some(a) = self.grasp_score_angle_deg {
+            check_positive("reward.grasp_score_angle_deg", a, 90.0)?;
+        }
+        Ok(())
+    }
 }
 
 /// Bounds of the action space (defaults: the paper's ranges, §3.3).

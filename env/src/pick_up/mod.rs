@@ -67,10 +67,12 @@
 //! - success: at the end the bottle's lowest point is at least `min_lift_m` above the table
 //!   (nothing but the fork can hold it there);
 //! - grasp score G ∈ [0, 1]: 0 for a failure; otherwise
-//!   `G = max(0, 1 − d / prong_length) · max(0, 1 − θ / 45°)`, where d is the horizontal distance, in
+//!   `G = max(0, 1 − d / d₀) · max(0, 1 − θ / θ₀)`, where d is the horizontal distance, in
 //!   the TCP frame, between the bottle's axis at the TCP's height and the ideal axis (a neck
-//!   resting against the palm, at x = −gap/2, y = 0), and θ the angle between the bottle's axis and
-//!   the TCP's z axis;
+//!   resting against the palm, at x = −gap/2, y = 0), θ the angle between the bottle's axis and
+//!   the TCP's z axis, and the scales d₀ = `prong_length_m` and θ₀ = 45° unless
+//!   `reward.grasp_score_length_m` / `reward.grasp_score_angle_deg` say otherwise (the paper
+//!   does not define G beyond "the more alignment, the higher the score", §3.2);
 //! - failure cause, the first that applies: `diverged`; `slipped` (the bottle was lifted at some
 //!   point but is not held at the end); `tipped` (it ends tilted more than `tipped_tilt_deg`);
 //!   `pushed_away` (it ends standing, moved more than `pushed_distance_m`); `missed`.
@@ -346,9 +348,10 @@ impl PickUpTask {
         }
     }
 
-    /// `G = max(0, 1 − d / prong_length) · max(0, 1 − θ / 45°)` (module docs).
+    /// `G = max(0, 1 − d / d₀) · max(0, 1 − θ / θ₀)` (module docs).
     fn grasp_score(&self, gripper: &Iso, bottle: &Iso) -> f64 {
         let fork = &self.assets.config.fork;
+        let reward = &self.config.reward;
         let rel = gripper.inverse() * bottle;
         let origin = rel.translation.vector;
         let axis = rel.rotation * Vec3::z();
@@ -358,8 +361,8 @@ impl PickUpTask {
         let at_tcp_height = origin - axis * (origin.z / axis.z);
         let d = ((at_tcp_height.x + fork.gap_m / 2.0).powi(2) + at_tcp_height.y.powi(2)).sqrt();
         let theta = axis.z.clamp(-1.0, 1.0).acos();
-        let pos = (1.0 - d / fork.prong_length_m).max(0.0);
-        let rot = (1.0 - theta / std::f64::consts::FRAC_PI_4).max(0.0);
+        let pos = (1.0 - d / reward.grasp_length_m(fork.prong_length_m)).max(0.0);
+        let rot = (1.0 - theta / reward.grasp_angle_rad()).max(0.0);
         pos * rot
     }
 }
