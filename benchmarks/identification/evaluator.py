@@ -187,7 +187,7 @@ class Evaluator:
     Attributes:
         csv_path: the study's CSV (appended to; created with its header).
         study: the name written in each row's `study` column (`screen`, `fit`, `recover`...).
-        scale, reps: the lattice and repetitions of each map.
+        scale, reps: the lattice and repetitions of each map (`None`: the problem's, the paper's).
         objective: the function of a row's features that the study minimises.
         problem: the task whose maps these are.
     """
@@ -196,26 +196,48 @@ class Evaluator:
     study: str
     objective: Any
     scale: str = "full"
-    reps: int = 5
+    reps: int | None = None
     problem: Problem = PEG_IN_HOLE
 
     def __post_init__(self) -> None:
         self.csv_path = Path(self.csv_path)
+        if self.reps is None:
+            self.reps = self.problem.reps
         self._done: dict[tuple[str, ...], dict[str, str]] = {}
         if self.csv_path.exists():
             rows = read_rows(self.csv_path)
             columns = self.problem.columns
             if rows and tuple(rows[0]) != columns:
-                # Written before an unknown was declared: its maps had the preset's value, which
-                # the new column records, so that the rows keep their keys.
-                defaults = {u.name: _text(u.paper) for u in self.problem.unknowns}
-                rows = [{c: row.get(c, defaults.get(c, "")) for c in columns} for row in rows]
-                with self.csv_path.open("w", newline="") as f:
-                    writer = csv.DictWriter(f, fieldnames=columns)
-                    writer.writeheader()
-                    writer.writerows(rows)
+                rows = self._migrate(rows)
             for row in rows:
                 self._done[self._key(row)] = row
+
+    def _migrate(self, rows: list[dict[str, str]]) -> list[dict[str, str]]:
+        """Rows written before an unknown was declared get its column with the preset's value
+        (what their maps had), so that they keep their keys; the file is replaced atomically.
+
+        Raises:
+            ValueError: the file is not this problem's study (a column it lacks, or one missing
+                that is not an unknown), e.g. a Peg-in-Hole CSV given to a Pick-Up study.
+        """
+        columns = self.problem.columns
+        defaults = {u.name: _text(u.paper) for u in self.problem.unknowns}
+        old = set(rows[0])
+        foreign = sorted(old - set(columns))
+        missing = sorted(c for c in columns if c not in old and c not in defaults)
+        if foreign or missing:
+            raise ValueError(
+                f"{self.csv_path} is not a {self.problem.name} study's CSV "
+                f"(columns {foreign} not expected, {missing} missing); choose another --csv"
+            )
+        rows = [{c: row.get(c, defaults.get(c, "")) for c in columns} for row in rows]
+        tmp = self.csv_path.with_suffix(".csv.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(rows)
+        os.replace(tmp, self.csv_path)
+        return rows
 
     def _identity(self, theta: Mapping[str, Value], seed: int) -> dict[str, str]:
         """The columns that name an evaluation: the study, θ, the seed, scale and repetitions."""

@@ -251,6 +251,11 @@ def validate(args: argparse.Namespace) -> dict[str, Any]:
     return validate_pick_up(args) if _problem(args).name == "pick_up" else validate_peg_in_hole(args)
 
 
+def slipping_is_the_main_failure(failures: Mapping[str, int]) -> bool:
+    """Whether more episodes slipped than failed in any other way (a tie is not a main failure)."""
+    return failures["slipped"] > max(n for cause, n in failures.items() if cause != "slipped")
+
+
 def validate_pick_up(args: argparse.Namespace) -> dict[str, Any]:
     """The held-out checks of a Pick-Up θ, none of which is in the objective: the optimum's spread
     over `--seeds` maps (the issue: 3) within one lattice step, and the `robot` preset built on θ
@@ -265,20 +270,16 @@ def validate_pick_up(args: argparse.Namespace) -> dict[str, Any]:
         theta, seed=0, problem=PICK_UP, scale="smoke", reps=1, robot_episodes=args.robot_episodes, preset="robot"
     )
     optima = [PICK_UP.optimum_of(m) for m in maps]
-    step_mm = 1e3 * maps[0]["pick_up"]["lattice"][0][2]
-    step_deg = float(np.degrees(maps[0]["pick_up"]["lattice"][2][2]))
-    within = all(
-        max(o[k] for o in optima) - min(o[k] for o in optima) <= limit + 1e-9
-        for k, limit in (("optimum_h_mm", step_mm), ("optimum_x_mm", step_mm), ("optimum_phi_deg", step_deg))
-    )
+    h_step, x_step, phi_step = (axis[2] for axis in maps[0]["pick_up"]["lattice"])
+    limits = {"optimum_h_mm": 1e3 * h_step, "optimum_x_mm": 1e3 * x_step, "optimum_phi_deg": float(np.degrees(phi_step))}
+    within = all(max(o[k] for o in optima) - min(o[k] for o in optima) <= limit + 1e-9 for k, limit in limits.items())
     r = robot["robot_set"]
     failures = {cause: n for cause, n in r["causes"].items() if cause != "none"}
     checks = {
-        f"optimum's spread over {args.seeds} seeds within one step ({step_mm:g} mm, {step_deg:g}°)": within,
+        f"optimum's spread over {args.seeds} seeds within one step ({limits['optimum_x_mm']:g} mm, "
+        f"{limits['optimum_phi_deg']:g}°)": within,
         "robot: the paper's optimum succeeds 80-100 % (§4.2: 90 %)": r["success"] >= 0.8,
-        # Strictly: a tie with another cause does not make slipping the main failure.
-        "robot: slipping is the main failure (§4.2)": failures["slipped"]
-        > max(n for cause, n in failures.items() if cause != "slipped"),
+        "robot: slipping is the main failure (§4.2)": slipping_is_the_main_failure(failures),
     }
     return {
         "task": PICK_UP.name,

@@ -7,7 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")"
 id() { python3 identify.py "$@"; }
 bash step_study.sh && id step
-id screen --trajectories 6
+# The first step's twelve unknowns (the second step's are fitted below).
+id screen --trajectories 6 --unknowns stroke_m,end_depth_m,min_depth_m,max_lateral_m,max_tilt_deg,clearance_m,\
+heel_radius_m,hole_error_frame,noise_axes,squeeze_n,stop,glass_friction
 # The screen nests the stroke inside `end_depth_m`; with the end depth left as the stroke
 # (the paper preset's), the stroke gets its own elementary effects.
 id screen --trajectories 4 --seed 1 --unknowns stroke_m,min_depth_m,clearance_m,heel_radius_m,squeeze_n \
@@ -40,9 +42,11 @@ id fit --unknowns hole_plane_m --budget 10 | tee ../results/identification/fit_h
 id fit --unknowns hole_plane_m,clearance_m,heel_radius_m --budget 20 \
     --fixed noise_axes=paper hole_error_frame=crate end_depth_m=0.045 | tee ../results/identification/fit_hole_plane_crate.json
 id fit --unknowns hole_plane_m --budget 10 --fixed fork_side=+x | tee ../results/identification/fit_hole_plane_mirrored.json
+id fit --unknowns hole_plane_m --budget 6 --fixed grasp_model=joint | tee ../results/identification/fit_hole_plane_joint.json
 # Pick-Up (README section 8): the quick lattice for the screen, the recovery and the fits, the
 # paper's lattice at 2 repetitions for the held-out checks.
 pu() { id "$1" --task pick_up "${@:2}"; }
+pu noise --scale quick --reps 10 --seeds 3
 pu noise --scale quick --reps 3 --seeds 3 | tee ../results/identification/noise_pick_up_quick.txt
 pu screen --scale quick --reps 3 --trajectories 5
 pu recover --scale quick --reps 3 --unknowns approach_m --truth approach_m=0.06 --budget 12 \

@@ -187,6 +187,16 @@ UNKNOWNS: tuple[Unknown, ...] = (
         "noise are symmetric under x → −x; `fidelity_map --mirror-fork`); y would need a new grasp",
     ),
     Unknown(
+        "grasp_model",
+        "scene.grasp.model",
+        paper="fork",
+        choices=("fork", "joint"),
+        source="§3.2 holds the bottle 'in-between the fingers' (the fork and its squeeze, today); a "
+        "RobWorkSim set-up often attaches the object to the gripper instead: the `v0` scene's "
+        "compliant six-axis spring at the grasp height (50 kN/m, 500 N·m/rad, force-limited), "
+        "nearly rigid against the cell's forces",
+    ),
+    Unknown(
         "squeeze_n",
         "scene.grasp.squeeze.force_n",
         paper=30.0,

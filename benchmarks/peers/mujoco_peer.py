@@ -866,7 +866,11 @@ class PickUpPeer(_Peer):
         at = rel.p - axis * (rel.p[2] / axis[2])
         dist = math.hypot(at[0] + f["gap_m"] / 2, at[1])
         theta = math.acos(float(np.clip(axis[2], -1.0, 1.0)))
-        return max(0.0, 1.0 - dist / f["prong_length_m"]) * max(0.0, 1.0 - theta / (math.pi / 4))
+        # G's scales: the reward's, or the prongs' length and 45° (bottlegym's defaults).
+        reward = self.cfg.get("reward", {})
+        length = reward.get("grasp_score_length_m") or f["prong_length_m"]
+        angle = math.radians(reward.get("grasp_score_angle_deg") or 45.0)
+        return max(0.0, 1.0 - dist / length) * max(0.0, 1.0 - theta / angle)
 
     def evaluate(self, max_lift: float, diverged: bool, steps: int) -> dict[str, Any]:
         o = self.cfg["outcome"]

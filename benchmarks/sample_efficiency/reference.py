@@ -1,16 +1,18 @@
 """The sample-efficiency benchmark's reference: the best parameter set known from a dense held-out
-evaluation (issue #30), instead of the full-grid KDE optimum, which held-out sets beat by 0.23 on
-Peg-in-Hole.
+evaluation (issue #30), instead of the full-grid KDE optimum (on the lattice's box, which
+held-out sets beat by 0.23 on Peg-in-Hole; on kde2d's default domain, by about 0.04).
 
-Two stages on streams of their own, so that neither the choice nor its value shares episodes with
-the benchmark's 200 held-out episodes (the ones learners are judged on) or with each other:
+Three stages on streams of their own, so that neither the choice nor its value shares episodes
+with the benchmark's 200 held-out episodes (the ones learners are judged on) or with each other:
 
 1. **screen** every candidate on ``--screen-episodes`` common episodes: the KDE optimum of the
    recorded full reproduction, every fixed set any run recommended in ``runs_<task>.jsonl``,
    and a lattice over the benchmark's box;
 2. **confirm** the ``--confirm`` best of the screen on ``--confirm-episodes`` fresh common
-   episodes, and take the best there. The screen's winner is biased upwards (the maximum of
-   hundreds of noisy values); the confirmation's value is not, for the sets it was chosen from.
+   episodes, and take the best there;
+3. **value** the chosen set on as many episodes of a third stream. The screen's and the
+   confirmation's maxima are both biased upwards (each the best of many noisy values); the third
+   stream's value is not.
 
     python benchmarks/sample_efficiency/reference.py --task peg_in_hole   # -> <out>/reference_peg_in_hole.json
     python benchmarks/sample_efficiency/harness.py --report-only          # the tables against it
@@ -45,6 +47,7 @@ DEFAULT_OUT = REPO / "benchmarks" / "results" / "sample_efficiency"
 #: random sets (1,000,001).
 SCREEN_STREAM = 1_000_002
 CONFIRM_STREAM = 1_000_003
+VALUE_STREAM = 1_000_004
 #: The lattice over the box, in SI steps per parameter (Peg-in-Hole: the paper's; Pick-Up: twice
 #: the paper's in H and X, 5° in Φ).
 LATTICE_STEPS = {"peg_in_hole": (0.005, math.radians(2.0)), "pick_up": (0.005, 0.005, math.radians(5.0))}
@@ -121,12 +124,15 @@ def dense_reference(
     top = np.argsort(-screen, kind="stable")[:confirm]
     confirmed = judge(spec, sets[top], confirm_episodes, int(derive_seed(base_seed, CONFIRM_STREAM)))
     best = int(np.argmax(confirmed))
-    kde = next(i for i, (source, _) in enumerate(found) if source == "KDE optimum")
+    kde = next((i for i, (source, _) in enumerate(found) if source == "KDE optimum"), None)
+    if kde is None:
+        raise ValueError(f"the KDE optimum of {recorded_report} lies outside the {spec.box} box")
     rows = [
         {"source": found[i][0], "params": list(map(float, sets[i])), "screen": float(screen[i]), "confirmed": float(c)}
         for i, c in zip(top, confirmed, strict=True)
     ]
     chosen = rows[best]
+    value = float(judge(spec, sets[top[best]][None, :], confirm_episodes, int(derive_seed(base_seed, VALUE_STREAM)))[0])
     return {
         "task": spec.name,
         "preset": spec.preset,
@@ -138,7 +144,7 @@ def dense_reference(
         "confirm_episodes": confirm_episodes,
         "candidates": len(found),
         "candidate_sources": {s: sum(1 for src, _ in found if src.startswith(s)) for s in ("KDE optimum", "run", "lattice")},
-        "chosen": {**chosen, "half_width": half_width(chosen["confirmed"], confirm_episodes)},
+        "chosen": {**chosen, "value": value, "half_width": half_width(value, confirm_episodes)},
         "kde_optimum": {"params": list(map(float, sets[kde])), "screen": float(screen[kde]),
                         "screen_rank": int(np.sum(screen > screen[kde])) + 1},
         "confirmed": rows,
@@ -183,7 +189,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     path.write_text(json.dumps(result, indent=2) + "\n")
     c, k = result["chosen"], result["kde_optimum"]
     print(f"{args.task} ({args.preset}): {result['candidates']} candidates; chosen {c['params']} ({c['source']}): "
-          f"{c['confirmed']:.3f} ± {c['half_width']:.3f} on {args.confirm_episodes} episodes; the KDE optimum ranks "
+          f"{c['value']:.3f} ± {c['half_width']:.3f} on {args.confirm_episodes} episodes of its own; the KDE optimum ranks "
           f"{k['screen_rank']} on the screen ({k['screen']:.3f}). {path}")
     return 0
 

@@ -70,19 +70,21 @@ fn a_fixed_end_depth_brings_every_start_height_to_the_same_depth() {
         config.motion.hole_plane_offset_m = offset;
         config.motion.approach_height_m = approach;
         let mut env = PegInHole::new(config).unwrap();
-        env.reset(Some(3)).unwrap();
-        env.step(&[x, 0.2]).unwrap().info.outcome
+        // The observation is the hole seen from the gripper's start, which the plane moves too.
+        let (observation, _) = env.reset(Some(3)).unwrap();
+        (observation, env.step(&[x, 0.2]).unwrap().info.outcome)
     };
     let offset = -0.01;
-    let (a, b) = (
+    let ((obs_a, a), (obs_b, b)) = (
         shifted(Some(offset), 0.05, 0.0),
         shifted(None, 0.05 + offset, 0.0 + offset),
     );
+    assert_eq!(obs_a, obs_b);
     assert_eq!(a.bottle_depth_m.to_bits(), b.bottle_depth_m.to_bits(), "{a:?} {b:?}");
     assert_eq!(a.max_force_n.to_bits(), b.max_force_n.to_bits());
-    let higher = shifted(Some(0.01), 0.05, 0.0).bottle_depth_m;
+    let higher = shifted(Some(0.01), 0.05, 0.0).1.bottle_depth_m;
     assert!(
-        (higher - shifted(None, 0.05, 0.0).bottle_depth_m + 0.01).abs() < 1e-3,
+        (higher - shifted(None, 0.05, 0.0).1.bottle_depth_m + 0.01).abs() < 1e-3,
         "{higher}"
     );
     let mut bad = PegInHoleConfig::default();

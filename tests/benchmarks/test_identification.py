@@ -218,3 +218,28 @@ def test_the_pick_up_held_out_checks_run_on_the_robot_preset(tmp_path: Path, fid
     assert sum(result["robot_failures"].values()) == round(20 * (1 - result["robot_set"]["success"]))
     assert len(result["optima"]) == 2
     assert identify.main(["validate", "--task", "pick_up", "--theta", "approach_m=0.2"]) == 2
+
+
+def test_slipping_is_the_main_failure_only_when_it_outnumbers_every_other() -> None:
+    none = {"missed": 0, "tipped": 0, "pushed_away": 0, "slipped": 0, "diverged": 0, "unreachable": 0}
+    assert identify.slipping_is_the_main_failure({**none, "slipped": 2, "missed": 1})
+    assert not identify.slipping_is_the_main_failure({**none, "slipped": 1, "missed": 1})  # a tie
+    assert not identify.slipping_is_the_main_failure(none)  # no failure at all
+    assert not identify.slipping_is_the_main_failure({**none, "slipped": 3, "tipped": 4})
+
+
+def test_a_csv_of_the_other_task_is_refused_not_rewritten(tmp_path: Path) -> None:
+    from evaluator import PEG_IN_HOLE, PICK_UP, Evaluator
+
+    path = tmp_path / "evaluations.csv"
+    header = ",".join(PEG_IN_HOLE.columns)
+    path.write_text(header + "\n" + ",".join("0" for _ in PEG_IN_HOLE.columns) + "\n")
+    with pytest.raises(ValueError, match="not a pick_up study"):
+        Evaluator(path, study="x", objective=lambda f: 0.0, problem=PICK_UP)
+    assert path.read_text().startswith(header)
+    # A row from before an unknown was declared gets the preset's value in its new column.
+    old = [c for c in PEG_IN_HOLE.columns if c != "fork_side"]
+    path.write_text(",".join(old) + "\n" + ",".join("0" for _ in old) + "\n")
+    Evaluator(path, study="x", objective=lambda f: 0.0)
+    rows = identify.read_rows(path)
+    assert list(rows[0]) == list(PEG_IN_HOLE.columns) and rows[0]["fork_side"] == "-x"

@@ -335,10 +335,14 @@ def test_the_dense_reference_confirms_the_best_screened_sets_and_becomes_the_bas
     # The three best of the screen, confirmed on their own episodes; the chosen is the best there.
     assert len(confirmed) == 3 and [r["screen"] for r in confirmed] == sorted((r["screen"] for r in confirmed), reverse=True)
     assert out["chosen"]["confirmed"] == max(r["confirmed"] for r in confirmed)
-    # Its value is the metric on the confirmation's own stream, independent of the screen's.
+    # The confirmation's values are on its own stream, independent of the screen's.
     again = bottlegym.agents.evaluate("peg_in_hole", np.array([out["chosen"]["params"]]), episodes=30,
                                       seed=int(harness.derive_seed(0, reference.CONFIRM_STREAM)), **task.env_kwargs())
     assert float(again.success_rate[0]) == out["chosen"]["confirmed"]
+    # Its value is measured once more, on a third stream that chose nothing.
+    valued = bottlegym.agents.evaluate("peg_in_hole", np.array([out["chosen"]["params"]]), episodes=30,
+                                       seed=int(harness.derive_seed(0, reference.VALUE_STREAM)), **task.env_kwargs())
+    assert float(valued.success_rate[0]) == out["chosen"]["value"]
     reference.reference_path(tmp_path, "peg_in_hole").write_text(json.dumps(out))
     labels = [(label, list(params)) for label, _, params in harness.baselines(task, harness.RECORDED_REPORTS["paper"], 0, tmp_path)]
     assert labels[0] == ("reference", out["chosen"]["params"]) and labels[1][0] == "KDE optimum"

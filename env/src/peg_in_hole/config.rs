@@ -227,6 +227,19 @@ pub struct PegInHoleMotion {
     pub release_tilt_deg: Option<f64>,
 }
 
+impl PegInHoleMotion {
+    /// The hole frame's plane above the dividers' top (`hole_plane_offset_m`, 0 when absent).
+    pub fn hole_plane_m(&self) -> f64 {
+        self.hole_plane_offset_m.unwrap_or(0.0)
+    }
+
+    /// The bottom centre's height above the dividers' top in the initial position: the approach
+    /// is measured from the hole frame's plane.
+    pub fn start_height_m(&self) -> f64 {
+        self.approach_height_m + self.hole_plane_m()
+    }
+}
+
 impl Default for PegInHoleMotion {
     fn default() -> Self {
         Self {

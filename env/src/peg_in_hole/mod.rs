@@ -517,7 +517,7 @@ impl ParamTask for PegInHoleTask {
         let perceived_hole = self.perceived_hole(&n.hole.sample(n.model, &mut rng));
         let true_bottle = self.nominal_bottle_in_gripper();
         let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
-        let above = self.config.motion.approach_height_m - self.bottle_in_tcp.translation.z;
+        let above = self.config.motion.start_height_m() - self.bottle_in_tcp.translation.z;
         let nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
         let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))

@@ -26,11 +26,10 @@ pub(super) fn bottle_at(z: f64, tilt: f64) -> Iso {
 /// perceived hole frame, up to the end of the second linear motion.
 pub(super) fn insertion(m: &PegInHoleMotion, x: f64, phi: f64) -> PathBuilder {
     let (v, w, t_min) = (m.speed_m_per_s, m.angular_speed_deg_per_s.to_radians(), m.min_phase_s);
-    // Xpih and the approach are measured from the hole frame's plane, `offset` above the
-    // dividers' top; the bottle's poses here are above the dividers' top.
-    let offset = m.hole_plane_offset_m.unwrap_or(0.0);
-    let start = x + offset;
-    Path::starting_at(bottle_at(m.approach_height_m + offset, phi))
+    // Xpih and the approach are measured from the hole frame's plane; the bottle's poses here
+    // are above the dividers' top.
+    let start = x + m.hole_plane_m();
+    Path::starting_at(bottle_at(m.start_height_m(), phi))
         .move_at(bottle_at(start, phi), v, w, t_min)
         .move_at(bottle_at(start, 0.0), v, w, t_min)
         .move_at(bottle_at(insertion_end(m, start), 0.0), v, w, t_min)
