@@ -242,6 +242,26 @@ def run_one(
     return points
 
 
+def reference_path(out: Path, task: str) -> Path:
+    """Where the reference of ``task`` is written (``<out>/reference_<task>.json``)."""
+    return Path(out) / f"reference_{task}.json"
+
+
+def load_reference(out: Path, spec: TaskSpec) -> NDArray[np.float64] | None:
+    """The recorded reference set of ``spec`` in ``out``, ``None`` when there is none.
+
+    Raises:
+        ValueError: a reference of another preset or box.
+    """
+    path = reference_path(out, spec.name)
+    if not path.exists():
+        return None
+    data = json.loads(path.read_text())
+    if (data["preset"], data["box"]) != (spec.preset, spec.box):
+        raise ValueError(f"{path} is for preset {data['preset']!r}, box {data['box']!r}, not {spec.preset!r}, {spec.box!r}")
+    return np.asarray(data["chosen"]["params"], dtype=np.float64)
+
+
 def baselines(
     task: TaskSpec, recorded_report: Path, base_seed: int, out: Path | None = None
 ) -> list[tuple[str, int, NDArray[np.float64]]]:
@@ -255,7 +275,6 @@ def baselines(
         ValueError: the report or the recorded reference is of another preset, or its set lies
             outside the box.
     """
-    from reference import load_reference
 
     with open(recorded_report, encoding="utf-8") as handle:
         report = json.load(handle)

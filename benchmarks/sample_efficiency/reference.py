@@ -17,7 +17,7 @@ with the benchmark's 200 held-out episodes (the ones learners are judged on) or 
     python benchmarks/sample_efficiency/reference.py --task peg_in_hole   # -> <out>/reference_peg_in_hole.json
     python benchmarks/sample_efficiency/harness.py --report-only          # the tables against it
 
-``harness.py`` judges the chosen set on its own held-out episodes like every learner (label
+``harness.py`` (where `reference_path` and `load_reference` live, so that this module only reads from it) judges the chosen set on its own held-out episodes like every learner (label
 ``reference``) and the KDE optimum beside it (label ``KDE optimum``).
 """
 
@@ -39,6 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bottlegym.agents  # noqa: E402
 from bottlegym import derive_seed  # noqa: E402
+from harness import RECORDED_REPORTS, load_runs, reference_path  # noqa: E402
 from learners import BENCHMARK_BOX, PRESETS, TaskSpec, _optimum_value  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
@@ -54,11 +55,6 @@ LATTICE_STEPS = {"peg_in_hole": (0.005, math.radians(2.0)), "pick_up": (0.005, 0
 METRIC = {"peg_in_hole": "success_rate", "pick_up": "mean_grasp_score"}
 
 
-def reference_path(out: Path, task: str) -> Path:
-    """Where the reference of ``task`` is written (``<out>/reference_<task>.json``)."""
-    return Path(out) / f"reference_{task}.json"
-
-
 def lattice(spec: TaskSpec, steps: Sequence[float]) -> NDArray[np.float64]:
     """Every point of a lattice over the box with SI ``steps``, both ends kept."""
     axes = [np.unique(np.append(np.arange(lo, hi, step), hi)) for lo, hi, step in zip(spec.low, spec.high, steps, strict=True)]
@@ -70,8 +66,6 @@ def candidates(
 ) -> list[tuple[str, NDArray[np.float64]]]:
     """``(source, params)`` of every candidate, deduplicated, inside the box; the lattice's SI
     ``steps`` default to :data:`LATTICE_STEPS`."""
-    from harness import load_runs
-
     report = json.loads(Path(recorded_report).read_text())
     if report.get("preset", "v0") != spec.preset:
         raise ValueError(f"{recorded_report} was run on preset {report.get('preset')!r}, not {spec.preset!r}")
@@ -152,24 +146,7 @@ def dense_reference(
     }
 
 
-def load_reference(out: Path, spec: TaskSpec) -> NDArray[np.float64] | None:
-    """The recorded reference set of ``spec`` in ``out``, ``None`` when there is none.
-
-    Raises:
-        ValueError: a reference of another preset or box.
-    """
-    path = reference_path(out, spec.name)
-    if not path.exists():
-        return None
-    data = json.loads(path.read_text())
-    if (data["preset"], data["box"]) != (spec.preset, spec.box):
-        raise ValueError(f"{path} is for preset {data['preset']!r}, box {data['box']!r}, not {spec.preset!r}, {spec.box!r}")
-    return np.asarray(data["chosen"]["params"], dtype=np.float64)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    from harness import RECORDED_REPORTS
-
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", choices=tuple(BENCHMARK_BOX), required=True)
     p.add_argument("--preset", choices=PRESETS, default="paper")

@@ -343,9 +343,9 @@ def test_the_dense_reference_confirms_the_best_screened_sets_and_becomes_the_bas
     valued = bottlegym.agents.evaluate("peg_in_hole", np.array([out["chosen"]["params"]]), episodes=30,
                                        seed=int(harness.derive_seed(0, reference.VALUE_STREAM)), **task.env_kwargs())
     assert float(valued.success_rate[0]) == out["chosen"]["value"]
-    reference.reference_path(tmp_path, "peg_in_hole").write_text(json.dumps(out))
+    harness.reference_path(tmp_path, "peg_in_hole").write_text(json.dumps(out))
     labels = [(label, list(params)) for label, _, params in harness.baselines(task, harness.RECORDED_REPORTS["paper"], 0, tmp_path)]
     assert labels[0] == ("reference", out["chosen"]["params"]) and labels[1][0] == "KDE optimum"
     robot = learners.TaskSpec.create("peg_in_hole", preset="robot")
     with pytest.raises(ValueError, match="preset"):
-        reference.load_reference(tmp_path, robot)
+        harness.load_reference(tmp_path, robot)
