@@ -66,7 +66,8 @@ rm -rf "$stubtest_dir"
 step "pytest"
 set +e
 # The stubs were checked just above; tests/python/test_stubs.py would run the same check again.
-BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q --durations=25
+# Two workers, one per core; the tests that start Ray share one (tests/conftest.py).
+BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q -n 2 --dist loadgroup --durations=25
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then

@@ -2,7 +2,7 @@
 # The whole identification study of issue #30, in order; every map is a row of
 # benchmarks/results/identification/evaluations.csv, and a rerun skips the rows it has. About
 # 50 minutes on the 2-core machine from nothing (the step study another 6), the second step and
-# Pick-Up another 45.
+# Pick-Up another 45, the third step another 15.
 set -euo pipefail
 cd "$(dirname "$0")"
 id() { python3 identify.py "$@"; }
@@ -43,6 +43,16 @@ id fit --unknowns hole_plane_m,clearance_m,heel_radius_m --budget 20 \
     --fixed noise_axes=paper hole_error_frame=crate end_depth_m=0.045 | tee ../results/identification/fit_hole_plane_crate.json
 id fit --unknowns hole_plane_m --budget 10 --fixed fork_side=+x | tee ../results/identification/fit_hole_plane_mirrored.json
 id fit --unknowns hole_plane_m --budget 6 --fixed grasp_model=joint | tee ../results/identification/fit_hole_plane_joint.json
+# The third step: any side of the fork, and the hole error's lever (README section 10).
+id fit --unknowns fork_yaw_deg --budget 8 | tee ../results/identification/fit_fork_yaw.json
+id fit --unknowns hole_error_lever_m --budget 8 | tee ../results/identification/fit_lever.json
+id fit --unknowns hole_plane_m,fork_yaw_deg --budget 14 | tee ../results/identification/fit_hole_plane_fork_yaw.json
+id fit --unknowns hole_plane_m,hole_error_lever_m --budget 14 | tee ../results/identification/fit_hole_plane_lever.json
+id validate --label fit_fork_yaw --theta fork_yaw_deg=28.95183660661572
+id validate --label fork_y_plane --theta fork_yaw_deg=106.4961 hole_plane_m=-0.0075
+id validate --label fit_lever --theta hole_error_lever_m=0.014853956457227467
+id validations
+id plot
 # Pick-Up (README section 8): the quick lattice for the screen, the recovery and the fits, the
 # paper's lattice at 2 repetitions for the held-out checks.
 pu() { id "$1" --task pick_up "${@:2}"; }

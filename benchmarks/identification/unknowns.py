@@ -36,6 +36,8 @@ class Unknown:
         to_field: turns the unknown's value into the field's (e.g. "cap" into 10 kN).
         flags: the map program's switches that a value turns on instead of a field (the fork's
             side is a reading of the map, `fidelity_map --mirror-fork`).
+        inline_key: the field takes an inline table `{inline_key = value}` (the lever of
+            `noise.hole_error_frame = { lever_m = 0.18 }`).
     """
 
     name: str
@@ -48,6 +50,7 @@ class Unknown:
     choices: tuple[Value, ...] = ()
     to_field: Mapping[Value, Any] = field(default_factory=dict)
     flags: Mapping[Value, str] = field(default_factory=dict)
+    inline_key: str = ""
 
     @property
     def is_choice(self) -> bool:
@@ -174,6 +177,19 @@ UNKNOWNS: tuple[Unknown, ...] = (
         source="§3.3 adds the noise 'to ... the crate hole frames'; the marker is on the crate "
         "(§3.1), and §3.3's 2.5 mm / 0.8° pair needs a 0.18 m lever",
     ),
+    Unknown(
+        "hole_error_lever_m",
+        "noise.hole_error_frame",
+        paper=0.13,
+        low=0.0,
+        high=0.3,
+        unit="mm",
+        inline_key="lever_m",
+        source="the place of the marker the hole is found from (§3.1: on the crate), as a pivot on the "
+        "line from the hole to the crate's origin: 0 is the hole's own frame, 0.13 m the crate's origin "
+        "(`hole_error_frame`), §3.3's 2.5 mm / 0.8° pair needs 0.18 m, and a marker anywhere on the "
+        "crate lies within 0.3 m of the hole",
+    ),
     NOISE_AXES,
     Unknown(
         "fork_side",
@@ -183,8 +199,22 @@ UNKNOWNS: tuple[Unknown, ...] = (
         to_field={"-x": None, "+x": None},
         flags={"+x": "--mirror-fork"},
         source="§3.2 does not say which way the fingers' open side faces in the hole frame (Fig. 6 draws "
-        "the bottle, not the fingers): −x (today) or +x, the map mirrored in Φpih (the cell and the "
-        "noise are symmetric under x → −x; `fidelity_map --mirror-fork`); y would need a new grasp",
+        "the bottle, not the fingers): −x (today) or +x, the map mirrored in Φpih (`fidelity_map "
+        "--mirror-fork`: exact on the hole's frame; on the crate's the target cell sits 33 mm off the "
+        "crate's centre in x, so a 3° tilt error also lifts the hole by ±1.7 mm, a sign the mirror "
+        "flips); `fork_yaw_deg` = 180° is the exact +x, and gives every other side",
+    ),
+    Unknown(
+        "fork_yaw_deg",
+        "motion.fork_yaw_deg",
+        paper=0.0,
+        low=0.0,
+        high=180.0,
+        unit="°",
+        source="as `fork_side`, for any side: the gripper turned about the bottle's axis, 0° the open "
+        "side towards the hole's −x (today), 90° towards +y, 180° towards +x (the target cell is the "
+        "crate's middle row, so the cell, the crate and the noise on either frame are symmetric under "
+        "y → −y, which turns the yaw's sign: 0-180° covers every side)",
     ),
     Unknown(
         "grasp_model",
@@ -309,17 +339,36 @@ def to_toml(theta: Mapping[str, Value], table: Sequence[Unknown] = UNKNOWNS) -> 
     field whose value maps to `None` is left as the preset has it).
 
     Raises:
-        ValueError: a name that is not declared.
+        ValueError: a name that is not declared, or two unknowns of one field both moved off
+            their `paper` values.
     """
     by_name = {u.name: u for u in table}
+    undeclared = [n for n in theta if n not in by_name]
+    if undeclared:
+        raise ValueError(f"theta: {undeclared[0]!r} is not a declared unknown; declared: {', '.join(by_name)}")
+    # Unknowns on one field are readings of it: at most one may leave its `paper` value, and
+    # that one is written (the lever at its paper value leaves the frame to `hole_error_frame`).
+    on_path: dict[str, list[str]] = {}
+    for name in theta:
+        on_path.setdefault(by_name[name].path, []).append(name)
+    skipped: set[str] = set()
+    for path, names in on_path.items():
+        if len(names) > 1:
+            moved = [n for n in names if theta[n] != by_name[n].paper]
+            if len(moved) > 1:
+                raise ValueError(f"theta: {moved[0]!r} and {moved[1]!r} both set {path}; give one")
+            keep = moved[0] if moved else names[0]
+            skipped.update(n for n in names if n != keep)
     tables: dict[str, dict[str, Any]] = {}
     for name, value in theta.items():
-        if name not in by_name:
-            raise ValueError(f"theta: {name!r} is not a declared unknown; declared: {', '.join(by_name)}")
+        if name in skipped:
+            continue
         unknown = by_name[name]
         field_value = unknown.to_field.get(value, value)
         if field_value is None:
             continue
+        if unknown.inline_key:
+            field_value = {unknown.inline_key: field_value}
         table, _, key = unknown.path.rpartition(".")
         tables.setdefault(table, {})[key] = field_value
     lines: list[str] = []
@@ -335,6 +384,8 @@ def _toml_value(value: Any) -> str:
         return "true" if value else "false"
     if isinstance(value, str):
         return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, Mapping):
+        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in sorted(value.items())) + " }"
     return repr(float(value))
 
 

@@ -13,6 +13,12 @@ correlation of the Peg-in-Hole peak forces and of the Pick-Up grasp scores.
 
 Writes ``mujoco_compare.json`` and ``mujoco_compare.md`` (``mujoco_compare_quick.*`` with
 ``--quick``) into ``--out`` (default ``benchmarks/results/peers/``).
+
+``--peer-substeps N`` steps the peer N times per 1/240 s step instead of the scene's own 4
+(``--peer-substeps 1``: MuJoCo at 240 Hz, one ``mj_step`` a step, the step MuJoCo users run;
+written as ``mujoco_compare_substeps1.*``). ``--convergence`` runs the peer alone at 1, 2, 4, 8
+and 16 substeps on the same sets and compares each with the finest: whether a coarse step is
+adequate for MuJoCo on this scene (``mujoco_convergence.*``).
 """
 
 from __future__ import annotations
@@ -35,6 +41,8 @@ import numpy as np  # noqa: E402
 
 import bottlegym  # noqa: E402
 import mujoco  # noqa: E402
+
+import tomllib  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from mujoco_peer import PegInHolePeer, PickUpPeer  # noqa: E402
@@ -76,15 +84,27 @@ def timed(fn: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
-def run_task(task: str, quick: bool, warmup: int = 2) -> dict[str, Any]:
+def task_setup(task: str, quick: bool, peer_substeps: int | None = None) -> tuple[Any, Any, list[Any]]:
+    """bottlegym's env, its MuJoCo peer (stepped `peer_substeps` times per 1/240 s step, the
+    scene's own substeps when None) and the task's parameter sets."""
     if task == "peg_in_hole":
         env: Any = bottlegym.PegInHoleEnv(preset="v0", noise_model="none")
-        peer: Any = PegInHolePeer.from_toml(env.config_toml)
+        peer_cls: Any = PegInHolePeer
         sets: list[Any] = pih_sets(quick)
     else:
         env = bottlegym.PickUpEnv(preset="v0", noise_model="none")
-        peer = PickUpPeer.from_toml(env.config_toml)
+        peer_cls = PickUpPeer
         sets = pu_sets(quick)
+    cfg = tomllib.loads(env.config_toml)
+    if peer_substeps is not None:
+        if peer_substeps < 1:
+            raise ValueError(f"--peer-substeps: {peer_substeps}; accepted: an integer >= 1")
+        cfg["scene"]["physics"]["substeps"] = peer_substeps
+    return env, peer_cls(cfg), sets
+
+
+def run_task(task: str, quick: bool, warmup: int = 2, peer_substeps: int | None = None) -> dict[str, Any]:
+    env, peer, sets = task_setup(task, quick, peer_substeps)
 
     def bottlegym_episode(params: Any, seed: int) -> dict[str, Any]:
         env.reset(seed=seed)
@@ -126,6 +146,7 @@ def run_task(task: str, quick: bool, warmup: int = 2) -> dict[str, Any]:
     out: dict[str, Any] = {
         "task": task,
         "sets": n,
+        "peer_substeps": peer.substeps,
         "episodes_per_s": {"bottlegym": n / t_bg, "mujoco": n / t_mj},
         "ratio_bottlegym_over_mujoco": (n / t_bg) / (n / t_mj),
         "mujoco_mj_step_share": (peer.physics_s - physics0) / t_mj,
@@ -167,6 +188,77 @@ def run_task(task: str, quick: bool, warmup: int = 2) -> dict[str, Any]:
         }
     out["records"] = records
     return out
+
+
+CONVERGENCE_SUBSTEPS = (1, 2, 4, 8, 16)
+
+
+def convergence(task: str, quick: bool) -> dict[str, Any]:
+    """The peer alone at each of `CONVERGENCE_SUBSTEPS` per 1/240 s step, on the task's sets:
+    each setting's outcomes against the finest's, and its episodes per second."""
+    runs: dict[int, list[dict[str, Any]]] = {}
+    rates: dict[int, float] = {}
+    sets: list[Any] = []
+    for n in CONVERGENCE_SUBSTEPS:
+        env, peer, sets = task_setup(task, quick, n)
+        params = [tuple(float(v) for v in env.to_physical(env.to_normalized(list(p)))) for p in sets]
+        peer.run(*params[0])
+        t0 = time.perf_counter()
+        runs[n] = [peer.run(*p) for p in params]
+        rates[n] = len(params) / (time.perf_counter() - t0)
+    finest = runs[CONVERGENCE_SUBSTEPS[-1]]
+    rows = []
+    for n in CONVERGENCE_SUBSTEPS:
+        ok = np.array([bool(r["success"]) for r in runs[n]])
+        ref = np.array([bool(r["success"]) for r in finest])
+        row: dict[str, Any] = {
+            "substeps": n,
+            "step_hz": n / float(tomllib.loads(env.config_toml)["scene"]["physics"]["dt_s"]),
+            "episodes_per_s": rates[n],
+            "success_rate": float(ok.mean()),
+            "agree_with_finest": float((ok == ref).mean()),
+            "diverged": int(sum(bool(r["diverged"]) for r in runs[n])),
+        }
+        if task == "peg_in_hole":
+            f = np.array([float(r["max_force_n"]) for r in runs[n]])
+            fr = np.array([float(r["max_force_n"]) for r in finest])
+            row["peak_force_pearson_r_with_finest"] = _pearson(f, fr)
+            row["mean_abs_force_diff_n"] = float(np.abs(f - fr).mean())
+        else:
+            row["cause_agree_with_finest"] = float(
+                np.mean([a["failure_cause"] == b["failure_cause"] for a, b in zip(runs[n], finest, strict=True)])
+            )
+        rows.append(row)
+    return {"task": task, "sets": len(sets), "rows": rows}
+
+
+def convergence_markdown(res: dict[str, Any]) -> str:
+    lines = [
+        "# The MuJoCo peer's own step convergence",
+        "",
+        f"Command: `{res['command']}`  ",
+        f"Machine: {res['machine']}; date {res['date']}; one pinned core (CPU {res['cpu']}); mujoco {res['versions']['mujoco']}.",
+        "",
+        "The peer alone (no bottlegym in the loop), the `v0` scene without noise, the same sets as "
+        "`compare.py`, at each number of `mj_step`s per 1/240 s step; every setting is compared "
+        "with the finest (16, 3,840 Hz).",
+        "",
+    ]
+    for t in res["tasks"]:
+        extra = "peak force r with finest | mean abs. ΔF (N)" if t["task"] == "peg_in_hole" else "failure cause agrees"
+        lines += [f"## {t['task']} ({t['sets']} sets)", "", f"| substeps | MuJoCo step | eps/s | success | agrees with finest | diverged | {extra} |", "|---|---|---|---|---|---|---|" + ("---|" if t["task"] == "peg_in_hole" else "")]
+        for r in t["rows"]:
+            more = (
+                f"{_fmt(r['peak_force_pearson_r_with_finest'])} | {r['mean_abs_force_diff_n']:.1f}"
+                if t["task"] == "peg_in_hole"
+                else f"{100 * r['cause_agree_with_finest']:.1f} %"
+            )
+            lines.append(
+                f"| {r['substeps']} | {r['step_hz']:.0f} Hz | {r['episodes_per_s']:.1f} | {100 * r['success_rate']:.0f} % | "
+                f"{100 * r['agree_with_finest']:.1f} % | {r['diverged']} | {more} |"
+            )
+        lines.append("")
+    return "\n".join(lines)
 
 
 def _plain(v: Any) -> Any:
@@ -213,6 +305,9 @@ def markdown(res: dict[str, Any]) -> str:
         "the absolute rates are noisy, their ratio much less so.",
         "",
         "## Throughput (episodes per second, one core, including Python overhead on both sides)",
+        "",
+        f"bottlegym at its scene's 4 substeps per 1/240 s step; MuJoCo at {res['tasks'][0]['peer_substeps']} "
+        "`mj_step`s per 1/240 s step.",
         "",
         "| task | sets | bottlegym eps/s | MuJoCo eps/s | ratio bottlegym / MuJoCo | MuJoCo time in `mj_step` | MuJoCo eps/s, `mj_step` only |",
         "|---|---|---|---|---|---|---|",
@@ -275,14 +370,22 @@ def main() -> None:
     ap.add_argument("--cpu", type=int, default=None, help="the core to pin to (default: the last allowed one)")
     ap.add_argument("--machine", default="2-core shared build machine")
     ap.add_argument("--date", default="2026-12-14")
+    ap.add_argument("--peer-substeps", type=int, default=None,
+                    help="mj_steps per 1/240 s step (default: the scene's own 4; 1 is MuJoCo at 240 Hz)")
+    ap.add_argument("--convergence", action="store_true", help="the peer alone at 1-16 substeps against its finest")
     args = ap.parse_args()
+    if args.peer_substeps is not None and args.peer_substeps < 1:
+        ap.error(f"--peer-substeps: {args.peer_substeps}; accepted: an integer >= 1")
 
     allowed = sorted(os.sched_getaffinity(0))
     cpu = args.cpu if args.cpu is not None else allowed[-1]
     os.sched_setaffinity(0, {cpu})
 
+    flags = (" --quick" if args.quick else "") + (
+        f" --peer-substeps {args.peer_substeps}" if args.peer_substeps is not None else ""
+    ) + (" --convergence" if args.convergence else "")
     res: dict[str, Any] = {
-        "command": "python3 benchmarks/peers/compare.py" + (" --quick" if args.quick else ""),
+        "command": "python3 benchmarks/peers/compare.py" + flags,
         "machine": args.machine,
         "date": args.date,
         "cpu": cpu,
@@ -296,8 +399,23 @@ def main() -> None:
         "tasks": [],
     }
     t0 = time.perf_counter()
+    stem = "mujoco_compare" + ("_quick" if args.quick else "")
+    if args.convergence:
+        for task in ("peg_in_hole", "pick_up"):
+            res["tasks"].append(convergence(task, args.quick))
+            for r in res["tasks"][-1]["rows"]:
+                print(f"{task}: {r['substeps']} substeps, {r['episodes_per_s']:.1f} eps/s, agrees with finest {100 * r['agree_with_finest']:.1f} %", flush=True)
+        res["wall_time_s"] = time.perf_counter() - t0
+        stem = "mujoco_convergence" + ("_quick" if args.quick else "")
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / f"{stem}.json").write_text(json.dumps(res, indent=1) + "\n")
+        (args.out / f"{stem}.md").write_text(convergence_markdown(res))
+        print(f"wrote {args.out / (stem + '.json')} and {args.out / (stem + '.md')} ({res['wall_time_s']:.0f} s)")
+        return
+    if args.peer_substeps is not None:
+        stem += f"_substeps{args.peer_substeps}"
     for task in ("peg_in_hole", "pick_up"):
-        r = run_task(task, args.quick)
+        r = run_task(task, args.quick, peer_substeps=args.peer_substeps)
         res["tasks"].append(r)
         e = r["episodes_per_s"]
         print(
@@ -308,7 +426,6 @@ def main() -> None:
         )
     res["wall_time_s"] = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = "mujoco_compare_quick" if args.quick else "mujoco_compare"
     (args.out / f"{stem}.json").write_text(json.dumps(res, indent=1) + "\n")
     (args.out / f"{stem}.md").write_text(markdown(res))
     print(f"wrote {args.out / (stem + '.json')} and {args.out / (stem + '.md')} ({res['wall_time_s']:.0f} s)")

@@ -253,3 +253,56 @@ fn large_perception_errors_fail_or_meet_force() {
         .collect();
     assert!(passed_without_force.is_empty(), "{passed_without_force:#?}");
 }
+
+/// Runs `[x, phi]` without noise with the fork turned by `yaw_deg` about the bottle's axis;
+/// returns the outcome and the bottle's x axis in the hole frame at the first step.
+fn with_fork_yaw(yaw_deg: Option<f64>, x: f64, phi: f64) -> (bottlegym_env::PegInHoleOutcome, Vec3) {
+    let mut cfg = paper();
+    cfg.motion.fork_yaw_deg = yaw_deg;
+    let mut env = PegInHole::new(cfg).unwrap();
+    let (hole, bottle) = (env.task().true_hole(), env.task().nominal_bottle_in_gripper());
+    let mut trace = Vec::new();
+    let o = env
+        .task_mut()
+        .simulate(&[x, phi], &hole, &bottle, Some(&mut trace))
+        .unwrap();
+    let first = hole.inverse() * trace[0].bottle;
+    (o, first.rotation * Vec3::x())
+}
+
+#[test]
+fn the_fork_turned_to_the_other_side_mirrors_the_tilt() {
+    // The cell, the bottle and the squeeze are symmetric under x -> -x in the hole frame, so a
+    // fork whose open side faces +x (turned by 180 degrees) at Phi meets what the fork facing -x
+    // meets at -Phi. Asymmetric tilts large enough to bring the fingers against the cell.
+    for (x, phi_deg) in [(0.0, 25.0), (-0.008, -30.0), (0.004, 40.0)] {
+        let phi = f64::to_radians(phi_deg);
+        let (turned, turned_x) = with_fork_yaw(Some(180.0), x, phi);
+        let (mirrored, default_x) = with_fork_yaw(None, x, -phi);
+        // The grasp really turned: the bottle's own x axis (fixed in the fingers, tilted by Phi)
+        // now points the other way along the hole's x.
+        let c = phi.cos();
+        assert!(
+            (default_x.x - c).abs() < 0.01 && (turned_x.x + c).abs() < 0.01,
+            "{default_x:?} {turned_x:?}"
+        );
+        assert_eq!(
+            turned.success, mirrored.success,
+            "[{x}, {phi_deg}]: {turned:?} {mirrored:?}"
+        );
+        assert!(
+            (turned.bottle_depth_m - mirrored.bottle_depth_m).abs() < 1e-3,
+            "[{x}, {phi_deg}]: depth {} vs {}",
+            turned.bottle_depth_m,
+            mirrored.bottle_depth_m
+        );
+    }
+    // Facing +y, an aligned insertion is as easy as facing -x: the fingers stay above the cell.
+    let (side, side_x) = with_fork_yaw(Some(90.0), 0.0, 0.0);
+    assert!(side_x.y > 0.99, "{side_x:?}");
+    assert!(side.success && side.max_force_n < 3.0, "{side:?}");
+    let mut bad = paper();
+    bad.motion.fork_yaw_deg = Some(270.0);
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("motion.fork_yaw_deg") && err.contains("180"), "{err}");
+}

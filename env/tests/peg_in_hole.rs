@@ -399,3 +399,51 @@ fn the_template_world_is_public_and_at_rest() {
         }
     }
 }
+
+#[test]
+fn a_rotation_error_about_a_lever_moves_the_hole_by_the_chord() {
+    use bottlegym_env::math::Vec3;
+    use bottlegym_env::peg_in_hole::HoleErrorFrame;
+    let task_with = |frame: HoleErrorFrame| {
+        let mut config = PegInHoleConfig::default();
+        config.noise.hole_error_frame = frame;
+        PegInHole::new(config).unwrap()
+    };
+    let hole_env = task_with(HoleErrorFrame::Hole);
+    let true_hole = hole_env.task().true_hole();
+    // From the hole towards the crate's origin, in the hole frame.
+    let towards = (true_hole.inverse() * task_with(HoleErrorFrame::Crate).task().true_hole())
+        .translation
+        .vector;
+    let hole_in_crate = hole_env.task().assets().crate_geometry.hole_in_crate;
+    let crate_lever = hole_in_crate.translation.vector.norm();
+    assert!(towards.norm() < 1e-12, "both frames see one true hole");
+    // A rotation of theta about an axis perpendicular to the lever moves the hole by the chord
+    // 2 L sin(theta/2) (a rigid rotation about the pivot); §3.3's 2.5 mm at 0.8 deg needs 0.18 m.
+    let lever_dir = -hole_in_crate.translation.vector.normalize();
+    let axis = lever_dir.cross(&Vec3::z()).normalize();
+    let theta = 0.8f64.to_radians();
+    let error = Iso::rotation(axis * theta);
+    let moved = |frame: HoleErrorFrame| {
+        let p = task_with(frame).task().perceived_hole(&error);
+        (true_hole.inverse() * p).translation.vector
+    };
+    for lever in [0.05, 0.18, 0.3] {
+        let chord = moved(HoleErrorFrame::LeverM(lever)).norm();
+        let expected = 2.0 * lever * (theta / 2.0).sin();
+        assert!((chord - expected).abs() < 1e-12, "lever {lever}: {chord} vs {expected}");
+    }
+    assert!((2.0 * 0.18 * (theta / 2.0).sin() - 0.0025).abs() < 1e-4);
+    // Its ends are the two named frames.
+    assert_eq!(moved(HoleErrorFrame::LeverM(0.0)), moved(HoleErrorFrame::Hole));
+    assert!((moved(HoleErrorFrame::LeverM(crate_lever)) - moved(HoleErrorFrame::Crate)).norm() < 1e-12);
+    let parsed = PegInHoleConfig::from_toml_str("[noise]\nhole_error_frame = { lever_m = 0.18 }\n").unwrap();
+    assert_eq!(parsed.noise.hole_error_frame, HoleErrorFrame::LeverM(0.18));
+    let err = PegInHoleConfig::from_toml_str("[noise]\nhole_error_frame = { lever_m = 0.5 }\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("noise.hole_error_frame.lever_m") && err.contains("0.3"),
+        "{err}"
+    );
+}

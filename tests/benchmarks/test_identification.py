@@ -41,6 +41,17 @@ def test_theta_becomes_the_fields_it_names() -> None:
     assert unknowns.flags_of({"fork_side": "+x", "clearance_m": 0.002}) == ["--mirror-fork"]
     assert unknowns.flags_of({"fork_side": "-x"}) == []
     assert tomllib.loads(unknowns.to_toml({"hole_plane_m": -0.01})) == {"motion": {"hole_plane_offset_m": -0.01}}
+    # The lever is the frame's inline table; it and the frame's choice cannot both be given.
+    lever = tomllib.loads(unknowns.to_toml({"hole_error_lever_m": 0.18, "fork_yaw_deg": 90.0}))
+    assert lever == {"noise": {"hole_error_frame": {"lever_m": 0.18}}, "motion": {"fork_yaw_deg": 90.0}}
+    with pytest.raises(ValueError, match="both set noise.hole_error_frame"):
+        unknowns.to_toml({"hole_error_lever_m": 0.18, "hole_error_frame": "hole"})
+    # At its paper value the lever leaves the field to the frame's choice, and the other way round.
+    paper = unknowns.paper_theta()
+    assert tomllib.loads(unknowns.to_toml({**paper, "hole_error_frame": "hole"}))["noise"]["hole_error_frame"] == "hole"
+    assert tomllib.loads(unknowns.to_toml(paper))["noise"]["hole_error_frame"] == "crate"
+    lever = tomllib.loads(unknowns.to_toml({**paper, "hole_error_lever_m": 0.2}))["noise"]["hole_error_frame"]
+    assert lever == {"lever_m": 0.2}
 
 
 def test_the_pick_up_unknowns_become_pick_up_fields() -> None:

@@ -109,3 +109,16 @@ def test_compare_quick_writes_sane_results(tmp_path: Path) -> None:
     assert tasks["peg_in_hole"]["peak_force"]["pearson_r"] > 0.8
     md = (tmp_path / "mujoco_compare_quick.md").read_text()
     assert "| task | sets | bottlegym eps/s | MuJoCo eps/s |" in md and "2-core shared build machine" in md
+
+
+def test_the_peer_at_mujoco_s_own_step_is_one_mj_step_per_control_step() -> None:
+    sys.path.insert(0, str(PEERS))
+    import compare
+
+    env, peer, sets = compare.task_setup("peg_in_hole", quick=True, peer_substeps=1)
+    assert peer.substeps == 1
+    assert peer.model.opt.timestep == pytest.approx(1 / 240)
+    # The aligned insertion succeeds at 240 Hz too: the coarse step still inserts a bottle.
+    assert peer.run(*PIH_OPTIMUM)["success"]
+    with pytest.raises(ValueError, match="peer-substeps"):
+        compare.task_setup("pick_up", quick=True, peer_substeps=0)

@@ -51,6 +51,9 @@ impl PegInHoleConfig {
         self.scene.validate()?;
         self.noise.hole.validate("noise.hole")?;
         self.noise.bottle.validate("noise.bottle")?;
+        if let HoleErrorFrame::LeverM(lever) = self.noise.hole_error_frame {
+            check_range("noise.hole_error_frame.lever_m", lever, 0.0, MAX_HOLE_ERROR_LEVER_M)?;
+        }
         let m = &self.motion;
         check_range("motion.approach_height_m", m.approach_height_m, 0.0, 0.3)?;
         let divider = self.scene.deposit_crate.divider_height_m;
@@ -63,6 +66,9 @@ impl PegInHoleConfig {
         }
         if let Some(offset) = m.hole_plane_offset_m {
             check_range("motion.hole_plane_offset_m", offset, -0.03, 0.03)?;
+        }
+        if let Some(yaw) = m.fork_yaw_deg {
+            check_range("motion.fork_yaw_deg", yaw, -180.0, 180.0)?;
         }
         if let Some(depth) = m.insertion_end_depth_m
             && !(depth.is_finite() && depth > 0.0 && depth <= divider)
@@ -133,7 +139,7 @@ pub struct PegInHoleNoise {
 }
 
 /// The frame whose perceived pose the hole's [`FrameNoise`] perturbs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum HoleErrorFrame {
     /// The hole frame: a rotation error turns the hole about its own centre and moves it nowhere
@@ -145,7 +151,20 @@ pub enum HoleErrorFrame {
     /// from the crate's origin to the hole (0.13 m for the default crate and cell: 0.8° moves
     /// the hole by 1.8 mm).
     Crate,
+    /// A pivot this many metres from the hole on the line from the hole to the crate's origin
+    /// (TOML `hole_error_frame = { lever_m = 0.18 }`): a marker at another place than the crate's
+    /// origin. A rotation error θ moves the hole by 2·lever·sin(θ/2); `lever_m = 0` is [`Hole`],
+    /// the crate's lever (0.13 m by default) is [`Crate`]. Accepted: [0,
+    /// [`MAX_HOLE_ERROR_LEVER_M`]] m.
+    ///
+    /// [`Hole`]: HoleErrorFrame::Hole
+    /// [`Crate`]: HoleErrorFrame::Crate
+    LeverM(f64),
 }
+
+/// The longest lever [`HoleErrorFrame::LeverM`] accepts: §3.3's 2.5 mm / 0.8° pair needs
+/// 0.18 m, and a marker anywhere on a crate of the default size lies within 0.3 m of its hole.
+pub const MAX_HOLE_ERROR_LEVER_M: f64 = 0.3;
 
 impl Default for PegInHoleNoise {
     fn default() -> Self {
@@ -201,6 +220,13 @@ pub struct PegInHoleMotion {
     /// `insertion_end_depth_m` and the success rule stay below the dividers' top. Absent: 0 (v0,
     /// `paper`, `robot`). Accepted: [-0.03, 0.03] m.
     pub hole_plane_offset_m: Option<f64>,
+    /// The gripper's turn about the bottle's axis in the hole frame, which sets the side the
+    /// fork's open side faces: absent or 0 faces the hole's −x (v0, `paper`, `robot`), 180 its
+    /// +x, 90 its +y (right-hand about the bottle's axis). EST: §3.2 names no direction for the
+    /// fingers and Fig. 6 draws the bottle, not them. The bottle is a solid of revolution, so
+    /// only the gripper and its fingers turn; the tilt Φpih stays about the hole's y. Accepted:
+    /// [-180, 180] °.
+    pub fork_yaw_deg: Option<f64>,
     /// Average linear speed of the motions. EST: a careful robot arm.
     /// Accepted: [`MIN_SPEED_M_PER_S`](crate::trajectory::MIN_SPEED_M_PER_S), 5 m/s.
     pub speed_m_per_s: f64,
@@ -247,6 +273,7 @@ impl Default for PegInHoleMotion {
             insertion_stroke_m: 0.025,
             insertion_end_depth_m: None,
             hole_plane_offset_m: None,
+            fork_yaw_deg: None,
             speed_m_per_s: 0.1,
             angular_speed_deg_per_s: 60.0,
             min_phase_s: 0.05,

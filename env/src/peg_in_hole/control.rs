@@ -32,7 +32,9 @@ impl ControlTask for PegInHoleTask {
     }
 
     fn nominal_start(&self, draw: &PegInHoleDraw) -> Iso {
-        draw.perceived_hole * bottle_at(self.config.motion.start_height_m(), 0.0) * draw.perceived_bottle.inverse()
+        draw.perceived_hole
+            * bottle_at(&self.config.motion, self.config.motion.start_height_m(), 0.0)
+            * draw.perceived_bottle.inverse()
     }
 
     fn record_start(perception: &mut PegInHolePerception, start: &Iso) {

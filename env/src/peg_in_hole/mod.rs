@@ -83,7 +83,9 @@
 //! ```
 //!
 //! The hole's perception error perturbs the hole frame (`v0`) or the crate's frame, from whose
-//! marker the hole is found (`paper`, `robot`: `noise.hole_error_frame`, see [`HoleErrorFrame`]).
+//! marker the hole is found (`paper`, `robot`: `noise.hole_error_frame`, see [`HoleErrorFrame`]),
+//! or a pivot at any lever between and beyond. The fork's open side faces the hole's −x;
+//! `motion.fork_yaw_deg` turns the gripper about the bottle's axis to face it elsewhere.
 //!
 //! ## Action space
 //!
@@ -242,7 +244,8 @@ impl PegInHoleTask {
     }
 
     /// The hole frame the robot perceives when its perception of the hole is off by `error`, in
-    /// the frame `noise.hole_error_frame` names (the hole's own, or the crate's).
+    /// the frame `noise.hole_error_frame` names (the hole's own, the crate's, or a pivot at a
+    /// lever between and beyond).
     pub fn perceived_hole(&self, error: &Iso) -> Iso {
         let true_hole = self.true_hole();
         match self.config.noise.hole_error_frame {
@@ -250,6 +253,12 @@ impl PegInHoleTask {
             HoleErrorFrame::Crate => {
                 let hole_in_crate = self.assets.crate_geometry.hole_in_crate;
                 true_hole * hole_in_crate.inverse() * error * hole_in_crate
+            }
+            HoleErrorFrame::LeverM(lever) => {
+                let towards_crate = self.assets.crate_geometry.hole_in_crate.inverse().translation.vector;
+                let p = towards_crate.normalize() * lever;
+                let pivot = Iso::translation(p.x, p.y, p.z);
+                true_hole * pivot * error * pivot.inverse()
             }
         }
     }
@@ -518,7 +527,10 @@ impl ParamTask for PegInHoleTask {
         let true_bottle = self.nominal_bottle_in_gripper();
         let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
         let above = self.config.motion.start_height_m() - self.bottle_in_tcp.translation.z;
-        let nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
+        let mut nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
+        if let Some(yaw) = self.config.motion.fork_yaw_deg {
+            nominal_start *= Iso::rotation(crate::math::Vec3::new(0.0, 0.0, yaw.to_radians()));
+        }
         let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
             .to_array()

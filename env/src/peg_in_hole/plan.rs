@@ -17,9 +17,14 @@ pub(super) struct Plan {
 }
 
 /// The bottle's pose in the hole frame with its bottom centre `z` above the hole plane on the
-/// hole axis, tilted by `tilt` about the hole's y.
-pub(super) fn bottle_at(z: f64, tilt: f64) -> Iso {
-    Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0))
+/// hole axis, tilted by `tilt` about the hole's y, and turned about its own axis by
+/// `motion.fork_yaw_deg` (which turns the gripper holding it).
+pub(super) fn bottle_at(m: &PegInHoleMotion, z: f64, tilt: f64) -> Iso {
+    let pose = Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
+    match m.fork_yaw_deg {
+        Some(yaw) => pose * Iso::rotation(Vec3::new(0.0, 0.0, yaw.to_radians())),
+        None => pose,
+    }
 }
 
 /// The insertion of the action `[x, phi]` (phases 1-4): the bottle's planned path in the
@@ -29,10 +34,10 @@ pub(super) fn insertion(m: &PegInHoleMotion, x: f64, phi: f64) -> PathBuilder {
     // Xpih and the approach are measured from the hole frame's plane; the bottle's poses here
     // are above the dividers' top.
     let start = x + m.hole_plane_m();
-    Path::starting_at(bottle_at(m.start_height_m(), phi))
-        .move_at(bottle_at(start, phi), v, w, t_min)
-        .move_at(bottle_at(start, 0.0), v, w, t_min)
-        .move_at(bottle_at(insertion_end(m, start), 0.0), v, w, t_min)
+    Path::starting_at(bottle_at(m, m.start_height_m(), phi))
+        .move_at(bottle_at(m, start, phi), v, w, t_min)
+        .move_at(bottle_at(m, start, 0.0), v, w, t_min)
+        .move_at(bottle_at(m, insertion_end(m, start), 0.0), v, w, t_min)
 }
 
 /// Where the second linear motion leaves the bottom centre, above the dividers' top (negative:
