@@ -38,6 +38,8 @@ class Unknown:
             side is a reading of the map, `fidelity_map --mirror-fork`).
         inline_key: the field takes an inline table `{inline_key = value}` (the lever of
             `noise.hole_error_frame = { lever_m = 0.18 }`).
+        excludes: another unknown that may not leave its `paper` value together with this one
+            (the map's mirror `fork_side = +x` and a turned fork, `fork_yaw_deg`).
     """
 
     name: str
@@ -51,6 +53,7 @@ class Unknown:
     to_field: Mapping[Value, Any] = field(default_factory=dict)
     flags: Mapping[Value, str] = field(default_factory=dict)
     inline_key: str = ""
+    excludes: str = ""
 
     @property
     def is_choice(self) -> bool:
@@ -198,10 +201,11 @@ UNKNOWNS: tuple[Unknown, ...] = (
         choices=("-x", "+x"),
         to_field={"-x": None, "+x": None},
         flags={"+x": "--mirror-fork"},
+        excludes="fork_yaw_deg",
         source="§3.2 does not say which way the fingers' open side faces in the hole frame (Fig. 6 draws "
         "the bottle, not the fingers): −x (today) or +x, the map mirrored in Φpih (`fidelity_map "
-        "--mirror-fork`: exact on the hole's frame; on the crate's the target cell sits 33 mm off the "
-        "crate's centre in x, so a 3° tilt error also lifts the hole by ±1.7 mm, a sign the mirror "
+        "--mirror-fork`: exact on the hole's frame; on the crate's the target cell sits 34.5 mm off the "
+        "crate's centre in x, so a 3° tilt error also lifts the hole by ±1.8 mm, a sign the mirror "
         "flips); `fork_yaw_deg` = 180° is the exact +x, and gives every other side",
     ),
     Unknown(
@@ -348,16 +352,22 @@ def to_toml(theta: Mapping[str, Value], table: Sequence[Unknown] = UNKNOWNS) -> 
         raise ValueError(f"theta: {undeclared[0]!r} is not a declared unknown; declared: {', '.join(by_name)}")
     # Unknowns on one field are readings of it: at most one may leave its `paper` value, and
     # that one is written (the lever at its paper value leaves the frame to `hole_error_frame`).
+    moved = {n for n in theta if theta[n] != by_name[n].paper}
+    for n in sorted(moved):
+        other = by_name[n].excludes
+        if other in moved:
+            raise ValueError(f"theta: {n!r} and {other!r} cannot both leave their paper values; give one")
     on_path: dict[str, list[str]] = {}
-    for name in theta:
-        on_path.setdefault(by_name[name].path, []).append(name)
+    for u in table:  # declaration order: with none moved, the first declared (the choice) is kept
+        if u.name in theta:
+            on_path.setdefault(u.path, []).append(u.name)
     skipped: set[str] = set()
     for path, names in on_path.items():
         if len(names) > 1:
-            moved = [n for n in names if theta[n] != by_name[n].paper]
-            if len(moved) > 1:
-                raise ValueError(f"theta: {moved[0]!r} and {moved[1]!r} both set {path}; give one")
-            keep = moved[0] if moved else names[0]
+            off = [n for n in names if n in moved]
+            if len(off) > 1:
+                raise ValueError(f"theta: {off[0]!r} and {off[1]!r} both set {path}; give one")
+            keep = off[0] if off else names[0]
             skipped.update(n for n in names if n != keep)
     tables: dict[str, dict[str, Any]] = {}
     for name, value in theta.items():

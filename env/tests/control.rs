@@ -382,3 +382,30 @@ fn failing_early_never_pays_under_the_dense_reward() {
     // Every step's cost is bounded by the worst step's.
     assert!(hold >= -2.0 * 200.0, "{hold}");
 }
+
+#[test]
+fn a_turned_fork_turns_the_gripper_s_start_in_both_environments() {
+    // The fork turned by 90 degrees about the bottle's axis turns the TCP's start with it: on
+    // the same seed both environments see the hole turned by a quarter turn the other way about
+    // its axis (to within the half degree the hanging bottle leans in the fork).
+    let hole_rz = |toml: &str| {
+        let mut control = pih(Preset::Paper, &format!("{QUIET}{toml}"));
+        let (obs, _) = control.reset(Some(0)).unwrap();
+        let in_control = obs[index(&control, "hole_rz_rad")];
+        let config = PegInHoleConfig::from_toml_str_over(&format!("[noise]\nmodel = 'none'\n{toml}"), Preset::Paper);
+        let mut one_step = PegInHole::new(config.unwrap()).unwrap();
+        let (obs, _) = one_step.reset(Some(0)).unwrap();
+        (in_control, obs[index(&one_step, "hole_rz_rad")])
+    };
+    let (control, one_step) = hole_rz("");
+    let (control_turned, one_step_turned) = hole_rz("[motion]\nfork_yaw_deg = 90.0\n");
+    let quarter = -std::f64::consts::FRAC_PI_2;
+    assert!(
+        (control_turned - control - quarter).abs() < 0.02,
+        "control env: {control} -> {control_turned}"
+    );
+    assert!(
+        (one_step_turned - one_step - quarter).abs() < 0.02,
+        "one-step env: {one_step} -> {one_step_turned}"
+    );
+}

@@ -52,6 +52,12 @@ def test_theta_becomes_the_fields_it_names() -> None:
     assert tomllib.loads(unknowns.to_toml(paper))["noise"]["hole_error_frame"] == "crate"
     lever = tomllib.loads(unknowns.to_toml({**paper, "hole_error_lever_m": 0.2}))["noise"]["hole_error_frame"]
     assert lever == {"lever_m": 0.2}
+    # With neither moved the choice is written, whatever the order θ lists them in.
+    both_paper = {"hole_error_lever_m": 0.13, "hole_error_frame": "crate"}
+    assert tomllib.loads(unknowns.to_toml(both_paper))["noise"]["hole_error_frame"] == "crate"
+    # The map's mirror and a turned fork are two readings of one side.
+    with pytest.raises(ValueError, match="cannot both leave"):
+        unknowns.to_toml({"fork_side": "+x", "fork_yaw_deg": 90.0})
 
 
 def test_the_pick_up_unknowns_become_pick_up_fields() -> None:

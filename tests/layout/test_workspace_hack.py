@@ -17,7 +17,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 def features(*selection: str) -> dict[str, set[str]]:
     """Package (name and version) -> the feature sets `cargo tree` resolves for it in `selection`."""
     out = subprocess.run(
-        ["cargo", "tree", "--prefix", "none", "-f", "{p}|{f}", *selection],
+        ["cargo", "tree", "--locked", "--prefix", "none", "-f", "{p}|{f}", *selection],
         cwd=ROOT,
         check=True,
         capture_output=True,

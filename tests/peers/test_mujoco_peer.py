@@ -112,13 +112,31 @@ def test_compare_quick_writes_sane_results(tmp_path: Path) -> None:
 
 
 def test_the_peer_at_mujoco_s_own_step_is_one_mj_step_per_control_step() -> None:
-    sys.path.insert(0, str(PEERS))
-    import compare
-
-    env, peer, sets = compare.task_setup("peg_in_hole", quick=True, peer_substeps=1)
-    assert peer.substeps == 1
-    assert peer.model.opt.timestep == pytest.approx(1 / 240)
-    # The aligned insertion succeeds at 240 Hz too: the coarse step still inserts a bottle.
-    assert peer.run(*PIH_OPTIMUM)["success"]
-    with pytest.raises(ValueError, match="peer-substeps"):
-        compare.task_setup("pick_up", quick=True, peer_substeps=0)
+    # In a process of its own: compare.py pins every thread pool to one thread at import.
+    probe = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import compare
+env, peer, sets = compare.task_setup("peg_in_hole", quick=True, peer_substeps=1)
+out = {"substeps": peer.substeps, "timestep": peer.model.opt.timestep,
+       "aligned": bool(peer.run(float(sys.argv[2]), float(sys.argv[3]))["success"])}
+try:
+    compare.task_setup("pick_up", quick=True, peer_substeps=0)
+except ValueError as e:
+    out["error"] = str(e)
+print(json.dumps(out))
+"""
+    proc = subprocess.run(
+        [sys.executable, "-c", probe, str(PEERS), *(str(v) for v in PIH_OPTIMUM)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["substeps"] == 1
+    assert out["timestep"] == pytest.approx(1 / 240)
+    # The paper's optimum inserts at 240 Hz too: the coarse step still inserts a bottle.
+    assert out["aligned"]
+    assert "peer-substeps" in out["error"]
