@@ -379,12 +379,12 @@ def to_toml(theta: Mapping[str, Value], table: Sequence[Unknown] = UNKNOWNS) -> 
             continue
         if unknown.inline_key:
             field_value = {unknown.inline_key: field_value}
-        table, _, key = unknown.path.rpartition(".")
-        tables.setdefault(table, {})[key] = field_value
+        section, _, key = unknown.path.rpartition(".")
+        tables.setdefault(section, {})[key] = field_value
     lines: list[str] = []
-    for table in sorted(tables):
-        lines.append(f"[{table}]")
-        for key, value in sorted(tables[table].items()):
+    for section in sorted(tables):
+        lines.append(f"[{section}]")
+        for key, value in sorted(tables[section].items()):
             lines.append(f"{key} = {_toml_value(value)}")
     return "\n".join(lines) + ("\n" if lines else "")
 

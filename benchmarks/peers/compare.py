@@ -198,6 +198,7 @@ def convergence(task: str, quick: bool) -> dict[str, Any]:
     each setting's outcomes against the finest's, and its episodes per second."""
     runs: dict[int, list[dict[str, Any]]] = {}
     rates: dict[int, float] = {}
+    step_hz: dict[int, float] = {}
     sets: list[Any] = []
     for n in CONVERGENCE_SUBSTEPS:
         env, peer, sets = task_setup(task, quick, n)
@@ -206,14 +207,15 @@ def convergence(task: str, quick: bool) -> dict[str, Any]:
         t0 = time.perf_counter()
         runs[n] = [peer.run(*p) for p in params]
         rates[n] = len(params) / (time.perf_counter() - t0)
+        step_hz[n] = n / peer.dt
     finest = runs[CONVERGENCE_SUBSTEPS[-1]]
+    ref = np.array([bool(r["success"]) for r in finest])
     rows = []
     for n in CONVERGENCE_SUBSTEPS:
         ok = np.array([bool(r["success"]) for r in runs[n]])
-        ref = np.array([bool(r["success"]) for r in finest])
         row: dict[str, Any] = {
             "substeps": n,
-            "step_hz": n / float(tomllib.loads(env.config_toml)["scene"]["physics"]["dt_s"]),
+            "step_hz": step_hz[n],
             "episodes_per_s": rates[n],
             "success_rate": float(ok.mean()),
             "agree_with_finest": float((ok == ref).mean()),
@@ -406,11 +408,7 @@ def main() -> None:
             for r in res["tasks"][-1]["rows"]:
                 print(f"{task}: {r['substeps']} substeps, {r['episodes_per_s']:.1f} eps/s, agrees with finest {100 * r['agree_with_finest']:.1f} %", flush=True)
         res["wall_time_s"] = time.perf_counter() - t0
-        stem = "mujoco_convergence" + ("_quick" if args.quick else "")
-        args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / f"{stem}.json").write_text(json.dumps(res, indent=1) + "\n")
-        (args.out / f"{stem}.md").write_text(convergence_markdown(res))
-        print(f"wrote {args.out / (stem + '.json')} and {args.out / (stem + '.md')} ({res['wall_time_s']:.0f} s)")
+        write(args.out, "mujoco_convergence" + ("_quick" if args.quick else ""), res, convergence_markdown(res))
         return
     if args.peer_substeps is not None:
         stem += f"_substeps{args.peer_substeps}"
@@ -425,10 +423,15 @@ def main() -> None:
             flush=True,
         )
     res["wall_time_s"] = time.perf_counter() - t0
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"{stem}.json").write_text(json.dumps(res, indent=1) + "\n")
-    (args.out / f"{stem}.md").write_text(markdown(res))
-    print(f"wrote {args.out / (stem + '.json')} and {args.out / (stem + '.md')} ({res['wall_time_s']:.0f} s)")
+    write(args.out, stem, res, markdown(res))
+
+
+def write(out: Path, stem: str, res: dict[str, Any], md: str) -> None:
+    """Writes ``res`` as ``STEM.json`` and its markdown ``md`` as ``STEM.md`` into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{stem}.json").write_text(json.dumps(res, indent=1) + "\n")
+    (out / f"{stem}.md").write_text(md)
+    print(f"wrote {out / (stem + '.json')} and {out / (stem + '.md')} ({res['wall_time_s']:.0f} s)")
 
 
 if __name__ == "__main__":

@@ -638,10 +638,10 @@ class PegInHolePeer(_Peer):
             )
         if cfg["motion"].get("insertion_end_depth_m") is not None:
             raise ValueError("the peer models the fixed stroke, not motion.insertion_end_depth_m")
-        if cfg["motion"].get("hole_plane_offset_m") not in (None, 0.0):
-            raise ValueError("the peer measures Xpih from the dividers' top, not motion.hole_plane_offset_m")
-        if cfg["motion"].get("fork_yaw_deg") not in (None, 0.0):
-            raise ValueError("the peer holds the gripper unturned, not motion.fork_yaw_deg")
+        for field, peer_has in (("hole_plane_offset_m", "measures Xpih from the dividers' top"),
+                                ("fork_yaw_deg", "holds the gripper unturned")):
+            if cfg["motion"].get(field) not in (None, 0.0):
+                raise ValueError(f"the peer {peer_has}, not motion.{field}")
         super().__init__(cfg, peg_in_hole_mjcf(cfg))
         m = self.model
         self.crate = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "crate")

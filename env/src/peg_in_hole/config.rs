@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
+use crate::math::{Iso, Vec3};
 use crate::noise::{FrameNoise, NoiseModel};
 use crate::scene_config::GraspModel;
 use crate::scene_config::SceneConfig;
@@ -263,6 +264,12 @@ impl PegInHoleMotion {
     /// is measured from the hole frame's plane.
     pub fn start_height_m(&self) -> f64 {
         self.approach_height_m + self.hole_plane_m()
+    }
+
+    /// The gripper's turn about the bottle's axis (`fork_yaw_deg`), when it is turned.
+    pub fn fork_turn(&self) -> Option<Iso> {
+        self.fork_yaw_deg
+            .map(|yaw| Iso::rotation(Vec3::new(0.0, 0.0, yaw.to_radians())))
     }
 }
 

@@ -528,8 +528,8 @@ impl ParamTask for PegInHoleTask {
         let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
         let above = self.config.motion.start_height_m() - self.bottle_in_tcp.translation.z;
         let mut nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
-        if let Some(yaw) = self.config.motion.fork_yaw_deg {
-            nominal_start *= Iso::rotation(crate::math::Vec3::new(0.0, 0.0, yaw.to_radians()));
+        if let Some(turn) = self.config.motion.fork_turn() {
+            nominal_start *= turn;
         }
         let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
         let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))

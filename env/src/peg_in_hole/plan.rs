@@ -21,8 +21,8 @@ pub(super) struct Plan {
 /// `motion.fork_yaw_deg` (which turns the gripper holding it).
 pub(super) fn bottle_at(m: &PegInHoleMotion, z: f64, tilt: f64) -> Iso {
     let pose = Iso::new(Vec3::new(0.0, 0.0, z), Vec3::new(0.0, tilt, 0.0));
-    match m.fork_yaw_deg {
-        Some(yaw) => pose * Iso::rotation(Vec3::new(0.0, 0.0, yaw.to_radians())),
+    match m.fork_turn() {
+        Some(turn) => pose * turn,
         None => pose,
     }
 }
