@@ -1,8 +1,9 @@
 //! Pick-Up episodes per second on one core over a coarse version of the paper's grid.
 //!
 //! `cargo run --release -p bottlegym-benchmarks --bin pick_up_throughput [-- STRIDE] [--config
-//! TOML]` runs every STRIDE-th value of each axis of the paper's 17 x 25 x 37 grid (default 3:
-//! 6 x 9 x 13 = 702 sets), with the default configuration or the TOML file's override of it.
+//! TOML] [--preset v0|paper|robot]` runs every STRIDE-th value of each axis of the paper's 17 x 25
+//! x 37 grid (default 3: 6 x 9 x 13 = 702 sets), with the preset's configuration (default `v0`)
+//! or the TOML file's override of it.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -22,10 +23,12 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let preset = bottlegym_benchmarks::take_preset(&mut args)?;
     let config = match bottlegym_benchmarks::take_config_arg(&mut args)? {
-        Some(text) => PickUpConfig::from_toml_str(&text).map_err(|e| format!("--config: {e}"))?,
-        None => PickUpConfig::default(),
+        Some(text) => PickUpConfig::from_toml_str_over(&text, preset).map_err(|e| format!("--config: {e}"))?,
+        None => PickUpConfig::preset(preset),
     };
+    println!("preset: {}", preset.name());
     let stride: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(3);
     let built = Instant::now();
     let mut env = PickUp::new(config).map_err(|e| e.to_string())?;
