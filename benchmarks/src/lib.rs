@@ -51,6 +51,17 @@ pub fn take_config_arg(args: &mut Vec<String>) -> Result<Option<String>, String>
         .map_err(|e| format!("--config {path}: {e}"))
 }
 
+/// The exit status of a program whose work is `run`: success, or its error on stderr and failure.
+pub fn exit_code(run: impl FnOnce() -> Result<(), String>) -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
 /// Removes `FLAG NUMBER` from `args` and parses it, `default` without the flag.
 pub fn take_number<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, default: T) -> Result<T, String> {
     take_flag(args, flag, "a number")?.map_or(Ok(default), |v| {

@@ -166,11 +166,5 @@ fn tolerance_cases(config: &PegInHoleConfig, at: PegInHoleParams) -> Result<Vec<
 }
 
 fn main() -> std::process::ExitCode {
-    match run() {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("Error: {e}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    bottlegym_benchmarks::exit_code(run)
 }

@@ -5,20 +5,13 @@
 //! x 37 grid (default 3: 6 x 9 x 13 = 702 sets), with the preset's configuration (default `v0`)
 //! or the TOML file's override of it.
 
-use std::process::ExitCode;
 use std::time::Instant;
 
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PickUp, PickUpConfig};
 
-fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("Error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+fn main() -> std::process::ExitCode {
+    bottlegym_benchmarks::exit_code(run)
 }
 
 fn run() -> Result<(), String> {

@@ -4,20 +4,13 @@
 //! v0|paper|robot]` (default `v0`, the scene the figures of `benchmarks/README.md` were first
 //! measured on; every figure says which preset it is).
 
-use std::process::ExitCode;
 use std::time::Instant;
 
 use bottlegym_env::rng::derive_seed;
 use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
 
-fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("Error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+fn main() -> std::process::ExitCode {
+    bottlegym_benchmarks::exit_code(run)
 }
 
 fn run() -> Result<(), String> {
