@@ -184,7 +184,7 @@ class Soak:
             self.expect(bottlegym.InvalidAction, "invalid_action", self.same_step.step, bad)
         elif k == 11:
             self.expect(bottlegym.InvalidAction, "invalid_action", self.same_step.step,
-                        np.full((n, self.act_dim), 2.0, np.float32))
+                        np.full((n, self.act_dim), np.inf, np.float32))
         elif k == 19:
             self.expect(bottlegym.InvalidAction, "invalid_action", self.next_step.step,
                         np.zeros((n + 1, self.act_dim), np.float32))

@@ -86,6 +86,9 @@ pub struct NativeEnv {
     /// built from.
     config: String,
     preset: Option<String>,
+    /// Out-of-box actions are clipped to the box (and `info["action_clipped"]` says so) rather
+    /// than refused: `strict_actions=False`, the Python classes' default.
+    clip: bool,
     inner: Box<dyn DynEnv>,
     renderer: Option<Renderer>,
 }
@@ -95,14 +98,24 @@ impl NativeEnv {
     /// Builds environment `name` (see `env_names()`) from configuration layers: dicts or TOML
     /// strings, later ones overriding earlier ones, merged over the complete configuration of
     /// `preset` (`"v0"`, `"paper"` or `"robot"`; `None`: `"paper"`), validated by the environment.
+    /// `clip_actions` clips a normalized action outside [-1, 1] to the box (`info["action_clipped"]`
+    /// says it was); without it such an action raises `InvalidAction`. NaN, infinite components
+    /// and wrong shapes raise either way.
     #[new]
-    #[pyo3(signature = (name, config = None, preset = None))]
-    fn new(py: Python<'_>, name: &str, config: Option<&Bound<'_, PyAny>>, preset: Option<&str>) -> PyResult<Self> {
+    #[pyo3(signature = (name, config = None, preset = None, clip_actions = true))]
+    fn new(
+        py: Python<'_>,
+        name: &str,
+        config: Option<&Bound<'_, PyAny>>,
+        preset: Option<&str>,
+        clip_actions: bool,
+    ) -> PyResult<Self> {
         let (kind, config, inner) = build_env(py, name, config, preset)?;
         Ok(Self {
             name: kind.name.to_owned(),
             config,
             preset: preset.map(str::to_owned),
+            clip: clip_actions,
             inner,
             renderer: None,
         })
@@ -118,13 +131,18 @@ impl NativeEnv {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(
         Bound<'py, pyo3::types::PyType>,
-        (String, Vec<String>, Option<String>),
+        (String, Vec<String>, Option<String>, bool),
         PickledStream,
     )> {
         let this = slf.borrow();
         Ok((
             slf.get_type(),
-            (this.name.clone(), vec![this.config.clone()], this.preset.clone()),
+            (
+                this.name.clone(),
+                vec![this.config.clone()],
+                this.preset.clone(),
+                this.clip,
+            ),
             pickled(this.inner.stream_state()),
         ))
     }
@@ -233,11 +251,12 @@ impl NativeEnv {
     /// Executes a normalized action (a float32 or float64 array of the action's shape). Returns
     /// `(observation, reward, terminated, truncated, info)`.
     fn step<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<StepTuple<'py>> {
-        let physical = self.physical(py, action)?;
+        let (physical, clipped) = self.physical(py, action, self.clip)?;
         let inner = &mut self.inner;
-        let out = py
+        let mut out = py
             .detach(|| guarded(|| inner.step(&physical)))
             .map_err(|f| f.into_pyerr(py, ""))?;
+        out.info.bool("action_clipped", clipped);
         Ok((
             observation_f32(py, &out.observation),
             out.reward,
@@ -249,7 +268,7 @@ impl NativeEnv {
 
     /// The physical action (SI units, `float64`) that a normalized action maps to.
     fn to_physical<'py>(&self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vector(py, self.physical(py, action)?))
+        Ok(vector(py, self.physical(py, action, false)?.0))
     }
 
     /// The normalized action (`float64`, each component in [-1, 1]) of a physical one.
@@ -346,9 +365,17 @@ impl NativeEnv {
 }
 
 impl NativeEnv {
-    fn physical(&self, py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    /// The physical action that the normalized `action` maps to, clipped to the box first when
+    /// `clip` is on, and whether it was.
+    fn physical(&self, py: Python<'_>, action: &Bound<'_, PyAny>, clip: bool) -> PyResult<(Vec<f64>, bool)> {
         let space = self.inner.action_space();
         let normalized = float_array(action, &[space.dim()], "action", &space.names)?;
-        space.to_physical(&normalized).map_err(|e| map_env_err(py, e))
+        let (normalized, clipped) = if clip {
+            space.clip_normalized(&normalized)
+        } else {
+            (normalized, false)
+        };
+        let physical = space.to_physical(&normalized).map_err(|e| map_env_err(py, e))?;
+        Ok((physical, clipped))
     }
 }

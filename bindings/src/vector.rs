@@ -5,7 +5,7 @@
 //! vector-info layout) and runs each call with the GIL released and a panic guard.
 
 use bottlegym_env::record::Record;
-use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv, VectorEnvError};
+use bottlegym_env::vector_env::{AutoresetMode, Seeds, SubInfo, VectorEnv, VectorEnvError};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
@@ -34,6 +34,8 @@ pub struct NativeVectorEnv {
     config: String,
     preset: Option<String>,
     num_threads: Option<usize>,
+    /// Out-of-box actions are clipped (as `NativeEnv`'s `clip`).
+    clip: bool,
     inner: VectorEnv<Box<dyn DynEnv>>,
     renderer: Option<bottlegym_env::render::Renderer>,
 }
@@ -43,9 +45,10 @@ impl NativeVectorEnv {
     /// Builds `num_envs` copies of environment `name` from configuration layers (as for
     /// `NativeEnv`, over `preset`), autoresetting by `autoreset_mode` (gymnasium's
     /// `AutoresetMode` value: `NextStep`, `SameStep` or `Disabled`). `num_threads` runs them on a
-    /// pool of its own with that many threads instead of rayon's global pool (one per core).
+    /// pool of its own with that many threads instead of rayon's global pool (one per core, also
+    /// for `0`, as `threads=0` everywhere in bottlegym). `clip_actions` as for `NativeEnv`.
     #[new]
-    #[pyo3(signature = (name, num_envs, config = None, num_threads = None, preset = None, autoreset_mode = "NextStep"))]
+    #[pyo3(signature = (name, num_envs, config = None, num_threads = None, preset = None, autoreset_mode = "NextStep", clip_actions = true))]
     fn new(
         py: Python<'_>,
         name: &str,
@@ -54,16 +57,12 @@ impl NativeVectorEnv {
         num_threads: Option<usize>,
         preset: Option<&str>,
         autoreset_mode: &str,
+        clip_actions: bool,
     ) -> PyResult<Self> {
         let mode: AutoresetMode = autoreset_mode.parse().map_err(|e| map_vector_err(py, e))?;
+        let num_threads = num_threads.filter(|&n| n > 0);
         let pool = match num_threads {
             None => None,
-            Some(0) => {
-                return Err(raise(
-                    config_error(py),
-                    "num_threads must be at least 1 (or None for one thread per core), got 0",
-                ));
-            }
             Some(n) => {
                 Some(bottlegym_agents::pool::thread_pool(n).map_err(|e| raise(internal_error(py), e.to_string()))?)
             }
@@ -76,6 +75,7 @@ impl NativeVectorEnv {
             config: toml,
             preset: preset.map(str::to_owned),
             num_threads,
+            clip: clip_actions,
             inner,
             renderer: None,
         })
@@ -90,7 +90,15 @@ impl NativeVectorEnv {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(
         Bound<'py, pyo3::types::PyType>,
-        (String, usize, Vec<String>, Option<usize>, Option<String>, &'static str),
+        (
+            String,
+            usize,
+            Vec<String>,
+            Option<usize>,
+            Option<String>,
+            &'static str,
+            bool,
+        ),
         (Vec<PickledStream>, Vec<bool>),
     )> {
         let this = slf.borrow();
@@ -104,6 +112,7 @@ impl NativeVectorEnv {
                 this.num_threads,
                 this.preset.clone(),
                 this.inner.mode().as_str(),
+                this.clip,
             ),
             (streams.into_iter().map(pickled).collect(), autoreset),
         ))
@@ -240,9 +249,31 @@ impl NativeVectorEnv {
     fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepBatch<'py>> {
         let n = self.inner.num_envs();
         let space = self.inner.action_space();
-        let normalized = float_array(actions, &[n, space.dim()], "actions", &space.names)?;
+        let dim = space.dim();
+        let mut normalized = float_array(actions, &[n, dim], "actions", &space.names)?;
+        let mut clipped = vec![false; n];
+        if self.clip {
+            for (row, was) in normalized.chunks_mut(dim).zip(clipped.iter_mut()) {
+                let (inside, any) = space.clip_normalized(row);
+                row.copy_from_slice(&inside);
+                *was = any;
+            }
+        }
         let inner = &mut self.inner;
-        let out = detached(py, || inner.step_normalized(&normalized))?;
+        let mut out = detached(py, || inner.step_normalized(&normalized))?;
+        // Only a stepped sub-environment executed its action (an autoreset one ignores it); its
+        // step info is the row's info, or the final info when the step ended and reset it.
+        for ((info, last), &was) in out.infos.iter_mut().zip(out.finals.iter_mut()).zip(&clipped) {
+            match (info, last) {
+                (_, Some(last)) => {
+                    last.info.bool("action_clipped", was);
+                }
+                (SubInfo::Step(record), None) => {
+                    record.bool("action_clipped", was);
+                }
+                (SubInfo::Reset(_), None) => {}
+            }
+        }
         let infos: Vec<Option<&Record>> = out.infos.iter().map(|i| Some(i.info())).collect();
         let info = batch_to_dict(py, &infos)?;
         let final_mask: Vec<bool> = out.finals.iter().map(Option::is_some).collect();

@@ -7,7 +7,8 @@
 //!
 //! ```
 //! use bottlegym_env::prelude::*;
-//! let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+//! // The paper's scene (Python's and the CLI's default); `PegInHoleConfig::default()` is `v0`.
+//! let mut env = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();
 //! let (_obs, _info) = env.reset(Some(0)).unwrap();
 //! let step = env.step(&[0.0035, 5f64.to_radians()]).unwrap();
 //! assert!(step.terminated || step.truncated);

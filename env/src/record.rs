@@ -70,6 +70,12 @@ impl Record {
     pub fn pose(&mut self, key: &'static str, p: &PoseRecord) -> &mut Self {
         self.vector(key, &p.to_array())
     }
+    /// Adds the episode's verdict as `success` and again as `is_success`, the key that
+    /// stable-baselines3's `Monitor` and `EvalCallback` read (so its success rates need no
+    /// adapter).
+    pub fn success(&mut self, v: bool) -> &mut Self {
+        self.bool("success", v).bool("is_success", v)
+    }
     /// Adds a name.
     pub fn text(&mut self, key: &'static str, v: &'static str) -> &mut Self {
         self.push(key, Value::Text(v))

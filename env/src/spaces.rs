@@ -78,6 +78,27 @@ impl BoxSpace {
             .collect()
     }
 
+    /// `normalized` with every finite component clipped to `[-1, 1]`, and whether any was: what
+    /// gymnasium's `ClipAction` does, for agents (CleanRL without the wrapper, RLlib with
+    /// `clip_actions` off) that sample outside the box. NaN and infinite components are left as
+    /// they are, for [`BoxSpace::to_physical`] to refuse: they are a bug upstream, not a
+    /// policy's reach (and a vector environment's autoreset row ignores its action unchecked).
+    pub fn clip_normalized(&self, normalized: &[f64]) -> (Vec<f64>, bool) {
+        let mut clipped = false;
+        let out = normalized
+            .iter()
+            .map(|&a| {
+                if !a.is_finite() {
+                    return a;
+                }
+                let c = a.clamp(-1.0, 1.0);
+                clipped |= c != a;
+                c
+            })
+            .collect();
+        (out, clipped)
+    }
+
     /// The inverse of [`BoxSpace::to_physical`]: a point of the box as a normalized one.
     ///
     /// # Errors
@@ -166,6 +187,22 @@ mod tests {
             let back = s.to_normalized(&x).unwrap();
             approx::assert_abs_diff_eq!(back[0], a, epsilon = 1e-12);
             approx::assert_abs_diff_eq!(back[1], -a, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn clipping_clamps_finite_components_and_leaves_nan_and_infinities_to_be_refused() {
+        let s = space();
+        assert_eq!(s.clip_normalized(&[0.25, -1.0]), (vec![0.25, -1.0], false));
+        let (out, clipped) = s.clip_normalized(&[1.5, -3.0]);
+        assert_eq!((out.clone(), clipped), (vec![1.0, -1.0], true));
+        // A clipped action is the box's corner, exactly.
+        assert_eq!(s.to_physical(&out).unwrap(), vec![s.high[0], s.low[1]]);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (out, clipped) = s.clip_normalized(&[0.0, bad]);
+            assert!(!clipped && out[1].to_bits() == bad.to_bits());
+            let e = s.to_physical(&out).unwrap_err();
+            assert!(matches!(e, EnvError::NormalizedAction { component: 1, .. }), "{e}");
         }
     }
 

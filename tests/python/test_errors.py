@@ -11,6 +11,13 @@ import bottlegym
 from helpers import ACT_DIM
 
 
+def with_component(env_id: str, i: int, value: float) -> np.ndarray:
+    """The zero action of ``env_id`` with component ``i`` set to ``value``."""
+    action = np.zeros(ACT_DIM[env_id], np.float64)
+    action[i] = value
+    return action
+
+
 @pytest.fixture
 def ready(env: bottlegym.BottlegymEnv) -> bottlegym.BottlegymEnv:
     """An environment with a running episode."""
@@ -63,17 +70,44 @@ def test_non_numeric_action_is_a_type_error(ready: bottlegym.BottlegymEnv) -> No
     ],
 )
 @pytest.mark.one_step
-def test_bad_action_value_is_a_value_error_naming_the_component(
-    env_id: str, ready: bottlegym.BottlegymEnv, value: float, problem: str
-) -> None:
-    action = np.zeros(ACT_DIM[env_id], np.float64)
-    action[1] = value
-    name = ready.action_names[1]
+def test_bad_action_value_is_a_value_error_naming_the_component(env_id: str, value: float, problem: str) -> None:
+    # strict_actions: every component outside [-1, 1] raises (the default clips finite ones).
+    strict = gym.make(env_id, strict_actions=True).unwrapped
+    strict.reset(seed=0)
+    name = strict.action_names[1]
     with pytest.raises(bottlegym.InvalidAction, match=rf"action\[1\] \({name}\) {problem}"):
-        ready.step(action)
+        strict.step(with_component(env_id, 1, value))
     # Nothing was simulated: the episode is still running.
-    _, _, terminated, truncated, _ = ready.step(np.zeros(ACT_DIM[env_id], np.float32))
+    _, _, terminated, truncated, _ = strict.step(np.zeros(ACT_DIM[env_id], np.float32))
     assert terminated or truncated
+
+
+@pytest.mark.parametrize("value", [1.5, -1.0001, 1e300])
+@pytest.mark.one_step
+def test_a_finite_action_outside_the_box_is_clipped_by_default(
+    env_id: str, ready: bottlegym.BottlegymEnv, value: float
+) -> None:
+    *_, info = ready.step(with_component(env_id, 1, value))
+    assert info["action_clipped"] is True
+    edge = ready.action_high[1] if value > 0 else ready.action_low[1]
+    assert info["params"][1] == edge
+    ready.reset(seed=0)
+    *_, info = ready.step(np.zeros(ACT_DIM[env_id], np.float32))
+    assert info["action_clipped"] is False
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+@pytest.mark.one_step
+def test_nan_and_infinite_actions_raise_even_when_clipping(
+    env_id: str, ready: bottlegym.BottlegymEnv, value: float
+) -> None:
+    with pytest.raises(bottlegym.InvalidAction, match=rf"action\[0\] \({ready.action_names[0]}\)"):
+        ready.step(with_component(env_id, 0, value))
+
+
+def test_strict_actions_must_be_a_bool(env_id: str) -> None:
+    with pytest.raises(bottlegym.ConfigError, match="strict_actions must be a bool"):
+        gym.make(env_id, strict_actions="yes")
 
 
 def test_float32_edges_are_accepted(env_id: str, ready: bottlegym.BottlegymEnv) -> None:
@@ -171,7 +205,8 @@ def test_vector_action_errors_name_the_sub_environment(env_id: str, envs: bottle
     [
         ({"num_envs": 0}, "num_envs must be a positive int"),
         ({"num_envs": 2.0}, "num_envs must be a positive int"),
-        ({"num_envs": 2, "num_threads": 0}, "num_threads must be None or a positive int"),
+        ({"num_envs": 2, "num_threads": -1}, r"num_threads must be None or an int >= 0 \(0: one per core\)"),
+        ({"num_envs": 2, "num_threads": 1.5}, r"num_threads must be None or an int >= 0"),
         ({"num_envs": 2, "autoreset_mode": "EveryStep"}, "autoreset_mode='EveryStep'"),
         ({"num_envs": 2, "noise_model": "gaussian"}, "unknown variant `gaussian`"),
     ],

@@ -64,35 +64,37 @@ CASES = settings.default.max_examples
 PHYSICS_CASES = max(3, CASES // 10)
 
 ENV_IDS = list(bottlegym.ENV_IDS)
-_SINGLE: dict[str, bottlegym.BottlegymEnv] = {}
-_VECTOR: dict[str, bottlegym.BottlegymVectorEnv] = {}
+_SINGLE: dict[tuple[str, bool], bottlegym.BottlegymEnv] = {}
+_VECTOR: dict[tuple[str, bool], bottlegym.BottlegymVectorEnv] = {}
 _DEFAULT_TOML: dict[str, str] = {}
 
 #: The number of sub-environments of the fuzzed vector environments.
 NUM_ENVS = 3
 
 
-def single(env_id: str) -> bottlegym.BottlegymEnv:
-    """One cached, unwrapped single environment per id (hypothesis runs many examples per test,
-    and pytest's function-scoped fixtures are not rebuilt between them)."""
-    if env_id not in _SINGLE:
-        _SINGLE[env_id] = gym.make(env_id).unwrapped
-    return _SINGLE[env_id]
+def single(env_id: str, strict: bool = False) -> bottlegym.BottlegymEnv:
+    """One cached, unwrapped single environment per id and ``strict_actions`` (hypothesis runs
+    many examples per test, and pytest's function-scoped fixtures are not rebuilt between them)."""
+    if (env_id, strict) not in _SINGLE:
+        _SINGLE[env_id, strict] = gym.make(env_id, strict_actions=strict).unwrapped
+    return _SINGLE[env_id, strict]
 
 
-def vector(env_id: str) -> bottlegym.BottlegymVectorEnv:
-    """One cached ``SAME_STEP`` vector environment per id, reset.
+def vector(env_id: str, strict: bool = False) -> bottlegym.BottlegymVectorEnv:
+    """One cached ``SAME_STEP`` vector environment per id and ``strict_actions``, reset.
 
     ``SAME_STEP`` validates every row on every call; in the default ``NEXT_STEP`` mode the call
     after an episode resets and ignores the action values (see
     ``test_next_step_reset_call_ignores_nan_actions``), which would make the expected outcome
     depend on the previous example.
     """
-    if env_id not in _VECTOR:
-        envs = gym.make_vec(env_id, num_envs=NUM_ENVS, autoreset_mode=AutoresetMode.SAME_STEP)
+    if (env_id, strict) not in _VECTOR:
+        envs = gym.make_vec(
+            env_id, num_envs=NUM_ENVS, autoreset_mode=AutoresetMode.SAME_STEP, strict_actions=strict
+        )
         envs.reset(seed=0)
-        _VECTOR[env_id] = envs
-    return _VECTOR[env_id]
+        _VECTOR[env_id, strict] = envs
+    return _VECTOR[env_id, strict]
 
 
 def default_config(env_id: str) -> dict[str, Any]:
@@ -301,10 +303,10 @@ def valid_actions(draw: st.DrawFn, dim: int) -> Any:
 @pytest.mark.parametrize("env_id", ENV_IDS)
 @given(data=st.data())
 def test_invalid_single_actions_raise_the_documented_class(env_id: str, data: st.DataObject) -> None:
-    """NaN, inf, huge, out-of-range, wrong shape or dtype, None, strings: the documented class
-    and a message naming the component or the shape; nothing is simulated, so a valid step
-    afterwards still runs the same episode."""
-    env = single(env_id)
+    """NaN, inf, huge, out-of-range (``strict_actions``), wrong shape or dtype, None, strings:
+    the documented class and a message naming the component or the shape; nothing is simulated,
+    so a valid step afterwards still runs the same episode."""
+    env = single(env_id, strict=True)
     env.reset(seed=data.draw(st.integers(0, 2**64 - 1), label="seed"))
     action, exc, pattern = data.draw(invalid_actions(ACT_DIM[env_id], env.action_names), label="action")
     err = expect_error(lambda: env.step(action), exc, pattern)
@@ -325,6 +327,27 @@ def test_valid_single_actions_simulate_to_finite_results(env_id: str, data: st.D
     check_step(env, action, env.step(action))
     # The episode is over: a second step is ResetNeeded, not a second simulation.
     expect_error(lambda: env.step(np.zeros(ACT_DIM[env_id])), bottlegym.ResetNeeded, r"call reset\(\) first")
+
+
+@pytest.mark.parametrize("env_id", ONE_STEP_IDS)
+@settings(max_examples=PHYSICS_CASES)
+@given(data=st.data())
+def test_finite_actions_outside_the_box_are_clipped_and_nan_still_raises(env_id: str, data: st.DataObject) -> None:
+    """By default (gymnasium's ``ClipAction``), a finite component outside ``[-1, 1]`` runs as
+    the box's nearest point: ``info["params"]`` is the clipped action's physical value and
+    ``info["action_clipped"]`` says whether anything was clipped; NaN and infinities raise."""
+    env = single(env_id)
+    dim = ACT_DIM[env_id]
+    finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+    action = np.asarray(data.draw(st.lists(finite, min_size=dim, max_size=dim), label="action"))
+    env.reset(seed=data.draw(st.integers(0, 2**64 - 1), label="seed"))
+    bad = action.copy()
+    bad[data.draw(st.integers(0, dim - 1), label="bad")] = data.draw(st.sampled_from([math.nan, math.inf, -math.inf]))
+    expect_error(lambda: env.step(bad), bottlegym.InvalidAction, r"action\[\d\] \(\w+\) (is NaN|= -?inf is outside)")
+    *_, info = env.step(action)
+    inside = np.clip(action, -1.0, 1.0)
+    assert info["action_clipped"] == bool((inside != action).any())
+    np.testing.assert_array_equal(info["params"], env.to_physical(inside))
 
 
 # --- actions: vector environments ---------------------------------------------------------------
@@ -356,8 +379,9 @@ def invalid_batches(draw: st.DrawFn, dim: int, names: list[str]) -> tuple[Any, t
 @given(data=st.data())
 def test_invalid_vector_actions_raise_the_documented_class(env_id: str, data: st.DataObject) -> None:
     """Wrong batch size or shape, non-float dtypes and bad values in any row: the documented
-    class, a message naming the expected shape or ``actions[i, j]``; nothing is stepped."""
-    envs = vector(env_id)
+    class, a message naming the expected shape or ``actions[i, j]``; nothing is stepped
+    (``strict_actions``: out-of-range values raise too)."""
+    envs = vector(env_id, strict=True)
     batch, exc, pattern = data.draw(invalid_batches(ACT_DIM[env_id], envs.action_names), label="batch")
     expect_error(lambda: envs.step(batch), exc, pattern)
 
@@ -820,7 +844,7 @@ def test_surrogate_strings_are_config_errors(kwargs: dict[str, Any]) -> None:
 # 10000000000000000052504760255204420248704468581108159154915854115111802457988908195786371...'
 # (301 digits; Rust's {} formatting of f64), where '= 1e300' is meant (low severity)
 def test_huge_action_value_message_is_short() -> None:
-    env = single(ENV_IDS[0])
+    env = single(ENV_IDS[0], strict=True)
     env.reset(seed=0)
     err = expect_error(lambda: env.step(np.array([1e300, 0.0])), bottlegym.InvalidAction, r"action\[0\]")
     assert len(str(err)) < 200, f"{len(str(err))} characters"

@@ -24,6 +24,9 @@ from release_build import release_build  # noqa: E402
 
 #: What the JSON adds to the step's info.
 EPISODE_KEYS = {"task", "reward", "terminated", "truncated"}
+#: What the Python step adds: whether its normalized action was clipped to the box (the command
+#: line takes physical values and refuses one outside its range).
+PYTHON_KEYS = {"action_clipped"}
 
 
 @functools.cache
@@ -63,9 +66,12 @@ def test_the_cli_json_and_the_python_info_are_one_schema(env_id: str, args: list
     env.reset(seed=7)
     # The command line's --seed s runs the episode a Python reset(seed=s) runs.
     _, reward, terminated, truncated, info = env.step(env.unwrapped.to_normalized(action))
-    assert set(doc) - EPISODE_KEYS == set(info), set(doc) ^ set(info)
+    assert set(doc) - EPISODE_KEYS == set(info) - PYTHON_KEYS, set(doc) ^ set(info)
+    assert info["action_clipped"] is False
     assert doc["reward"] == reward and doc["terminated"] == terminated and doc["truncated"] == truncated
     for key, value in info.items():
+        if key in PYTHON_KEYS:
+            continue
         if isinstance(value, np.ndarray):
             np.testing.assert_allclose(doc[key], value, rtol=0, atol=1e-12, err_msg=key)
         elif isinstance(value, float) and math.isnan(value):

@@ -213,10 +213,16 @@ class NativeEnv:
     """One native environment (wrapped by ``bottlegym.envs``)."""
 
     def __new__(
-        cls, name: str, config: Sequence[_Layer] | None = None, preset: str | None = None
+        cls,
+        name: str,
+        config: Sequence[_Layer] | None = None,
+        preset: str | None = None,
+        clip_actions: bool = True,
     ) -> NativeEnv:
         """Builds environment ``name`` from configuration layers (later ones override)."""
-    def __reduce__(self) -> tuple[type[NativeEnv], tuple[str, list[str], str | None], tuple[int, int, bool]]:
+    def __reduce__(
+        self,
+    ) -> tuple[type[NativeEnv], tuple[str, list[str], str | None, bool], tuple[int, int, bool]]:
         """Pickling: the class, its construction arguments and its random stream's state."""
     def __setstate__(self, state: tuple[int, int, bool]) -> None:
         """Unpickling: moves the random stream to where the pickled environment's stood."""
@@ -282,13 +288,14 @@ class NativeVectorEnv:
         num_threads: int | None = None,
         preset: str | None = None,
         autoreset_mode: str = "NextStep",
+        clip_actions: bool = True,
     ) -> NativeVectorEnv:
         """Builds ``num_envs`` copies of environment ``name``."""
     def __reduce__(
         self,
     ) -> tuple[
         type[NativeVectorEnv],
-        tuple[str, int, list[str], int | None, str | None, str],
+        tuple[str, int, list[str], int | None, str | None, str, bool],
         tuple[list[tuple[int, int, bool]], list[bool]],
     ]:
         """Pickling: the class, its construction arguments and its sub-environments' streams."""

@@ -178,6 +178,22 @@ def draw_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, _U64, dtype=np.uint64))
 
 
+def check_id_preset(preset: str, id_preset: str | None) -> None:
+    """Refuses a ``preset=`` that contradicts the id's scene.
+
+    An id names one behaviour: the ``-v0`` ids are the original scene, registered with
+    ``preset="v0"`` and ``id_preset="v0"``; another preset is another id's (``-v1``).
+
+    Raises:
+        ConfigError: ``preset`` is not ``id_preset``.
+    """
+    if id_preset is not None and preset != id_preset:
+        raise ConfigError(
+            f"preset={preset!r}: this id is the {id_preset!r} scene; the other presets are the "
+            f"-v1 ids' (e.g. gymnasium.make('bottlegym/PegInHole-v1', preset={preset!r}))"
+        )
+
+
 def as_action_array(action: Any) -> NDArray[Any]:
     """``action`` as a numpy array for the native module, which checks dtype and shape.
 

@@ -208,7 +208,10 @@ def fill_results(
         return 0
     ray = _ray()
     if not ray.is_initialized():
-        ray.init(address=options.address, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
+        # Only when the caller has not started Ray: a ray.init() of your own (log_to_driver,
+        # runtime_env, namespace) is kept. The workers' logs reach the driver, as Ray's default;
+        # the dashboard is off and Ray's own start-up chatter below warnings.
+        ray.init(address=options.address, include_dashboard=False, logging_level="WARNING")
     # Tasks that run at once: a task of num_cpus CPUs takes that many of the cluster's.
     slots = max(1.0, float(ray.cluster_resources().get("CPU", 1.0)) / options.num_cpus)
     chunks = _chunks(pending, chunk_sizes(len(pending), slots, options.chunk_size))

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeEnv
 from bottlegym._options import (
+    check_id_preset,
     PegInHoleFrames,
     PickUpFrames,
     ConfigLike,
@@ -98,7 +99,15 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             ``arm_max_residual_rad``, ``arm_first_contact`` (``"link:body"`` of the first link
             to touch the table, crate or bottle, ``""`` for none), ``arm_link_contact_s`` (per
             link, when it first touched one; -1: never) and ``arm_ik_steps``.
+        strict_actions: ``False`` (default) clips an action component outside ``[-1, 1]`` to
+            the box, as gymnasium's ``ClipAction`` does, and says so in
+            ``info["action_clipped"]``: agents that sample outside the box (CleanRL without the
+            wrapper, RLlib with ``clip_actions`` off) do not crash mid-training. ``True``
+            raises ``InvalidAction`` instead (the earlier behaviour, README "Version history"). NaN, infinite
+            components and wrong shapes raise either way.
 
+        id_preset: set by the registration of the ``-v0`` ids (``"v0"``): they are the
+            original scene, and another ``preset`` is refused (it is a ``-v1`` id's).
     Raises:
         ConfigError: an invalid preset, override, noise setting or render mode.
     """
@@ -122,8 +131,14 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         frame_errors: Mapping[str, Any] | None = None,
         control: Mapping[str, Any] | None = None,
         robot: str | None = None,
+        strict_actions: bool = False,
+        id_preset: str | None = None,
     ) -> None:
+        check_id_preset(preset, id_preset)
         check_render_mode(render_mode)
+        if not isinstance(strict_actions, bool):
+            raise ConfigError(f"strict_actions must be a bool, got {strict_actions!r}")
+        self._clip_actions = not strict_actions
         if render_options is not None and render_mode is None:
             raise ConfigError("render_options without a render_mode: nothing would render")
         self.render_mode = render_mode
@@ -132,7 +147,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
-        self._native = NativeEnv(self.native_name, self._base_layers, preset)
+        self._native = NativeEnv(self.native_name, self._base_layers, preset, self._clip_actions)
         self._start_render()
         self._native_seeded = False
         n = len(self._native.action_names)
@@ -174,7 +189,7 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         layers = option_layers(options)
         if layers is not None and layers != self._option_layers:
             self._native = NativeEnv(
-                self.native_name, self._base_layers + layers, self._preset
+                self.native_name, self._base_layers + layers, self._preset, self._clip_actions
             )
             self._start_render()
             self._option_layers = layers
@@ -197,15 +212,18 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         """Executes one whole action; the episode ends with it.
 
         Args:
-            action: the normalized action, a float32 or float64 array of shape ``(n,)`` with
-                every component in ``[-1, 1]`` (lists of numbers are accepted too).
+            action: the normalized action, a float32 or float64 array of shape ``(n,)``, each
+                component in ``[-1, 1]`` (lists of numbers are accepted too); one outside is
+                clipped to the box unless ``strict_actions``.
 
         Returns:
             ``(observation, reward, terminated, truncated, info)``; ``info["params"]`` holds
-            the physical action executed.
+            the physical action executed, ``info["action_clipped"]`` whether it was clipped,
+            ``info["success"]`` (and ``info["is_success"]``, the key SB3 reads) the verdict.
 
         Raises:
-            InvalidAction: wrong shape, NaN, infinite or out-of-range component.
+            InvalidAction: wrong shape, NaN or infinite component, or (``strict_actions``) a
+                component outside ``[-1, 1]``.
             InvalidActionType: not a floating-point array.
             ResetNeeded: no running episode.
         """

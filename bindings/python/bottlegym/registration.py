@@ -1,7 +1,8 @@
 """Registration of the bottlegym environments with gymnasium (done by ``import bottlegym``).
 
 ``-v1`` ids build over the ``"paper"`` preset by default (``preset=`` picks another); ``-v0`` ids
-are the original scene: ``preset="v0"`` is their default keyword. The closed-loop environments
+are the original scene, pinned: ``preset="v0"`` is their keyword, and another preset raises
+``ConfigError`` (an id names one behaviour). The closed-loop environments
 (``PegInHoleControl-v0``, ``PickUpControl-v0``) have one version, over the ``"paper"`` preset.
 """
 
@@ -20,7 +21,7 @@ _ENTRY_POINTS: dict[str, tuple[str, str]] = {
 }
 
 #: The default keyword arguments of each version of the one-step environments.
-_VERSIONS: dict[str, dict[str, Any]] = {"v1": {}, "v0": {"preset": "v0"}}
+_VERSIONS: dict[str, dict[str, Any]] = {"v1": {}, "v0": {"preset": "v0", "id_preset": "v0"}}
 
 #: The closed-loop environments (``bottlegym.control``): one version, over the ``"paper"`` preset.
 _CONTROL_ENTRY_POINTS: dict[str, tuple[str, str]] = {

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeVectorEnv
 from bottlegym._options import (
+    check_id_preset,
     PegInHoleFrames,
     PickUpFrames,
     RESET_OPTIONS,
@@ -66,7 +67,8 @@ class BottlegymVectorEnv(
             ``SAME_STEP`` (reset within the step that ended it; the last observation and info
             are in ``info["final_obs"]`` and ``info["final_info"]``) or ``DISABLED`` (reset them
             yourself with ``reset(options={"reset_mask": mask})``).
-        num_threads: threads to step on; ``None`` uses one per core (rayon's global pool).
+        num_threads: threads to step on; ``None`` or ``0`` uses one per core (rayon's global
+            pool; ``0`` as ``threads=0`` in ``bottlegym.agents``).
         preset: the configuration the overrides merge over, as for the single environments.
         config: configuration overrides, as for the single environments.
         noise_model: the perception noise model, as for the single environments.
@@ -79,7 +81,11 @@ class BottlegymVectorEnv(
             for the single environments).
         control: the ``control`` table of the control environments, from their keywords.
         robot: ``"none"`` or ``"ur5"``, as for ``bottlegym.envs.BottlegymEnv``.
+        strict_actions: as for the single environments: ``False`` (default) clips each row to
+            the box (``info["action_clipped"]`` per sub-environment), ``True`` raises.
 
+        id_preset: set by the registration of the ``-v0`` ids (``"v0"``): they are the
+            original scene, and another ``preset`` is refused (it is a ``-v1`` id's).
     Raises:
         ConfigError: an invalid argument.
     """
@@ -102,8 +108,14 @@ class BottlegymVectorEnv(
         frame_errors: Mapping[str, Any] | None = None,
         control: Mapping[str, Any] | None = None,
         robot: str | None = None,
+        strict_actions: bool = False,
+        id_preset: str | None = None,
     ) -> None:
+        check_id_preset(preset, id_preset)
         check_render_mode(render_mode, VECTOR_RENDER_MODES)
+        if not isinstance(strict_actions, bool):
+            raise ConfigError(f"strict_actions must be a bool, got {strict_actions!r}")
+        self._clip_actions = not strict_actions
         if render_options is not None and render_mode is None:
             raise ConfigError("render_options without a render_mode: nothing would render")
         if (
@@ -115,17 +127,17 @@ class BottlegymVectorEnv(
         if num_threads is not None and (
             isinstance(num_threads, bool)
             or not isinstance(num_threads, (int, np.integer))
-            or num_threads < 1
+            or num_threads < 0
         ):
             raise ConfigError(
-                f"num_threads must be None or a positive int, got {num_threads!r}"
+                f"num_threads must be None or an int >= 0 (0: one per core), got {num_threads!r}"
             )
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {"render_modes": list(VECTOR_RENDER_MODES), "autoreset_mode": self.autoreset_mode}
         self.render_mode = render_mode
         self._render_options = render_options
         self.num_envs = int(num_envs)
-        self._num_threads = None if num_threads is None else int(num_threads)
+        self._num_threads = None if not num_threads else int(num_threads)
         self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
         self._option_layers: list[Mapping[str, Any] | str] = []
         self._preset = preset
@@ -251,6 +263,7 @@ class BottlegymVectorEnv(
             self._num_threads,
             self._preset,
             self.autoreset_mode.value,
+            self._clip_actions,
         )
 
     @property

@@ -221,7 +221,7 @@ pub struct ControlInfo {
 
 impl ToRecord for ControlInfo {
     fn write_record(&self, r: &mut Record) {
-        r.bool("success", self.success)
+        r.success(self.success)
             .text("failure_cause", self.failure_cause)
             .text("state_cause", self.state_cause)
             .float("max_force_n", self.max_force_n)

@@ -18,6 +18,9 @@ pub const PHI_PIH_RANGE_RAD: [f64; 2] = [-std::f64::consts::FRAC_PI_4, std::f64:
 
 /// Everything that defines a Peg-in-Hole environment. Partial TOML is accepted; unknown fields are
 /// errors.
+///
+/// `Default` is the `v0` scene (the base every preset is built over); Python's classes, the
+/// `-v1` ids and the CLI default to the `paper` preset: `PegInHoleConfig::preset(Preset::Paper)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleConfig {

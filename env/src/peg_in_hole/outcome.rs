@@ -148,7 +148,7 @@ impl ToRecord for PegInHoleInfo {
     fn write_record(&self, r: &mut Record) {
         let o = &self.outcome;
         r.vector("params", &self.action)
-            .bool("success", o.success)
+            .success(o.success)
             .text("failure_cause", o.failure.as_str())
             .float("max_force_n", o.max_force_n)
             .float("max_force_uncapped_n", o.max_force_uncapped_n)

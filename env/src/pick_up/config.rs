@@ -11,6 +11,9 @@ use crate::trajectory::check_motion_timing;
 
 /// Everything that defines a Pick-Up environment. Partial TOML is accepted; unknown fields are
 /// errors.
+///
+/// `Default` is the `v0` scene (the base every preset is built over); Python's classes, the
+/// `-v1` ids and the CLI default to the `paper` preset: `PickUpConfig::preset(Preset::Paper)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpConfig {

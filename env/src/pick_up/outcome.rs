@@ -132,7 +132,7 @@ impl ToRecord for PickUpInfo {
     fn write_record(&self, r: &mut Record) {
         let o = &self.outcome;
         r.vector("params", &self.action)
-            .bool("success", o.success)
+            .success(o.success)
             .float("grasp_score", o.grasp_score)
             .text("failure_cause", o.failure.as_str())
             .bool("diverged", o.diverged)
