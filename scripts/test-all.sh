@@ -66,8 +66,10 @@ rm -rf "$stubtest_dir"
 step "pytest"
 set +e
 # The stubs were checked just above; tests/python/test_stubs.py would run the same check again.
-# Two workers, one per core; the tests that start Ray share one (tests/conftest.py).
-BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q -n 2 --dist loadgroup --durations=25
+# Two workers, one per core; the tests that start Ray share one (tests/conftest.py). `-rs` names
+# every skipped test with its reason in the summary (the one expected: test_stubs.py, for the
+# reason above).
+BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q -n 2 --dist loadgroup --durations=25 -rs
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then

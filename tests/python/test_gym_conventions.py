@@ -7,12 +7,11 @@ from __future__ import annotations
 
 import pickle
 
+import bottlegym
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-
-import bottlegym
 from helpers import ACT_DIM, CONTROL_IDS
 
 

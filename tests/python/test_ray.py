@@ -15,14 +15,14 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import bottlegym
 import numpy as np
 import pytest
-
-import bottlegym
-from bottlegym import agents
+from bottlegym import agents, distributed
 from bottlegym.distributed import MAX_CHUNK, ChunksFailed, chunk_sizes
 
 ray = pytest.importorskip("ray")
+from ray_faults import failing_chunks  # noqa: E402 (after the skip when Ray is missing)
 
 #: 5 × 5 Peg-in-Hole sets, 2 episodes each: big enough for many chunks, small enough for CI.
 GRID = {"x_pih_m": (-0.01, 0.01, 0.005), "phi_pih_rad": (-0.2, 0.2, 0.1)}
@@ -125,6 +125,67 @@ def test_a_killed_driver_resumes_to_the_same_csv(local_ray: str, local_run: tupl
     assert path.read_bytes() == expected
 
 
+TWO_NODES = textwrap.dedent(
+    """
+    import json, sys, threading, time
+    from pathlib import Path
+    import ray
+    from ray.cluster_utils import Cluster
+    from bottlegym import agents
+
+    out, reps = Path(sys.argv[1]), int(sys.argv[2])
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False})
+    worker = cluster.add_node(num_cpus=1)
+    cluster.wait_for_nodes()
+    ray.init(address=cluster.address, logging_level="WARNING", log_to_driver=False)
+    grid = {"x_pih_m": (-0.01, 0.01, 0.005), "phi_pih_rad": (-0.2, 0.2, 0.1)}
+    done = {}
+
+    def sweep():
+        try:
+            agents.sweep("peg_in_hole", grid=grid, repetitions=reps, seed=3, results_path=str(out),
+                         executor="ray", executor_options={"chunk_size": 1, "max_retries": 3})
+            done["ok"] = True
+        except BaseException as err:
+            done["error"] = repr(err)
+
+    def rows():
+        return max(0, out.read_text().count("\\n") - 1) if out.exists() else 0
+
+    # Both nodes must have taken tasks before the worker goes: wait for a few finished sets.
+    thread = threading.Thread(target=sweep)
+    thread.start()
+    deadline = time.monotonic() + 120
+    while rows() < 4 and thread.is_alive() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    removed_at = rows()
+    cluster.remove_node(worker)
+    thread.join(300)
+    print(json.dumps({"removed_at": removed_at, **done}))
+    ray.shutdown()
+    cluster.shutdown()
+    """
+)
+
+
+def test_a_sweep_survives_losing_a_node_of_a_two_node_cluster(tmp_path: Path) -> None:
+    """A two-node local cluster (``ray.cluster_utils.Cluster``, one CPU each) loses its worker
+    node mid-sweep: the tasks that ran there are retried on the head, and the CSV equals the
+    local run's byte for byte."""
+    reps = 12  # 25 sets of 12 episodes: a few seconds, so the node goes while tasks are out
+    local = tmp_path / "local.csv"
+    agents.sweep("peg_in_hole", grid=GRID, repetitions=reps, seed=3, results_path=local, threads=2)
+    path = tmp_path / "ray" / "sweep.csv"
+    out = subprocess.run(
+        [sys.executable, "-c", TWO_NODES, str(path), str(reps)], capture_output=True, text=True, timeout=400, check=False
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    report = json.loads(out.stdout.strip().splitlines()[-1])
+    assert report.get("ok"), report
+    assert 4 <= report["removed_at"] < 25, f"the node went after {report['removed_at']} of 25 sets"
+    assert path.read_bytes() == local.read_bytes()
+
+
 def test_a_ray_sweep_without_results_path_equals_the_local_one_and_leaves_no_file(
     local_ray: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -162,12 +223,15 @@ def test_tasks_of_two_cpus_are_chunked_for_the_tasks_that_run_at_once(
     assert path.read_bytes() == local_run[0]
 
 
-def test_a_failing_task_is_retried(local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path) -> None:
+def test_a_failing_task_is_retried(
+    local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     expected = local_run[0]
     path = tmp_path / "ray" / "sweep.csv"
     marks = tmp_path / "marks"
     marks.mkdir()
-    options = {"chunk_size": 5, "max_retries": 2, "_inject_failures": {"dir": str(marks), "times": 2}}
+    monkeypatch.setattr(distributed, "_run_chunk", failing_chunks(marks, times=2))
+    options = {"chunk_size": 5, "max_retries": 2}
     agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options=options, **ARGS)
     assert path.read_bytes() == expected
     attempts = sorted(int(p.read_text()) for p in marks.iterdir())
@@ -175,18 +239,20 @@ def test_a_failing_task_is_retried(local_ray: str, local_run: tuple[bytes, str, 
 
 
 def test_a_task_that_keeps_failing_is_reported_and_nothing_is_lost(
-    local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path
+    local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     expected = local_run[0]
     path = tmp_path / "ray" / "sweep.csv"
     marks = tmp_path / "marks"
     marks.mkdir()
-    options = {"chunk_size": 5, "max_retries": 1, "_inject_failures": {"dir": str(marks), "times": 99, "sets": [7]}}
+    monkeypatch.setattr(distributed, "_run_chunk", failing_chunks(marks, times=99, only_sets=[7]))
+    options = {"chunk_size": 5, "max_retries": 1}
     with pytest.raises(ChunksFailed, match=r"1 of 5 Ray tasks failed after 1 retries \(5 sets, the first starting at set 5") as info:
         agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options=options, **ARGS)
     assert info.value.failed[0][0] == [5, 6, 7, 8, 9]
     assert rows(path) == 20, "the other four chunks are saved"
     assert (marks / "attempts-5").read_text() == "2", "one try and one retry"
+    monkeypatch.undo()
     agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", **ARGS)
     assert path.read_bytes() == expected
 

@@ -74,9 +74,6 @@ class RayOptions:
     chunk_size: int | None = None
     num_cpus: float = 1.0
     max_retries: int = 3
-    #: Test hook: ``{"dir": path, "times": n, "sets": [...]}`` makes the first ``n`` attempts of a
-    #: chunk holding one of ``sets`` (every chunk when absent) raise, counted in files in ``dir``.
-    _inject_failures: Mapping[str, Any] | None = None
 
     @classmethod
     def from_mapping(cls, options: Mapping[str, Any] | None) -> RayOptions:
@@ -86,7 +83,7 @@ class RayOptions:
             ConfigError: an unknown option or a value out of range.
         """
         options = dict(options or {})
-        known = {"address", "chunk_size", "num_cpus", "max_retries", "_inject_failures"}
+        known = {"address", "chunk_size", "num_cpus", "max_retries"}
         unknown = sorted(set(options) - known)
         if unknown:
             raise ConfigError(f"executor_options: unknown {unknown}; the options are address, chunk_size, num_cpus, max_retries")
@@ -125,18 +122,9 @@ def _ray() -> Any:
     return ray
 
 
-def _run_chunk(
-    args: Mapping[str, Any], sets: Sequence[int], threads: int, inject: Mapping[str, Any] | None
-) -> list[str]:
-    """One Ray task: the rows of ``sets`` (runs in a Ray worker)."""
-    if inject is not None and (not inject.get("sets") or set(inject["sets"]) & set(sets)):
-        # Count this chunk's attempts in a file: workers share no memory, and a retry may run in
-        # another worker process.
-        marker = Path(inject["dir"]) / f"attempts-{sets[0]}"
-        attempts = int(marker.read_text()) if marker.exists() else 0
-        marker.write_text(str(attempts + 1))
-        if attempts < int(inject["times"]):
-            raise RuntimeError(f"injected failure {attempts + 1} of chunk starting at set {sets[0]}")
+def _run_chunk(args: Mapping[str, Any], sets: Sequence[int], threads: int) -> list[str]:
+    """One Ray task: the rows of ``sets`` (runs in a Ray worker). Looked up when a sweep starts,
+    so that a test can put a failing one in its place (``tests/python/ray_faults.py``)."""
     return list(_bottlegym.sweep_chunk(sets=list(sets), threads=threads, **args))
 
 
@@ -219,7 +207,7 @@ def fill_results(
     remote = ray.remote(_run_chunk).options(
         num_cpus=options.num_cpus, max_retries=options.max_retries, retry_exceptions=True
     )
-    refs = {remote.remote(args, chunk, threads, options._inject_failures): k for k, chunk in enumerate(chunks)}
+    refs = {remote.remote(args, chunk, threads): k for k, chunk in enumerate(chunks)}
     failed: list[tuple[list[int], str]] = []
     done_sets = 0
     with path.open("a", encoding="utf-8") as handle:

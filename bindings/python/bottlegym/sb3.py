@@ -223,6 +223,12 @@ class FixedAction:
         return np.tile(self.action, (len(observation), 1)), None
 
 
+def episode_targets(n_episodes: int, n_envs: int) -> list[int]:
+    """How many episodes each of ``n_envs`` sub-environments runs for ``n_episodes`` in all:
+    ``(n_episodes + i) // n_envs`` for sub-environment ``i``, as SB3's ``evaluate_policy``."""
+    return [(n_episodes + i) // n_envs for i in range(n_envs)]
+
+
 def evaluate(
     policy: Predictor | None,
     env_id: str,
@@ -235,12 +241,17 @@ def evaluate(
 ) -> dict[str, float]:
     """Success rate and mean return of ``policy`` over ``n_episodes`` fresh seeded episodes.
 
+    Sub-environment ``i`` (of ``min(n_envs, n_episodes)``) runs the first
+    ``(n_episodes + i) // n_envs`` episodes of the seed ``seed + i`` (a single environment's
+    ``reset(seed=seed + i)``, then ``reset()``), and every one of them is counted, whatever its
+    length: the first ``n_episodes`` to end would favour short episodes (SB3's
+    ``evaluate_policy`` counts the same way).
+
     Args:
         policy: a model with SB3's ``predict``, or ``None`` for uniformly random actions (the
             baseline), drawn from a generator seeded with ``seed``.
         env_id: a bottlegym id.
-        n_episodes: the number of episodes (the first ones to end, by step then
-            sub-environment).
+        n_episodes: the number of episodes.
         seed: the base seed of the evaluation episodes (use one the training never saw).
         deterministic: passed to ``predict``.
         n_envs: sub-environments stepped together.
@@ -249,6 +260,9 @@ def evaluate(
     Returns:
         ``{"success_rate", "mean_return", "episodes"}``.
     """
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be a positive int, got {n_episodes!r}")
+    n_envs = min(n_envs, int(n_episodes))
     env = gym.make_vec(
         env_id,
         num_envs=n_envs,
@@ -258,10 +272,12 @@ def evaluate(
     )
     rng = np.random.default_rng(seed)
     observations, _ = env.reset(seed=seed)
+    targets = np.asarray(episode_targets(int(n_episodes), n_envs))
+    counted = np.zeros(n_envs, dtype=np.int64)
     returns = np.zeros(n_envs)
     successes: list[bool] = []
     episode_returns: list[float] = []
-    while len(episode_returns) < n_episodes:
+    while (counted < targets).any():
         if policy is None:
             actions = rng.uniform(-1, 1, size=env.action_space.shape).astype(np.float32)
         else:
@@ -271,13 +287,15 @@ def evaluate(
         done = np.logical_or(terminated, truncated)
         if done.any():
             final = info["final_info"]
-            successes.extend(np.asarray(final["success"])[done & final["_success"]].tolist())
-            episode_returns.extend(returns[done].tolist())
+            for i in np.flatnonzero(done):
+                if counted[i] < targets[i]:
+                    successes.append(bool(final["_success"][i] and final["success"][i]))
+                    episode_returns.append(float(returns[i]))
+                    counted[i] += 1
             returns[done] = 0.0
     env.close()
-    successes, episode_returns = successes[:n_episodes], episode_returns[:n_episodes]
     return {
-        "success_rate": float(np.mean(successes)) if successes else 0.0,
+        "success_rate": float(np.mean(successes)),
         "mean_return": float(np.mean(episode_returns)),
         "episodes": float(len(episode_returns)),
     }
