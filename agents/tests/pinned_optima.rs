@@ -1,6 +1,10 @@
-//! The reproduction's optima of a small seeded run (smoke scale, seed 0) for every preset, pinned
-//! against the values recorded in `benchmarks/results/pinned/smoke_optima.json`, so that a change
-//! of the physics or of the KDEs that moves them fails here.
+//! A change detector, not a check of correctness: the reproduction's optima of a small seeded run
+//! (smoke scale, seed 0) for every preset, pinned against the values this code recorded in
+//! `benchmarks/results/pinned/smoke_optima.json`, so that a change of the physics or of the KDEs
+//! that moves them fails here and is looked at. No independent source has these numbers (the
+//! paper's optima are of its full grids and its own simulator); the pieces are checked against
+//! independent ones elsewhere: the KDEs against scipy's `gaussian_kde` and Botev's kde2d
+//! (`tests/kde/`), the physics against analytic cases and conservation laws (`env/tests/`).
 //!
 //! When the physics changes on purpose, record the new values (and say why in the commit):
 //!
@@ -42,7 +46,7 @@ fn optima(preset: Preset) -> serde_json::Value {
 }
 
 #[test]
-fn the_smoke_reproduction_finds_the_recorded_optima_for_every_preset() {
+fn change_detector_the_smoke_reproduction_keeps_its_recorded_optima_for_every_preset() {
     let now: serde_json::Map<String, serde_json::Value> =
         Preset::ALL.iter().map(|&p| (p.to_string(), optima(p))).collect();
     let now = serde_json::Value::Object(now);
