@@ -118,7 +118,17 @@ const PICK_UP: [&str; 9] = [
 ];
 
 /// A Peg-in-Hole episode near the paper's optimum.
-const PIH: [&str; 7] = ["episode", "pih", "--x", "0.0035", "--phi-deg", "5", "--json"];
+const PIH: [&str; 7] = ["episode", "peg-in-hole", "--x", "0.0035", "--phi-deg", "5", "--json"];
+
+#[test]
+fn pih_is_the_peg_in_hole_command_under_its_earlier_name() {
+    let mut old = PIH;
+    old[1] = "pih";
+    assert_eq!(
+        episode_json(&old, &["--seed", "5"]),
+        episode_json(&PIH, &["--seed", "5"])
+    );
+}
 
 #[test]
 fn a_fixed_perception_error_is_applied_as_given() {

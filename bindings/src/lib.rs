@@ -51,6 +51,15 @@ fn env_names() -> Vec<&'static str> {
     envs::ENVS.iter().map(|k| k.name).collect()
 }
 
+/// The gymnasium ids of the registry (`bottlegym_env::registry`), newest version first: each
+/// as `(id, environment name, closed loop, pinned preset or None)`.
+#[pyfunction]
+fn gym_ids() -> Vec<(String, &'static str, bool, Option<&'static str>)> {
+    bottlegym_env::registry::gym_ids()
+        .map(|g| (g.id, g.env.name, g.env.closed_loop, g.preset.map(|p| p.name())))
+        .collect()
+}
+
 /// For the tests: panics with `message` inside the boundary that guards every call into an
 /// environment (on a rayon thread with the GIL released when `threaded`), which must turn the
 /// panic into `InternalError` and leave the interpreter running.
@@ -83,7 +92,7 @@ mod _bottlegym {
     const __version__: &str = env!("CARGO_PKG_VERSION");
 
     #[pymodule_export]
-    use super::{_check_panic_guard, derive_seed, env_names, vector_seeds};
+    use super::{_check_panic_guard, derive_seed, env_names, gym_ids, vector_seeds};
 
     #[pymodule_export]
     use crate::agents::{

@@ -32,6 +32,7 @@ pub mod peg_in_hole;
 pub mod pick_up;
 pub mod preset;
 pub mod record;
+pub mod registry;
 pub mod render;
 pub mod rng;
 pub mod robot;

@@ -102,3 +102,18 @@ def test_num_threads_zero_means_one_per_core_as_threads_zero_does() -> None:
     assert zero.unwrapped.num_threads == default.unwrapped.num_threads >= 1
     with pytest.raises(bottlegym.ConfigError, match=r"num_threads must be None or an int >= 0"):
         gym.make_vec("bottlegym/PegInHole-v1", num_envs=2, num_threads=-1)
+
+
+def test_the_ids_and_the_native_environments_come_from_one_registry() -> None:
+    # bottlegym_env::registry lists the environments and their ids; the Python registration
+    # and the native module both read it, so the two lists agree by construction. Checked here
+    # against what gymnasium actually has and what the native module builds.
+    ids = bottlegym._bottlegym.gym_ids()
+    assert tuple(i for i, *_ in ids) == bottlegym.ENV_IDS
+    assert [name for name in dict.fromkeys(name for _, name, *_ in ids)] == bottlegym._bottlegym.env_names()
+    for env_id, name, closed_loop, preset in ids:
+        spec = gym.spec(env_id)
+        module = "control" if closed_loop else "envs"
+        assert spec.entry_point == f"bottlegym.{module}:{name}Env"
+        assert spec.kwargs.get("preset") == preset
+        assert type(gym.make(env_id).unwrapped).__name__ == f"{name}Env"

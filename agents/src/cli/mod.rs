@@ -126,8 +126,10 @@ enum Command {
 
 #[derive(Subcommand)]
 enum EpisodeTask {
-    /// Peg-in-Hole: insert the held bottle into a crate cell (paper §3.2).
-    Pih {
+    /// Peg-in-Hole: insert the held bottle into a crate cell (paper §3.2). `pih` is the same
+    /// command, its earlier name.
+    #[command(alias = "pih")]
+    PegInHole {
         /// Xpih: height of the bottle's bottom centre above the hole plane after the first motion, in m, in [-0.03, 0.03].
         #[arg(long, allow_negative_numbers = true)]
         x: f64,
@@ -274,7 +276,7 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
     match cli.command {
         Command::Episode {
             task:
-                EpisodeTask::Pih {
+                EpisodeTask::PegInHole {
                     x,
                     phi_deg,
                     seed,

@@ -30,6 +30,7 @@ __all__ = [
     "env_names",
     "evaluate",
     "grid_search",
+    "gym_ids",
     "paper_facts",
     "run_episodes",
     "sweep_chunk",
@@ -70,6 +71,9 @@ def vector_seeds(base: int, num_envs: int) -> list[int]:
 
 def env_names() -> list[str]:
     """The names of the native environments, e.g. ``PegInHole``."""
+
+def gym_ids() -> list[tuple[str, str, bool, str | None]]:
+    """The registry's gymnasium ids: ``(id, environment name, closed loop, pinned preset)``."""
 
 def task_names() -> list[str]:
     """The task names of the agents, e.g. ``peg_in_hole``."""

@@ -12,40 +12,25 @@ from typing import Any
 
 import gymnasium as gym
 
+from bottlegym import _bottlegym
+
 __all__ = ["ENV_IDS", "register_envs"]
 
-#: The single and native vector entry points of each environment.
-_ENTRY_POINTS: dict[str, tuple[str, str]] = {
-    "PegInHole": ("bottlegym.envs:PegInHoleEnv", "bottlegym.vector:PegInHoleVectorEnv"),
-    "PickUp": ("bottlegym.envs:PickUpEnv", "bottlegym.vector:PickUpVectorEnv"),
-}
 
-#: The default keyword arguments of each version of the one-step environments.
-_VERSIONS: dict[str, dict[str, Any]] = {"v1": {}, "v0": {"preset": "v0", "id_preset": "v0"}}
+def _entry_points(name: str, closed_loop: bool) -> tuple[str, str]:
+    """The single and native vector classes of environment ``name``, by the package's naming:
+    ``bottlegym.envs:PegInHoleEnv`` and ``bottlegym.vector:PegInHoleVectorEnv``, or both in
+    ``bottlegym.control`` for the closed-loop environments."""
+    single, vector = ("control", "control") if closed_loop else ("envs", "vector")
+    return f"bottlegym.{single}:{name}Env", f"bottlegym.{vector}:{name}VectorEnv"
 
-#: The closed-loop environments (``bottlegym.control``): one version, over the ``"paper"`` preset.
-_CONTROL_ENTRY_POINTS: dict[str, tuple[str, str]] = {
-    "PegInHoleControl": (
-        "bottlegym.control:PegInHoleControlEnv",
-        "bottlegym.control:PegInHoleControlVectorEnv",
-    ),
-    "PickUpControl": (
-        "bottlegym.control:PickUpControlEnv",
-        "bottlegym.control:PickUpControlVectorEnv",
-    ),
-}
 
-#: Each id with its entry points and default keywords.
+#: Each id of the Rust registry (``bottlegym_env::registry``, the one list of environments and
+#: ids) with its entry points and default keywords: an id that pins a preset passes it, and
+#: refuses another (``id_preset``).
 _REGISTRY: dict[str, tuple[str, str, dict[str, Any]]] = {
-    **{
-        f"bottlegym/{name}-{version}": (*points, kwargs)
-        for version, kwargs in _VERSIONS.items()
-        for name, points in _ENTRY_POINTS.items()
-    },
-    **{
-        f"bottlegym/{name}-v0": (*points, {})
-        for name, points in _CONTROL_ENTRY_POINTS.items()
-    },
+    env_id: (*_entry_points(name, closed_loop), {} if preset is None else {"preset": preset, "id_preset": preset})
+    for env_id, name, closed_loop, preset in _bottlegym.gym_ids()
 }
 
 #: The ids of the bottlegym environments, for ``gymnasium.make`` and ``gymnasium.make_vec``.

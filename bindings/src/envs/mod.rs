@@ -12,6 +12,7 @@ mod pick_up;
 use bottlegym_env::{BoxSpace, Env, EnvError, Preset, Resumable, Step, StreamState};
 
 use bottlegym_env::record::{Record, ToRecord};
+use bottlegym_env::registry;
 use bottlegym_env::render::Scene;
 
 /// What the bindings need of an environment beyond the [`Env`] trait.
@@ -161,9 +162,9 @@ pub struct EnvKind {
 }
 
 impl EnvKind {
-    const fn of<E: BindableEnv>(name: &'static str) -> Self {
+    const fn of<E: BindableEnv>(entry: &'static registry::EnvEntry) -> Self {
         Self {
-            name,
+            name: entry.name,
             build: build::<E>,
             preset_toml: E::preset_config_toml,
         }
@@ -175,12 +176,12 @@ fn build<E: BindableEnv>(toml: &str) -> Result<Box<dyn DynEnv>, EnvError> {
     Ok(Box::new(E::from_toml(toml)?))
 }
 
-/// Every environment the bindings can build.
+/// Every environment the bindings can build: each entry of the registry with its Rust type.
 pub const ENVS: &[EnvKind] = &[
-    EnvKind::of::<bottlegym_env::PegInHole>("PegInHole"),
-    EnvKind::of::<bottlegym_env::PickUp>("PickUp"),
-    EnvKind::of::<bottlegym_env::PegInHoleControl>("PegInHoleControl"),
-    EnvKind::of::<bottlegym_env::PickUpControl>("PickUpControl"),
+    EnvKind::of::<bottlegym_env::PegInHole>(&registry::PEG_IN_HOLE),
+    EnvKind::of::<bottlegym_env::PickUp>(&registry::PICK_UP),
+    EnvKind::of::<bottlegym_env::PegInHoleControl>(&registry::PEG_IN_HOLE_CONTROL),
+    EnvKind::of::<bottlegym_env::PickUpControl>(&registry::PICK_UP_CONTROL),
 ];
 
 /// Environment kind `name`, if there is one.
@@ -191,4 +192,14 @@ pub fn kind(name: &str) -> Option<EnvKind> {
 /// Serialises a configuration as TOML, for [`BindableEnv::config_toml`].
 fn to_toml<T: serde::Serialize>(config: &T) -> Result<String, EnvError> {
     toml::to_string(config).map_err(|e| EnvError::ConfigParse(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_bindings_build_every_environment_of_the_registry_in_its_order() {
+        let bound: Vec<&str> = super::ENVS.iter().map(|k| k.name).collect();
+        let listed: Vec<&str> = super::registry::ENVS.iter().map(|e| e.name).collect();
+        assert_eq!(bound, listed);
+    }
 }
