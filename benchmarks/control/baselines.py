@@ -24,8 +24,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+# This folder's train_sac.py, and the benchmarks' statistics beside the sample-efficiency harness.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sample_efficiency"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from train_sac import PAPER_OPTIMUM, REPO, HeldOut, kde_optimum, mcnemar_exact, primitive_policy, summarize  # noqa: E402
+from stats import mcnemar_exact
+from train_sac import PAPER_OPTIMUM, REPO, HeldOut, kde_optimum, primitive_policy, summarize  # noqa: E402
 
 from bottlegym.policies import SpiralSearch  # noqa: E402
 

@@ -42,6 +42,11 @@ import bottlegym._bottlegym
 from bottlegym import derive_seed  # bottlegym_env::rng::derive_seed: episode k after reset(seed=base)
 from bottlegym.policies import PaperPrimitive, SpiralSearch
 
+# The benchmarks' statistics (Wilson intervals, McNemar) live beside the sample-efficiency
+# harness; benchmarks/ itself is not put on sys.path, its ray/ folder would shadow a missing ray.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sample_efficiency"))
+import stats
+
 ENV_ID = "bottlegym/PegInHoleControl-v0"
 ENV_KWARGS: dict[str, Any] = {"obs_mode": "state+ft", "reward_mode": "dense"}  # preset "paper"
 HELD_OUT_BASE = 1_000_000
@@ -77,33 +82,6 @@ EVAL_FIELDS = [
     *[f"n_{c}" for c in CAUSES],
     "n_other",
 ]
-
-
-# --- statistics ---------------------------------------------------------------------------------
-
-
-def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """Wilson score interval of k successes in n trials."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = k / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
-
-
-def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> dict[str, Any]:
-    """Exact two-sided McNemar test on paired outcomes (same seeds): a vs b."""
-    only_a = sum(1 for x, y in zip(a, b) if x and not y)
-    only_b = sum(1 for x, y in zip(a, b) if y and not x)
-    n = only_a + only_b
-    if n == 0:
-        p = 1.0
-    else:
-        tail = sum(math.comb(n, i) for i in range(0, min(only_a, only_b) + 1)) / 2**n
-        p = min(1.0, 2 * tail)
-    return {"only_first": only_a, "only_second": only_b, "p_two_sided": p}
 
 
 # --- held-out evaluation ------------------------------------------------------------------------
@@ -248,7 +226,7 @@ def model_policy(model: Any, normalize: Callable[[np.ndarray], np.ndarray]) -> C
 def summarize(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(episodes)
     k = sum(e["success"] for e in episodes)
-    lo, hi = wilson(k, n)
+    lo, hi = stats.wilson_interval(k, n)
     causes = Counter(e["failure_cause"] for e in episodes)
     row: dict[str, Any] = {
         "success_rate": k / n,
@@ -695,7 +673,7 @@ def report(out: Path) -> None:
             "episodes": int(r["episodes"]),
             "mean_length": float(r["mean_length"]),
             "causes": {c: int(r[f"n_{c}"]) for c in CAUSES if int(r[f"n_{c}"])},
-            "vs_primitive_kde_mcnemar": mcnemar_exact(per_eval[r["eval"]], kde_seeds),
+            "vs_primitive_kde_mcnemar": stats.mcnemar_exact(per_eval[r["eval"]], kde_seeds),
         }
 
     steps = int(meta.get("env_steps", final["env_steps"]))

@@ -1,7 +1,7 @@
 """The sample-efficiency benchmark (issue #6): true success of each learner's recommendation
 against the training episodes it used.
 
-Every learner (``learners.py``) gets a budget and yields recommendations at checkpoints; each
+Every learner (``learners/``) gets a budget and yields recommendations at checkpoints; each
 recommendation is judged on the same ``--eval-episodes`` held-out episodes (common random
 numbers: one vector environment of that many sub-environments reset with the evaluation seed, so
 sub-environment ``e`` is the episode seeded ``derive_seed(eval_seed, e)`` for every learner, fixed
@@ -54,6 +54,7 @@ import stats  # noqa: E402
 from learners import (  # noqa: E402
     LEARNER_NAMES,
     PRESETS,
+    RETIRED,
     Checkpoint,
     FixedParams,
     Learner,
@@ -91,7 +92,7 @@ RANDOM_POINTS = 5
 #: The labels of the fixed sets judged beside the learners (:func:`baselines`).
 BASELINES = ("reference", "KDE optimum", "box centre", "random point")
 #: The learners that ship in ``bottlegym.agents`` (the targets are theirs to meet).
-BUILT_IN = ("grid+KDE", "online KDE", "online KDE (lower-bound rec.)")
+BUILT_IN = ("grid+KDE", "online KDE")
 
 DEFAULT_CHECKPOINTS = {
     "peg_in_hole": (10, 25, 50, 100, 146, 300, 600),
@@ -346,8 +347,9 @@ def run_task(args: argparse.Namespace, task_name: str, out: Path, log: Any) -> N
 
 def _same_settings(recorded: dict[str, Any], current: dict[str, Any]) -> bool:
     """Whether a finished run's settings match the learner's: equal on every key both have.
-    Keys on one side only are derived at run time (CMA-ES's ``batch``) or were added later with
-    the earlier behaviour as default (``recommend_rule``)."""
+    Keys on one side only are derived at run time (CMA-ES's ``batch``), or were added later with
+    the earlier behaviour as default, or removed with the behaviour kept (the online KDE's
+    ``recommend_rule``, recorded as ``"crate"``)."""
     a = json.loads(json.dumps(recorded, default=_json_default))
     b = json.loads(json.dumps(current, default=_json_default))
     return all(a[k] == b[k] for k in a.keys() & b.keys())
@@ -881,6 +883,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     if args.box == "offset" and args.task != "pick_up":
         parser.error("--box offset exists for Pick-Up only (Peg-in-Hole's bounds are fixed); use --task pick_up")
     args.learners = [n.strip() for n in str(args.learners).split(",") if n.strip()]
+    retired = [RETIRED[n] for n in args.learners if n in RETIRED]
+    if retired:
+        parser.error("; ".join(retired))
     unknown = [n for n in args.learners if n not in LEARNER_NAMES]
     if unknown:
         parser.error(f"unknown learners {unknown}; expected {', '.join(LEARNER_NAMES)}")

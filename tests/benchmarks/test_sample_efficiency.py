@@ -124,6 +124,14 @@ def test_full_mode_refuses_fewer_than_200_eval_episodes() -> None:
         harness.parse_args(["--eval-episodes", "50"])
 
 
+def test_the_retired_online_kde_lcb_says_it_is_online_kde(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        harness.parse_args(["--learners", "random,online_kde_lcb"])
+    assert "online_kde_lcb is online_kde" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="pass online_kde"):
+        learners.make_learner("online_kde_lcb", learners.TaskSpec.create("peg_in_hole"))
+
+
 def test_oracle_enforces_the_budget_and_seeds_episodes() -> None:
     task = learners.TaskSpec.create("peg_in_hole")
     oracle = learners.Oracle(task, budget=3, run_seed=7)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +16,11 @@ from stable_baselines3.common.vec_env import VecMonitor
 
 import bottlegym
 from bottlegym.sb3 import Sb3VecEnv, evaluate, make_sb3_vec_env, start_at
+
+# The benchmarks' statistics (benchmarks/sample_efficiency/stats.py): the project's one Wilson
+# interval.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks" / "sample_efficiency"))
+import stats
 
 
 @pytest.mark.one_step
@@ -119,12 +126,6 @@ def successes(policy: PPO | None, episodes: int, seed: int, deterministic: bool 
     return round(result["success_rate"] * episodes), episodes
 
 
-def wilson_upper(k: int, n: int, z: float = 1.959963984540054) -> float:
-    """The upper end of the Wilson score 95 % interval of k successes in n trials."""
-    p, z2 = k / n, z * z
-    return (p + z2 / (2 * n) + z * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n))) / (1 + z2 / n)
-
-
 def test_ppo_learns_peg_in_hole() -> None:
     """PPO learns where to insert. The untrained deterministic policy is moved by ``start_at``
     to Xpih = +21 mm, Φpih = +13.5° (normalized (0.7, 0.3)), where the paper preset's insertion
@@ -148,7 +149,7 @@ def test_ppo_learns_peg_in_hole() -> None:
     trained = successes(model, episodes, eval_seed)
     elapsed = time.perf_counter() - start
 
-    bound = wilson_upper(*untrained)
+    _, bound = stats.wilson_interval(*untrained)
     table = [[trained[0], episodes - trained[0]], [untrained[0], episodes - untrained[0]]]
     _, p = fisher_exact(table, alternative="greater")
     summary = (
