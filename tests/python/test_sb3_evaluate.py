@@ -47,5 +47,12 @@ def test_every_started_episode_is_counted_whatever_its_length() -> None:
 def test_targets_split_the_episodes_as_sb3_does() -> None:
     assert episode_targets(7, 3) == [2, 2, 3]
     assert sum(episode_targets(100, 50)) == 100
-    with pytest.raises(ValueError, match="n_episodes must be a positive int"):
+    with pytest.raises(ValueError, match="episodes must be a positive int"):
         evaluate(None, CONTROL, 0)
+
+
+def test_episodes_is_the_keyword_and_n_episodes_still_works_with_a_warning() -> None:
+    by_name = evaluate(None, "bottlegym/PegInHole-v1", episodes=4, seed=2, n_envs=2)
+    with pytest.warns(DeprecationWarning, match="episodes="):
+        old = evaluate(None, "bottlegym/PegInHole-v1", n_episodes=4, seed=2, n_envs=2)
+    assert old == by_name and by_name["episodes"] == 4

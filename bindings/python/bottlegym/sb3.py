@@ -13,6 +13,7 @@ dicts; the stepping itself stays one native call over all sub-environments.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
@@ -223,46 +224,51 @@ class FixedAction:
         return np.tile(self.action, (len(observation), 1)), None
 
 
-def episode_targets(n_episodes: int, n_envs: int) -> list[int]:
-    """How many episodes each of ``n_envs`` sub-environments runs for ``n_episodes`` in all:
-    ``(n_episodes + i) // n_envs`` for sub-environment ``i``, as SB3's ``evaluate_policy``."""
-    return [(n_episodes + i) // n_envs for i in range(n_envs)]
+def episode_targets(episodes: int, n_envs: int) -> list[int]:
+    """How many episodes each of ``n_envs`` sub-environments runs for ``episodes`` in all:
+    ``(episodes + i) // n_envs`` for sub-environment ``i``, as SB3's ``evaluate_policy``."""
+    return [(episodes + i) // n_envs for i in range(n_envs)]
 
 
 def evaluate(
     policy: Predictor | None,
     env_id: str,
-    n_episodes: int = 100,
+    episodes: int = 100,
     seed: int = 0,
     *,
     deterministic: bool = True,
     n_envs: int = 50,
     **kwargs: Any,
 ) -> dict[str, float]:
-    """Success rate and mean return of ``policy`` over ``n_episodes`` fresh seeded episodes.
+    """Success rate and mean return of ``policy`` over ``episodes`` fresh seeded episodes.
 
-    Sub-environment ``i`` (of ``min(n_envs, n_episodes)``) runs the first
-    ``(n_episodes + i) // n_envs`` episodes of the seed ``seed + i`` (a single environment's
+    Sub-environment ``i`` (of ``min(n_envs, episodes)``) runs the first
+    ``(episodes + i) // n_envs`` episodes of the seed ``seed + i`` (a single environment's
     ``reset(seed=seed + i)``, then ``reset()``), and every one of them is counted, whatever its
-    length: the first ``n_episodes`` to end would favour short episodes (SB3's
+    length: the first ``episodes`` to end would favour short episodes (SB3's
     ``evaluate_policy`` counts the same way).
 
     Args:
         policy: a model with SB3's ``predict``, or ``None`` for uniformly random actions (the
             baseline), drawn from a generator seeded with ``seed``.
         env_id: a bottlegym id.
-        n_episodes: the number of episodes.
+        episodes: the number of episodes (``episodes=``, as ``bottlegym.agents.evaluate``;
+            the earlier ``n_episodes=`` still works, with a ``DeprecationWarning``).
         seed: the base seed of the evaluation episodes (use one the training never saw).
         deterministic: passed to ``predict``.
-        n_envs: sub-environments stepped together.
+        n_envs: sub-environments stepped together (SB3's name for it, as in
+            ``make_sb3_vec_env``).
         **kwargs: the environment's keywords (``config``, ``noise_model``, ``noise``).
 
     Returns:
         ``{"success_rate", "mean_return", "episodes"}``.
     """
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be a positive int, got {n_episodes!r}")
-    n_envs = min(n_envs, int(n_episodes))
+    if "n_episodes" in kwargs:
+        warnings.warn("evaluate(n_episodes=) is now episodes=", DeprecationWarning, stacklevel=2)
+        episodes = kwargs.pop("n_episodes")
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
+        raise ValueError(f"episodes must be a positive int, got {episodes!r}")
+    n_envs = min(n_envs, int(episodes))
     env = gym.make_vec(
         env_id,
         num_envs=n_envs,
@@ -272,7 +278,7 @@ def evaluate(
     )
     rng = np.random.default_rng(seed)
     observations, _ = env.reset(seed=seed)
-    targets = np.asarray(episode_targets(int(n_episodes), n_envs))
+    targets = np.asarray(episode_targets(int(episodes), n_envs))
     counted = np.zeros(n_envs, dtype=np.int64)
     returns = np.zeros(n_envs)
     successes: list[bool] = []
