@@ -15,7 +15,7 @@ from stable_baselines3 import A2C, PPO, SAC
 from stable_baselines3.common.vec_env import VecMonitor
 
 import bottlegym
-from bottlegym.sb3 import Sb3VecEnv, evaluate, make_sb3_vec_env, start_at
+from bottlegym.sb3 import FixedAction, Sb3VecEnv, evaluate, make_sb3_vec_env, start_at
 
 # The benchmarks' statistics (benchmarks/sample_efficiency/stats.py): the project's one Wilson
 # interval.
@@ -127,35 +127,35 @@ def successes(policy: PPO | None, episodes: int, seed: int, deterministic: bool 
 
 
 def test_ppo_learns_peg_in_hole() -> None:
-    """PPO learns where to insert. The untrained deterministic policy is moved by ``start_at``
-    to Xpih = +21 mm, Φpih = +13.5° (normalized (0.7, 0.3)), where the paper preset's insertion
-    almost never succeeds (at the box centre, an untrained network's action, it succeeds about
-    half the time, so starting there would show nothing). After 2048 one-step episodes of PPO the
-    deterministic policy succeeds on held-out episodes (seeds the training never used) above the
-    untrained one's Wilson 95 % upper bound, and Fisher's exact test of the two gives p < 0.001.
-    It shows that the policy moved into the region where insertion succeeds, not that it found
-    the best parameters."""
+    """PPO learns where to insert, and beats what needs no learning. An untrained network's
+    deterministic action is the box's centre (Xpih = 0, Φpih = 0), which the paper preset's
+    insertion passes about 57 % of the time; uniform random actions about 32 %. After 2048
+    one-step episodes of PPO (learning rate 1e-2: a two-parameter bandit needs large steps) the
+    deterministic policy succeeds on 400 held-out episodes (seeds the training never used, the
+    same for all three) above both the centre's and random actions' Wilson 95 % upper bounds,
+    and Fisher's exact test against each gives p < 0.001. A policy that stayed at the centre, or
+    acted at random, fails both. It shows that the policy moved towards the parameters where
+    insertion succeeds more often, not that it found the best ones."""
     torch.set_num_threads(1)  # the Rust threads use the cores
     start = time.perf_counter()
     venv = make_sb3_vec_env(PEG_IN_HOLE, n_envs=8, seed=0)
     # One-step episodes: gamma and GAE do not matter; small rollouts give many updates.
     model = PPO(
-        "MlpPolicy", venv, n_steps=16, batch_size=64, n_epochs=10, learning_rate=3e-3, seed=0, device="cpu"
+        "MlpPolicy", venv, n_steps=16, batch_size=64, n_epochs=10, learning_rate=1e-2, seed=0, device="cpu"
     )
-    start_at(model, np.array([0.7, 0.3]))
-    eval_seed, episodes = 10**6, 300
-    untrained = successes(model, episodes, eval_seed)
     model.learn(2048)
+    eval_seed, episodes = 10**6, 400
     trained = successes(model, episodes, eval_seed)
+    baselines = {
+        "box centre": successes(FixedAction(np.zeros(2)), episodes, eval_seed),
+        "random actions": successes(None, episodes, eval_seed),
+    }
     elapsed = time.perf_counter() - start
-
-    _, bound = stats.wilson_interval(*untrained)
-    table = [[trained[0], episodes - trained[0]], [untrained[0], episodes - untrained[0]]]
-    _, p = fisher_exact(table, alternative="greater")
-    summary = (
-        f"deterministic success {untrained[0]}/{episodes} (Wilson upper {bound:.3f}) -> "
-        f"{trained[0]}/{episodes} after 2048 steps (Fisher p = {p:.2g}); {elapsed:.0f} s"
-    )
-    print(summary)
-    assert trained[0] / episodes > bound, summary
-    assert p < 1e-3, summary
+    lines = [f"trained PPO {trained[0]}/{episodes} after 2048 steps; {elapsed:.0f} s"]
+    for name, (k, n) in baselines.items():
+        _, bound = stats.wilson_interval(k, n)
+        _, p = fisher_exact([[trained[0], n - trained[0]], [k, n - k]], alternative="greater")
+        lines.append(f"{name} {k}/{n} (Wilson upper {bound:.3f}; Fisher p = {p:.2g})")
+        assert trained[0] / episodes > bound, "; ".join(lines)
+        assert p < 1e-3, "; ".join(lines)
+    print("; ".join(lines))
