@@ -17,12 +17,13 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeEnv
+from bottlegym._native_spaces import NativeSpaces
 from bottlegym._options import (
-    check_id_preset,
+    ConfigLike,
     PegInHoleFrames,
     PickUpFrames,
-    ConfigLike,
     as_action_array,
+    check_id_preset,
     check_seed,
     config_layers,
     draw_seed,
@@ -52,7 +53,7 @@ def check_render_mode(render_mode: str | None, modes: Sequence[str] = RENDER_MOD
         raise ConfigError(f"render_mode={render_mode!r}: the render modes are None, {accepted}")
 
 
-class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     """The gymnasium interface shared by every bottlegym environment.
 
     Subclasses only name their native environment (``native_name``) and document it.
@@ -267,36 +268,6 @@ class BottlegymEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def to_normalized(self, physical: Any) -> NDArray[np.float64]:
         """The normalized action of a physical one (SI units, inside the action's ranges)."""
         return self._native.to_normalized(as_action_array(physical))
-
-    @property
-    def action_names(self) -> list[str]:
-        """The physical parameters behind the action's components, with units (``x_pih_m``)."""
-        return self._native.action_names
-
-    @property
-    def action_low(self) -> NDArray[np.float64]:
-        """The physical value of each component at normalized -1 (SI units)."""
-        return self._native.action_low
-
-    @property
-    def action_high(self) -> NDArray[np.float64]:
-        """The physical value of each component at normalized 1 (SI units)."""
-        return self._native.action_high
-
-    @property
-    def observation_names(self) -> list[str]:
-        """The observation's components, with units."""
-        return self._native.observation_names
-
-    @property
-    def config_toml(self) -> str:
-        """The whole configuration in force, as TOML (defaults included)."""
-        return self._native.config_toml
-
-    @property
-    def preset(self) -> str:
-        """The preset the configuration is merged over (``"paper"``, ``"robot"`` or ``"v0"``)."""
-        return self._preset
 
 
 class PegInHoleEnv(PegInHoleFrames, BottlegymEnv):

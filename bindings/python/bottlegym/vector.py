@@ -20,13 +20,14 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError, NativeVectorEnv
+from bottlegym._native_spaces import NativeSpaces
 from bottlegym._options import (
-    check_id_preset,
-    PegInHoleFrames,
-    PickUpFrames,
     RESET_OPTIONS,
     ConfigLike,
+    PegInHoleFrames,
+    PickUpFrames,
     as_action_array,
+    check_id_preset,
     check_seed,
     config_layers,
     draw_seed,
@@ -51,7 +52,7 @@ def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
 
 
 class BottlegymVectorEnv(
-    VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]
+    NativeSpaces, VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]
 ):
     """The native vector environment shared by every bottlegym environment.
 
@@ -267,29 +268,9 @@ class BottlegymVectorEnv(
         )
 
     @property
-    def action_names(self) -> list[str]:
-        """The physical parameters behind the action's components, with units."""
-        return self._native.action_names
-
-    @property
-    def action_low(self) -> NDArray[np.float64]:
-        """The physical value of each component at normalized -1 (SI units)."""
-        return self._native.action_low
-
-    @property
-    def action_high(self) -> NDArray[np.float64]:
-        """The physical value of each component at normalized 1 (SI units)."""
-        return self._native.action_high
-
-    @property
     def num_threads(self) -> int:
         """The number of threads the sub-environments are stepped on."""
         return self._native.num_threads
-
-    @property
-    def config_toml(self) -> str:
-        """The whole configuration in force, as TOML (the same for every sub-environment)."""
-        return self._native.config_toml
 
 
 class PegInHoleVectorEnv(PegInHoleFrames, BottlegymVectorEnv):
