@@ -223,14 +223,21 @@ def test_tasks_of_two_cpus_are_chunked_for_the_tasks_that_run_at_once(
     assert path.read_bytes() == local_run[0]
 
 
+def failing(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, times: int, only_sets: tuple[int, ...] = ()) -> Path:
+    """Makes the chunk tasks of the sweeps that follow fail ``times`` times (only the chunks
+    holding one of ``only_sets``, if given); returns the folder their attempts are counted in."""
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    monkeypatch.setattr(distributed, "_run_chunk", failing_chunks(marks, times, only_sets))
+    return marks
+
+
 def test_a_failing_task_is_retried(
     local_ray: str, local_run: tuple[bytes, str, Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     expected = local_run[0]
     path = tmp_path / "ray" / "sweep.csv"
-    marks = tmp_path / "marks"
-    marks.mkdir()
-    monkeypatch.setattr(distributed, "_run_chunk", failing_chunks(marks, times=2))
+    marks = failing(monkeypatch, tmp_path, times=2)
     options = {"chunk_size": 5, "max_retries": 2}
     agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options=options, **ARGS)
     assert path.read_bytes() == expected
@@ -243,9 +250,7 @@ def test_a_task_that_keeps_failing_is_reported_and_nothing_is_lost(
 ) -> None:
     expected = local_run[0]
     path = tmp_path / "ray" / "sweep.csv"
-    marks = tmp_path / "marks"
-    marks.mkdir()
-    monkeypatch.setattr(distributed, "_run_chunk", failing_chunks(marks, times=99, only_sets=[7]))
+    marks = failing(monkeypatch, tmp_path, times=99, only_sets=(7,))
     options = {"chunk_size": 5, "max_retries": 1}
     with pytest.raises(ChunksFailed, match=r"1 of 5 Ray tasks failed after 1 retries \(5 sets, the first starting at set 5") as info:
         agents.sweep("peg_in_hole", seed=3, results_path=path, executor="ray", executor_options=options, **ARGS)
