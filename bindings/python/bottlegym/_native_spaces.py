@@ -3,10 +3,26 @@ physical names and ranges behind the normalized spaces, and the configuration in
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from numpy.typing import NDArray
+
+from bottlegym._bottlegym import ConfigError
+from bottlegym._options import check_id_preset
+
+
+def check_render_mode(render_mode: str | None, modes: Sequence[str]) -> None:
+    """Rejects a render mode the environment does not have.
+
+    Raises:
+        ConfigError: ``render_mode`` is neither ``None`` nor one of ``modes``.
+    """
+    if render_mode is not None and render_mode not in modes:
+        accepted = ", ".join(repr(m) for m in modes) if modes else "none (metadata['render_modes'] is empty)"
+        raise ConfigError(f"render_mode={render_mode!r}: the render modes are None, {accepted}")
 
 
 class NativeSpaces:
@@ -15,6 +31,40 @@ class NativeSpaces:
 
     _native: Any
     _preset: str
+    _clip_actions: bool
+
+    def _check_keywords(
+        self,
+        preset: str,
+        id_preset: str | None,
+        strict_actions: bool,
+        render_mode: str | None,
+        render_options: Mapping[str, Any] | str | None,
+        render_modes: Sequence[str],
+    ) -> None:
+        """Checks the keywords both kinds of environment take and keeps ``strict_actions``.
+
+        Raises:
+            ConfigError: a preset the id does not allow, a ``strict_actions`` that is not a bool,
+                a render mode the environment does not have, render options without a mode.
+        """
+        check_id_preset(preset, id_preset)
+        check_render_mode(render_mode, render_modes)
+        if not isinstance(strict_actions, bool):
+            raise ConfigError(f"strict_actions must be a bool, got {strict_actions!r}")
+        if render_options is not None and render_mode is None:
+            raise ConfigError("render_options without a render_mode: nothing would render")
+        self._clip_actions = not strict_actions
+
+    def _single_spaces(self) -> tuple[spaces.Box, spaces.Box]:
+        """One environment's normalized action space and its observation space (``float32``)."""
+        action = spaces.Box(-1.0, 1.0, shape=(len(self.action_names),), dtype=np.float32)
+        observation = spaces.Box(
+            self._native.observation_low.astype(np.float32),
+            self._native.observation_high.astype(np.float32),
+            dtype=np.float32,
+        )
+        return action, observation
 
     @property
     def action_names(self) -> list[str]:

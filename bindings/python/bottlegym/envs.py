@@ -8,22 +8,20 @@ were executed are in ``info["params"]`` (SI units: metres and radians).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from numpy.typing import NDArray
 
-from bottlegym._bottlegym import ConfigError, NativeEnv
+from bottlegym._bottlegym import NativeEnv
 from bottlegym._native_spaces import NativeSpaces
 from bottlegym._options import (
     ConfigLike,
     PegInHoleFrames,
     PickUpFrames,
     as_action_array,
-    check_id_preset,
     check_seed,
     config_layers,
     draw_seed,
@@ -40,17 +38,6 @@ RENDER_MODES = ("rgb_array", "depth_array", "rgb_array_list", "depth_array_list"
 def frame_kind(render_mode: str) -> str:
     """The native frame kind of a render mode: ``"rgb"`` or ``"depth"``."""
     return "rgb" if render_mode.startswith("rgb") else "depth"
-
-
-def check_render_mode(render_mode: str | None, modes: Sequence[str] = RENDER_MODES) -> None:
-    """Rejects a render mode the environment does not have.
-
-    Raises:
-        ConfigError: ``render_mode`` is neither ``None`` nor one of ``modes``.
-    """
-    if render_mode is not None and render_mode not in modes:
-        accepted = ", ".join(repr(m) for m in modes) if modes else "none (metadata['render_modes'] is empty)"
-        raise ConfigError(f"render_mode={render_mode!r}: the render modes are None, {accepted}")
 
 
 class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32]]):
@@ -135,13 +122,7 @@ class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32
         strict_actions: bool = False,
         id_preset: str | None = None,
     ) -> None:
-        check_id_preset(preset, id_preset)
-        check_render_mode(render_mode)
-        if not isinstance(strict_actions, bool):
-            raise ConfigError(f"strict_actions must be a bool, got {strict_actions!r}")
-        self._clip_actions = not strict_actions
-        if render_options is not None and render_mode is None:
-            raise ConfigError("render_options without a render_mode: nothing would render")
+        self._check_keywords(preset, id_preset, strict_actions, render_mode, render_options, RENDER_MODES)
         self.render_mode = render_mode
         self._render_options = render_options
         self._collected: list[NDArray[Any]] = []
@@ -151,13 +132,7 @@ class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32
         self._native = NativeEnv(self.native_name, self._base_layers, preset, self._clip_actions)
         self._start_render()
         self._native_seeded = False
-        n = len(self._native.action_names)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
-        self.observation_space = spaces.Box(
-            self._native.observation_low.astype(np.float32),
-            self._native.observation_high.astype(np.float32),
-            dtype=np.float32,
-        )
+        self.action_space, self.observation_space = self._single_spaces()
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

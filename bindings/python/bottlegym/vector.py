@@ -14,7 +14,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
@@ -27,13 +26,12 @@ from bottlegym._options import (
     PegInHoleFrames,
     PickUpFrames,
     as_action_array,
-    check_id_preset,
     check_seed,
     config_layers,
     draw_seed,
     option_layers,
 )
-from bottlegym.envs import check_render_mode, frame_kind
+from bottlegym.envs import frame_kind
 
 #: The render modes of the vector environments (``metadata["render_modes"]``).
 VECTOR_RENDER_MODES = ("rgb_array", "depth_array")
@@ -112,13 +110,7 @@ class BottlegymVectorEnv(
         strict_actions: bool = False,
         id_preset: str | None = None,
     ) -> None:
-        check_id_preset(preset, id_preset)
-        check_render_mode(render_mode, VECTOR_RENDER_MODES)
-        if not isinstance(strict_actions, bool):
-            raise ConfigError(f"strict_actions must be a bool, got {strict_actions!r}")
-        self._clip_actions = not strict_actions
-        if render_options is not None and render_mode is None:
-            raise ConfigError("render_options without a render_mode: nothing would render")
+        self._check_keywords(preset, id_preset, strict_actions, render_mode, render_options, VECTOR_RENDER_MODES)
         if (
             isinstance(num_envs, bool)
             or not isinstance(num_envs, (int, np.integer))
@@ -144,13 +136,7 @@ class BottlegymVectorEnv(
         self._preset = preset
         self._native = self._build(self._base_layers)
         self._native_seeded = False
-        n = len(self._native.action_names)
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
-        self.single_observation_space = spaces.Box(
-            self._native.observation_low.astype(np.float32),
-            self._native.observation_high.astype(np.float32),
-            dtype=np.float32,
-        )
+        self.single_action_space, self.single_observation_space = self._single_spaces()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(
             self.single_observation_space, self.num_envs
