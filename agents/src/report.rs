@@ -35,8 +35,9 @@ pub struct PickUpReport {
     pub sweep_grasp_score_at_optimum: f64,
     /// Episodes swept.
     pub episodes: u64,
-    /// Failure causes over the whole sweep.
-    pub causes: [u64; 6],
+    /// Failure causes over the whole sweep, in the order of `bottlegym_env::FailureCause::ALL`
+    /// (`none` first; `unreachable` last, 0 without an arm).
+    pub causes: [u64; bottlegym_env::FailureCause::ALL.len()],
     /// The density's reading at the paper's optimum (identification's features).
     pub features: PickUpFeatures,
 }

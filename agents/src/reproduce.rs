@@ -263,18 +263,25 @@ fn write(path: &Path, text: &str) -> Result<(), ReproduceError> {
     })
 }
 
+/// Episodes per Pick-Up failure cause over `sweep`, every cause of `FailureCause::ALL` counted
+/// (`unreachable` too, which only an arm gives).
+fn cause_totals(sweep: &[SetSummary]) -> [u64; bottlegym_env::FailureCause::ALL.len()] {
+    let mut causes = [0u64; bottlegym_env::FailureCause::ALL.len()];
+    for s in sweep {
+        for (c, &n) in causes.iter_mut().zip(&s.causes) {
+            *c += u64::from(n);
+        }
+    }
+    causes
+}
+
 /// The Pick-Up part of the report from its sweep over `lattice` with `reps` repetitions and its KDE.
 pub fn pick_up_report(lattice: &Lattice, reps: u32, sweep: &[SetSummary], kde: &PickUpKde) -> PickUpReport {
     let [h, x, phi] = kde.optimum;
     let paper = PAPER_PU_OPTIMUM;
     let step = lattice.step();
     let at = &sweep[kde.optimum_index];
-    let mut causes = [0u64; 6];
-    for s in sweep {
-        for (c, &n) in causes.iter_mut().zip(&s.causes) {
-            *c += u64::from(n);
-        }
-    }
+    let causes = cause_totals(sweep);
     PickUpReport {
         lattice: lattice.ranges(),
         repetitions: reps,
@@ -736,9 +743,10 @@ fn markdown(r: &Report) -> String {
         100.0 * f.valley_between_paper_sets
     ));
     s.push_str(&format!(
-        "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep (none, missed, tipped, pushed away, slipped, diverged): {:?}. The density at the paper's optimum is {:.0} % of its maximum.\n",
+        "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep ({}): {:?}. The density at the paper's optimum is {:.0} % of its maximum.\n",
         100.0 * pu.sweep_success_at_optimum,
         pu.sweep_grasp_score_at_optimum,
+        bottlegym_env::FailureCause::ALL.map(|c| c.as_str()).join(", "),
         pu.causes,
         100.0 * pu.features.at_paper_optimum
     ));
@@ -765,4 +773,37 @@ fn markdown(r: &Report) -> String {
         s.push_str(&format!("![{f}]({f})\n\n"));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(causes: Vec<u32>) -> SetSummary {
+        SetSummary {
+            index: 0,
+            params: vec![0.0; 3],
+            episodes: causes.iter().sum(),
+            success_rate: 0.0,
+            mean_grasp_score: 0.0,
+            mean_max_force_n: 0.0,
+            mean_crate_displacement_m: 0.0,
+            causes,
+        }
+    }
+
+    #[test]
+    fn every_pick_up_cause_is_totalled_unreachable_included() {
+        let n = bottlegym_env::FailureCause::ALL.len();
+        let mut a = vec![0u32; n];
+        let mut b = vec![0u32; n];
+        a[0] = 3;
+        a[n - 1] = 2;
+        b[1] = 4;
+        b[n - 1] = 5;
+        let totals = cause_totals(&[set(a), set(b)]);
+        assert_eq!(bottlegym_env::FailureCause::ALL[n - 1].as_str(), "unreachable");
+        assert_eq!(totals[n - 1], 7);
+        assert_eq!(totals.iter().sum::<u64>(), 14);
+    }
 }

@@ -230,7 +230,7 @@ mod tests {
             sweep_success_at_optimum: 1.0,
             sweep_grasp_score_at_optimum: 1.0,
             episodes: 1,
-            causes: [0; 6],
+            causes: [0; bottlegym_env::FailureCause::ALL.len()],
             features: crate::report::PickUpFeatures { at_paper_optimum: 1.0 },
         };
         let second = second.map(|(p, h)| PegInHolePeak {
