@@ -378,6 +378,9 @@ def main() -> None:
     args = ap.parse_args()
     if args.peer_substeps is not None and args.peer_substeps < 1:
         ap.error(f"--peer-substeps: {args.peer_substeps}; accepted: an integer >= 1")
+    if args.peer_substeps is not None and args.convergence:
+        # The convergence run steps the peer at every setting 1-16 itself: one given would be ignored.
+        ap.error("--peer-substeps and --convergence exclude each other: the convergence run tries 1, 2, 4, 8 and 16")
 
     allowed = sorted(os.sched_getaffinity(0))
     cpu = args.cpu if args.cpu is not None else allowed[-1]

@@ -140,3 +140,16 @@ print(json.dumps(out))
     # The paper's optimum inserts at 240 Hz too: the coarse step still inserts a bottle.
     assert out["aligned"]
     assert "peer-substeps" in out["error"]
+
+
+def test_compare_refuses_a_substep_setting_its_convergence_run_would_ignore(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, str(PEERS / "compare.py"), "--convergence", "--peer-substeps", "2", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "--peer-substeps and --convergence exclude each other" in proc.stderr
+    assert not any(tmp_path.iterdir()), "nothing was run or written"
