@@ -17,7 +17,7 @@ with the benchmark's 200 held-out episodes (the ones learners are judged on) or 
     python benchmarks/sample_efficiency/reference.py --task peg_in_hole   # -> <out>/reference_peg_in_hole.json
     python benchmarks/sample_efficiency/harness.py --report-only          # the tables against it
 
-``harness.py`` (where `reference_path` and `load_reference` live, so that this module only reads from it) judges the chosen set on its own held-out episodes like every learner (label
+``harness.py`` (`reference_path` and `load_reference` live in ``store.py``, so that this module only reads from it) judges the chosen set on its own held-out episodes like every learner (label
 ``reference``) and the KDE optimum beside it (label ``KDE optimum``).
 """
 
@@ -39,8 +39,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bottlegym.agents  # noqa: E402
 from bottlegym import derive_seed  # noqa: E402
-from harness import RECORDED_REPORTS, load_runs, reference_path  # noqa: E402
+from harness import RECORDED_REPORTS  # noqa: E402
 from learners import BENCHMARK_BOX, PRESETS, TaskSpec, _optimum_value  # noqa: E402
+from store import load_runs, reference_path  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_OUT = REPO / "benchmarks" / "results" / "sample_efficiency"
