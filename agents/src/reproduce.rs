@@ -5,6 +5,9 @@
 //! [`paper::grids`](crate::paper::grids). The KDE bandwidths are the steps of the lattice swept,
 //! as in the paper.
 
+mod figures;
+mod markdown;
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -13,12 +16,11 @@ use bottlegym_env::{PegInHoleConfig, PickUpConfig, Preset};
 use serde::Serialize;
 
 use crate::clips::{Clip, clip, clip_render_config};
-use crate::figures::{Heatmap, Mark, draw_panels};
 use crate::kde_agent::{KdeDomain, PegInHoleKde, PickUpKde, peg_in_hole_kde, pick_up_kde};
 use crate::lattice::Lattice;
 use crate::paper::{
-    PAPER_PIH_OPTIMUM, PAPER_PIH_ROBOT_SETS, PAPER_PIH_SECOND_PEAK, PAPER_PU_FIGURE_XS_M, PAPER_PU_OPTIMUM,
-    PAPER_PU_ROBOT_SET, PegInHoleParams, PickUpParams, ScaleGrids, ScaleLattices, grids, lattices,
+    PAPER_PIH_OPTIMUM, PAPER_PIH_ROBOT_SETS, PAPER_PIH_SECOND_PEAK, PAPER_PU_OPTIMUM, PAPER_PU_ROBOT_SET,
+    PegInHoleParams, PickUpParams, ScaleGrids, ScaleLattices, grids, lattices,
 };
 use crate::pool::worker_count;
 use crate::report::{PegInHolePeak, PegInHoleReport, PickUpReport, RobotSet};
@@ -29,6 +31,8 @@ use crate::sweep::{SweepSpec, run_sweep};
 use crate::sweep_task::{PegInHoleTask, PickUpTask, SweepTask};
 use crate::targets::targets;
 use crate::task_kind::TaskKind;
+use figures::draw_figures;
+use markdown::markdown;
 
 /// Arguments of [`reproduce`].
 #[derive(Debug, Clone)]
@@ -449,330 +453,6 @@ fn robot_sets(
 
 fn json(params: &impl Serialize) -> serde_json::Value {
     serde_json::to_value(params).expect("parameters serialise")
-}
-
-/// Values of one lattice slice at fixed axis-1 (Xpu) index, laid out `[ih * n_phi + iphi]`.
-fn pick_up_slice(lattice: &Lattice, values: &[f64], ix: usize) -> Vec<f64> {
-    let [nh, _, nphi] = [lattice.shape()[0], lattice.shape()[1], lattice.shape()[2]];
-    let mut out = Vec::with_capacity(nh * nphi);
-    for ih in 0..nh {
-        for ip in 0..nphi {
-            out.push(values[lattice.flat_index(&[ih, ix, ip]).expect("in range")]);
-        }
-    }
-    out
-}
-
-fn draw_figures(
-    out: &Path,
-    pu_lattice: &Lattice,
-    pu_sweep: &[SetSummary],
-    pu_kde: &PickUpKde,
-    pih_lattice: &Lattice,
-    pih_sweep: &[SetSummary],
-    pih_kde: &PegInHoleKde,
-) -> Result<Vec<String>, ReproduceError> {
-    let mut written = Vec::new();
-    let hs_mm: Vec<f64> = pu_lattice.axis(0).iter().map(|h| 1e3 * h).collect();
-    let phis_deg: Vec<f64> = pu_lattice.axis(2).iter().map(|p| p.to_degrees()).collect();
-    let xs = pu_lattice.axis(1);
-    let slices: Vec<usize> = PAPER_PU_FIGURE_XS_M
-        .iter()
-        .map(|target| {
-            (0..xs.len())
-                .min_by(|&a, &b| (xs[a] - target).abs().total_cmp(&(xs[b] - target).abs()))
-                .unwrap_or(0)
-        })
-        .collect();
-    let success: Vec<f64> = pu_sweep.iter().map(|s| s.success_rate).collect();
-    let max_density = pu_kde
-        .density
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
-    let density: Vec<f64> = pu_kde.density.iter().map(|d| d / max_density).collect();
-    let titles: Vec<String> = slices.iter().map(|&i| format!("Xpu = {:.4} m", xs[i])).collect();
-    let opt = pu_kde.optimum;
-    let marks: Vec<Vec<Mark>> = slices
-        .iter()
-        .map(|&i| {
-            if (xs[i] - opt[1]).abs() < 1e-12 {
-                vec![Mark {
-                    x: 1e3 * opt[0],
-                    y: opt[2].to_degrees(),
-                    label: "optimum",
-                }]
-            } else {
-                Vec::new()
-            }
-        })
-        .collect();
-    for (name, values, label, file) in [
-        (
-            "Pick-Up success rate before KDE (Fig. 8)",
-            &success,
-            "success rate",
-            "fig08_pick_up_success.png",
-        ),
-        (
-            "Pick-Up KDE of S·G, normalised (Fig. 10)",
-            &density,
-            "density / max",
-            "fig10_pick_up_kde.png",
-        ),
-    ] {
-        let data: Vec<Vec<f64>> = slices.iter().map(|&i| pick_up_slice(pu_lattice, values, i)).collect();
-        let panels: Vec<Heatmap> = slices
-            .iter()
-            .enumerate()
-            .map(|(k, _)| Heatmap {
-                title: &titles[k],
-                x_label: "Hpu [mm]",
-                y_label: "Φpu [°]",
-                xs: &hs_mm,
-                ys: &phis_deg,
-                values: &data[k],
-                value_label: label,
-                range: Some((0.0, 1.0)),
-                marks: &marks[k],
-            })
-            .collect();
-        draw_panels(&out.join(file), name, &panels, 2)?;
-        written.push(file.to_owned());
-    }
-
-    let xs_mm: Vec<f64> = pih_lattice.axis(0).iter().map(|x| 1e3 * x).collect();
-    let pih_phis: Vec<f64> = pih_lattice.axis(1).iter().map(|p| p.to_degrees()).collect();
-    let s_map: Vec<f64> = pih_sweep.iter().map(|s| s.success_rate).collect();
-    let f_map: Vec<f64> = pih_sweep.iter().map(|s| s.mean_max_force_n).collect();
-    let mesh_x: Vec<f64> = pih_kde.success.x_mesh.iter().map(|x| 1e3 * x).collect();
-    let mesh_y: Vec<f64> = pih_kde.success.y_mesh.iter().map(|p| p.to_degrees()).collect();
-    let norm = |v: &[f64]| {
-        let m = v.iter().cloned().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
-        v.iter().map(|d| d / m).collect::<Vec<f64>>()
-    };
-    let (ks, kf, kp) = (
-        norm(&pih_kde.success.density),
-        norm(&pih_kde.force.density),
-        norm(&pih_kde.product),
-    );
-    const PEAK_LABELS: [&str; 3] = ["peak 2", "peak 3", "peak 4"];
-    let mut peak_marks = vec![Mark {
-        x: 1e3 * pih_kde.optimum.x_pih_m,
-        y: pih_kde.optimum.phi_pih_rad.to_degrees(),
-        label: "optimum",
-    }];
-    peak_marks.extend(pih_kde.peaks.iter().zip(PEAK_LABELS).map(|(p, label)| Mark {
-        x: 1e3 * p.x_pih_m,
-        y: p.phi_pih_rad.to_degrees(),
-        label,
-    }));
-    let panel = |title, xs, ys, values, label, range, marks| Heatmap {
-        title,
-        x_label: "Xpih [mm]",
-        y_label: "Φpih [°]",
-        xs,
-        ys,
-        values,
-        value_label: label,
-        range,
-        marks,
-    };
-    let none: &[Mark] = &[];
-    let maps = [
-        panel(
-            "success rate (Fig. 9a)",
-            &xs_mm[..],
-            &pih_phis[..],
-            &s_map[..],
-            "success rate",
-            Some((0.0, 1.0)),
-            none,
-        ),
-        panel(
-            "mean peak force (Fig. 9b)",
-            &xs_mm,
-            &pih_phis,
-            &f_map,
-            "force [N]",
-            Some((0.0, 150.0)),
-            none,
-        ),
-    ];
-    draw_panels(
-        &out.join("fig09_peg_in_hole_maps.png"),
-        "Peg-in-Hole before KDE (Fig. 9)",
-        &maps,
-        2,
-    )?;
-    written.push("fig09_peg_in_hole_maps.png".into());
-    let kdes = [
-        panel(
-            "success KDE (Fig. 11a)",
-            &mesh_x[..],
-            &mesh_y[..],
-            &ks[..],
-            "density / max",
-            Some((0.0, 1.0)),
-            none,
-        ),
-        panel(
-            "force-score KDE (Fig. 11b)",
-            &mesh_x,
-            &mesh_y,
-            &kf,
-            "density / max",
-            Some((0.0, 1.0)),
-            none,
-        ),
-        panel(
-            "product (Fig. 11c)",
-            &mesh_x,
-            &mesh_y,
-            &kp,
-            "product / max",
-            Some((0.0, 1.0)),
-            &peak_marks,
-        ),
-    ];
-    draw_panels(
-        &out.join("fig11_peg_in_hole_kde.png"),
-        "Peg-in-Hole after KDE (Fig. 11)",
-        &kdes,
-        3,
-    )?;
-    written.push("fig11_peg_in_hole_kde.png".into());
-    Ok(written)
-}
-
-/// The targets' table and the finding they add up to.
-fn targets_markdown(r: &Report) -> String {
-    let mut s = format!(
-        "\n## Targets of the `{}` preset\n\n| target | this run | met |\n|---|---|---|\n",
-        r.preset
-    );
-    for t in &r.targets {
-        s.push_str(&format!(
-            "| {} | {} | {} |\n",
-            t.target,
-            t.found,
-            if t.met { "yes" } else { "no" }
-        ));
-    }
-    let met = r.targets.iter().filter(|t| t.met).count();
-    s.push_str(&if met == r.targets.len() {
-        format!("\n**Finding:** all {met} targets are met.\n")
-    } else {
-        format!(
-            "\n**Finding:** {met} of {} targets are met by this scene. The others are findings, not tuned away: \
-             the fidelity study (`benchmarks/results/fidelity/README.md`) lists each hypothesis tried, its physical \
-             or textual reason and what it did to the maps, and the identification \
-             (`benchmarks/results/identification/README.md`) what no declared unknown of the scene can reach.\n",
-            r.targets.len()
-        )
-    });
-    s
-}
-
-fn markdown(r: &Report) -> String {
-    let yes = |b: bool| if b { "yes" } else { "no" };
-    let pu = &r.pick_up;
-    let pih = &r.peg_in_hole;
-    let mut s = String::new();
-    s.push_str("# bottlegym reproduction of Thulesen & Krüger\n\n");
-    s.push_str(&format!(
-        "Scale `{:?}`, preset `{}`, seed {}, {} threads, {} episodes in {:.1} s.\n\n",
-        r.scale, r.preset, r.seed, r.threads, r.episodes, r.wall_time_s
-    ));
-    s.push_str("## Optima\n\n| | ours | paper | within one lattice step |\n|---|---|---|---|\n");
-    s.push_str(&format!(
-        "| Pick-Up [Xpu, Hpu, Φpu] | [{:.4} m, {:.4} m, {:.1}°] | [{:.4} m, {:.4} m, {:.1}°] | {} / {} / {} |\n",
-        pu.optimum.x_pu_m,
-        pu.optimum.h_pu_m,
-        pu.optimum.phi_pu_deg,
-        pu.paper_optimum.x_pu_m,
-        pu.paper_optimum.h_pu_m,
-        pu.paper_optimum.phi_pu_deg,
-        yes(pu.within_one_step[0]),
-        yes(pu.within_one_step[1]),
-        yes(pu.within_one_step[2])
-    ));
-    s.push_str(&format!(
-        "| Peg-in-Hole [Xpih, Φpih] | [{:.4} m, {:.1}°] | [{:.4} m, {:.1}°] | {} / {} |\n",
-        pih.optimum.x_pih_m,
-        pih.optimum.phi_pih_deg,
-        pih.paper_optimum.x_pih_m,
-        pih.paper_optimum.phi_pih_deg,
-        yes(pih.within_one_step[0]),
-        yes(pih.within_one_step[1])
-    ));
-    let peaks: Vec<String> = pih
-        .peaks
-        .iter()
-        .map(|p| {
-            format!(
-                "[{:.4} m, {:.1}°] ({:.0} %)",
-                p.x_pih_m,
-                p.phi_pih_deg,
-                100.0 * p.relative_height
-            )
-        })
-        .collect();
-    s.push_str(&format!(
-        "\nPeg-in-Hole secondary peaks (height relative to the optimum): {}. The paper's second peak: [-0.01 m, -30°]; {}.\n",
-        if peaks.is_empty() { "none".to_owned() } else { peaks.join(", ") },
-        match (pih.second_peak, pih.valley) {
-            (Some(p), Some(v)) => format!(
-                "the nearest peak here, [{:.4} m, {:.1}°], is {} 5 mm and 5° of it, and the product falls to {:.0} % of the lower of it and the optimum between them",
-                p.x_pih_m,
-                p.phi_pih_deg,
-                if pih.second_peak_near_paper { "within" } else { "not within" },
-                100.0 * v
-            ),
-            _ => "there is no second peak here".to_owned(),
-        }
-    ));
-    let f = &pih.features;
-    s.push_str(&format!(
-        "\nPeg-in-Hole's diffusion KDE on the `{}` domain. The product surface at the paper's optimum is {:.0} % of its maximum, at the paper's second peak {:.0} % ({:.0} % of the largest within 5 mm and 10° of it); between the two it falls to {:.0} % of the lower.\n",
-        pih.kde_domain,
-        100.0 * f.at_paper_optimum,
-        100.0 * f.at_paper_second_peak,
-        100.0 * f.second_peak_prominence,
-        100.0 * f.valley_between_paper_sets
-    ));
-    s.push_str(&format!(
-        "\nPick-Up sweep at the optimum: success {:.0} %, mean grasp score {:.2}. Failure causes over the sweep ({}): {:?}. The density at the paper's optimum is {:.0} % of its maximum.\n",
-        100.0 * pu.sweep_success_at_optimum,
-        pu.sweep_grasp_score_at_optimum,
-        bottlegym_env::FailureCause::ALL.map(|c| c.as_str()).join(", "),
-        pu.causes,
-        100.0 * pu.features.at_paper_optimum
-    ));
-    s.push_str(&targets_markdown(r));
-    for w in &pih.warnings {
-        s.push_str(&format!("\n**Warning:** {w}\n"));
-    }
-    s.push_str("\n## The parameter sets tried on the robot\n\n| task | parameters | paper | real success | simulated success | episodes | mean force [N] / grasp score |\n|---|---|---|---|---|---|---|\n");
-    for set in &r.real_robot_sets {
-        s.push_str(&format!(
-            "| {} | `{}` | {} | {} | {:.0} % | {} | {:.2} |\n",
-            set.task,
-            set.params,
-            set.paper,
-            set.paper_real_success
-                .map_or("—".to_owned(), |v| format!("{:.0} %", 100.0 * v)),
-            100.0 * set.simulated_success,
-            set.episodes,
-            set.mean_force_n_or_grasp_score
-        ));
-    }
-    s.push_str("\n## Figures\n\n");
-    for f in &r.figures {
-        s.push_str(&format!("![{f}]({f})\n\n"));
-    }
-    s
 }
 
 #[cfg(test)]
