@@ -15,13 +15,14 @@ summary (``summary.json``, ``summary.md``, ``curve.png``). Run from the reposito
     python3 benchmarks/control/train_sac.py --smoke --out /tmp/sac_smoke   # ~2 minutes
     python3 benchmarks/control/train_sac.py --report-only --out DIR        # plot + summary again
 
-See ``benchmarks/control/README.md`` for what is measured and how to read it.
+See ``benchmarks/control/README.md`` for what is measured and how to read it. This file is the
+CLI, the training loop and the run's record; the held-out evaluation is in ``sac_heldout.py``,
+the results files in ``sac_store.py`` and the report (``--report-only``) in ``sac_report.py``.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -30,7 +31,6 @@ import subprocess
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -42,206 +42,41 @@ import bottlegym._bottlegym
 from bottlegym import derive_seed  # bottlegym_env::rng::derive_seed: episode k after reset(seed=base)
 from bottlegym.policies import PaperPrimitive, SpiralSearch
 
-# The benchmarks' statistics (Wilson intervals, McNemar) live beside the sample-efficiency
-# harness; benchmarks/ itself is not put on sys.path, its ray/ folder would shadow a missing ray.
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sample_efficiency"))
-import stats
+# Re-exported: baselines.py and older notes import these from train_sac.
+from sac_heldout import (  # noqa: F401
+    CAUSES,
+    ENV_ID,
+    ENV_KWARGS,
+    HELD_OUT_BASE,
+    PAPER_OPTIMUM,
+    REPO,
+    REPORT,
+    RESIDUAL,
+    TRAIN_CONTROL,
+    BatchPolicy,
+    HeldOut,
+    Residual,
+    env_kwargs,
+    kde_optimum,
+    make_env,
+    model_policy,
+    primitive_policy,
+    summarize,
+)
+from sac_report import BUILD_NOTE, plot_curve, report, summarize_run, write_markdown  # noqa: F401
+from sac_store import EVAL_FIELDS, append_csv, log, read_rows
 
-ENV_ID = "bottlegym/PegInHoleControl-v0"
-ENV_KWARGS: dict[str, Any] = {"obs_mode": "state+ft", "reward_mode": "dense"}  # preset "paper"
-HELD_OUT_BASE = 1_000_000
 #: Demonstration episodes (``--demos``) are ``reset(seed=DEMO_BASE + i)``: below the held-out seeds.
 DEMO_BASE = 500_000
-REPO = Path(__file__).resolve().parents[2]
-REPORT = REPO / "benchmarks/results/reproduce_full_paper/report.json"
-PAPER_OPTIMUM = (0.0035, math.radians(5.0))
-#: For run.json files written before the build time was recorded.
-BUILD_NOTE = "not recorded"
 #: How many cores the run had (set from ``--torch-threads`` and ``--cores-note``).
 CORES_NOTE = "torch.set_num_threads(1), OMP/MKL/RAYON_NUM_THREADS=1, nice 5; the other core was in use by another session"
 #: The extension's file time when this process loaded it (a reinstall during a run replaces the
 #: file, not the library the process runs).
 BUILD_AT_START = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(os.path.getmtime(bottlegym._bottlegym.__file__)))
-CAUSES = ("none", "stopped", "dropped", "stuck", "too_deep", "off_axis", "tilted", "out_of_reach", "diverged")
-EVAL_FIELDS = [
-    "eval",
-    "env_steps",
-    "wall_s",
-    "train_wall_s",
-    "train_episodes",
-    "train_success_last100",
-    "train_successes_total",
-    "success_rate",
-    "wilson_lo",
-    "wilson_hi",
-    "successes",
-    "episodes",
-    "mean_return",
-    "mean_length",
-    "eval_s",
-    *[f"n_{c}" for c in CAUSES],
-    "n_other",
-]
 
-
-# --- held-out evaluation ------------------------------------------------------------------------
-
-BatchPolicy = Callable[[np.ndarray, list[int]], np.ndarray]
-
-
-#: Settings of the training envs only (``--max-step-m``/``--max-step-deg``): the policy's reach
-#: per step, not the world. The references and the held-out evaluation of the primitive keep
-#: the environment's defaults; SAC is evaluated with the settings it was trained with.
-TRAIN_CONTROL: dict[str, Any] = {}
 #: What ``model.save`` leaves out: ``--critic-warmup`` wraps ``_update_learning_rate`` in a closure
 #: over the model, which would otherwise be saved with the whole replay buffer (hundreds of MB).
 SAVE_EXCLUDE = ["_update_learning_rate"]
-#: ``--residual SCALE``: SAC's action is a correction added to the primitive's (see ``Residual``).
-RESIDUAL: dict[str, Any] = {}
-
-
-class Residual(gym.Wrapper[Any, Any, Any, Any]):
-    """Residual RL on the paper's primitive (Johannink et al. 2019, Silver et al. 2018): the
-    action sent to the environment is ``clip(primitive + scale * action, -1, 1)``, where
-    ``primitive`` is ``PaperPrimitive(params)``'s normalized action of this step (zero once its
-    path is done). The observation gains that primitive action (6 values), so the policy knows
-    the phase of the path. A zero policy is the primitive itself."""
-
-    def __init__(self, env: gym.Env[Any, Any], params: Sequence[float], scale: float) -> None:
-        super().__init__(env)
-        self._primitive = PaperPrimitive(env, params)
-        self._scale = float(scale)
-        self._base = np.zeros(6, np.float32)
-        space = env.observation_space
-        self.observation_space = gym.spaces.Box(
-            np.concatenate([space.low, -np.ones(6)]).astype(np.float32),
-            np.concatenate([space.high, np.ones(6)]).astype(np.float32),
-            dtype=np.float32,
-        )
-
-    def _observe(self, obs: np.ndarray) -> np.ndarray:
-        # The primitive re-plans itself when the elapsed fraction is 0 (the reset's observation).
-        self._base = self._primitive(obs)
-        return np.concatenate([obs, self._base]).astype(np.float32)
-
-    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
-        obs, info = self.env.reset(**kwargs)
-        return self._observe(obs), info
-
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        sent = np.clip(self._base + self._scale * np.asarray(action, np.float32), -1.0, 1.0).astype(np.float32)
-        obs, reward, terminated, truncated, info = self.env.step(sent)
-        return self._observe(obs), reward, terminated, truncated, info
-
-
-def make_env(train: bool = False) -> gym.Env[Any, Any]:
-    kwargs = dict(ENV_KWARGS)
-    if train and TRAIN_CONTROL:
-        config = dict(kwargs.get("config", {}))
-        config["control"] = {**config.get("control", {}), **TRAIN_CONTROL}
-        kwargs["config"] = config
-    env = gym.make(ENV_ID, **kwargs)
-    if train and RESIDUAL:
-        env = Residual(env, RESIDUAL["params"], RESIDUAL["scale"])
-    return env
-
-
-class HeldOut:
-    """The held-out episodes: seeds ``HELD_OUT_BASE + i``, each ``reset(seed=s)`` of a single
-    environment. ``chunk`` environments run side by side so that a network's ``predict`` is
-    batched; each episode is still one single environment reset with its own seed."""
-
-    def __init__(self, episodes: int, chunk: int = 50, train: bool = False) -> None:
-        self.seeds = [HELD_OUT_BASE + i for i in range(episodes)]
-        self.envs = [make_env(train) for _ in range(min(chunk, episodes))]
-        self.episode_seeds: list[int] = []
-
-    def run(self, policy_for: Callable[[list[gym.Env[Any, Any]]], BatchPolicy]) -> list[dict[str, Any]]:
-        """Per-episode outcomes; ``policy_for(envs)`` gives the batch policy of a chunk."""
-        out: list[dict[str, Any]] = []
-        record_seeds = not self.episode_seeds
-        for start in range(0, len(self.seeds), len(self.envs)):
-            seeds = self.seeds[start : start + len(self.envs)]
-            envs = self.envs[: len(seeds)]
-            policy = policy_for(envs)
-            obs = np.zeros((len(envs),) + envs[0].observation_space.shape, np.float32)
-            for j, (env, s) in enumerate(zip(envs, seeds)):
-                obs[j], info = env.reset(seed=s)
-                if record_seeds:
-                    self.episode_seeds.append(int(info["seed"]))
-            live = list(range(len(envs)))
-            ret = np.zeros(len(envs))
-            steps = np.zeros(len(envs), int)
-            peak = np.zeros(len(envs))
-            result: list[dict[str, Any] | None] = [None] * len(envs)
-            while live:
-                actions = policy(obs[live], live)
-                still = []
-                for a, j in zip(actions, live):
-                    o, r, term, trunc, info = envs[j].step(a)
-                    obs[j] = o
-                    ret[j] += r
-                    steps[j] += 1
-                    peak[j] = max(peak[j], float(info["max_force_n"]))
-                    if term or trunc:
-                        result[j] = {
-                            "seed": seeds[j],
-                            "success": bool(info["success"]),
-                            "failure_cause": str(info["failure_cause"]),
-                            "terminated": bool(term),
-                            "length": int(steps[j]),
-                            "return": float(ret[j]),
-                            "peak_force_n": float(peak[j]),
-                        }
-                    else:
-                        still.append(j)
-                live = still
-            out.extend(r for r in result if r is not None)
-        return out
-
-
-def primitive_policy(params: Sequence[float]) -> Callable[[list[gym.Env[Any, Any]]], BatchPolicy]:
-    def policy_for(envs: list[gym.Env[Any, Any]]) -> BatchPolicy:
-        prims = [PaperPrimitive(e, params) for e in envs]
-
-        def act(obs: np.ndarray, idx: list[int]) -> np.ndarray:
-            return np.stack([prims[j](o) for o, j in zip(obs, idx)])
-
-        return act
-
-    return policy_for
-
-
-def model_policy(model: Any, normalize: Callable[[np.ndarray], np.ndarray]) -> Callable[[list[gym.Env[Any, Any]]], BatchPolicy]:
-    def policy_for(envs: list[gym.Env[Any, Any]]) -> BatchPolicy:
-        def act(obs: np.ndarray, idx: list[int]) -> np.ndarray:
-            actions, _ = model.predict(normalize(obs), deterministic=True)
-            return np.asarray(actions, np.float32)
-
-        return act
-
-    return policy_for
-
-
-def summarize(episodes: list[dict[str, Any]]) -> dict[str, Any]:
-    n = len(episodes)
-    k = sum(e["success"] for e in episodes)
-    lo, hi = stats.wilson_interval(k, n)
-    causes = Counter(e["failure_cause"] for e in episodes)
-    row: dict[str, Any] = {
-        "success_rate": k / n,
-        "wilson_lo": lo,
-        "wilson_hi": hi,
-        "successes": k,
-        "episodes": n,
-        "mean_return": float(np.mean([e["return"] for e in episodes])),
-        "mean_length": float(np.mean([e["length"] for e in episodes])),
-    }
-    for c in CAUSES:
-        row[f"n_{c}"] = causes.get(c, 0)
-    row["n_other"] = sum(v for c, v in causes.items() if c not in CAUSES)
-    row["other_causes"] = {c: v for c, v in causes.items() if c not in CAUSES}
-    return row
 
 
 # --- demonstrations -----------------------------------------------------------------------------
@@ -260,7 +95,7 @@ def collect_demos(model: Any, venv: Any, args: argparse.Namespace, out: Path) ->
     kinds = {"primitive": ["primitive"], "spiral": ["spiral"], "both": ["primitive", "spiral"]}[args.demo_policy]
     seeds = iter(range(DEMO_BASE, DEMO_BASE + args.demos))
     made = 0
-    stats: Counter[str] = Counter()
+    demo_counts: Counter[str] = Counter()
     policies: list[Any] = [None] * n
     obs = np.zeros((n,) + envs[0].observation_space.shape, np.float32)
 
@@ -293,8 +128,8 @@ def collect_demos(model: Any, venv: Any, args: argparse.Namespace, out: Path) ->
             infos[j] = {"TimeLimit.truncated": bool(trunc and not term)}
             if term or trunc:
                 finished.append(j)
-                stats[f"{policies[j][0]}_episodes"] += 1
-                stats[f"{policies[j][0]}_successes"] += int(bool(info["success"]))
+                demo_counts[f"{policies[j][0]}_episodes"] += 1
+                demo_counts[f"{policies[j][0]}_successes"] += int(bool(info["success"]))
         # A sub-environment without an episode left repeats a live one's transition, so the
         # buffer's rows stay complete (at most n-1 duplicates at the very end).
         donor = next(j for j in range(n) if live[j])
@@ -310,7 +145,7 @@ def collect_demos(model: Any, venv: Any, args: argparse.Namespace, out: Path) ->
         for j in finished:
             live[j] = start(j)
     result = {"episodes": made, "transitions": transitions, "policy": args.demo_policy,
-              "seeds": f"{DEMO_BASE} .. {DEMO_BASE + args.demos - 1}", **stats}
+              "seeds": f"{DEMO_BASE} .. {DEMO_BASE + args.demos - 1}", **demo_counts}
     (out / "demos.json").write_text(json.dumps(result, indent=1))
     log(f"demonstrations in the replay buffer: {result}")
     return result
@@ -333,26 +168,6 @@ def pretrain(model: Any, steps: int) -> None:
 # --- training -----------------------------------------------------------------------------------
 
 
-def kde_optimum() -> tuple[float, float]:
-    opt = json.loads(REPORT.read_text())["peg_in_hole"]["optimum"]
-    return (float(opt["x_pih_m"]), math.radians(float(opt["phi_pih_deg"])))
-
-
-def append_csv(path: Path, fields: list[str], row: dict[str, Any]) -> None:
-    new = not path.exists()
-    with path.open("a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-        if new:
-            w.writeheader()
-        w.writerow(row)
-        f.flush()
-        os.fsync(f.fileno())
-
-
-def log(msg: str) -> None:
-    print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
-
-
 def build_train_env(args: argparse.Namespace) -> Any:
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
@@ -363,12 +178,7 @@ def build_train_env(args: argparse.Namespace) -> Any:
     else:
         from bottlegym.sb3 import make_sb3_vec_env
 
-        kwargs = dict(ENV_KWARGS)
-        if TRAIN_CONTROL:
-            config = dict(kwargs.get("config", {}))
-            config["control"] = {**config.get("control", {}), **TRAIN_CONTROL}
-            kwargs["config"] = config
-        venv = make_sb3_vec_env(ENV_ID, n_envs=args.n_envs, seed=args.seed, num_threads=1, **kwargs)
+        venv = make_sb3_vec_env(ENV_ID, n_envs=args.n_envs, seed=args.seed, num_threads=1, **env_kwargs(train=True))
         venv = VecMonitor(venv, info_keywords=("failure_cause",))
     if args.vecnorm:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0, gamma=args.gamma)
@@ -570,11 +380,6 @@ def seeds_disjoint(held_episode_seeds: list[int], args: argparse.Namespace, trai
     }
 
 
-def read_rows(path: Path) -> list[dict[str, str]]:
-    with path.open() as f:
-        return list(csv.DictReader(f))
-
-
 def machine() -> dict[str, Any]:
     import stable_baselines3
     import torch
@@ -598,183 +403,6 @@ def machine() -> dict[str, Any]:
         "git": f"{rev}{' + uncommitted changes' if dirty else ''}",
         "date": time.strftime("%Y-%m-%d %H:%M"),
     }
-
-
-# --- report -------------------------------------------------------------------------------------
-
-
-def report(out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    refs = json.loads((out / "references.json").read_text())
-    meta = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
-    rows = read_rows(out / "evaluations.csv")
-    x = np.array([int(r["env_steps"]) for r in rows])
-    y = np.array([float(r["success_rate"]) for r in rows])
-    lo = np.array([float(r["wilson_lo"]) for r in rows])
-    hi = np.array([float(r["wilson_hi"]) for r in rows])
-    kde, pap = refs["primitive_kde_optimum"], refs["primitive_paper_optimum"]
-
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 7.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
-    ax.fill_between(x, lo, hi, color="C0", alpha=0.2, lw=0)
-    ax.plot(x, y, "o-", color="C0", ms=3, label="SAC (deterministic), Wilson 95 %")
-    ax.axhspan(kde["wilson_lo"], kde["wilson_hi"], color="C3", alpha=0.15, lw=0)
-    ax.axhline(kde["success_rate"], color="C3", lw=2,
-               label=f"primitive at the KDE optimum [{kde['params']['x_pih_m'] * 1e3:.1f} mm, "
-               f"{kde['params']['phi_pih_deg']:.1f}°]: {kde['success_rate']:.3f}")
-    ax.axhline(pap["success_rate"], color="C7", lw=1.5, ls="--",
-               label=f"primitive at the paper's optimum [3.5 mm, 5°]: {pap['success_rate']:.3f}")
-    ax.set_ylabel(f"held-out success ({kde['episodes']} episodes)")
-    ax.set_ylim(0, 1)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
-    ax.set_title("SB3 SAC on PegInHoleControl-v0 (preset paper, its noise, state+ft, dense)", fontsize=10)
-    n = np.array([int(r["episodes"]) for r in rows])
-    bottom = np.zeros(len(rows))
-    colors = {"none": "C0", "stopped": "C1", "dropped": "C2", "stuck": "C3", "off_axis": "C4", "tilted": "C5",
-              "too_deep": "C6", "out_of_reach": "C8", "diverged": "C9"}
-    for c, color in colors.items():
-        v = np.array([int(r[f"n_{c}"]) for r in rows]) / n
-        if v.any():
-            ax2.fill_between(x, bottom, bottom + v, alpha=0.6, lw=0, color=color,
-                             label="success" if c == "none" else c)
-            bottom = bottom + v
-    other = 1 - bottom
-    if (other > 1e-9).any():
-        ax2.fill_between(x, bottom, bottom + other, alpha=0.6, lw=0, color="0.5", label="other")
-    ax2.set_ylim(0, 1)
-    ax2.set_xlabel("environment steps (control steps at 20 Hz)")
-    ax2.set_ylabel("held-out outcome share")
-    ax2.legend(loc="upper left", fontsize=7, ncol=5)
-    ax2.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "curve.png", dpi=120)
-    plt.close(fig)
-
-    # Paired comparison of the final and best evaluation with the primitive (same seeds).
-    ep_rows = read_rows(out / "episodes.csv")
-    per_eval: dict[str, list[bool]] = {}
-    for r in ep_rows:
-        per_eval.setdefault(r["eval"], []).append(r["success"] == "True")
-    final = rows[-1]
-    best = max(rows, key=lambda r: (float(r["success_rate"]), -int(r["eval"])))
-    kde_seeds = per_eval["primitive_kde_optimum"]
-
-    def card(r: dict[str, str]) -> dict[str, Any]:
-        return {
-            "eval": int(r["eval"]),
-            "env_steps": int(r["env_steps"]),
-            "success_rate": float(r["success_rate"]),
-            "wilson_95": [float(r["wilson_lo"]), float(r["wilson_hi"])],
-            "successes": int(r["successes"]),
-            "episodes": int(r["episodes"]),
-            "mean_length": float(r["mean_length"]),
-            "causes": {c: int(r[f"n_{c}"]) for c in CAUSES if int(r[f"n_{c}"])},
-            "vs_primitive_kde_mcnemar": stats.mcnemar_exact(per_eval[r["eval"]], kde_seeds),
-        }
-
-    steps = int(meta.get("env_steps", final["env_steps"]))
-    train_s = float(meta.get("train_wall_s", final["train_wall_s"]))
-    summary = {
-        **{k: meta[k] for k in ("command", "env_id", "env_kwargs", "preset", "held_out_seeds", "training_seeds",
-                                "held_out_disjoint_from_training", "total_wall_s", "train_wall_s", "env_steps",
-                                "train_episodes", "stopped_by_budget", "machine", "args") if k in meta},
-        "steps_per_s_training": steps / train_s if train_s else None,
-        "steps_per_s_overall": steps / float(meta["total_wall_s"]) if meta.get("total_wall_s") else None,
-        "primitive_kde_optimum": {k: kde[k] for k in ("params", "success_rate", "wilson_lo", "wilson_hi", "successes", "episodes", "mean_length")}
-        | {"causes": {c: kde[f"n_{c}"] for c in CAUSES if kde[f"n_{c}"]}},
-        "primitive_paper_optimum": {k: pap[k] for k in ("params", "success_rate", "wilson_lo", "wilson_hi", "successes", "episodes", "mean_length")}
-        | {"causes": {c: pap[f"n_{c}"] for c in CAUSES if pap[f"n_{c}"]}},
-        "final": card(final),
-        "best": card(best),
-        "sac_beats_primitive_final": float(final["success_rate"]) > kde["success_rate"],
-        "sac_beats_primitive_final_significant": float(final["wilson_lo"]) > kde["wilson_hi"]
-        or (card(final)["vs_primitive_kde_mcnemar"]["p_two_sided"] < 0.05 and float(final["success_rate"]) > kde["success_rate"]),
-        "curve": [{"env_steps": int(r["env_steps"]), "success_rate": float(r["success_rate"]),
-                   "wilson_95": [float(r["wilson_lo"]), float(r["wilson_hi"])], "mean_length": float(r["mean_length"])} for r in rows],
-    }
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
-
-    def pct(v: float) -> str:
-        return f"{100 * v:.1f} %"
-
-    def ci(d: dict[str, Any]) -> str:
-        lo_, hi_ = d.get("wilson_95", (d.get("wilson_lo"), d.get("wilson_hi")))
-        return f"{pct(d['success_rate'])} [{pct(lo_)}, {pct(hi_)}] ({d['successes']}/{d['episodes']})"
-
-    lines = [
-        "# SB3 SAC on PegInHoleControl-v0 vs the open-loop primitive (issue #16)",
-        "",
-        f"Command: `{summary.get('command', '?')}`  ",
-        f"Machine: {summary.get('machine', {}).get('nproc', '?')}-core VM, "
-        f"**{summary.get('args', {}).get('torch_threads', 1)} torch thread(s)** "
-        f"({summary.get('machine', {}).get('cores_used', '')}); {summary.get('machine', {}).get('date', '')}; "
-        f"git {summary.get('machine', {}).get('git', '?')}  ",
-        f"Versions: bottlegym {summary.get('machine', {}).get('bottlegym')} (extension built "
-        f"{summary.get('machine', {}).get('bottlegym_build', BUILD_NOTE)}), stable-baselines3 "
-        f"{summary.get('machine', {}).get('stable_baselines3')}, torch {summary.get('machine', {}).get('torch')}, "
-        f"gymnasium {summary.get('machine', {}).get('gymnasium')}, Python {summary.get('machine', {}).get('python')}  ",
-        f"Environment: `{ENV_ID}`, {summary.get('env_kwargs', ENV_KWARGS)}, preset `paper` with its noise. Held-out episodes: "
-        f"seeds {summary.get('held_out_seeds')}; training seeds: {summary.get('training_seeds')} "
-        f"(overlap with the held-out episode seeds: {summary.get('held_out_disjoint_from_training', {}).get('overlap')}).",
-        f"Training: SAC on {summary.get('args', {}).get('n_envs')} envs "
-        + (
-            f"(SB3's DummyVecEnv of single envs in the Python `Residual` wrapper: **residual RL**, the env gets "
-            f"clip(primitive + {summary['args']['residual']} · action) with the primitive at the KDE optimum; actor "
-            f"output layer zeroed; the actor held for the first {summary['args'].get('critic_warmup', 0)} steps), "
-            if summary.get("args", {}).get("residual") is not None
-            else f"({summary.get('args', {}).get('vec')} vector env), "
-        )
-        + f"the environment's dense reward "
-        f"({'distance_scale_m = ' + str(summary.get('args', {}).get('distance_scale_m')) + ' m' if summary.get('args', {}).get('distance_scale_m') else 'its defaults'}), "
-        f"net {summary.get('args', {}).get('net_arch')}, batch {summary.get('args', {}).get('batch_size')}, "
-        f"gradient steps {summary.get('args', {}).get('gradient_steps')} per vector step, learning_starts "
-        f"{summary.get('args', {}).get('learning_starts')}, VecNormalize(obs) {summary.get('args', {}).get('vecnorm')}, "
-        f"gamma {summary.get('args', {}).get('gamma')}, seed {summary.get('args', {}).get('seed')}.",
-        "",
-        "| policy | held-out success, Wilson 95 % | mean episode length (steps) | failure causes |",
-        "|---|---|---|---|",
-        f"| primitive at the KDE optimum [{kde['params']['x_pih_m'] * 1e3:.2f} mm, {kde['params']['phi_pih_deg']:.2f}°] "
-        f"| {ci(summary['primitive_kde_optimum'])} | {kde['mean_length']:.1f} | {summary['primitive_kde_optimum']['causes']} |",
-        f"| primitive at the paper's optimum [3.5 mm, 5°] | {ci(summary['primitive_paper_optimum'])} | "
-        f"{pap['mean_length']:.1f} | {summary['primitive_paper_optimum']['causes']} |",
-        f"| SAC, final ({summary['final']['env_steps']} steps) | {ci(summary['final'])} | "
-        f"{summary['final']['mean_length']:.1f} | {summary['final']['causes']} |",
-        f"| SAC, best evaluation ({summary['best']['env_steps']} steps) | {ci(summary['best'])} | "
-        f"{summary['best']['mean_length']:.1f} | {summary['best']['causes']} |",
-        "",
-        f"Paired on the same seeds (exact McNemar), final SAC vs the primitive at the KDE optimum: "
-        f"SAC alone succeeds on {summary['final']['vs_primitive_kde_mcnemar']['only_first']} episodes, the primitive "
-        f"alone on {summary['final']['vs_primitive_kde_mcnemar']['only_second']}, p = "
-        f"{summary['final']['vs_primitive_kde_mcnemar']['p_two_sided']:.3g}.  ",
-        f"**SAC beats the primitive (final evaluation): {'yes' if summary['sac_beats_primitive_final'] else 'no'}**"
-        f"{' (significant)' if summary['sac_beats_primitive_final_significant'] else ''}. "
-        f"(The best evaluation is the maximum over {len(rows)} evaluations on the same 200 episodes and is "
-        f"optimistically biased; the final one is the verdict.)",
-        "",
-        f"Training: {summary.get('env_steps')} environment steps, {summary.get('train_episodes')} episodes, "
-        f"{(summary.get('train_wall_s') or 0) / 60:.1f} min of training ({(summary.get('total_wall_s') or 0) / 60:.1f} min "
-        f"with the evaluations); **{summary['steps_per_s_training'] or 0:.0f} env steps/s** while training "
-        f"(SAC updates included), {summary['steps_per_s_overall'] or 0:.0f} overall; stopped by the budget: "
-        f"{summary.get('stopped_by_budget')}.",
-        "",
-        "![curve](curve.png)",
-        "",
-        "| env steps | held-out success | Wilson 95 % | mean length | stopped | dropped | stuck | other failures |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        fails = int(r["episodes"]) - int(r["successes"]) - int(r["n_stopped"]) - int(r["n_dropped"]) - int(r["n_stuck"])
-        lines.append(
-            f"| {int(r['env_steps'])} | {pct(float(r['success_rate']))} | [{pct(float(r['wilson_lo']))}, "
-            f"{pct(float(r['wilson_hi']))}] | {float(r['mean_length']):.1f} | {r['n_stopped']} | {r['n_dropped']} | "
-            f"{r['n_stuck']} | {fails} |"
-        )
-    (out / "summary.md").write_text("\n".join(lines) + "\n")
-    log(f"report written to {out}")
 
 
 def main() -> None:
