@@ -58,6 +58,15 @@ pub enum EnvError {
         /// What is accepted, e.g. `must be in (0, 0.02]`.
         expected: String,
     },
+    /// A keyword given beside the configuration (a command-line flag, a Python keyword argument)
+    /// does not fit the others ([`crate::options::Keywords`]).
+    #[error("{keyword} {problem}")]
+    Keyword {
+        /// The keyword as the user typed it, e.g. `--hole-error` or `hole_error`.
+        keyword: String,
+        /// What is wrong and what would be accepted.
+        problem: String,
+    },
     /// A configuration file or string could not be parsed (unknown or mistyped field).
     #[error("could not parse configuration: {0}")]
     ConfigParse(String),
@@ -91,27 +100,25 @@ fn normalized_problem(value: f64) -> String {
 
 /// Checks that `value` is finite and lies in `[lo, hi]`.
 pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(EnvError::InvalidConfig {
-            field: field.to_owned(),
-            value: short_number(value),
-            expected: format!("must be a finite number in [{lo}, {hi}]"),
-        })
-    }
+    check_finite_in(field, value, value >= lo && value <= hi, || format!("[{lo}, {hi}]"))
 }
 
 /// Checks that `value` is finite and lies in `(0, hi]`.
 pub(crate) fn check_positive(field: &str, value: f64, hi: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 && value <= hi {
+    check_finite_in(field, value, value > 0.0 && value <= hi, || format!("(0, {hi}]"))
+}
+
+/// The error of [`check_range`] and [`check_positive`] unless `value` is finite and `inside`
+/// holds; `interval` spells the accepted range for the message.
+fn check_finite_in(field: &str, value: f64, inside: bool, interval: impl FnOnce() -> String) -> Result<()> {
+    if value.is_finite() && inside {
         Ok(())
     } else {
-        Err(EnvError::InvalidConfig {
-            field: field.to_owned(),
-            value: short_number(value),
-            expected: format!("must be a finite number in (0, {hi}]"),
-        })
+        Err(config_error(
+            field,
+            short_number(value),
+            format!("must be a finite number in {}", interval()),
+        ))
     }
 }
 
@@ -124,9 +131,43 @@ pub(crate) fn config_error(field: &str, value: impl ToString, expected: impl Int
     }
 }
 
+/// A configuration parsed from (partial) TOML `text`, then checked by `validate`: a
+/// configuration is never handed out unchecked.
+pub(crate) fn from_toml_validated<T: serde::de::DeserializeOwned>(
+    text: &str,
+    validate: impl FnOnce(&T) -> Result<()>,
+) -> Result<T> {
+    let config: T = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
+    validate(&config)?;
+    Ok(config)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn range_checks_name_the_field_and_the_accepted_range() {
+        assert_eq!(
+            check_range("motion.fork_yaw_deg", 200.0, -180.0, 180.0),
+            Err(EnvError::InvalidConfig {
+                field: "motion.fork_yaw_deg".into(),
+                value: "200".into(),
+                expected: "must be a finite number in [-180, 180]".into(),
+            })
+        );
+        assert_eq!(
+            check_positive("success.max_tilt_deg", 0.0, 90.0),
+            Err(EnvError::InvalidConfig {
+                field: "success.max_tilt_deg".into(),
+                value: "0".into(),
+                expected: "must be a finite number in (0, 90]".into(),
+            })
+        );
+        assert!(check_positive("reward.force_cap_n", f64::NAN, 1e5).is_err());
+        assert_eq!(check_range("x", -180.0, -180.0, 180.0), Ok(()));
+        assert_eq!(check_positive("x", 90.0, 90.0), Ok(()));
+    }
 
     #[test]
     fn short_numbers_stay_short() {

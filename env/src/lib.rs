@@ -27,6 +27,7 @@ mod error;
 mod lathe_hull;
 pub mod math;
 pub mod noise;
+pub mod options;
 pub mod param_env;
 pub mod peg_in_hole;
 pub mod pick_up;

@@ -51,6 +51,21 @@ pub const MAX_FIXED_POSITION_M: f64 = 0.1;
 /// Largest accepted component of a fixed rotational error, in degrees.
 pub const MAX_FIXED_ROTATION_DEG: f64 = 45.0;
 
+/// Checks a fixed error `[x, y, z, rx, ry, rz]`: each offset within ±[`MAX_FIXED_POSITION_M`],
+/// each rotation component within ±[`MAX_FIXED_ROTATION_DEG`]; `name(i)` names component `i` in
+/// the message (the configuration's field, or the keyword the user typed).
+pub(crate) fn check_fixed_error(error: &[f64; 6], name: impl Fn(usize) -> String) -> Result<()> {
+    for (i, &value) in error.iter().enumerate() {
+        let max = if i < 3 {
+            MAX_FIXED_POSITION_M
+        } else {
+            MAX_FIXED_ROTATION_DEG
+        };
+        check_range(&name(i), value, -max, max)?;
+    }
+    Ok(())
+}
+
 /// The error on one perceived frame: its spread for the random models, its value for
 /// [`NoiseModel::Fixed`]. A partial table keeps the other fields at 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -80,15 +95,7 @@ impl FrameNoise {
             0.0,
             45.0,
         )?;
-        for (i, &value) in self.fixed_error.iter().enumerate() {
-            let max = if i < 3 {
-                MAX_FIXED_POSITION_M
-            } else {
-                MAX_FIXED_ROTATION_DEG
-            };
-            check_range(&format!("{path}.fixed_error[{i}]"), value, -max, max)?;
-        }
-        Ok(())
+        check_fixed_error(&self.fixed_error, |i| format!("{path}.fixed_error[{i}]"))
     }
 
     /// The error transform of [`NoiseModel::Fixed`]: [`fixed_error`](Self::fixed_error) as an

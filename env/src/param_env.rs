@@ -10,7 +10,10 @@ use crate::episode::{Recording, Snapshot};
 use crate::error::{EnvError, Result};
 use crate::render::{Scene, ViewTarget};
 use crate::rng::EpisodeSeeds;
+use crate::robot::RobotConfig;
+use crate::scene_config::SceneConfig;
 use crate::spaces::BoxSpace;
+use crate::start_pose::StartPoseSpread;
 
 /// One parameterised action on a scene: what it perceives at reset, how it executes and what its
 /// outcome is worth.
@@ -26,12 +29,24 @@ pub trait ParamTask {
     /// Everything a step reports besides observation and reward.
     type Info;
 
+    /// Builds the task (validating `config`).
+    fn build(config: Self::Config) -> Result<Self>
+    where
+        Self: Sized;
     /// The configuration.
     fn config(&self) -> &Self::Config;
+    /// What the task holds like every task: the accessors below read it.
+    fn parts(&self) -> &TaskParts;
+    /// The same, to set the recording's stride.
+    fn parts_mut(&mut self) -> &mut TaskParts;
     /// The valid actions, SI units.
-    fn action_space(&self) -> &BoxSpace;
+    fn action_space(&self) -> &BoxSpace {
+        self.parts().action_space()
+    }
     /// The observations' space.
-    fn observation_space(&self) -> &BoxSpace;
+    fn observation_space(&self) -> &BoxSpace {
+        self.parts().observation_space()
+    }
     /// Draws episode `seed`'s perception: the observation, its record and the frames to plan from.
     fn draw(&self, seed: u64) -> (Vec<f64>, Self::Perception, Self::Draw);
     /// Executes the (checked) `action` in a fresh world.
@@ -43,15 +58,84 @@ pub trait ParamTask {
     /// The step's info.
     fn info(action: &[f64], perception: Self::Perception, outcome: Self::Outcome) -> Self::Info;
     /// The physics step, s.
-    fn dt_s(&self) -> f64;
+    fn dt_s(&self) -> f64 {
+        self.parts().dt_s()
+    }
     /// What it records of its executed actions (nothing by default).
-    fn recording(&self) -> &Recording;
+    fn recording(&self) -> &Recording {
+        self.parts().recording()
+    }
     /// The same, to set the stride.
-    fn recording_mut(&mut self) -> &mut Recording;
+    fn recording_mut(&mut self) -> &mut Recording {
+        self.parts_mut().recording_mut()
+    }
     /// The scene as it waits for an action: the bodies already in place.
     fn idle_snapshot(&self) -> Snapshot;
     /// Where cameras aim and which force an overlay draws.
     fn view_target(&self) -> ViewTarget;
+}
+
+/// What every [`ParamTask`] holds the same way: its spaces, its physics step and the recording
+/// of its executed actions. The spaces and the step are fixed when the task is built, so only the
+/// recording is handed out mutably.
+#[derive(Debug, Clone)]
+pub struct TaskParts {
+    action_space: BoxSpace,
+    observation_space: BoxSpace,
+    dt_s: f64,
+    recording: Recording,
+}
+
+impl TaskParts {
+    /// The parts of a task with these spaces and physics step `dt_s`, recording nothing.
+    pub fn new(action_space: BoxSpace, observation_space: BoxSpace, dt_s: f64) -> Self {
+        Self {
+            action_space,
+            observation_space,
+            dt_s,
+            recording: Recording::default(),
+        }
+    }
+
+    /// The valid actions, SI units.
+    pub fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    /// The observations' space.
+    pub fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+
+    /// The physics step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// What the task records of its executed actions.
+    pub fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    /// The same, to set the stride or keep an episode's frames.
+    pub fn recording_mut(&mut self) -> &mut Recording {
+        &mut self.recording
+    }
+}
+
+/// Checks a task's configuration: its scene first, as the task's own bounds refer to it (the
+/// bottle's neck, the crate's dividers), then the task's own fields (`own`), then the start pose's
+/// spread and the arm, which every task has too.
+pub(crate) fn validate_task_config(
+    scene: &SceneConfig,
+    own: impl FnOnce() -> Result<()>,
+    start_pose: &StartPoseSpread,
+    robot: &RobotConfig,
+) -> Result<()> {
+    scene.validate()?;
+    own()?;
+    start_pose.validate("start_pose")?;
+    robot.validate_at("robot")
 }
 
 /// The physics steps per recorded frame for `fps` frames per simulated second, at least 1;
@@ -89,6 +173,12 @@ pub struct ParamEnv<T: ParamTask> {
 }
 
 impl<T: ParamTask> ParamEnv<T> {
+    /// Builds the environment: validates `config` and builds the task's scene (see the task's
+    /// `new`).
+    pub fn new(config: T::Config) -> Result<Self> {
+        Ok(Self::with_task(T::build(config)?))
+    }
+
     /// The environment of `task`, with no episode running.
     pub fn with_task(task: T) -> Self {
         Self {

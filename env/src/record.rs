@@ -80,6 +80,11 @@ impl Record {
     pub fn text(&mut self, key: &'static str, v: &'static str) -> &mut Self {
         self.push(key, Value::Text(v))
     }
+    /// Adds the fields of a part of the report (nothing for an absent one: a `None` arm).
+    pub fn part(&mut self, part: &impl ToRecord) -> &mut Self {
+        part.write_record(self);
+        self
+    }
     fn push(&mut self, key: &'static str, v: Value) -> &mut Self {
         debug_assert!(self.fields.iter().all(|(k, _)| *k != key), "duplicate key {key}");
         self.fields.push((key, v));
@@ -124,6 +129,15 @@ pub trait ToRecord {
         let mut record = Record::default();
         self.write_record(&mut record);
         record
+    }
+}
+
+/// A part a report may lack (the arm's, without an arm) writes no fields.
+impl<T: ToRecord> ToRecord for Option<T> {
+    fn write_record(&self, record: &mut Record) {
+        if let Some(part) = self {
+            part.write_record(record);
+        }
     }
 }
 

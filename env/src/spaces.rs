@@ -17,6 +17,16 @@ pub struct BoxSpace {
 }
 
 impl BoxSpace {
+    /// The space of one relative pose named `names`: `[x, y, z]` within a metre, then a rotation
+    /// vector within ±π.
+    pub(crate) fn relative_pose(names: [&'static str; 6]) -> Self {
+        Self {
+            names: names.to_vec(),
+            low: crate::math::POSE_LOW.to_vec(),
+            high: crate::math::POSE_HIGH.to_vec(),
+        }
+    }
+
     /// The number of components.
     pub fn dim(&self) -> usize {
         self.low.len()

@@ -17,10 +17,13 @@ mod video_args;
 use std::ffi::OsString;
 use std::path::PathBuf;
 
+use bottlegym_env::options::{Keywords, Spelling};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
-use bottlegym_env::{Env, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset};
+use bottlegym_env::preset::merge_tables;
+use bottlegym_env::render::Scene;
+use bottlegym_env::{Env, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset, Step};
 use clap::builder::TypedValueParser;
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 pub use executor::{PlannedSweep, RayPlan};
 use noise_args::{PegInHoleNoiseArgs, PickUpNoiseArgs};
@@ -112,16 +115,88 @@ enum Command {
         /// Base seed of the noise draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
-        /// `robot` (the real robot's trials) or `v0` (the original scene).
-        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
-        preset: Preset,
+        #[command(flatten)]
+        scene: SceneArgs,
         #[command(flatten)]
         noise: PegInHoleNoiseArgs,
-        /// A TOML file overriding parts of the Peg-in-Hole configuration.
-        #[arg(long)]
-        config: Option<PathBuf>,
     },
+}
+
+/// The scene of a command: a preset and a file over it.
+#[derive(Args)]
+struct SceneArgs {
+    /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
+    /// `robot` (the real robot's trials) or `v0` (the original scene).
+    #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
+    preset: Preset,
+    /// A TOML file overriding parts of the task's configuration.
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+impl SceneArgs {
+    /// The preset's configuration, the file over it and the keywords' layer over both
+    /// (`parse` is the task's `from_toml_str_over`).
+    fn load<T>(
+        &self,
+        keywords: &Keywords,
+        parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
+    ) -> Result<T, String> {
+        let layer = keywords.layer(Spelling::Cli).map_err(|e| e.to_string())?;
+        let path = self.config.as_ref();
+        let mut text = config_text(path)?;
+        if !layer.is_empty() {
+            let mut table: toml::Table = text.parse().map_err(|e| in_file(path, &e))?;
+            merge_tables(&mut table, layer);
+            text = toml::to_string(&table).map_err(|e| e.to_string())?;
+        }
+        parse(&text, self.preset).map_err(|e| in_file(path, &e))
+    }
+}
+
+/// One episode's common arguments: its seed, scene, arm and output.
+#[derive(Args)]
+struct EpisodeArgs {
+    /// Seed of the episode's noise draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// The arm that executes the path: `none` (the TCP moves freely) or `ur5` (the paper's
+    /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
+    #[arg(long, value_enum)]
+    robot: Option<RobotArg>,
+    #[command(flatten)]
+    video: VideoArgs,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+impl EpisodeArgs {
+    /// The keywords of the noise flags with `--robot`.
+    fn keywords(&self, noise: Keywords) -> Keywords {
+        noise.robot(self.robot.map(Into::into))
+    }
+
+    /// Runs one episode of `action` in `env` and prints its report: `json` or `table`.
+    fn run<E: Env + Scene>(
+        &self,
+        mut env: E,
+        action: &[f64],
+        json: impl Fn(&Step<E::StepInfo>) -> serde_json::Result<String>,
+        table: impl Fn(&Step<E::StepInfo>) -> String,
+    ) -> Result<(), String> {
+        let video_fps = self.video.prepare(&mut env)?;
+        env.reset(Some(self.seed)).map_err(|e| e.to_string())?;
+        let step = env.step(action).map_err(|e| e.to_string())?;
+        if self.json {
+            println!("{}", json(&step).map_err(|e| e.to_string())?);
+        } else {
+            print!("{}", table(&step));
+        }
+        self.video.write(&env, video_fps)
+    }
 }
 
 #[derive(Subcommand)]
@@ -136,27 +211,10 @@ enum EpisodeTask {
         /// Φpih: initial tilt of the bottle about the hole's y axis, in degrees, in [-45, 45].
         #[arg(long, allow_negative_numbers = true)]
         phi_deg: f64,
-        /// Seed of the episode's noise draws.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
-        /// `robot` (the real robot's trials) or `v0` (the original scene).
-        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
-        preset: Preset,
         #[command(flatten)]
         noise: PegInHoleNoiseArgs,
-        /// A TOML file overriding parts of the Peg-in-Hole configuration.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// The arm that executes the path: `none` (the TCP moves freely) or `ur5` (the paper's
-        /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
-        #[arg(long, value_enum)]
-        robot: Option<RobotArg>,
         #[command(flatten)]
-        video: VideoArgs,
-        /// Print one JSON object instead of a table.
-        #[arg(long)]
-        json: bool,
+        episode: EpisodeArgs,
     },
     /// Pick-Up: lift a standing bottle by its neck with the fork (paper §3.2).
     PickUp {
@@ -169,27 +227,10 @@ enum EpisodeTask {
         /// Φpu: pitch of the gripper during the lift, in degrees, in [-45, 45] (> 0 lowers the tips).
         #[arg(long, allow_negative_numbers = true)]
         phi_deg: f64,
-        /// Seed of the episode's noise draws.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// The base configuration that `--config` overrides: `paper` (the paper's simulation),
-        /// `robot` (the real robot's trials) or `v0` (the original scene).
-        #[arg(long, default_value_t = Preset::Paper, value_parser = preset_parser())]
-        preset: Preset,
         #[command(flatten)]
         noise: PickUpNoiseArgs,
-        /// A TOML file overriding parts of the Pick-Up configuration.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// The arm that executes the path: `none` (the TCP moves freely) or `ur5` (the paper's
-        /// UR5 through differential IK; the `[robot]` table of `--config` sets its base and limits).
-        #[arg(long, value_enum)]
-        robot: Option<RobotArg>,
         #[command(flatten)]
-        video: VideoArgs,
-        /// Print one JSON object instead of a table.
-        #[arg(long)]
-        json: bool,
+        episode: EpisodeArgs,
     },
 }
 
@@ -230,10 +271,15 @@ pub(super) fn read_config<T>(
     parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
 ) -> Result<T, String> {
     let text = config_text(path)?;
-    parse(&text, preset).map_err(|e| match path {
-        Some(p) => format!("in '{}': {e}", p.display()),
-        None => e.to_string(),
-    })
+    parse(&text, preset).map_err(|e| in_file(path, &e))
+}
+
+/// `error` of the configuration file at `path`, naming the file; as it is without a file.
+fn in_file(path: Option<&PathBuf>, error: &dyn std::fmt::Display) -> String {
+    match path {
+        Some(p) => format!("in '{}': {error}", p.display()),
+        None => error.to_string(),
+    }
 }
 
 /// The text of the (partial) TOML file at `path`; empty without a file.
@@ -241,22 +287,6 @@ pub(super) fn config_text(path: Option<&PathBuf>) -> Result<String, String> {
     path.map_or(Ok(String::new()), |p| {
         std::fs::read_to_string(p).map_err(|e| format!("cannot read configuration '{}': {e}", p.display()))
     })
-}
-
-fn load_config(path: Option<&PathBuf>, preset: Preset, noise: &PegInHoleNoiseArgs) -> Result<PegInHoleConfig, String> {
-    let mut cfg = read_config(path, preset, PegInHoleConfig::from_toml_str_over)?;
-    noise.apply(&mut cfg)?;
-    Ok(cfg)
-}
-
-fn load_pick_up_config(
-    path: Option<&PathBuf>,
-    preset: Preset,
-    noise: &PickUpNoiseArgs,
-) -> Result<PickUpConfig, String> {
-    let mut cfg = read_config(path, preset, PickUpConfig::from_toml_str_over)?;
-    noise.apply(&mut cfg)?;
-    Ok(cfg)
 }
 
 pub(crate) fn check_flag(flag: &str, value: f64, [lo, hi]: [f64; 2], unit: &str) -> Result<(), String> {
@@ -279,35 +309,24 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
                 EpisodeTask::PegInHole {
                     x,
                     phi_deg,
-                    seed,
-                    preset,
                     noise,
-                    config,
-                    robot,
-                    video: video_args,
-                    json,
+                    episode,
                 },
         } => {
-            let mut cfg = load_config(config.as_ref(), preset, &noise)?;
-            if let Some(r) = robot {
-                cfg.robot.model = r.into();
-            }
-            let mut env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
-            let video_fps = video_args.prepare(&mut env)?;
-            env.reset(Some(seed)).map_err(|e| e.to_string())?;
+            let cfg = episode.scene.load(
+                &episode.keywords(noise.keywords()?),
+                PegInHoleConfig::from_toml_str_over,
+            )?;
+            let env = PegInHole::new(cfg).map_err(|e| e.to_string())?;
             // Check in the units the user typed, and name their flags.
             check_flag("--x", x, X_PIH_RANGE_M, "m")?;
             check_flag("--phi-deg", phi_deg, PHI_PIH_RANGE_RAD.map(f64::to_degrees), "°")?;
-            let step = env.step(&[x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
-            if json {
-                println!(
-                    "{}",
-                    episode_report::peg_in_hole_json(&step).map_err(|e| e.to_string())?
-                );
-            } else {
-                print!("{}", episode_report::peg_in_hole_table(&step));
-            }
-            video_args.write(&env, video_fps)
+            episode.run(
+                env,
+                &[x, phi_deg.to_radians()],
+                episode_report::peg_in_hole_json,
+                episode_report::peg_in_hole_table,
+            )
         }
         Command::Episode {
             task:
@@ -315,43 +334,33 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
                     h,
                     x,
                     phi_deg,
-                    seed,
-                    preset,
                     noise,
-                    config,
-                    robot,
-                    video: video_args,
-                    json,
+                    episode,
                 },
         } => {
-            let mut cfg = load_pick_up_config(config.as_ref(), preset, &noise)?;
-            if let Some(r) = robot {
-                cfg.robot.model = r.into();
-            }
+            let cfg = episode
+                .scene
+                .load(&episode.keywords(noise.keywords()?), PickUpConfig::from_toml_str_over)?;
             let b = cfg.action_bounds;
             check_flag("--h", h, b.h_pu_m, "m")?;
             check_flag("--x", x, b.x_pu_m, "m")?;
             check_flag("--phi-deg", phi_deg, b.phi_pu_deg, "°")?;
-            let mut env = PickUp::new(cfg).map_err(|e| e.to_string())?;
-            let video_fps = video_args.prepare(&mut env)?;
-            env.reset(Some(seed)).map_err(|e| e.to_string())?;
-            let step = env.step(&[h, x, phi_deg.to_radians()]).map_err(|e| e.to_string())?;
-            if json {
-                println!("{}", episode_report::pick_up_json(&step).map_err(|e| e.to_string())?);
-            } else {
-                print!("{}", episode_report::pick_up_table(&step));
-            }
-            video_args.write(&env, video_fps)
+            let env = PickUp::new(cfg).map_err(|e| e.to_string())?;
+            episode.run(
+                env,
+                &[h, x, phi_deg.to_radians()],
+                episode_report::pick_up_json,
+                episode_report::pick_up_table,
+            )
         }
         Command::Reproduce(args) => args.run(host),
         Command::Demo {
             repetitions,
             seed,
-            preset,
+            scene,
             noise,
-            config,
         } => {
-            let cfg = load_config(config.as_ref(), preset, &noise)?;
+            let cfg = scene.load(&noise.keywords()?, PegInHoleConfig::from_toml_str_over)?;
             let repetitions = u32::try_from(repetitions).ok().filter(|&r| r >= 1).ok_or_else(|| {
                 format!(
                     "--repetitions = {repetitions} is outside the accepted range [1, {}]",

@@ -1,10 +1,8 @@
 //! `--noise` and the `--*-error` flags of a fixed error: the perception noise of one run.
 
-use bottlegym_env::noise::{MAX_FIXED_POSITION_M, MAX_FIXED_ROTATION_DEG};
-use bottlegym_env::{FrameNoise, NoiseModel, PegInHoleConfig, PickUpConfig};
+use bottlegym_env::NoiseModel;
+use bottlegym_env::options::Keywords;
 use clap::{Args, ValueEnum};
-
-use super::check_flag;
 
 /// Perception noise model, as typed on the command line.
 #[derive(Clone, Copy, ValueEnum)]
@@ -46,17 +44,15 @@ pub(super) struct PegInHoleNoiseArgs {
 }
 
 impl PegInHoleNoiseArgs {
-    /// Sets the noise model and the fixed errors of `cfg`.
-    pub(super) fn apply(&self, cfg: &mut PegInHoleConfig) -> Result<(), String> {
-        let n = &mut cfg.noise;
-        n.model = self.noise.into();
-        set_fixed_errors(
-            self.noise,
-            [
-                ("--hole-error", &self.hole_error, &mut n.hole),
-                ("--bottle-error", &self.bottle_error, &mut n.bottle),
-            ],
-        )
+    /// The noise model and the fixed errors, as keywords.
+    pub(super) fn keywords(&self) -> Result<Keywords, String> {
+        Ok(Keywords::new()
+            .noise_model(Some(self.noise.into()))
+            .fixed_error("hole", parse_fixed_error("--hole-error", self.hole_error.as_deref())?)
+            .fixed_error(
+                "bottle",
+                parse_fixed_error("--bottle-error", self.bottle_error.as_deref())?,
+            ))
     }
 }
 
@@ -76,39 +72,28 @@ pub(super) struct PickUpNoiseArgs {
 }
 
 impl PickUpNoiseArgs {
-    /// Sets the noise model and the fixed errors of `cfg`.
-    pub(super) fn apply(&self, cfg: &mut PickUpConfig) -> Result<(), String> {
-        let n = &mut cfg.noise;
-        n.model = self.noise.into();
-        set_fixed_errors(
-            self.noise,
-            [
-                ("--gripper-error", &self.gripper_error, &mut n.gripper),
-                ("--bottle-error", &self.bottle_error, &mut n.bottle),
-            ],
-        )
+    /// The noise model and the fixed errors, as keywords.
+    pub(super) fn keywords(&self) -> Result<Keywords, String> {
+        Ok(Keywords::new()
+            .noise_model(Some(self.noise.into()))
+            .fixed_error(
+                "gripper",
+                parse_fixed_error("--gripper-error", self.gripper_error.as_deref())?,
+            )
+            .fixed_error(
+                "bottle",
+                parse_fixed_error("--bottle-error", self.bottle_error.as_deref())?,
+            ))
     }
 }
 
 /// The value of a `--*-error` flag.
 const FIXED_ERROR: &str = "X,Y,Z,RX,RY,RZ";
 
-/// Sets the fixed error of each frame whose flag was given (`(flag, text, frame)`).
-fn set_fixed_errors(noise: Noise, frames: [(&str, &Option<String>, &mut FrameNoise); 2]) -> Result<(), String> {
-    for (flag, text, frame) in frames {
-        set_fixed_error(flag, text.as_deref(), noise, frame)?;
-    }
-    Ok(())
-}
-
-/// Sets `frame`'s fixed error from the text of `flag`, if given; only `--noise fixed` uses it.
-fn set_fixed_error(flag: &str, text: Option<&str>, noise: Noise, frame: &mut FrameNoise) -> Result<(), String> {
-    let Some(text) = text else { return Ok(()) };
-    if !matches!(noise, Noise::Fixed) {
-        return Err(format!(
-            "{flag} needs --noise fixed: only the fixed noise model uses a given error"
-        ));
-    }
+/// The six numbers of `flag`'s text, if given; their ranges and their need of `--noise fixed`
+/// are the keywords' to check ([`Keywords::layer`]).
+fn parse_fixed_error(flag: &str, text: Option<&str>) -> Result<Option<[f64; 6]>, String> {
+    let Some(text) = text else { return Ok(None) };
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 6 {
         return Err(format!(
@@ -116,17 +101,11 @@ fn set_fixed_error(flag: &str, text: Option<&str>, noise: Noise, frame: &mut Fra
             parts.len()
         ));
     }
-    for (i, part) in parts.iter().enumerate() {
-        let value: f64 = part
+    let mut error = [0.0; 6];
+    for (value, part) in error.iter_mut().zip(&parts) {
+        *value = part
             .parse()
             .map_err(|_| format!("{flag}: '{part}' is not a number (X,Y,Z,RX,RY,RZ in m and degrees)"))?;
-        let (max, unit) = if i < 3 {
-            (MAX_FIXED_POSITION_M, "m")
-        } else {
-            (MAX_FIXED_ROTATION_DEG, "°")
-        };
-        check_flag(&format!("{flag} component {}", i + 1), value, [-max, max], unit)?;
-        frame.fixed_error[i] = value;
     }
-    Ok(())
+    Ok(Some(error))
 }

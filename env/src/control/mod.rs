@@ -143,8 +143,6 @@ pub trait ControlTask: ParamTask + Sized {
     /// What the judge remembers over an episode (e.g. the highest lift so far).
     type Memory: Default;
 
-    /// Builds the task (validating `config`).
-    fn build(config: Self::Config) -> Result<Self>;
     /// Where the primitive starts (the believed TCP), for an episode's draw.
     fn nominal_start(&self, draw: &Self::Draw) -> Iso;
     /// Records the episode's start pose in its perception.
@@ -228,10 +226,8 @@ impl ToRecord for ControlInfo {
             .float("elapsed_s", self.elapsed_s)
             .int("control_steps", i64::from(self.control_steps))
             .int("physics_steps", i64::from(self.physics_steps))
-            .vector("privileged", &self.privileged);
-        if let Some(arm) = &self.arm {
-            arm.write_record(r);
-        }
+            .vector("privileged", &self.privileged)
+            .part(&self.arm);
     }
 }
 

@@ -3,9 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{EnvError, Result, check_positive, check_range, config_error};
+use crate::error::{Result, check_positive, check_range, config_error};
 use crate::math::{Iso, Vec3};
 use crate::noise::{FrameNoise, NoiseModel};
+use crate::param_env::validate_task_config;
 use crate::scene_config::GraspModel;
 use crate::scene_config::SceneConfig;
 use crate::start_pose::StartPoseSpread;
@@ -45,14 +46,16 @@ pub struct PegInHoleConfig {
 impl PegInHoleConfig {
     /// Parses a (partial) TOML document and validates it.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
-        cfg.validate()?;
-        Ok(cfg)
+        crate::error::from_toml_validated(text, Self::validate)
     }
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        self.scene.validate()?;
+        validate_task_config(&self.scene, || self.validate_own(), &self.start_pose, &self.robot)
+    }
+
+    /// Checks the task's own fields, the scene already checked.
+    fn validate_own(&self) -> Result<()> {
         self.noise.hole.validate("noise.hole")?;
         self.noise.bottle.validate("noise.bottle")?;
         if let HoleErrorFrame::LeverM(lever) = self.noise.hole_error_frame {
@@ -122,8 +125,7 @@ impl PegInHoleConfig {
         check_positive("success.max_tilt_deg", s.max_tilt_deg, 90.0)?;
         check_positive("reward.force_cap_n", self.reward.force_cap_n, 1e5)?;
         check_range("reward.force_penalty", self.reward.force_penalty, 0.0, 100.0)?;
-        self.start_pose.validate("start_pose")?;
-        self.robot.validate_at("robot")
+        Ok(())
     }
 }
 

@@ -3,13 +3,12 @@
 
 use crate::control::{ControlEnv, ControlTask, Judgement, Piece, PrimitivePath};
 use crate::episode::Episode;
-use crate::error::Result;
 use crate::math::{Iso, PoseRecord};
 use crate::sim_world::SimWorld;
 use crate::trajectory::Path;
 
 use super::plan::{bottle_at, insertion};
-use super::{PegInHoleConfig, PegInHoleDraw, PegInHoleFailure, PegInHolePerception, PegInHoleTask};
+use super::{PegInHoleDraw, PegInHoleFailure, PegInHolePerception, PegInHoleTask};
 
 /// How far the bottle may move in the hand, from where it was held at the start, before it
 /// counts as dropped: EST, beyond any slip in the fingers (the fork's slot is 25 mm wide, its
@@ -26,10 +25,6 @@ impl ControlTask for PegInHoleTask {
     const TARGET_NAMES: &'static [&'static str] = &crate::math::pose_names!("hole", "bottle");
     const TRUE_TARGET_NAMES: &'static [&'static str] = &crate::math::pose_names!("true_hole", "true_bottle");
     type Memory = ();
-
-    fn build(config: PegInHoleConfig) -> Result<Self> {
-        Self::new(config)
-    }
 
     fn nominal_start(&self, draw: &PegInHoleDraw) -> Iso {
         draw.perceived_hole

@@ -159,7 +159,7 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::{BodyRole, Episode, Observed, Recording, Snapshot, WorldView};
+use crate::episode::{BodyRole, Episode, Observed, Snapshot, WorldView};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
 use crate::rng::episode_rng;
@@ -168,7 +168,7 @@ use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 
-use crate::param_env::{ParamEnv, ParamTask};
+use crate::param_env::{ParamEnv, ParamTask, TaskParts};
 use crate::render::ViewTarget;
 use plan::{Plan, plan};
 use world::{Handles, build_template};
@@ -190,9 +190,7 @@ pub struct PegInHoleTask {
     bottle_in_tcp: Iso,
     robot: Option<(Ur5, DiffIk)>,
     pipeline: PhysicsPipeline,
-    action_space: BoxSpace,
-    observation_space: BoxSpace,
-    recording: Recording,
+    parts: TaskParts,
 }
 
 impl PegInHoleTask {
@@ -204,6 +202,13 @@ impl PegInHoleTask {
         let (template, handles, bottle_in_tcp) = build_template(&assets);
         let crate_rest = from_pose(template.bodies[handles.crate_body].position());
         let robot = config.robot.build()?;
+        let action_space = BoxSpace {
+            names: vec!["x_pih_m", "phi_pih_rad"],
+            low: vec![X_PIH_RANGE_M[0], PHI_PIH_RANGE_RAD[0]],
+            high: vec![X_PIH_RANGE_M[1], PHI_PIH_RANGE_RAD[1]],
+        };
+        let observation_space = BoxSpace::relative_pose(crate::math::pose_names!("hole"));
+        let parts = TaskParts::new(action_space, observation_space, assets.config.physics.dt_s);
         Ok(Self {
             robot,
             config,
@@ -213,17 +218,7 @@ impl PegInHoleTask {
             crate_rest,
             bottle_in_tcp,
             pipeline: PhysicsPipeline::new(),
-            action_space: BoxSpace {
-                names: vec!["x_pih_m", "phi_pih_rad"],
-                low: vec![X_PIH_RANGE_M[0], PHI_PIH_RANGE_RAD[0]],
-                high: vec![X_PIH_RANGE_M[1], PHI_PIH_RANGE_RAD[1]],
-            },
-            observation_space: BoxSpace {
-                names: crate::math::pose_names!("hole").to_vec(),
-                low: crate::math::POSE_LOW.to_vec(),
-                high: crate::math::POSE_HIGH.to_vec(),
-            },
-            recording: Recording::default(),
+            parts,
         })
     }
 
@@ -280,7 +275,7 @@ impl PegInHoleTask {
         perceived_bottle_in_gripper: &Iso,
         trace: Option<&mut Vec<TraceSample>>,
     ) -> Result<PegInHoleOutcome> {
-        self.action_space.check(action)?;
+        self.parts.action_space().check(action)?;
         let frames = PegInHoleDraw {
             true_hole: self.true_hole(),
             perceived_hole: *perceived_hole,
@@ -318,7 +313,7 @@ impl PegInHoleTask {
 
         let mut episode = self
             .start_episode(&gripper_at(0.0), true_bottle)
-            .with_recording(self.recording.every());
+            .with_recording(self.parts.recording().every());
 
         let steps = (path.duration_s() / dt).ceil() as u32;
         // With a release, the fingers open at the step where the insertion ends.
@@ -378,7 +373,7 @@ impl PegInHoleTask {
         }
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done, arm);
-        self.recording.keep(&mut episode);
+        self.parts.recording_mut().keep(&mut episode);
         self.pipeline = episode.into_parts().1;
         outcome
     }
@@ -500,14 +495,6 @@ impl PegInHoleTask {
 /// The Peg-in-Hole parameter environment: one step executes one whole insertion.
 pub type PegInHole = ParamEnv<PegInHoleTask>;
 
-impl PegInHole {
-    /// Builds the environment: validates `config`, builds the hulls and a template world with the
-    /// crate settled on the table.
-    pub fn new(config: PegInHoleConfig) -> Result<Self> {
-        Ok(Self::with_task(PegInHoleTask::new(config)?))
-    }
-}
-
 impl ParamTask for PegInHoleTask {
     type Config = PegInHoleConfig;
     type Perception = PegInHolePerception;
@@ -515,8 +502,20 @@ impl ParamTask for PegInHoleTask {
     type Outcome = PegInHoleOutcome;
     type Info = PegInHoleInfo;
 
+    fn build(config: PegInHoleConfig) -> Result<Self> {
+        Self::new(config)
+    }
+
     fn config(&self) -> &PegInHoleConfig {
         &self.config
+    }
+
+    fn parts(&self) -> &TaskParts {
+        &self.parts
+    }
+
+    fn parts_mut(&mut self) -> &mut TaskParts {
+        &mut self.parts
     }
 
     fn draw(&self, seed: u64) -> (Vec<f64>, PegInHolePerception, PegInHoleDraw) {
@@ -574,18 +573,6 @@ impl ParamTask for PegInHoleTask {
         }
     }
 
-    fn dt_s(&self) -> f64 {
-        self.assets.config.physics.dt_s
-    }
-
-    fn recording(&self) -> &Recording {
-        &self.recording
-    }
-
-    fn recording_mut(&mut self) -> &mut Recording {
-        &mut self.recording
-    }
-
     fn idle_snapshot(&self) -> Snapshot {
         // The bottle and the gripper wait for the action's start pose: the empty crate.
         let h = self.handles;
@@ -600,12 +587,5 @@ impl ParamTask for PegInHoleTask {
             focus: above.coords,
             force: (BodyRole::Bottle, BodyRole::Crate),
         }
-    }
-    fn action_space(&self) -> &BoxSpace {
-        &self.action_space
-    }
-
-    fn observation_space(&self) -> &BoxSpace {
-        &self.observation_space
     }
 }

@@ -159,11 +159,9 @@ impl ToRecord for PegInHoleInfo {
             .float("bottle_depth_m", o.bottle_depth_m)
             .float("bottle_lateral_m", o.bottle_lateral_m)
             .float("bottle_tilt_rad", o.bottle_tilt_rad)
-            .int("physics_steps", i64::from(o.steps));
-        if let Some(arm) = &o.arm {
-            arm.write_record(r);
-        }
-        self.perception.write_record(r);
+            .int("physics_steps", i64::from(o.steps))
+            .part(&o.arm)
+            .part(&self.perception);
     }
 }
 

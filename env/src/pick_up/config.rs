@@ -3,8 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{EnvError, Result, check_positive, check_range, config_error};
+use crate::error::{Result, check_positive, check_range, config_error};
 use crate::noise::{FrameNoise, NoiseModel};
+use crate::param_env::validate_task_config;
 use crate::scene_config::SceneConfig;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::check_motion_timing;
@@ -63,14 +64,16 @@ impl Default for PickUpConfig {
 impl PickUpConfig {
     /// Parses a (partial) TOML document and validates it.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
-        cfg.validate()?;
-        Ok(cfg)
+        crate::error::from_toml_validated(text, Self::validate)
     }
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        self.scene.validate()?;
+        validate_task_config(&self.scene, || self.validate_own(), &self.start_pose, &self.robot)
+    }
+
+    /// Checks the task's own fields, the scene already checked.
+    fn validate_own(&self) -> Result<()> {
         if self.scene.compliance.model != crate::scene_config::ArmModel::Rigid {
             // Refused rather than ignored: the Pick-Up's fork is rigid on the arm.
             return Err(config_error(
@@ -104,8 +107,7 @@ impl PickUpConfig {
         check_positive("outcome.pushed_distance_m", o.pushed_distance_m, 1.0)?;
         self.reward.validate()?;
         self.action_bounds.validate()?;
-        self.start_pose.validate("start_pose")?;
-        self.robot.validate_at("robot")
+        Ok(())
     }
 }
 

@@ -5,14 +5,13 @@ use rapier3d::prelude::RigidBodyHandle;
 
 use crate::control::{ControlEnv, ControlTask, Judgement, Piece, PrimitivePath};
 use crate::episode::Episode;
-use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::sim_world::SimWorld;
 use crate::trajectory::Path;
 
 use super::plan::{approach_frame, plan};
 use super::world::clearance;
-use super::{FailureCause, PickUpConfig, PickUpDraw, PickUpPerception, PickUpTask};
+use super::{FailureCause, PickUpDraw, PickUpPerception, PickUpTask};
 
 /// The closed-loop environment of this task (the module's *Control environment* section).
 pub type PickUpControl = ControlEnv<PickUpTask>;
@@ -22,10 +21,6 @@ impl ControlTask for PickUpTask {
     const TRUE_TARGET_NAMES: &'static [&'static str] = &crate::math::pose_names!("true_bottle");
     /// The highest lift so far (for `slipped`).
     type Memory = f64;
-
-    fn build(config: PickUpConfig) -> Result<Self> {
-        Self::new(config)
-    }
 
     fn nominal_start(&self, draw: &PickUpDraw) -> Iso {
         let m = &self.config.motion;

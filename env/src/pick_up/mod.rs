@@ -116,7 +116,7 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::{BodyRole, Episode, Observed, Recording, Snapshot, WorldView};
+use crate::episode::{BodyRole, Episode, Observed, Snapshot, WorldView};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::rng::episode_rng;
@@ -126,7 +126,7 @@ use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use settling::Settling;
 
-use crate::param_env::{ParamEnv, ParamTask};
+use crate::param_env::{ParamEnv, ParamTask, TaskParts};
 use crate::render::ViewTarget;
 use plan::{approach_frame, plan};
 use world::{Handles, build_template, clearance};
@@ -146,9 +146,7 @@ pub struct PickUpTask {
     bottle_rest: Iso,
     robot: Option<(Ur5, DiffIk)>,
     pipeline: PhysicsPipeline,
-    action_space: BoxSpace,
-    observation_space: BoxSpace,
-    recording: Recording,
+    parts: TaskParts,
 }
 
 impl PickUpTask {
@@ -163,18 +161,15 @@ impl PickUpTask {
         let settling = Settling::new(&assets, &config.outcome, &bottle_rest, rest_com_z);
         let b = &config.action_bounds;
         let robot = config.robot.build()?;
+        let action_space = BoxSpace {
+            names: vec!["h_pu_m", "x_pu_m", "phi_pu_rad"],
+            low: vec![b.h_pu_m[0], b.x_pu_m[0], b.phi_pu_deg[0].to_radians()],
+            high: vec![b.h_pu_m[1], b.x_pu_m[1], b.phi_pu_deg[1].to_radians()],
+        };
+        let observation_space = BoxSpace::relative_pose(crate::math::pose_names!("bottle"));
+        let parts = TaskParts::new(action_space, observation_space, assets.config.physics.dt_s);
         Ok(Self {
             robot,
-            action_space: BoxSpace {
-                names: vec!["h_pu_m", "x_pu_m", "phi_pu_rad"],
-                low: vec![b.h_pu_m[0], b.x_pu_m[0], b.phi_pu_deg[0].to_radians()],
-                high: vec![b.h_pu_m[1], b.x_pu_m[1], b.phi_pu_deg[1].to_radians()],
-            },
-            observation_space: BoxSpace {
-                names: crate::math::pose_names!("bottle").to_vec(),
-                low: crate::math::POSE_LOW.to_vec(),
-                high: crate::math::POSE_HIGH.to_vec(),
-            },
             config,
             assets,
             template,
@@ -182,7 +177,7 @@ impl PickUpTask {
             settling,
             bottle_rest,
             pipeline: PhysicsPipeline::new(),
-            recording: Recording::default(),
+            parts,
         })
     }
 
@@ -219,7 +214,7 @@ impl PickUpTask {
         gripper_error: &Iso,
         trace: Option<&mut Vec<PickUpTraceSample>>,
     ) -> Result<PickUpOutcome> {
-        self.action_space.check(action)?;
+        self.parts.action_space().check(action)?;
         Ok(self.run(action, perceived_bottle, gripper_error, trace))
     }
 
@@ -237,7 +232,7 @@ impl PickUpTask {
 
         let mut world = self.template.clone();
         world.place_kinematic(h.gripper, &gripper_at(0.0));
-        let mut episode = self.start_episode(world).with_recording(self.recording.every());
+        let mut episode = self.start_episode(world).with_recording(self.parts.recording().every());
         let steps = (path.duration_s() / dt).ceil() as u32;
         let mut max_lift = 0.0f64;
         let assets = Arc::clone(&self.assets);
@@ -245,8 +240,10 @@ impl PickUpTask {
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
         // The settling rules know the fork's path, not the arm's links: with an arm the whole path
         // runs; so it does when recorded, for a picture of all of it (the verdict is the same).
-        let early_stop =
-            self.config.early_stop && trace.is_none() && self.robot.is_none() && self.recording.every().is_none();
+        let early_stop = self.config.early_stop
+            && trace.is_none()
+            && self.robot.is_none()
+            && self.parts.recording().every().is_none();
         let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
         let run = episode.drive(steps, gripper_at, |w, k, t| {
             let rb = &w.bodies[h.bottle];
@@ -267,7 +264,7 @@ impl PickUpTask {
         });
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps, arm);
-        self.recording.keep(&mut episode);
+        self.parts.recording_mut().keep(&mut episode);
         self.pipeline = episode.into_parts().1;
         outcome
     }
@@ -370,14 +367,6 @@ impl PickUpTask {
 /// The Pick-Up parameter environment: one step executes one whole pick-up.
 pub type PickUp = ParamEnv<PickUpTask>;
 
-impl PickUp {
-    /// Builds the environment: validates `config`, builds the hulls and a template world with the
-    /// bottle standing settled on the table.
-    pub fn new(config: PickUpConfig) -> Result<Self> {
-        Ok(Self::with_task(PickUpTask::new(config)?))
-    }
-}
-
 impl ParamTask for PickUpTask {
     type Config = PickUpConfig;
     type Perception = PickUpPerception;
@@ -385,8 +374,20 @@ impl ParamTask for PickUpTask {
     type Outcome = PickUpOutcome;
     type Info = PickUpInfo;
 
+    fn build(config: PickUpConfig) -> Result<Self> {
+        Self::new(config)
+    }
+
     fn config(&self) -> &PickUpConfig {
         &self.config
+    }
+
+    fn parts(&self) -> &TaskParts {
+        &self.parts
+    }
+
+    fn parts_mut(&mut self) -> &mut TaskParts {
+        &mut self.parts
     }
 
     fn draw(&self, seed: u64) -> (Vec<f64>, PickUpPerception, PickUpDraw) {
@@ -438,18 +439,6 @@ impl ParamTask for PickUpTask {
         }
     }
 
-    fn dt_s(&self) -> f64 {
-        self.assets.config.physics.dt_s
-    }
-
-    fn recording(&self) -> &Recording {
-        &self.recording
-    }
-
-    fn recording_mut(&mut self) -> &mut Recording {
-        &mut self.recording
-    }
-
     fn idle_snapshot(&self) -> Snapshot {
         // The fork waits for the action's start pose: the bottle standing on the table.
         let h = self.handles;
@@ -464,12 +453,5 @@ impl ParamTask for PickUpTask {
             focus: top.coords,
             force: (BodyRole::Bottle, BodyRole::Gripper),
         }
-    }
-    fn action_space(&self) -> &BoxSpace {
-        &self.action_space
-    }
-
-    fn observation_space(&self) -> &BoxSpace {
-        &self.observation_space
     }
 }

@@ -140,11 +140,9 @@ impl ToRecord for PickUpInfo {
             .float("max_lift_m", o.max_lift_m)
             .float("bottle_tilt_rad", o.bottle_tilt_rad)
             .float("bottle_displacement_m", o.bottle_displacement_m)
-            .int("physics_steps", i64::from(o.steps));
-        if let Some(arm) = &o.arm {
-            arm.write_record(r);
-        }
-        self.perception.write_record(r);
+            .int("physics_steps", i64::from(o.steps))
+            .part(&o.arm)
+            .part(&self.perception);
     }
 }
 

@@ -229,8 +229,6 @@ impl RenderConfig {
 
     /// The configuration of a TOML string (only the fields to change), validated.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let config: Self = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
-        config.validate()?;
-        Ok(config)
+        crate::error::from_toml_validated(text, Self::validate)
     }
 }

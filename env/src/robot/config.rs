@@ -169,9 +169,7 @@ impl ToolOffset {
 impl RobotConfig {
     /// Parses a (partial) TOML `[robot]` table; missing fields keep their defaults.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| EnvError::ConfigParse(e.to_string()))?;
-        cfg.validate()?;
-        Ok(cfg)
+        crate::error::from_toml_validated(text, Self::validate)
     }
 
     /// Checks every field against its accepted range; errors name the field as `robot.*`.
