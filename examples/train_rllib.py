@@ -43,22 +43,11 @@ def make_env(ctx: dict[str, Any]) -> gym.Env | gym.vector.VectorEnv:
 
 
 def success_rate(policy: Any, env_config: dict[str, Any], episodes: int, seed: int) -> float:
-    """The share of ``episodes`` (seeded ``seed``, ``seed + 1``, ...) that ``policy(obs) ->
-    actions`` completes with success, on a vector environment of 4."""
-    envs = make_env({**env_config, "num_envs": 4})
-    successes = finished = 0
-    obs, _ = envs.reset(seed=seed)
-    # NEXT_STEP autoreset: a sub-environment that ended resets on its next step, whose
-    # transition is skipped.
-    resetting = np.zeros(envs.num_envs, dtype=bool)
-    while finished < episodes:
-        obs, _, terminated, truncated, info = envs.step(policy(obs))
-        ended = (terminated | truncated) & ~resetting
-        successes += int(np.sum(np.asarray(info["success"])[ended]))
-        finished += int(np.sum(ended))
-        resetting = terminated | truncated
-    envs.close()
-    return successes / finished
+    """The share of ``episodes`` held-out episodes (episode ``e`` reset with ``seed + e``) that
+    ``policy(obs) -> actions`` completes with success: bottlegym's evaluator, 4 at a time."""
+    from bottlegym.evaluation import evaluate_policy
+
+    return evaluate_policy(policy, ENV_ID, episodes, seed, num_envs=4, **env_config).success_rate
 
 
 def main() -> None:
@@ -129,14 +118,9 @@ def main() -> None:
         action = dist_cls.from_logits(out["action_dist_inputs"]).to_deterministic().sample().numpy()
         return np.clip(action, space.low, space.high)
 
-    rng = np.random.default_rng(args.seed)
-
-    def random(obs: np.ndarray) -> np.ndarray:
-        return rng.uniform(space.low, space.high, size=(len(obs), *space.shape)).astype(space.dtype)
-
     eval_seed = 10**6 + args.seed  # episodes the training never saw
     s_trained = success_rate(trained, env_config, args.eval_episodes, eval_seed)
-    s_random = success_rate(random, env_config, args.eval_episodes, eval_seed)
+    s_random = success_rate(None, env_config, args.eval_episodes, eval_seed)  # None: random actions
     algo.stop()
     ray.shutdown()
     print(f"trained success rate {s_trained:.2f} vs random {s_random:.2f} over {args.eval_episodes} episodes")

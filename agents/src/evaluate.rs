@@ -1,18 +1,21 @@
 //! Evaluation of fixed parameter sets on common random numbers.
 //!
 //! A learner's recommendation is judged by its *true* success rate: the parameter set run on
-//! fresh episodes it never saw. [`evaluate`] runs every given set on the same episode seeds
-//! (`derive_seed(base_seed, e)` for episode `e`), so that two sets — or two learners'
+//! fresh episodes it never saw. [`evaluate`] runs every given set on the same episodes (episode
+//! `e` resets with [`evaluation_seed`]`(base_seed, e)` = `base_seed + e`, the one rule of every
+//! evaluator, Python's policy evaluator included), so that two sets — or two learners'
 //! recommendations — meet exactly the same perception noise and their difference is not the luck
 //! of the draw (common random numbers). The results do not depend on the thread count.
 
+pub use crate::run_sets::evaluation_seed;
 use crate::run_sets::{ParamSet, RunControl, SeedStream, run_sets};
 use crate::set_summary::SetSummary;
 use crate::sweep_error::Result;
 use crate::sweep_task::SweepTask;
 
 /// Runs each of `params` (one parameter set each, SI units, in the task's lattice-axis order) on
-/// `episodes` episodes seeded `derive_seed(base_seed, 0..episodes)` and summarises each set.
+/// `episodes` episodes, episode `e` reset with [`evaluation_seed`]`(base_seed, e)`, and summarises
+/// each set.
 ///
 /// `threads = 0` uses one worker per core. The summaries come back in the order of `params`,
 /// with `index` the position in `params`.
@@ -46,10 +49,7 @@ pub fn evaluate<T: SweepTask>(
         .map(|(i, p)| ParamSet {
             index: i,
             params: p,
-            seeds: SeedStream {
-                base: base_seed,
-                first: 0,
-            },
+            seeds: SeedStream::Evaluation { base: base_seed },
         })
         .collect();
     // Nothing cancels an evaluation, so every set comes back.
@@ -64,7 +64,7 @@ mod tests {
     use super::*;
     use crate::run_sets::run_episodes;
     use crate::sweep_task::PickUpTask;
-    use bottlegym_env::rng::derive_seed;
+    use bottlegym_env::{Env, PickUp};
 
     fn sets() -> Vec<Vec<f64>> {
         vec![
@@ -95,19 +95,39 @@ mod tests {
         };
         let s = sets();
         let rows = [&s[0], &s[0], &s[2]];
-        let seeds = [derive_seed(3, 0), derive_seed(3, 1), derive_seed(3, 0)];
+        let seeds = [3, 4, 3];
         let records = run_episodes(&task, &rows, &seeds, 2).unwrap();
-        // evaluate runs set 0 on seeds derive_seed(3, 0..2): the first two rows.
+        // evaluate runs set 0 on reset seeds 3 + 0..2: the first two rows.
         let summaries = evaluate(&task, &s[..1], 2, 3, 1).unwrap();
         assert_eq!(
             summaries[0].mean_grasp_score,
             (records[0].grasp_score + records[1].grasp_score) / 2.0
         );
         // A row alone meets the same episode as in company.
-        let alone = run_episodes(&task, &[&s[2]], &[derive_seed(3, 0)], 1).unwrap();
+        let alone = run_episodes(&task, &[&s[2]], &[3], 1).unwrap();
         assert_eq!(alone[0], records[2]);
         let err = run_episodes(&task, &rows, &[1], 1).unwrap_err().to_string();
         assert!(err.contains("1 seeds for 3 parameter sets"), "{err}");
+    }
+
+    #[test]
+    fn episode_e_is_a_fresh_environment_reset_with_base_plus_e() {
+        let task = PickUpTask {
+            config: Default::default(),
+        };
+        let set = sets()[0].clone();
+        let summary = evaluate(&task, std::slice::from_ref(&set), 3, u64::MAX - 1, 1).unwrap();
+        // By hand, as a gymnasium user would: reset(seed=base + e) for e = 0, 1, 2 (wrapping).
+        let mut env = PickUp::new(Default::default()).unwrap();
+        let scores: Vec<f64> = [u64::MAX - 1, u64::MAX, 0]
+            .into_iter()
+            .map(|seed| {
+                env.reset(Some(seed)).unwrap();
+                env.step(&set).unwrap().info.outcome.grasp_score
+            })
+            .collect();
+        assert_eq!(summary[0].mean_grasp_score, scores.iter().sum::<f64>() / 3.0);
+        assert!(scores[0] != scores[1], "distinct episodes: {scores:?}");
     }
 
     #[test]

@@ -254,7 +254,7 @@ fn robot_clips(pu: &PickUpTask, pih: &PegInHoleTask, seed: u64) -> Result<Vec<Cl
 
 /// The seeds of robot set `k` (0: Pick-Up's, then Peg-in-Hole's in the paper's order).
 fn robot_stream(seed: u64, k: usize) -> SeedStream {
-    SeedStream {
+    SeedStream::Derived {
         base: derive_seed(seed, k as u64),
         first: 0,
     }

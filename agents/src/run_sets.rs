@@ -2,10 +2,11 @@
 //! and the demo table all go through [`run_sets`], with one seeding rule; online learners' single
 //! episodes through [`run_episodes`]. Both run on [`thread_pool`] with one environment per job.
 //!
-//! **Seeds.** Episode `r` of a set is seeded `derive_seed(base, first + r)`, its [`SeedStream`].
-//! A sweep gives set `i` of its lattice `first = i · R` (R episodes per set), so that every
-//! episode of the sweep has a seed of its own; an evaluation gives every set `first = 0`, so that
-//! all sets meet the same episodes (common random numbers). No result depends on the thread
+//! **Seeds.** Episode `r` of a set resets with the seed its [`SeedStream`] gives. A sweep gives
+//! set `i` of its lattice `derive_seed(base, i · R + r)` (R episodes per set), so that every
+//! episode of the sweep has a seed of its own; an evaluation gives every set the same seeds,
+//! [`evaluation_seed`]`(base, r)`, so that all sets meet the same episodes (common random
+//! numbers). No result depends on the thread
 //! count or on which thread ran what: each episode resets its environment with its own seed.
 
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
@@ -20,20 +21,43 @@ use crate::set_summary::SetSummary;
 use crate::sweep_error::{Result, SweepError};
 use crate::sweep_task::SweepTask;
 
-/// The seeds of one set's episodes: episode `r` gets `derive_seed(base, first + r)`.
+/// The seeds of one set's episodes: the seed each episode resets its environment with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SeedStream {
-    /// The base seed.
-    pub base: u64,
-    /// The stream index of the set's first episode.
-    pub first: u64,
+pub enum SeedStream {
+    /// A sweep's: episode `r` gets `derive_seed(base, first + r)`, so that every episode of the
+    /// sweep has a seed of its own.
+    Derived {
+        /// The base seed.
+        base: u64,
+        /// The stream index of the set's first episode.
+        first: u64,
+    },
+    /// An evaluation's: episode `r` gets [`evaluation_seed`]`(base, r)`, the rule every
+    /// evaluator of policies and parameter sets follows.
+    Evaluation {
+        /// The evaluation's base seed.
+        base: u64,
+    },
 }
 
 impl SeedStream {
     /// The seed of episode `r`.
     pub fn seed(&self, r: u64) -> u64 {
-        derive_seed(self.base, self.first + r)
+        match *self {
+            Self::Derived { base, first } => derive_seed(base, first + r),
+            Self::Evaluation { base } => evaluation_seed(base, r),
+        }
     }
+}
+
+/// The reset seed of episode `episode` of an evaluation with base seed `base`: `base + episode`
+/// (wrapping). Episode `e` is a fresh environment's `reset(seed=base + e)`, whatever the number
+/// of environments stepped together or the order episodes end in, so that every evaluator (the
+/// parameter sets' here, Python's `bottlegym.evaluation` for policies) meets the same episodes,
+/// and a vector environment reset with `seed=base` (sub-environment `i` gets `base + i`, as in
+/// gymnasium) starts exactly the first ones.
+pub fn evaluation_seed(base: u64, episode: u64) -> u64 {
+    base.wrapping_add(episode)
 }
 
 /// One parameter set to run.
@@ -246,7 +270,10 @@ mod tests {
             config: Default::default(),
         };
         let (a, b) = ([0.0035, 0.1], [-0.01, -0.5]);
-        let streams = [SeedStream { base: 9, first: 0 }, SeedStream { base: 9, first: 2 }];
+        let streams = [
+            SeedStream::Derived { base: 9, first: 0 },
+            SeedStream::Derived { base: 9, first: 2 },
+        ];
         let sets = [
             ParamSet {
                 index: 4,

@@ -16,6 +16,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from bottlegym._bottlegym import evaluation_seeds
 from bottlegym.policies import PaperPrimitive
 
 # The benchmarks' statistics (Wilson intervals, McNemar) live beside the sample-efficiency
@@ -100,7 +101,9 @@ class HeldOut:
     batched; each episode is still one single environment reset with its own seed."""
 
     def __init__(self, episodes: int, chunk: int = 50, train: bool = False) -> None:
-        self.seeds = [HELD_OUT_BASE + i for i in range(episodes)]
+        # The evaluators' one rule (bottlegym.evaluation): episode i resets with HELD_OUT_BASE + i.
+        # The loop is its own, as the primitives' policies keep a state per episode.
+        self.seeds = evaluation_seeds(HELD_OUT_BASE, episodes)
         self.envs = [make_env(train) for _ in range(min(chunk, episodes))]
         self.episode_seeds: list[int] = []
 

@@ -3,9 +3,9 @@ against the training episodes it used.
 
 Every learner (``learners/``) gets a budget and yields recommendations at checkpoints; each
 recommendation is judged on the same ``--eval-episodes`` held-out episodes (common random
-numbers: one vector environment of that many sub-environments reset with the evaluation seed, so
-sub-environment ``e`` is the episode seeded ``derive_seed(eval_seed, e)`` for every learner, fixed
-sets through ``FixedAction``, policies through their ``predict``). The reference is the best set
+numbers: ``bottlegym.evaluation.evaluate_policy`` on one vector environment of that many
+sub-environments, episode ``e`` reset with ``eval_seed + e`` for every learner, fixed sets through
+``FixedAction``, policies through their ``predict``). The reference is the best set
 of a dense held-out evaluation (``reference.py``, recorded as ``reference_<task>.json`` in the
 output folder), judged the same way, with the recorded full-grid KDE optimum
 (``benchmarks/results/reproduce_full_<preset>/report.json``) beside it; where no dense reference
@@ -45,8 +45,10 @@ from numpy.typing import NDArray
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import gymnasium as gym  # noqa: E402
+from gymnasium.vector import AutoresetMode  # noqa: E402
 
 from bottlegym import derive_seed  # noqa: E402
+from bottlegym.evaluation import evaluate_policy  # noqa: E402
 from bottlegym.sb3 import FixedAction  # noqa: E402
 
 from learners import (  # noqa: E402
@@ -102,10 +104,10 @@ QUICK = {"task": "peg_in_hole", "learners": "random,grid_kde,botorch,ngopt", "se
 class Evaluator:
     """Judges recommendations on the same held-out episodes (common random numbers).
 
-    One vector environment with one sub-environment per held-out episode is reset with the
-    evaluation seed (sub-environment ``e`` gets ``derive_seed(eval_seed, e)``) and stepped once:
-    fixed sets through ``FixedAction``, policies with their deterministic ``predict`` on the
-    same observations. Fixed sets are cached by their float32 action, so a recommendation that
+    ``bottlegym.evaluation.evaluate_policy`` on one vector environment with one sub-environment
+    per held-out episode (episode ``e`` reset with ``eval_seed + e``, the rule of every
+    evaluator), kept open between judgements: fixed sets through ``FixedAction``, policies with
+    their deterministic ``predict`` on the same observations. Fixed sets are cached by their float32 action, so a recommendation that
     did not change between checkpoints costs nothing.
 
     Args:
@@ -121,7 +123,8 @@ class Evaluator:
         self.eval_seed = eval_seed
         kwargs: dict[str, Any] = {} if threads is None else {"num_threads": threads}
         kwargs.update(task.env_kwargs())
-        self._env = gym.make_vec(task.env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs)
+        self._env = gym.make_vec(task.env_id, num_envs=episodes, vectorization_mode="vector_entry_point",
+                                 autoreset_mode=AutoresetMode.DISABLED, **kwargs)
         self._cache: dict[bytes, dict[str, float]] = {}
         self.episodes_simulated = 0
 
@@ -136,15 +139,21 @@ class Evaluator:
             policy: Any = FixedAction(action)
         else:
             policy = recommendation.policy
-        observations, _ = self._env.reset(seed=self.eval_seed)
-        actions, _ = policy.predict(observations, deterministic=True)
-        actions = np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0)
-        _, _, _, _, info = self._env.step(actions)
+        def act(observations: np.ndarray) -> np.ndarray:
+            actions, _ = policy.predict(observations, deterministic=True)
+            return np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0)
+
+        episodes = evaluate_policy(act, self._env, self.episodes, self.eval_seed).episodes
         self.episodes_simulated += self.episodes
+        infos = [e.info for e in episodes]
+
+        def mean(key: str) -> float:
+            return float(np.mean([i[key] for i in infos])) if key in infos[0] else math.nan
+
         result = {
-            "success_rate": float(np.mean(np.asarray(info["success"], dtype=np.float64))),
-            "mean_max_force_n": float(np.mean(info["max_force_n"])) if "max_force_n" in info else math.nan,
-            "mean_grasp_score": float(np.mean(info["grasp_score"])) if "grasp_score" in info else math.nan,
+            "success_rate": float(np.mean([e.success for e in episodes])),
+            "mean_max_force_n": mean("max_force_n"),
+            "mean_grasp_score": mean("grasp_score"),
         }
         if key is not None:
             self._cache[key] = result

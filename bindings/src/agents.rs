@@ -24,7 +24,7 @@ use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping, PyString};
 
-use crate::conv::{float_array, matrix, shape_text, type_name, vector};
+use crate::conv::{cast_or, float_array, matrix, shape_text, type_name, vector};
 use crate::errors::{bottlegym_error, catch_panic, config_error, internal_error, invalid_action, map_env_err, raise};
 
 /// The environment behind each task name.
@@ -60,15 +60,11 @@ fn lattice_of(py: Python<'_>, task: &AnyTask, grid: &Bound<'_, PyAny>) -> PyResu
     let spec = if let Ok(text) = grid.cast::<PyString>() {
         GridSpec::Named(crate::config::utf8(text, "grid")?.into_owned())
     } else {
-        let mapping = grid.cast::<PyMapping>().map_err(|_| {
-            raise(
-                config_error(py),
-                format!(
-                    "grid must be a grid name or a dict {{name: (min, max, step)}}, got {}",
-                    type_name(grid)
-                ),
-            )
-        })?;
+        let mapping = cast_or::<PyMapping>(
+            grid,
+            config_error(py),
+            format_args!("grid must be a grid name or a dict {{name: (min, max, step)}}"),
+        )?;
         let mut ranges = Vec::new();
         for item in mapping.items()?.iter() {
             let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
@@ -95,6 +91,21 @@ fn lattice_of(py: Python<'_>, task: &AnyTask, grid: &Bound<'_, PyAny>) -> PyResu
         GridSpec::Ranges(ranges)
     };
     grid::lattice_of(task, &spec).map_err(|e| raise(config_error(py), e.to_string()))
+}
+
+/// Task `name` (layers over `preset`, as `build_task`), the lattice of `grid` and the repetitions
+/// per set: `repetitions`, or the grid's own count.
+fn sweep_of(
+    py: Python<'_>,
+    name: &str,
+    grid: &Bound<'_, PyAny>,
+    repetitions: Option<u32>,
+    layers: Option<&Bound<'_, PyAny>>,
+    preset: Option<&str>,
+) -> PyResult<(AnyTask, Lattice, u32)> {
+    let task = build_task(py, name, layers, preset)?;
+    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    Ok((task, lattice, repetitions.unwrap_or(default_repetitions)))
 }
 
 /// The Python exception of a sweep error.
@@ -266,16 +277,11 @@ pub fn grid_search<'py>(
     let domain: KdeDomain = kde_domain
         .parse()
         .map_err(|e: KdeError| raise(config_error(py), e.to_string()))?;
-    let task = build_task(py, task, config, preset)?;
-    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    let (task, lattice, repetitions) = sweep_of(py, task, grid, repetitions, config, preset)?;
     let cancel = CancelToken::default();
     let spec = SweepSpec {
-        repetitions: repetitions.unwrap_or(default_repetitions),
-        base_seed: seed,
-        threads,
         progress,
-        stop_after: None,
-        cancel: Some(cancel.clone()),
+        ..sweep_spec(repetitions, seed, threads, Some(cancel.clone()))
     };
     let started = std::time::Instant::now();
     let (summaries, estimate) = interruptible(py, &cancel, || -> Result<_, Outcome> {
@@ -321,9 +327,8 @@ pub fn sweep_pending<'py>(
     config: Option<&Bound<'py, PyAny>>,
     preset: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let task = build_task(py, task, config, preset)?;
-    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
-    let spec = chunk_spec(repetitions.unwrap_or(default_repetitions), seed, 0, None);
+    let (task, lattice, repetitions) = sweep_of(py, task, grid, repetitions, config, preset)?;
+    let spec = sweep_spec(repetitions, seed, 0, None);
     let pending = task
         .pending_sets(&lattice, &spec, &results_path)
         .map_err(|e| map_sweep_err(py, e))?;
@@ -351,19 +356,14 @@ pub fn sweep_chunk<'py>(
     threads: usize,
     preset: Option<&str>,
 ) -> PyResult<Vec<String>> {
-    let task = build_task(py, task, config, preset)?;
-    let (lattice, default_repetitions) = lattice_of(py, &task, grid)?;
+    let (task, lattice, repetitions) = sweep_of(py, task, grid, repetitions, config, preset)?;
     let cancel = CancelToken::default();
-    let spec = chunk_spec(
-        repetitions.unwrap_or(default_repetitions),
-        seed,
-        threads,
-        Some(cancel.clone()),
-    );
+    let spec = sweep_spec(repetitions, seed, threads, Some(cancel.clone()));
     interruptible(py, &cancel, || task.run_chunk(&lattice, &spec, &sets))?.map_err(|e| map_sweep_err(py, e))
 }
 
-fn chunk_spec(repetitions: u32, base_seed: u64, threads: usize, cancel: Option<CancelToken>) -> SweepSpec {
+/// A sweep without a progress bar that runs to its end (or until `cancel`).
+fn sweep_spec(repetitions: u32, base_seed: u64, threads: usize, cancel: Option<CancelToken>) -> SweepSpec {
     SweepSpec {
         repetitions,
         base_seed,
@@ -432,12 +432,7 @@ pub fn evaluate<'py>(
 fn parameter_sets(obj: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<Vec<Vec<f64>>> {
     let py = obj.py();
     let dim = names.len();
-    let array = obj.cast::<PyUntypedArray>().map_err(|_| {
-        raise(
-            config_error(py),
-            format!("params must be a numpy array, got {}", type_name(obj)),
-        )
-    })?;
+    let array = cast_or::<PyUntypedArray>(obj, config_error(py), format_args!("params must be a numpy array"))?;
     let shape = array.shape();
     if shape.len() != 2 || shape[1] != dim || array.dtype().kind() != b'f' {
         return Err(raise(

@@ -9,6 +9,7 @@
 //! checked by the environment, in one place, with its messages.
 
 use bottlegym_env::Preset;
+use bottlegym_env::options::{Keywords, Spelling};
 use bottlegym_env::preset::merge_tables;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyMapping, PyString, PyTuple};
@@ -181,4 +182,43 @@ fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         return Ok(Value::Float(v));
     }
     Err(unsupported())
+}
+
+/// The configuration layer of the keywords `noise_model`, the fixed errors (`{frame: [x, y, z,
+/// rx, ry, rz]}`, m and degrees) and `robot`, as TOML: `bottlegym_env::options::Keywords`, which
+/// holds the rules (a fixed error needs `noise_model='fixed'`, its ranges) and their messages.
+#[pyfunction]
+#[pyo3(signature = (noise_model = None, frame_errors = None, robot = None))]
+pub fn keyword_layer(
+    py: Python<'_>,
+    noise_model: Option<Bound<'_, PyString>>,
+    frame_errors: Option<Vec<(String, [f64; 6])>>,
+    robot: Option<Bound<'_, PyString>>,
+) -> PyResult<String> {
+    let mut keywords = Keywords::new()
+        .noise_model(named(py, "noise_model", noise_model)?)
+        .robot(named(py, "robot", robot)?);
+    for (frame, error) in frame_errors.unwrap_or_default() {
+        keywords = keywords.fixed_error(&frame, Some(error));
+    }
+    let layer = keywords
+        .layer(Spelling::Python)
+        .map_err(|e| crate::errors::map_env_err(py, e))?;
+    toml::to_string(&layer).map_err(|e| raise(crate::errors::internal_error(py), e.to_string()))
+}
+
+/// The enum variant of keyword `keyword`'s value, if given ([`variant`]).
+fn named<T: serde::de::DeserializeOwned>(
+    py: Python<'_>,
+    keyword: &str,
+    name: Option<Bound<'_, PyString>>,
+) -> PyResult<Option<T>> {
+    name.map(|n| variant(py, keyword, &utf8(&n, keyword)?)).transpose()
+}
+
+/// The enum variant `name` of the configuration's spelling (serde's: `'paper'`, `'ur5'`), or a
+/// `ConfigError` naming `keyword` and listing the accepted names.
+fn variant<T: serde::de::DeserializeOwned>(py: Python<'_>, keyword: &str, name: &str) -> PyResult<T> {
+    T::deserialize(Value::from(name))
+        .map_err(|e| raise(config_error(py), format!("{keyword}: {}", e.to_string().trim_end())))
 }

@@ -8,7 +8,9 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
     PyUntypedArrayMethods,
 };
+use pyo3::PyTypeCheck;
 use pyo3::prelude::*;
+use pyo3::types::PyType;
 
 use crate::errors::{invalid_action, invalid_action_type, raise};
 
@@ -19,15 +21,11 @@ use crate::errors::{invalid_action, invalid_action_type, raise};
 /// a wrong shape.
 pub fn float_array(obj: &Bound<'_, PyAny>, shape: &[usize], what: &str, names: &[&str]) -> PyResult<Vec<f64>> {
     let py = obj.py();
-    let array = obj.cast::<PyUntypedArray>().map_err(|_| {
-        raise(
-            invalid_action_type(py),
-            format!(
-                "{what} must be a numpy array or a sequence of numbers, got {}",
-                type_name(obj)
-            ),
-        )
-    })?;
+    let array = cast_or::<PyUntypedArray>(
+        obj,
+        invalid_action_type(py),
+        format_args!("{what} must be a numpy array or a sequence of numbers"),
+    )?;
     let dtype = array.dtype();
     if dtype.kind() != b'f' {
         return Err(raise(
@@ -96,6 +94,19 @@ pub fn shape_text(shape: &[usize]) -> String {
             shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
         ),
     }
+}
+
+/// `obj` as a `T`, or else `class` raised with "`expected`, got <the type of `obj`>".
+///
+/// `expected` is formatting arguments so that the message costs nothing when `obj` is a `T`
+/// (every action crosses here).
+pub fn cast_or<'a, 'py, T: PyTypeCheck>(
+    obj: &'a Bound<'py, PyAny>,
+    class: &Bound<'py, PyType>,
+    expected: std::fmt::Arguments<'_>,
+) -> PyResult<&'a Bound<'py, T>> {
+    obj.cast::<T>()
+        .map_err(|_| raise(class, format!("{expected}, got {}", type_name(obj))))
 }
 
 /// The Python type name of `obj`, for messages.

@@ -4,7 +4,7 @@ use bottlegym_env::StreamState;
 use bottlegym_env::render::{Renderer, SceneLog};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::config::merge_layers;
 use crate::conv::{float_array, observation_f32, vector};
@@ -12,6 +12,7 @@ use crate::envs::{DynEnv, EnvKind, kind};
 use crate::errors::{Failure, config_error, guarded, map_env_err, raise};
 use crate::info::to_dict;
 use crate::render;
+use crate::spaces::spaces;
 
 /// Builds environment `name` from configuration layers over preset `preset`, with the GIL
 /// released.
@@ -30,6 +31,10 @@ pub fn build_env(
 
 /// A stream state as pickle carries it: `(base, next_index, episode_running)`.
 pub type PickledStream = (u64, u64, bool);
+
+/// What `__reduce__` returns for pickle: the class, its construction arguments and the state
+/// `__setstate__` takes.
+pub type Reduced<'py, Args, State> = PyResult<(Bound<'py, pyo3::types::PyType>, Args, State)>;
 
 /// [`StreamState`] to pickle's tuple and back.
 pub fn pickled(state: StreamState) -> PickledStream {
@@ -78,7 +83,7 @@ type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, Py
 /// use those.
 ///
 /// Actions are normalized: each component in [-1, 1], mapped linearly onto the physical range of
-/// the component (`action_low`, `action_high`, SI units).
+/// the component (the action's `BoxBounds` in `spaces`, SI units).
 #[pyclass(module = "bottlegym._bottlegym")]
 pub struct NativeEnv {
     name: String,
@@ -90,6 +95,8 @@ pub struct NativeEnv {
     /// than refused: `strict_actions=False`, the Python classes' default.
     clip: bool,
     inner: Box<dyn DynEnv>,
+    /// `crate::spaces::spaces`, made once: an environment's spaces are fixed when it is built.
+    spaces: Py<PyTuple>,
     renderer: Option<Renderer>,
 }
 
@@ -116,6 +123,7 @@ impl NativeEnv {
             config,
             preset: preset.map(str::to_owned),
             clip: clip_actions,
+            spaces: spaces(py, inner.action_space(), inner.observation_space())?,
             inner,
             renderer: None,
         })
@@ -126,14 +134,9 @@ impl NativeEnv {
     /// the same episodes next (a one-step environment's running episode runs again; a control
     /// environment comes back needing a reset, see `bottlegym_env::Resumable`). Rendering is
     /// not part of it (the Python classes turn it back on).
-    #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(
-        Bound<'py, pyo3::types::PyType>,
-        (String, Vec<String>, Option<String>, bool),
-        PickledStream,
-    )> {
+    ) -> Reduced<'py, (String, Vec<String>, Option<String>, bool), PickledStream> {
         let this = slf.borrow();
         Ok((
             slf.get_type(),
@@ -197,40 +200,11 @@ impl NativeEnv {
         self.inner.config_toml().map_err(|e| Failure::Env(e).into_pyerr(py, ""))
     }
 
-    /// The names of the action's components, with their units, e.g. `x_pih_m`.
+    /// The physical action and observation boxes behind the normalized spaces, as
+    /// `(action, observation)`.
     #[getter]
-    fn action_names(&self) -> Vec<&'static str> {
-        self.inner.action_space().names.clone()
-    }
-
-    /// The physical lower bounds of the action (SI units); normalized -1 maps here.
-    #[getter]
-    fn action_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.action_space().low.clone())
-    }
-
-    /// The physical upper bounds of the action (SI units); normalized 1 maps here.
-    #[getter]
-    fn action_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.action_space().high.clone())
-    }
-
-    /// The names of the observation's components, with their units.
-    #[getter]
-    fn observation_names(&self) -> Vec<&'static str> {
-        self.inner.observation_space().names.clone()
-    }
-
-    /// The observation's lower bounds.
-    #[getter]
-    fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.observation_space().low.clone())
-    }
-
-    /// The observation's upper bounds.
-    #[getter]
-    fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.observation_space().high.clone())
+    fn spaces(&self, py: Python<'_>) -> Py<PyTuple> {
+        self.spaces.clone_ref(py)
     }
 
     /// Starts an episode: `seed` reseeds the environment, `None` moves on to the next episode of

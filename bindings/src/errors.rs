@@ -148,7 +148,10 @@ pub fn map_env_err(py: Python<'_>, err: EnvError) -> PyErr {
             invalid_action(py)
         }
         EnvError::ResetNeeded => reset_needed(py),
-        EnvError::InvalidConfig { .. } | EnvError::ConfigParse(_) | EnvError::Geometry(_) => config_error(py),
+        EnvError::InvalidConfig { .. }
+        | EnvError::Keyword { .. }
+        | EnvError::ConfigParse(_)
+        | EnvError::Geometry(_) => config_error(py),
         _ => bottlegym_error(py),
     };
     raise(class, message)

@@ -14,6 +14,7 @@
 //! | [`config`] | configuration layers (dicts, TOML strings) merged into one TOML document |
 //! | [`info`] | info records and their dict / vector-info conversion |
 //! | [`envs`] | the environments behind one object-safe interface, one file per environment |
+//! | [`spaces`] | `BoxBounds`, the physical spaces of both native environment classes |
 //! | [`env`] | `NativeEnv` |
 //! | [`vector`] | `NativeVectorEnv` (`bottlegym_env::vector_env::VectorEnv`) |
 
@@ -27,15 +28,25 @@ pub mod errors;
 pub mod info;
 pub mod policies;
 pub mod render;
+pub mod spaces;
 pub mod vector;
 
 use pyo3::prelude::*;
 
 /// The seed of run `index` of base seed `base` (splitmix64 of both): episode `index` of an
-/// environment seeded `base`, and the episodes of sweeps and evaluations.
+/// environment seeded `base`, and the episodes of sweeps.
 #[pyfunction]
 fn derive_seed(base: u64, index: u64) -> u64 {
     bottlegym_env::rng::derive_seed(base, index)
+}
+
+/// The reset seeds of the `episodes` episodes of an evaluation with base seed `base`
+/// (`bottlegym_agents::evaluate::evaluation_seed`): the one rule of every evaluator.
+#[pyfunction]
+fn evaluation_seeds(base: u64, episodes: u64) -> Vec<u64> {
+    (0..episodes)
+        .map(|e| bottlegym_agents::evaluate::evaluation_seed(base, e))
+        .collect()
 }
 
 /// The seeds of the sub-environments of a vector environment of `num_envs` reset with base seed
@@ -92,7 +103,7 @@ mod _bottlegym {
     const __version__: &str = env!("CARGO_PKG_VERSION");
 
     #[pymodule_export]
-    use super::{_check_panic_guard, derive_seed, env_names, gym_ids, vector_seeds};
+    use super::{_check_panic_guard, derive_seed, env_names, evaluation_seeds, gym_ids, vector_seeds};
 
     #[pymodule_export]
     use crate::agents::{
@@ -104,7 +115,13 @@ mod _bottlegym {
     use crate::cli::{cli_main, cli_ray_plan};
 
     #[pymodule_export]
+    use crate::config::keyword_layer;
+
+    #[pymodule_export]
     use crate::env::NativeEnv;
+
+    #[pymodule_export]
+    use crate::spaces::BoxBounds;
 
     #[pymodule_export]
     use crate::vector::NativeVectorEnv;

@@ -10,11 +10,12 @@ use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyUntypedArray, PyUntypedAr
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
 
-use crate::conv::{float_array, matrix, shape_text, type_name, vector};
-use crate::env::{PickledStream, env_config, pickled, unpickled};
+use crate::conv::{cast_or, float_array, matrix, shape_text, type_name, vector};
+use crate::env::{PickledStream, Reduced, env_config, pickled, unpickled};
 use crate::envs::DynEnv;
 use crate::errors::{Failure, catch_panic, config_error, guarded, internal_error, map_env_err, map_vector_err, raise};
 use crate::info::{batch_to_dict, object_rows};
+use crate::spaces::spaces;
 
 type StepBatch<'py> = (
     Bound<'py, PyArray2<f32>>,
@@ -23,6 +24,21 @@ type StepBatch<'py> = (
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyDict>,
 );
+
+/// The construction arguments pickle keeps: `(name, num_envs, config layers, num_threads,
+/// preset, autoreset_mode, clip_actions)`.
+type PickledArgs = (
+    String,
+    usize,
+    Vec<String>,
+    Option<usize>,
+    Option<String>,
+    &'static str,
+    bool,
+);
+
+/// Every sub-environment's stream, and whether the next step autoresets it.
+type PickledStreams = (Vec<PickledStream>, Vec<bool>);
 
 /// N native environments of one kind. `bottlegym.vector` wraps it in gymnasium's `VectorEnv`
 /// API; use that.
@@ -37,6 +53,8 @@ pub struct NativeVectorEnv {
     /// Out-of-box actions are clipped (as `NativeEnv`'s `clip`).
     clip: bool,
     inner: VectorEnv<Box<dyn DynEnv>>,
+    /// `crate::spaces::spaces`, made once: an environment's spaces are fixed when it is built.
+    spaces: Py<PyTuple>,
     renderer: Option<bottlegym_env::render::Renderer>,
 }
 
@@ -76,6 +94,7 @@ impl NativeVectorEnv {
             preset: preset.map(str::to_owned),
             num_threads,
             clip: clip_actions,
+            spaces: spaces(py, inner.action_space(), inner.observation_space())?,
             inner,
             renderer: None,
         })
@@ -85,22 +104,7 @@ impl NativeVectorEnv {
     /// stream stands (with the sub-environments the next step autoresets), so that a copy goes
     /// on as this one would: one-step sub-environments with their running episodes, control
     /// ones needing a reset (see `bottlegym_env::Resumable`). Rendering is not part of it.
-    #[allow(clippy::type_complexity)]
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(
-        Bound<'py, pyo3::types::PyType>,
-        (
-            String,
-            usize,
-            Vec<String>,
-            Option<usize>,
-            Option<String>,
-            &'static str,
-            bool,
-        ),
-        (Vec<PickledStream>, Vec<bool>),
-    )> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Reduced<'py, PickledArgs, PickledStreams> {
         let this = slf.borrow();
         let (streams, autoreset) = this.inner.stream_states();
         Ok((
@@ -119,7 +123,7 @@ impl NativeVectorEnv {
     }
 
     /// Unpickling: moves every sub-environment's stream to where the pickled one's stood.
-    fn __setstate__(&mut self, py: Python<'_>, state: (Vec<PickledStream>, Vec<bool>)) -> PyResult<()> {
+    fn __setstate__(&mut self, py: Python<'_>, state: PickledStreams) -> PyResult<()> {
         let (streams, autoreset) = state;
         let streams: Vec<_> = streams.into_iter().map(unpickled).collect();
         let inner = &mut self.inner;
@@ -186,40 +190,10 @@ impl NativeVectorEnv {
         self.inner.envs()[0].config_toml().map_err(|e| map_env_err(py, e))
     }
 
-    /// The names of the action's components, with their units.
+    /// One sub-environment's physical action and observation boxes, as `(action, observation)`.
     #[getter]
-    fn action_names(&self) -> Vec<&'static str> {
-        self.inner.action_space().names.clone()
-    }
-
-    /// The physical lower bounds of one sub-environment's action (SI units).
-    #[getter]
-    fn action_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.action_space().low.clone())
-    }
-
-    /// The physical upper bounds of one sub-environment's action (SI units).
-    #[getter]
-    fn action_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.action_space().high.clone())
-    }
-
-    /// The names of the observation's components, with their units.
-    #[getter]
-    fn observation_names(&self) -> Vec<&'static str> {
-        self.inner.observation_space().names.clone()
-    }
-
-    /// One sub-environment's observation lower bounds.
-    #[getter]
-    fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.observation_space().low.clone())
-    }
-
-    /// One sub-environment's observation upper bounds.
-    #[getter]
-    fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.observation_space().high.clone())
+    fn spaces(&self, py: Python<'_>) -> Py<PyTuple> {
+        self.spaces.clone_ref(py)
     }
 
     /// Resets the sub-environments where `mask` (a bool array of shape `(num_envs,)`) is set, all
@@ -370,12 +344,11 @@ impl NativeVectorEnv {
             return Ok(None);
         };
         let n = self.inner.num_envs();
-        let array = mask.cast::<PyUntypedArray>().map_err(|_| {
-            PyErr::new::<pyo3::exceptions::PyTypeError, _>(format!(
-                "{what} must be a numpy bool array, got {}",
-                type_name(mask)
-            ))
-        })?;
+        let array = cast_or::<PyUntypedArray>(
+            mask,
+            &py.get_type::<pyo3::exceptions::PyTypeError>(),
+            format_args!("{what} must be a numpy bool array"),
+        )?;
         if array.dtype().kind() != b'b' {
             return Err(PyErr::new::<pyo3::exceptions::PyTypeError, _>(format!(
                 "{what} must have dtype bool, got {}",

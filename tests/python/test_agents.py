@@ -130,7 +130,8 @@ def test_evaluation_uses_common_random_numbers() -> None:
     assert both.params.shape == (3, 2) and alone.params.shape == (1, 2)
     assert alone.success_rate[0] == both.success_rate[1]
     assert alone.mean_max_force_n[0] == both.mean_max_force_n[1]
-    infos = native_episodes("PegInHole", sets[2], [bottlegym.derive_seed(21, e) for e in range(6)])
+    # Episode e resets with 21 + e (the evaluators' one rule).
+    infos = native_episodes("PegInHole", sets[2], [21 + e for e in range(6)])
     assert both.success_rate[2] == np.mean([info["success"] for info in infos])
     by_name = agents.evaluate("peg_in_hole", {"x_pih_m": -0.01, "phi_pih_rad": 0.0}, episodes=6, seed=21)
     assert by_name.mean_max_force_n[0] == both.mean_max_force_n[2]
@@ -138,11 +139,11 @@ def test_evaluation_uses_common_random_numbers() -> None:
 
 def test_pick_up_evaluation_reports_grasp_scores() -> None:
     r = agents.evaluate("pick_up", [0.0025, -0.0275, np.radians(-7.5)], episodes=4, seed=0, noise_model="none")
-    infos = native_episodes("PickUp", r.params[0], [bottlegym.derive_seed(0, e) for e in range(4)])
+    infos = native_episodes("PickUp", r.params[0], list(range(4)))
     # noise_model="none" was passed to evaluate only: the native env keeps the paper's noise, so
     # compare with an env built the same way.
     env = NativeEnv("PickUp", [{"noise": {"model": "none"}}])
-    env.reset(bottlegym.derive_seed(0, 0))
+    env.reset(0)
     info = env.step(env.to_normalized(r.params[0]))[4]
     assert r.mean_grasp_score[0] == pytest.approx(info["grasp_score"], rel=1e-12)
     assert len(infos) == 4

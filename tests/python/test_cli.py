@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from bottlegym import _bottlegym
@@ -32,6 +33,36 @@ def test_python_dash_m_runs_an_episode_as_the_binary_does() -> None:
     env.reset(seed=0)
     _, _, _, _, info = env.step([0.0, 0.0])
     assert info["max_force_n"] == pytest.approx(outcome["max_force_n"], rel=1e-12)
+
+
+def test_the_cli_flags_and_the_python_keywords_mean_the_same_and_fail_alike() -> None:
+    # Both go through one options layer (bottlegym_env::options::Keywords): the same fixed error
+    # and arm give the same episode, and the same mistake the same rule, each in its own spelling.
+    error = [0.004, -0.002, 0.0, 0.0, 6.0, 0.0]
+    result = run_module(
+        "episode", "pick-up", "--h", "0", "--x", "-0.03", "--phi-deg", "0", "--noise", "fixed",
+        "--bottle-error", ",".join(map(str, error)), "--robot", "ur5", "--json",
+    )
+    assert result.returncode == 0, result.stderr
+    outcome = json.loads(result.stdout)
+    import bottlegym
+
+    env = bottlegym.PickUpEnv(noise_model="fixed", bottle_error=error, robot="ur5", strict_actions=True)
+    env.reset(seed=0)
+    low, high = env.action_low, env.action_high
+    physical = np.array([0.0, -0.03, 0.0])
+    _, _, _, _, info = env.step(2 * (physical - low) / (high - low) - 1)
+    assert info["bottle_lift_m"] == outcome["bottle_lift_m"]
+    assert info["failure_cause"] == outcome["failure_cause"] and info["physics_steps"] == outcome["physics_steps"]
+
+    cli = run_module("episode", "pih", "--x", "0", "--phi-deg", "0", "--hole-error", "0,0,0,0,0,0")
+    assert cli.returncode == 1 and "--hole-error needs --noise fixed (got --noise paper)" in cli.stderr
+    with pytest.raises(bottlegym.ConfigError, match=r"hole_error needs noise_model='fixed' \(got noise_model=None\)"):
+        bottlegym.PegInHoleEnv(hole_error=[0] * 6)
+    cli = run_module("episode", "pih", "--x", "0", "--phi-deg", "0", "--noise", "fixed", "--hole-error", "0,0,0,0,46,0")
+    assert cli.returncode == 1 and "--hole-error component 5 = 46" in cli.stderr
+    with pytest.raises(bottlegym.ConfigError, match=r"hole_error\[4\] = 46"):
+        bottlegym.PegInHoleEnv(noise_model="fixed", hole_error=[0, 0, 0, 0, 46, 0])
 
 
 def test_help_version_and_usage_errors_return_their_codes(capfd: pytest.CaptureFixture[str]) -> None:

@@ -84,7 +84,7 @@ def test_the_vector_env_takes_the_keyword_too() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "field"),
     [
-        ({"robot": "ur6"}, "(?s)model = \"ur6\".*expected `none` or `ur5`"),
+        ({"robot": "ur6"}, "robot: unknown variant `ur6`, expected `none` or `ur5`"),
         ({"robot": 5}, "robot must be a string"),
         ({"robot": "ur5", "config": {"robot": {"max_joint_speed_deg_s": [0, 1, 1, 1, 1, 1]}}}, r"robot\.max_joint_speed_deg_s\[0\]"),
     ],

@@ -239,7 +239,7 @@ def test_a_fixed_error_is_the_perceived_frame_in_the_true_frame() -> None:
         ({"noise_model": "fixed", "hole_error": 0.01}, TypeError, "hole_error must be a sequence"),
         ({"noise_model": "fixed", "hole_error": "0,0,0,0,0,0"}, TypeError, "hole_error"),
         ({"noise_model": "fixed", "bottle_error": [0, 0, 0, 0, 0, "x"]}, TypeError, "bottle_error"),
-        ({"noise_model": "fixed", "hole_error": [0, 0, 0, 50, 0, 0]}, bottlegym.ConfigError, r"noise\.hole\.fixed_error\[3\].*\[-45, 45\]"),
+        ({"noise_model": "fixed", "hole_error": [0, 0, 0, 50, 0, 0]}, bottlegym.ConfigError, r"hole_error\[3\] = 50.*\[-45, 45\]"),
     ],
 )
 def test_bad_fixed_errors_name_the_keyword(kwargs: dict[str, object], error: type[Exception], match: str) -> None:

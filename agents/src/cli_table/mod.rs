@@ -39,7 +39,7 @@ pub fn demo_table(cfg: PegInHoleConfig, repetitions: u32, seed: u64) -> Result<S
         .map(|(i, point)| ParamSet {
             index: i,
             params: point,
-            seeds: SeedStream {
+            seeds: SeedStream::Derived {
                 base: seed,
                 first: i as u64 * u64::from(repetitions),
             },

@@ -15,7 +15,8 @@ over the ``"paper"`` preset by default (``preset=`` picks ``"robot"`` or ``"v0"`
 
 each with an ``entry_point`` for ``gymnasium.make`` and a native ``vector_entry_point`` for
 ``gymnasium.make_vec``. ``bottlegym.sb3`` adapts the vector environments to stable-baselines3;
-``bottlegym.agents`` runs the paper's KDE grid search, sweeps and held-out evaluations;
+``bottlegym.agents`` runs the paper's KDE grid search, sweeps and held-out evaluations of
+parameter sets, ``bottlegym.evaluation`` those of policies (the same episodes);
 ``bottlegym.policies.PaperPrimitive`` runs the one-step action in a control environment.
 """
 

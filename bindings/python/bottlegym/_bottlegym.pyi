@@ -2,7 +2,7 @@
 
 Use the gymnasium classes of ``bottlegym.envs`` and ``bottlegym.vector``; this module is what they
 drive. Actions are normalized (each component in [-1, 1], mapped linearly onto the physical
-range ``[action_low, action_high]``); observations are ``float32``.
+range ``[low, high]`` of the action's ``BoxBounds``); observations are ``float32``.
 """
 
 from collections.abc import Mapping, Sequence
@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "BottlegymError",
+    "BoxBounds",
     "ConfigError",
     "InternalError",
     "InvalidAction",
@@ -29,8 +30,10 @@ __all__ = [
     "derive_seed",
     "env_names",
     "evaluate",
+    "evaluation_seeds",
     "grid_search",
     "gym_ids",
+    "keyword_layer",
     "paper_facts",
     "run_episodes",
     "sweep_chunk",
@@ -44,6 +47,12 @@ __version__: str
 
 #: A configuration layer: a partial configuration as a nested dict or a TOML string.
 _Layer = Mapping[str, Any] | str | None
+
+#: What a vector step returns, ``(observations, rewards, terminated, truncated, info)``,
+#: declared once here for ``NativeVectorEnv.step`` and ``bottlegym.vector``, so the two agree.
+_VectorStep = tuple[
+    NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]
+]
 
 class BottlegymError(Exception):
     """Base class of every exception raised by bottlegym."""
@@ -66,6 +75,9 @@ class InternalError(BottlegymError, RuntimeError):
 def derive_seed(base: int, index: int) -> int:
     """The seed of run ``index`` of base seed ``base``: an environment's episodes, a sweep's."""
 
+def evaluation_seeds(base: int, episodes: int) -> list[int]:
+    """The reset seeds of an evaluation's episodes: episode ``e`` resets with ``base + e``."""
+
 def vector_seeds(base: int, num_envs: int) -> list[int]:
     """The sub-environments' seeds of a vector environment reset with seed ``base``: ``base + i``."""
 
@@ -74,6 +86,14 @@ def env_names() -> list[str]:
 
 def gym_ids() -> list[tuple[str, str, bool, str | None]]:
     """The registry's gymnasium ids: ``(id, environment name, closed loop, pinned preset)``."""
+
+def keyword_layer(
+    noise_model: str | None = None,
+    frame_errors: Sequence[tuple[str, Sequence[float]]] | None = None,
+    robot: str | None = None,
+) -> str:
+    """The configuration layer (TOML) of the keywords ``noise_model``, the fixed errors and
+    ``robot``; the rules and messages are the Rust options layer's, shared with the CLI."""
 
 def task_names() -> list[str]:
     """The task names of the agents, e.g. ``peg_in_hole``."""
@@ -213,6 +233,20 @@ class NativeSpiralSearch:
         """The next normalized action for an observation."""
 
 @final
+class BoxBounds:
+    """One box space of a native environment in physical terms (SI units)."""
+
+    @property
+    def names(self) -> list[str]:
+        """The names of the components, with units (``x_pih_m``)."""
+    @property
+    def low(self) -> NDArray[np.float64]:
+        """The lower bounds (a new array on every read)."""
+    @property
+    def high(self) -> NDArray[np.float64]:
+        """The upper bounds (a new array on every read)."""
+
+@final
 class NativeEnv:
     """One native environment (wrapped by ``bottlegym.envs``)."""
 
@@ -237,23 +271,8 @@ class NativeEnv:
     def config_toml(self) -> str:
         """The whole configuration in force, as TOML."""
     @property
-    def action_names(self) -> list[str]:
-        """The names of the action's components, with units."""
-    @property
-    def action_low(self) -> NDArray[np.float64]:
-        """The physical lower bounds of the action (SI units)."""
-    @property
-    def action_high(self) -> NDArray[np.float64]:
-        """The physical upper bounds of the action (SI units)."""
-    @property
-    def observation_names(self) -> list[str]:
-        """The names of the observation's components, with units."""
-    @property
-    def observation_low(self) -> NDArray[np.float64]:
-        """The observation's lower bounds."""
-    @property
-    def observation_high(self) -> NDArray[np.float64]:
-        """The observation's upper bounds."""
+    def spaces(self) -> tuple[BoxBounds, BoxBounds]:
+        """The physical action and observation boxes, ``(action, observation)``."""
     def reset(
         self, seed: int | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
@@ -321,23 +340,8 @@ class NativeVectorEnv:
     def config_toml(self) -> str:
         """The whole configuration in force, as TOML."""
     @property
-    def action_names(self) -> list[str]:
-        """The names of the action's components, with units."""
-    @property
-    def action_low(self) -> NDArray[np.float64]:
-        """The physical lower bounds of one sub-environment's action."""
-    @property
-    def action_high(self) -> NDArray[np.float64]:
-        """The physical upper bounds of one sub-environment's action."""
-    @property
-    def observation_names(self) -> list[str]:
-        """The names of the observation's components, with units."""
-    @property
-    def observation_low(self) -> NDArray[np.float64]:
-        """One sub-environment's observation lower bounds."""
-    @property
-    def observation_high(self) -> NDArray[np.float64]:
-        """One sub-environment's observation upper bounds."""
+    def spaces(self) -> tuple[BoxBounds, BoxBounds]:
+        """One sub-environment's physical action and observation boxes, ``(action, observation)``."""
     def reset(
         self,
         seed: int | Sequence[int | None] | None = None,
@@ -347,13 +351,7 @@ class NativeVectorEnv:
     def step(
         self,
         actions: NDArray[np.floating[Any]],
-    ) -> tuple[
-        NDArray[np.float32],
-        NDArray[np.float64],
-        NDArray[np.bool_],
-        NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    ) -> _VectorStep:
         """Steps every sub-environment, autoresetting by the mode."""
     def enable_render(self, options: Mapping[str, Any] | str | None = None) -> float:
         """Turns rendering on for every sub-environment; returns the frame rate shown."""

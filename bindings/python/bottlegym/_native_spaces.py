@@ -27,7 +27,8 @@ def check_render_mode(render_mode: str | None, modes: Sequence[str]) -> None:
 
 class NativeSpaces:
     """The properties shared by ``BottlegymEnv`` and ``BottlegymVectorEnv`` (``_native`` is a
-    ``NativeEnv`` or a ``NativeVectorEnv``, which answer alike; ``_preset`` the preset name)."""
+    ``NativeEnv`` or a ``NativeVectorEnv``, which answer alike, their ``spaces`` the action's and
+    the observation's ``BoxBounds``; ``_preset`` the preset name)."""
 
     _native: Any
     _preset: str
@@ -58,33 +59,32 @@ class NativeSpaces:
 
     def _single_spaces(self) -> tuple[spaces.Box, spaces.Box]:
         """One environment's normalized action space and its observation space (``float32``)."""
+        _, bounds = self._native.spaces
         action = spaces.Box(-1.0, 1.0, shape=(len(self.action_names),), dtype=np.float32)
         observation = spaces.Box(
-            self._native.observation_low.astype(np.float32),
-            self._native.observation_high.astype(np.float32),
-            dtype=np.float32,
+            bounds.low.astype(np.float32), bounds.high.astype(np.float32), dtype=np.float32
         )
         return action, observation
 
     @property
     def action_names(self) -> list[str]:
         """The physical parameters behind the action's components, with units (``x_pih_m``)."""
-        return self._native.action_names
+        return self._native.spaces[0].names
 
     @property
     def action_low(self) -> NDArray[np.float64]:
         """The physical value of each component at normalized -1 (SI units)."""
-        return self._native.action_low
+        return self._native.spaces[0].low
 
     @property
     def action_high(self) -> NDArray[np.float64]:
         """The physical value of each component at normalized 1 (SI units)."""
-        return self._native.action_high
+        return self._native.spaces[0].high
 
     @property
     def observation_names(self) -> list[str]:
         """The observation's components, with units."""
-        return self._native.observation_names
+        return self._native.spaces[1].names
 
     @property
     def config_toml(self) -> str:

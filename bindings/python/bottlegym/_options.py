@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from bottlegym._bottlegym import ConfigError, InvalidActionType
+from bottlegym._bottlegym import ConfigError, InvalidActionType, keyword_layer
 
 #: The keys accepted in ``options`` by ``reset`` (the vector environments also take
 #: ``reset_mask``).
@@ -56,8 +56,9 @@ def config_layers(
         The layers, later ones overriding earlier ones.
 
     Raises:
-        ConfigError: an argument has the wrong type or a fixed error the wrong length, or a
-            fixed error is given without ``noise_model="fixed"``.
+        ConfigError: an argument has the wrong type or a fixed error the wrong length, a
+            fixed error is given without ``noise_model="fixed"`` or out of its range, or
+            ``noise_model`` or ``robot`` is not one of their names.
         TypeError: a fixed error is not a sequence of numbers.
     """
     layers: list[Mapping[str, Any] | str] = []
@@ -70,39 +71,30 @@ def config_layers(
             raise ConfigError(
                 f"config must be a dict or a TOML string, got {type(config).__name__}"
             )
-    if robot is not None:
-        if not isinstance(robot, str):
-            raise ConfigError(f"robot must be a string ('none' or 'ur5'), got {type(robot).__name__}")
-        layers.append({"robot": {"model": robot}})
-    noise_layer: dict[str, Any] = {}
+    if robot is not None and not isinstance(robot, str):
+        raise ConfigError(f"robot must be a string ('none' or 'ur5'), got {type(robot).__name__}")
     if noise is not None:
         if not isinstance(noise, Mapping):
             raise ConfigError(
                 "noise must be a dict of noise settings (e.g. {'hole': {'position_sigma_m': "
                 f"0.002}}), got {type(noise).__name__}"
             )
-        noise_layer.update(copy.deepcopy(dict(noise)))
-    if noise_model is not None:
-        if not isinstance(noise_model, str):
-            raise ConfigError(
-                "noise_model must be a string ('paper', 'isotropic', 'none' or 'fixed'), got "
-                f"{type(noise_model).__name__}"
-            )
-        noise_layer["model"] = noise_model
-    for frame, error in (frame_errors or {}).items():
-        if error is None:
-            continue
-        keyword = f"{frame}_error"
-        if noise_model != "fixed":
-            raise ConfigError(
-                f"{keyword} needs noise_model='fixed' (got noise_model={noise_model!r}): "
-                "only the fixed noise model uses a given error"
-            )
-        frame_layer = dict(noise_layer.get(frame, {}))
-        frame_layer["fixed_error"] = fixed_error(keyword, error)
-        noise_layer[frame] = frame_layer
-    if noise_layer:
-        layers.append({"noise": noise_layer})
+        layers.append({"noise": copy.deepcopy(dict(noise))})
+    if noise_model is not None and not isinstance(noise_model, str):
+        raise ConfigError(
+            "noise_model must be a string ('paper', 'isotropic', 'none' or 'fixed'), got "
+            f"{type(noise_model).__name__}"
+        )
+    errors = [
+        (frame, fixed_error(f"{frame}_error", error))
+        for frame, error in (frame_errors or {}).items()
+        if error is not None
+    ]
+    # The keywords' rules (a fixed error needs noise_model='fixed', its ranges) are the Rust
+    # options layer's, shared with the command line.
+    keywords = keyword_layer(noise_model, errors, robot)
+    if keywords:
+        layers.append(keywords)
     control_layer = {k: v for k, v in (control or {}).items() if v is not None}
     if control_layer:
         layers.append({"control": control_layer})

@@ -25,8 +25,9 @@ Example::
     env.step(env.to_normalized(result.optimum_params))   # the optimum as a gymnasium action
 
 Seeds: episode ``r`` of grid point ``i`` is seeded ``derive_seed(seed, i * repetitions + r)``;
-an evaluation's episode ``e`` is seeded ``derive_seed(seed, e)`` for every parameter set (common
-random numbers). Results are identical whatever the thread count.
+an evaluation's episode ``e`` is an environment's ``reset(seed=seed + e)`` for every parameter
+set (common random numbers), the rule of ``bottlegym.evaluation.evaluate_policy`` for policies.
+Results are identical whatever the thread count.
 """
 
 from __future__ import annotations
@@ -419,7 +420,9 @@ def evaluate(
         params: one set ``(n_params,)`` or several ``(n_sets, n_params)``, SI units, in the
             task's parameter order (a dict ``{name: value}`` is accepted for one set).
         episodes: episodes per set.
-        seed: the base seed; episode ``e`` is seeded ``derive_seed(seed, e)`` for every set.
+        seed: the base seed; episode ``e`` of every set is an environment's
+            ``reset(seed=seed + e)``, as in ``bottlegym.evaluation.evaluate_policy``, so a policy
+            evaluated there with the same seed meets the same episodes.
         preset, config, noise_model, noise: the base configuration and its overrides, as for
             the environments.
         threads: worker threads, 0 for one per core.

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Iterable, Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -32,6 +32,7 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 )
 
 from bottlegym._bottlegym import ConfigError, vector_seeds
+from bottlegym.evaluation import Predictor, evaluate_policy
 from bottlegym.vector import BottlegymVectorEnv
 
 __all__ = ["FixedAction", "Sb3VecEnv", "evaluate", "make_sb3_vec_env", "start_at"]
@@ -196,16 +197,6 @@ def make_sb3_vec_env(
     return wrapper(venv) if wrapper is not None else venv
 
 
-class Predictor(Protocol):
-    """Anything with stable-baselines3's ``predict``: a trained model or its policy."""
-
-    def predict(
-        self, observation: np.ndarray, deterministic: bool = ...
-    ) -> tuple[np.ndarray, Any]:
-        """The actions for a batch of observations."""
-        ...
-
-
 class FixedAction:
     """A ``Predictor`` that answers every observation with one action: a fixed parameter set,
     such as the KDE agent's optimum, evaluated on the same episodes as a trained policy.
@@ -224,12 +215,6 @@ class FixedAction:
         return np.tile(self.action, (len(observation), 1)), None
 
 
-def episode_targets(episodes: int, n_envs: int) -> list[int]:
-    """How many episodes each of ``n_envs`` sub-environments runs for ``episodes`` in all:
-    ``(episodes + i) // n_envs`` for sub-environment ``i``, as SB3's ``evaluate_policy``."""
-    return [(episodes + i) // n_envs for i in range(n_envs)]
-
-
 def evaluate(
     policy: Predictor | None,
     env_id: str,
@@ -240,17 +225,13 @@ def evaluate(
     n_envs: int = 50,
     **kwargs: Any,
 ) -> dict[str, float]:
-    """Success rate and mean return of ``policy`` over ``episodes`` fresh seeded episodes.
-
-    Sub-environment ``i`` (of ``min(n_envs, episodes)``) runs the first
-    ``(episodes + i) // n_envs`` episodes of the seed ``seed + i`` (a single environment's
-    ``reset(seed=seed + i)``, then ``reset()``), and every one of them is counted, whatever its
-    length: the first ``episodes`` to end would favour short episodes (SB3's
-    ``evaluate_policy`` counts the same way).
+    """Success rate and mean return of ``policy`` over ``episodes`` held-out episodes:
+    ``bottlegym.evaluation.evaluate_policy`` (episode ``e`` a fresh ``reset(seed=seed + e)``,
+    every episode counted whatever its length, the result independent of ``n_envs``).
 
     Args:
         policy: a model with SB3's ``predict``, or ``None`` for uniformly random actions (the
-            baseline), drawn from a generator seeded with ``seed``.
+            baseline).
         env_id: a bottlegym id.
         episodes: the number of episodes (``episodes=``, as ``bottlegym.agents.evaluate``;
             the earlier ``n_episodes=`` still works, with a ``DeprecationWarning``).
@@ -266,44 +247,13 @@ def evaluate(
     if "n_episodes" in kwargs:
         warnings.warn("evaluate(n_episodes=) is now episodes=", DeprecationWarning, stacklevel=2)
         episodes = kwargs.pop("n_episodes")
-    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
-        raise ValueError(f"episodes must be a positive int, got {episodes!r}")
-    n_envs = min(n_envs, int(episodes))
-    env = gym.make_vec(
-        env_id,
-        num_envs=n_envs,
-        vectorization_mode="vector_entry_point",
-        autoreset_mode=AutoresetMode.SAME_STEP,
-        **kwargs,
+    result = evaluate_policy(
+        policy, env_id, episodes, seed, num_envs=n_envs, deterministic=deterministic, **kwargs
     )
-    rng = np.random.default_rng(seed)
-    observations, _ = env.reset(seed=seed)
-    targets = np.asarray(episode_targets(int(episodes), n_envs))
-    counted = np.zeros(n_envs, dtype=np.int64)
-    returns = np.zeros(n_envs)
-    successes: list[bool] = []
-    episode_returns: list[float] = []
-    while (counted < targets).any():
-        if policy is None:
-            actions = rng.uniform(-1, 1, size=env.action_space.shape).astype(np.float32)
-        else:
-            actions, _ = policy.predict(observations, deterministic=deterministic)
-        observations, rewards, terminated, truncated, info = env.step(actions)
-        returns += rewards
-        done = np.logical_or(terminated, truncated)
-        if done.any():
-            final = info["final_info"]
-            for i in np.flatnonzero(done):
-                if counted[i] < targets[i]:
-                    successes.append(bool(final["_success"][i] and final["success"][i]))
-                    episode_returns.append(float(returns[i]))
-                    counted[i] += 1
-            returns[done] = 0.0
-    env.close()
     return {
-        "success_rate": float(np.mean(successes)),
-        "mean_return": float(np.mean(episode_returns)),
-        "episodes": float(len(episode_returns)),
+        "success_rate": result.success_rate,
+        "mean_return": result.mean_return,
+        "episodes": float(len(result.episodes)),
     }
 
 

@@ -11,7 +11,7 @@ that ``vectorization_mode="vector_entry_point"`` and ``"sync"`` give the same ep
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -32,6 +32,9 @@ from bottlegym._options import (
     option_layers,
 )
 from bottlegym.envs import frame_kind
+
+if TYPE_CHECKING:
+    from bottlegym._bottlegym import _VectorStep
 
 #: The render modes of the vector environments (``metadata["render_modes"]``).
 VECTOR_RENDER_MODES = ("rgb_array", "depth_array")
@@ -196,15 +199,7 @@ class BottlegymVectorEnv(
             self._native_seeded = True
         return observations, info
 
-    def step(
-        self, actions: NDArray[np.floating[Any]]
-    ) -> tuple[
-        NDArray[np.float32],
-        NDArray[np.float64],
-        NDArray[np.bool_],
-        NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    def step(self, actions: NDArray[np.floating[Any]]) -> _VectorStep:
         """Steps every sub-environment with its row of ``actions``, autoresetting as configured.
 
         Args:

@@ -1,13 +1,12 @@
 //! The environments the bindings know, behind one object-safe interface.
 //!
 //! Adding an environment takes three things: a `BindableEnv` impl (its name and how it is built
-//! from TOML; one file here, like `peg_in_hole.rs`), `ToRecord` impls for its reset and step
+//! from TOML; here, a line of `one_step.rs` or `control.rs`), `ToRecord` impls for its reset and step
 //! infos (in `bottlegym-env`, beside the info types), and a line in [`ENVS`]. Everything else (single and vector environments,
 //! conversion, threading, errors) is shared.
 
 mod control;
-mod peg_in_hole;
-mod pick_up;
+mod one_step;
 
 use bottlegym_env::{BoxSpace, Env, EnvError, Preset, Resumable, Step, StreamState};
 
