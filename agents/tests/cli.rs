@@ -21,17 +21,7 @@ fn json_of(args: &[&str]) -> serde_json::Value {
 
 #[test]
 fn a_peg_in_hole_episode_prints_its_outcome_as_json() {
-    let v = json_of(&[
-        "episode",
-        "pih",
-        "--x",
-        "0",
-        "--phi-deg",
-        "0",
-        "--noise",
-        "none",
-        "--json",
-    ]);
+    let v = noiseless_episode("pih", &["--x", "0", "--phi-deg", "0"]);
     assert_eq!(v["success"], true);
     assert!(v["max_force_n"].as_f64().unwrap() < 3.0);
     assert!(v["crate_displacement_m"].as_f64().unwrap() < 1e-3);
@@ -46,19 +36,7 @@ fn a_peg_in_hole_episode_prints_its_outcome_as_json() {
 
 #[test]
 fn a_pick_up_episode_prints_its_outcome_as_json() {
-    let v = json_of(&[
-        "episode",
-        "pick-up",
-        "--h",
-        "0.0025",
-        "--x",
-        "0",
-        "--phi-deg",
-        "0",
-        "--noise",
-        "none",
-        "--json",
-    ]);
+    let v = noiseless_episode("pick-up", &["--h", "0.0025", "--x", "0", "--phi-deg", "0"]);
     assert_eq!(v["success"], false);
     assert_eq!(v["failure_cause"], "missed");
     assert_eq!(v["grasp_score"], 0.0);
@@ -100,6 +78,11 @@ fn bad_flags_name_the_flag_and_the_range() {
 }
 
 /// `args` followed by `extra`, as JSON.
+/// `episode TASK PARAMS --noise none --json`, as JSON.
+fn noiseless_episode(task: &str, params: &[&str]) -> serde_json::Value {
+    json_of(&[&["episode", task], params, &["--noise", "none", "--json"]].concat())
+}
+
 fn episode_json(args: &[&str], extra: &[&str]) -> serde_json::Value {
     json_of(&[args, extra].concat())
 }
