@@ -6,6 +6,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod chunks;
 pub mod cli;
 pub mod cli_table;
 pub mod clips;

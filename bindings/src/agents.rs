@@ -461,6 +461,22 @@ fn parameter_sets(obj: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<Vec<Vec<f6
     Ok(values.chunks(dim).map(<[f64]>::to_vec).collect())
 }
 
+/// The sizes of the chunks a sweep of `sets` pending sets goes out in on a cluster running
+/// `slots` tasks at once (`bottlegym_agents::chunks::chunk_sizes`, where the plan is made).
+#[pyfunction]
+#[pyo3(signature = (sets, slots, chunk_size = None))]
+pub fn chunk_sizes(py: Python<'_>, sets: i64, slots: f64, chunk_size: Option<i64>) -> PyResult<Vec<usize>> {
+    let count = |field: &str, n: i64, least: i64| {
+        usize::try_from(n)
+            .ok()
+            .filter(|_| n >= least)
+            .ok_or_else(|| raise(config_error(py), format!("{field} = {n}: must be >= {least}")))
+    };
+    let sets = count("sets", sets, 0)?;
+    let chunk_size = chunk_size.map(|c| count("chunk_size", c, 1)).transpose()?;
+    bottlegym_agents::chunks::chunk_sizes(sets, slots, chunk_size).map_err(|e| raise(config_error(py), e.to_string()))
+}
+
 /// The task names, e.g. `peg_in_hole`.
 #[pyfunction]
 pub fn task_names() -> Vec<&'static str> {

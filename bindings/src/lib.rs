@@ -105,10 +105,14 @@ mod _bottlegym {
     #[pymodule_export]
     use super::{_check_panic_guard, derive_seed, env_names, evaluation_seeds, gym_ids, vector_seeds};
 
+    /// The most sets a chunk of a sweep on a cluster holds (`bottlegym_agents::chunks`).
+    #[pymodule_export]
+    const MAX_CHUNK: usize = bottlegym_agents::chunks::MAX_CHUNK;
+
     #[pymodule_export]
     use crate::agents::{
-        NativeOnlineKde, evaluate, grid_search, paper_facts, run_episodes, sweep_chunk, sweep_pending, task_names,
-        task_parameter_names,
+        NativeOnlineKde, chunk_sizes, evaluate, grid_search, paper_facts, run_episodes, sweep_chunk, sweep_pending,
+        task_names, task_parameter_names,
     };
 
     #[pymodule_export]

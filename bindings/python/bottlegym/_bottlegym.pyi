@@ -25,6 +25,8 @@ __all__ = [
     "ResetNeeded",
     "__version__",
     "_check_panic_guard",
+    "MAX_CHUNK",
+    "chunk_sizes",
     "cli_main",
     "cli_ray_plan",
     "derive_seed",
@@ -44,6 +46,7 @@ __all__ = [
 ]
 
 __version__: str
+MAX_CHUNK: int
 
 #: A configuration layer: a partial configuration as a nested dict or a TOML string.
 _Layer = Mapping[str, Any] | str | None
@@ -94,6 +97,9 @@ def keyword_layer(
 ) -> str:
     """The configuration layer (TOML) of the keywords ``noise_model``, the fixed errors and
     ``robot``; the rules and messages are the Rust options layer's, shared with the CLI."""
+
+def chunk_sizes(sets: int, slots: float, chunk_size: int | None = None) -> list[int]:
+    """The chunk sizes of a sweep's ``sets`` pending sets on ``slots`` task slots (the plan)."""
 
 def task_names() -> list[str]:
     """The task names of the agents, e.g. ``peg_in_hole``."""

@@ -23,7 +23,6 @@ Ray (PyPI ``ray``) is an optional dependency: ``pip install "bottlegym[ray]"``.
 from __future__ import annotations
 
 import itertools
-import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -129,39 +128,24 @@ def _run_chunk(args: Mapping[str, Any], sets: Sequence[int], threads: int) -> li
 
 
 #: The largest chunk the default chunking sends out.
-MAX_CHUNK = 64
+#: The most sets a chunk holds (the agents crate's ``chunks::MAX_CHUNK``).
+MAX_CHUNK: int = _bottlegym.MAX_CHUNK
 
 
 def chunk_sizes(sets: int, slots: float, chunk_size: int | None = None) -> list[int]:
     """The sizes, in the order they go out, of the chunks of a sweep of ``sets`` pending sets on
     a cluster that runs ``slots`` tasks at once (its CPUs over each task's ``num_cpus``).
 
-    With ``chunk_size``, chunks of that many sets (the last one what is left). Without it, guided
-    chunks: each takes ``1 / (2 · slots)`` of the sets still left, at least 1 and at most
-    :data:`MAX_CHUNK`. The first chunks are large, so the tasks and their fixed cost (a few
-    milliseconds each for Ray, plus building the task's environment) stay few; the last ones are
-    small, so that the CPUs run out of work at nearly the same time rather than one finishing a
-    large last chunk while the others wait. (Ray starts queued tasks in about the order they are
-    sent; it does not promise it.)
+    The plan is the agents crate's (``bottlegym_agents::chunks::chunk_sizes``): with
+    ``chunk_size``, chunks of that many sets (the last one what is left); without it, guided
+    chunks, each ``1 / (2 · slots)`` of the sets still left, at least 1 and at most
+    :data:`MAX_CHUNK`, so that the tasks stay few and the CPUs run out of work at nearly the same
+    time. (Ray starts queued tasks in about the order they are sent; it does not promise it.)
 
     Raises:
         ValueError: ``sets`` below 0, ``slots`` not above 0, or ``chunk_size`` below 1.
     """
-    if sets < 0:
-        raise ValueError(f"sets = {sets}: must be >= 0")
-    if not slots > 0:
-        raise ValueError(f"slots = {slots}: must be > 0")
-    if chunk_size is not None:
-        if chunk_size < 1:
-            raise ValueError(f"chunk_size = {chunk_size}: must be >= 1 (or None)")
-        return [min(chunk_size, sets - start) for start in range(0, sets, chunk_size)]
-    sizes = []
-    left = sets
-    while left > 0:
-        size = max(1, min(MAX_CHUNK, math.ceil(left / (2 * slots))))
-        sizes.append(size)
-        left -= size
-    return sizes
+    return _bottlegym.chunk_sizes(sets, slots, chunk_size)
 
 
 def _chunks(pending: Sequence[int], sizes: Sequence[int]) -> list[list[int]]:
