@@ -58,7 +58,8 @@ impl Spelling {
 
     /// The noise model as the user would set it.
     fn noise_model(self, model: Option<NoiseModel>) -> String {
-        match (self, model.map(noise_model_name)) {
+        let value = model.map(config_value);
+        match (self, value.as_ref().and_then(Value::as_str)) {
             (Self::Cli, Some(name)) => format!("--noise {name}"),
             (Self::Cli, None) => "no --noise".to_owned(),
             (Self::Python, Some(name)) => format!("noise_model='{name}'"),
@@ -67,14 +68,10 @@ impl Spelling {
     }
 }
 
-/// The configuration's name of `model` (its serde name).
-fn noise_model_name(model: NoiseModel) -> &'static str {
-    match model {
-        NoiseModel::Paper => "paper",
-        NoiseModel::Isotropic => "isotropic",
-        NoiseModel::None => "none",
-        NoiseModel::Fixed => "fixed",
-    }
+/// `value` as the configuration files write it: serde's spelling of the field's type, so that
+/// the names (`"fixed"`, `"ur5"`) have one home, the type's own `Serialize`.
+fn config_value<T: serde::Serialize>(value: T) -> Value {
+    Value::try_from(value).expect("a unit enum variant serialises as its name")
 }
 
 /// The keywords of one environment or one command, built up and then turned into a
@@ -125,7 +122,7 @@ impl Keywords {
     pub fn layer(&self, spelling: Spelling) -> Result<Table> {
         let mut noise = Table::new();
         if let Some(model) = self.noise_model {
-            noise.insert("model".into(), noise_model_name(model).into());
+            noise.insert("model".into(), config_value(model));
         }
         for (frame, error) in &self.fixed_errors {
             if self.noise_model != Some(NoiseModel::Fixed) {
@@ -151,12 +148,8 @@ impl Keywords {
             layer.insert("noise".into(), noise.into());
         }
         if let Some(model) = self.robot {
-            let name = match model {
-                RobotModel::None => "none",
-                RobotModel::Ur5 => "ur5",
-            };
             let mut robot = Table::new();
-            robot.insert("model".into(), name.into());
+            robot.insert("model".into(), config_value(model));
             layer.insert("robot".into(), robot.into());
         }
         Ok(layer)

@@ -126,25 +126,28 @@ def evaluate_policy(
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ValueError(f"{name} must be a positive int, got {value!r}")
     episodes = int(episodes)
-    seeds = evaluation_seeds(seed, episodes)
-    if isinstance(env_id, VectorEnv):
+    given = isinstance(env_id, VectorEnv)
+    if given:
         if env_id.metadata.get("autoreset_mode") is not AutoresetMode.DISABLED or kwargs:
             raise ValueError(
                 "a vector environment to evaluate on needs autoreset_mode=AutoresetMode.DISABLED "
                 f"and no keywords (got {env_id.metadata.get('autoreset_mode')}, {sorted(kwargs)})"
             )
-        return Evaluation(_run(env_id, _actions(policy, env_id, seed, deterministic), seeds, episodes))
-    env = gym.make_vec(
-        env_id,
-        num_envs=min(int(num_envs), episodes),
-        vectorization_mode="vector_entry_point",
-        autoreset_mode=AutoresetMode.DISABLED,
-        **kwargs,
-    )
+        env = env_id
+    else:
+        env = gym.make_vec(
+            env_id,
+            num_envs=min(int(num_envs), episodes),
+            vectorization_mode="vector_entry_point",
+            autoreset_mode=AutoresetMode.DISABLED,
+            **kwargs,
+        )
     try:
+        seeds = evaluation_seeds(seed, episodes)
         return Evaluation(_run(env, _actions(policy, env, seed, deterministic), seeds, episodes))
     finally:
-        env.close()
+        if not given:  # a given environment stays open for the next evaluation
+            env.close()
 
 
 def _actions(
@@ -211,7 +214,8 @@ def _scalars(info: dict[str, Any], i: int) -> dict[str, Any]:
     """Sub-environment ``i``'s scalar entries of a vector info."""
     out: dict[str, Any] = {}
     for key, values in info.items():
-        if key.startswith("_") or not info.get("_" + key, np.ones(i + 1, bool))[i]:
+        mask = info.get("_" + key)
+        if key.startswith("_") or (mask is not None and not mask[i]):
             continue
         value = values[i] if isinstance(values, np.ndarray) and values.ndim == 1 else None
         if value is not None:
