@@ -46,6 +46,9 @@ step "cargo fmt"
 cargo fmt --all -- --check
 step "cargo clippy"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
+step "cargo doc (warnings denied)"
+# The Rust API reference the documentation site links to; it reuses clippy's checked metadata.
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
 # One build profile and one feature resolution for the tests, the benches and the tests' own
 # `cargo build --release`: the dependencies (rapier, parry, nalgebra, clarabel, ...) are compiled
 # once, not for the dev profile and again for release (`cargo bench` would add a third build: its
@@ -55,8 +58,34 @@ cargo test --release --quiet
 step "benches compile"
 cargo test --release --quiet --benches --no-run
 
-step "pip install ./bindings (maturin, release build)"
-pip_install ./bindings
+step "maturin build --release: the package's wheel (one abi3 wheel, cp39-abi3), installed"
+# The same cargo build as `pip install ./bindings`: it reuses the release artifacts of the steps
+# above and compiles only bindings/'s crates. The tests then import the wheel a user would
+# install (tagged for this host's glibc; scripts/build-wheel.sh builds the manylinux2014 one).
+wheel_dir=target/wheels-test
+rm -rf "$wheel_dir"
+python3 -m maturin build --release --quiet --manifest-path bindings/Cargo.toml -o "$wheel_dir"
+wheel=$(realpath "$wheel_dir"/bottlegym-*-cp39-abi3-*.whl)
+ls -l "$wheel"
+# --force-reinstall: pip skips a wheel of the version already installed; --no-deps: the
+# dependencies came with tests/requirements.txt.
+pip_install --force-reinstall --no-deps "$wheel"
+step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py)"
+# Its dependencies come from PyPI; nothing is built (--only-binary).
+smoke=$PWD/tests/wheel/smoke.py
+clean_venv=$(mktemp -d)
+python3 -m venv "$clean_venv"
+(
+    cd "$clean_venv"
+    export PATH="$clean_venv/bin:/usr/bin:/bin"
+    if command -v cargo || command -v rustc; then
+        echo "cargo or rustc on the fresh venv's PATH" >&2
+        exit 1
+    fi
+    python -m pip install --quiet --disable-pip-version-check --only-binary :all: "$wheel"
+    python "$smoke"
+)
+rm -rf "$clean_venv"
 step "mypy.stubtest bottlegym._bottlegym"
 # From a temporary folder, so that mypy's cache stays out of the work tree.
 stubtest_dir=$(mktemp -d)

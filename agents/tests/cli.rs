@@ -398,3 +398,61 @@ mod ray_plan {
         );
     }
 }
+
+/// A deposit that holds the bottle after its Pick-Up (seed 0, the paper preset).
+const DEPOSIT: [&str; 14] = [
+    "episode",
+    "deposit",
+    "--h",
+    "0",
+    "--x-pu",
+    "-0.045",
+    "--phi-pu-deg",
+    "17",
+    "--x-pih",
+    "-0.0115",
+    "--phi-pih-deg",
+    "31.2",
+    "--json",
+    "--seed=0",
+];
+
+#[test]
+fn a_deposit_prints_both_steps_and_carries_the_bottle_between_them() {
+    let v = json_of(&DEPOSIT);
+    assert_eq!(v["task"], "deposit");
+    let steps = v["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 2, "{v}");
+    assert_eq!(steps[0]["stage"], "pick_up");
+    assert_eq!(steps[0]["success"], true);
+    assert_eq!(steps[0]["terminated"], false);
+    assert_eq!(steps[1]["stage"], "peg_in_hole");
+    assert_eq!(steps[1]["terminated"], true);
+    // The insertion's truth is where the carry left the bottle.
+    assert_eq!(
+        steps[1]["true_bottle_in_gripper"],
+        steps[0]["carried_bottle_in_gripper"]
+    );
+    assert_eq!(v["deposit_success"], steps[1]["success"]);
+    assert_eq!(json_of(&DEPOSIT), v);
+    // A Pick-Up that misses ends the deposit at its first step.
+    let mut missed = DEPOSIT;
+    missed[5] = "0";
+    let v = json_of(&missed);
+    assert_eq!(v["steps"].as_array().unwrap().len(), 1);
+    assert_eq!(v["deposit_success"], false);
+}
+
+#[test]
+fn a_deposit_names_its_bad_flags_and_refuses_a_scene_without_the_fork() {
+    let mut bad = DEPOSIT;
+    bad[11] = "50";
+    let out = bottlegym(&bad);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--phi-pih-deg = 50") && err.contains("[-45, 45]"), "{err}");
+    let out = bottlegym(&[&DEPOSIT[..], &["--preset", "v0"]].concat());
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("peg_in_hole.scene.grasp.model"), "{err}");
+}

@@ -21,6 +21,17 @@ use crate::errors::{config_error, raise};
 /// Merges the configuration layers (`None`, mappings and TOML strings; later ones win) over
 /// `base` (a preset's complete configuration) into one TOML document.
 pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    merge_routed_layers(py, base, layers, Ok)
+}
+
+/// [`merge_layers`], each layer passed through `route` first (an environment's
+/// `BindableEnv::route_layer`).
+pub fn merge_routed_layers(
+    py: Python<'_>,
+    base: &str,
+    layers: Option<&Bound<'_, PyAny>>,
+    route: fn(Table) -> Result<Table, bottlegym_env::EnvError>,
+) -> PyResult<String> {
     let mut merged: Table = base.parse().map_err(|e| {
         raise(
             crate::errors::internal_error(py),
@@ -57,6 +68,7 @@ pub fn merge_layers(py: Python<'_>, base: &str, layers: Option<&Bound<'_, PyAny>
                 format!("config must be a dict or a TOML string, got {}", type_name(layer)),
             ));
         };
+        let table = route(table).map_err(|e| crate::errors::map_env_err(py, e))?;
         merge_tables(&mut merged, table);
     }
     toml::to_string(&merged).map_err(|e| {

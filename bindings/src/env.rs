@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::config::merge_layers;
+use crate::config::merge_routed_layers;
 use crate::conv::{float_array, observation_f32, vector};
 use crate::envs::{DynEnv, EnvKind, kind};
 use crate::errors::{Failure, config_error, guarded, map_env_err, raise};
@@ -61,7 +61,7 @@ pub fn env_config(
     let kind = kind(name).ok_or_else(|| unknown_env(py, name))?;
     let base =
         (kind.preset_toml)(crate::config::preset(py, preset)?).map_err(|e| Failure::Env(e).into_pyerr(py, ""))?;
-    Ok((kind, merge_layers(py, &base, layers)?))
+    Ok((kind, merge_routed_layers(py, &base, layers, kind.route_layer)?))
 }
 
 /// The error for an environment name the bindings do not know.

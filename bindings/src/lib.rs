@@ -15,7 +15,7 @@
 //! | [`info`] | info records and their dict / vector-info conversion |
 //! | [`envs`] | the environments behind one object-safe interface, one file per environment |
 //! | [`spaces`] | `BoxBounds`, the physical spaces of both native environment classes |
-//! | [`env`] | `NativeEnv` |
+//! | [`env`](mod@env) | `NativeEnv` |
 //! | [`vector`] | `NativeVectorEnv` (`bottlegym_env::vector_env::VectorEnv`) |
 
 pub mod agents;
@@ -27,6 +27,7 @@ pub mod envs;
 pub mod errors;
 pub mod info;
 pub mod policies;
+pub mod reference;
 pub mod render;
 pub mod spaces;
 pub mod vector;
@@ -120,6 +121,9 @@ mod _bottlegym {
 
     #[pymodule_export]
     use crate::config::keyword_layer;
+
+    #[pymodule_export]
+    use crate::reference::config_reference;
 
     #[pymodule_export]
     use crate::env::NativeEnv;

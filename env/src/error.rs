@@ -45,6 +45,14 @@ pub enum EnvError {
         /// The names of the components, in order.
         fields: String,
     },
+    /// A staged episode (the deposit) was asked for one stage while it waits for another.
+    #[error("stage {got} called while the episode waits for {expected}: the deposit runs pick_up, then peg_in_hole")]
+    StageOrder {
+        /// The stage asked for.
+        got: &'static str,
+        /// What the episode waits for: the other stage, or `a reset`.
+        expected: &'static str,
+    },
     /// `step` was called before `reset`, or after the episode ended.
     #[error("step() called before reset() or after the episode ended: call reset() first")]
     ResetNeeded,

@@ -18,8 +18,10 @@
 #![forbid(unsafe_code)]
 
 pub mod bottle;
+pub mod config_reference;
 pub mod control;
 pub mod cpu;
+pub mod deposit;
 mod deposit_crate;
 mod env_api;
 pub mod episode;
@@ -46,6 +48,7 @@ pub mod stream;
 pub mod trajectory;
 pub mod vector_env;
 
+pub use deposit::{BottleDeposit, DepositConfig};
 pub use env_api::{Env, Step};
 pub use error::{EnvError, Result, short_number};
 pub use noise::{FrameNoise, NoiseModel};

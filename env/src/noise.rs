@@ -15,7 +15,7 @@ use crate::error::{EnvError, Result, check_range};
 use crate::math::{Iso, Vec3};
 
 /// Which noise model perturbs the perceived frames.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum NoiseModel {
     /// One random axis for the offset, one random axis for the rotation (paper §3.3).
@@ -68,7 +68,7 @@ pub(crate) fn check_fixed_error(error: &[f64; 6], name: impl Fn(usize) -> String
 
 /// The error on one perceived frame: its spread for the random models, its value for
 /// [`NoiseModel::Fixed`]. A partial table keeps the other fields at 0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FrameNoise {
     /// Standard deviation of the positional error, in metres.

@@ -213,14 +213,11 @@ impl<T: ParamTask> crate::stream::Resumable for ParamEnv<T> {
     fn restore_stream(&mut self, state: crate::stream::StreamState) -> Result<Option<Vec<f64>>> {
         self.episode = None;
         self.stepped = false;
-        if state.episode_running && state.next_index > 0 {
-            // The running episode is the stream's last draw: drawing it again gives the same
-            // perception, start pose and outcome.
-            self.seeds = EpisodeSeeds::at((state.base, state.next_index - 1));
-            return Ok(Some(self.reset(None)?.0));
-        }
-        self.seeds = EpisodeSeeds::at((state.base, state.next_index));
-        Ok(None)
+        // The running episode is the stream's last draw: drawing it again gives the same
+        // perception, start pose and outcome.
+        let redraw;
+        (self.seeds, redraw) = EpisodeSeeds::resume(state);
+        Ok(if redraw { Some(self.reset(None)?.0) } else { None })
     }
 }
 

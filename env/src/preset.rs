@@ -21,7 +21,7 @@ use crate::scene_config::{ArmModel, GraspModel};
 
 /// A named base configuration of both environments. The default is [`Preset::Paper`], the one
 /// the command line and the `*-v1` environments start from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Preset {
     /// The original scene: each configuration's `Default`.
@@ -107,7 +107,7 @@ fn build<T: Default>(preset: Preset, paper: fn(&mut T), robot: fn(&mut T)) -> T 
 }
 
 /// `text` merged over `base`, then checked with `validate`.
-fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
+pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
     text: &str,
     base: T,
     validate: fn(&T) -> Result<()>,

@@ -85,6 +85,15 @@ impl Record {
         part.write_record(self);
         self
     }
+    /// Adds the fields of `other` but those named in `skip`, in their order.
+    pub fn extend_except(&mut self, other: &Record, skip: &[&str]) -> &mut Self {
+        for (key, value) in other.fields() {
+            if !skip.contains(key) {
+                self.push(key, value.clone());
+            }
+        }
+        self
+    }
     fn push(&mut self, key: &'static str, v: Value) -> &mut Self {
         debug_assert!(self.fields.iter().all(|(k, _)| *k != key), "duplicate key {key}");
         self.fields.push((key, v));

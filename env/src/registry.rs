@@ -22,7 +22,7 @@ pub struct EnvEntry {
     /// environment and the Python class (`PegInHoleEnv`, `PegInHoleVectorEnv`).
     pub name: &'static str,
     /// The parameter task it runs, for one-step environments (`peg_in_hole`): the name of its
-    /// sweeps, reports and the agents' `task=`; `None` for closed-loop ones.
+    /// sweeps, reports and the agents' `task=`; `None` for the deposit and the closed-loop ones.
     pub task: Option<&'static str>,
     /// Stepped by TCP deltas over many steps (`bottlegym.control`) rather than one action an
     /// episode (`bottlegym.envs`).
@@ -48,6 +48,15 @@ pub const PICK_UP: EnvEntry = EnvEntry {
     versions: &[(1, None), (0, Some(Preset::V0))],
 };
 
+/// The bottle deposit: Pick-Up, carry and Peg-in-Hole as one two-step episode
+/// ([`crate::BottleDeposit`]).
+pub const BOTTLE_DEPOSIT: EnvEntry = EnvEntry {
+    name: "BottleDeposit",
+    task: None,
+    closed_loop: false,
+    versions: &[(0, None)],
+};
+
 /// Peg-in-Hole by TCP deltas ([`crate::PegInHoleControl`]).
 pub const PEG_IN_HOLE_CONTROL: EnvEntry = EnvEntry {
     name: "PegInHoleControl",
@@ -64,8 +73,15 @@ pub const PICK_UP_CONTROL: EnvEntry = EnvEntry {
     versions: &[(0, None)],
 };
 
-/// Every environment, one-step ones first.
-pub const ENVS: [EnvEntry; 4] = [PEG_IN_HOLE, PICK_UP, PEG_IN_HOLE_CONTROL, PICK_UP_CONTROL];
+/// Every environment: the one-step ones, the deposit (one parameterised action a step, two
+/// steps), then the closed-loop ones.
+pub const ENVS: [EnvEntry; 5] = [
+    PEG_IN_HOLE,
+    PICK_UP,
+    BOTTLE_DEPOSIT,
+    PEG_IN_HOLE_CONTROL,
+    PICK_UP_CONTROL,
+];
 
 /// A gymnasium id of an environment.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -126,8 +142,8 @@ mod tests {
                 assert_eq!(env_of_task(task), Some(a));
             }
             assert!(ENVS[i + 1..].iter().all(|b| b.name != a.name));
-            // One-step environments run a parameter task; closed-loop ones do not.
-            assert_eq!(a.task.is_some(), !a.closed_loop, "{}", a.name);
+            // Closed-loop environments run no parameter task.
+            assert!(!(a.closed_loop && a.task.is_some()), "{}", a.name);
         }
         assert_eq!(env("Nothing"), None);
     }

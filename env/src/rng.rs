@@ -48,6 +48,14 @@ impl EpisodeSeeds {
         }
     }
 
+    /// The stream where a saved `state` stood, and whether an episode was running: then the
+    /// stream stands one episode back, so that `reset(None)` draws that episode again.
+    pub fn resume(state: crate::stream::StreamState) -> (Self, bool) {
+        let redraw = state.episode_running && state.next_index > 0;
+        let back = u64::from(redraw);
+        (Self::at((state.base, state.next_index - back)), redraw)
+    }
+
     /// The stream at `(base, next_index)`.
     pub fn at((base, next_index): (u64, u64)) -> Self {
         Self { base, next_index }

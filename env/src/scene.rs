@@ -302,6 +302,14 @@ pub fn add_squeeze(
     bottle_in_tcp: &Iso,
     neck_radius_m: f64,
 ) -> ImpulseJointHandle {
+    let joint = squeeze_joint(cfg, friction, bottle_in_tcp, neck_radius_m);
+    world.impulse_joints.insert(gripper, bottle, joint, true)
+}
+
+/// The joint of [`add_squeeze`]: the fingers closed on a bottle at `bottle_in_tcp`. Replacing
+/// a squeeze's joint data with another closes the fingers again elsewhere (the deposit's carry,
+/// where the bottle hangs where the Pick-Up left it), keeping its handle.
+pub fn squeeze_joint(cfg: &SqueezeConfig, friction: f64, bottle_in_tcp: &Iso, neck_radius_m: f64) -> GenericJoint {
     // The pads' contact line is the neck axis at the TCP's height: the joint's frame.
     let contact_in_bottle = Iso::translation(0.0, 0.0, -bottle_in_tcp.translation.z);
     let contact_in_tcp = bottle_in_tcp * contact_in_bottle;
@@ -324,5 +332,5 @@ pub fn add_squeeze(
     ] {
         b = capped_spring(b, axis, k, c, max);
     }
-    world.impulse_joints.insert(gripper, bottle, b.build(), true)
+    b.build()
 }

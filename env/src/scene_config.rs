@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 
 /// The whole scene: bottle, crate, table, materials, grasp and solver.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SceneConfig {
     /// The deposit bottle.
@@ -68,7 +68,7 @@ impl SceneConfig {
 ///
 /// The profile is cut into convex pieces where its curvature changes sign: body with heel and
 /// shoulder, neck, crown bead, crown cap.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct BottleConfig {
     /// Body radius. EST: 61 mm nominal diameter (reference §1.2).
@@ -171,7 +171,7 @@ impl BottleConfig {
 
 /// The crate: a 6 x 5 grid of square cells separated by dividers, on a floor, inside outer walls
 /// (crate frame: origin at the centre of the floor's underside, x along the 6 columns).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct CrateConfig {
     /// Cells along x. SRC: 30 bottles in a 6 x 5 grid.
@@ -282,7 +282,7 @@ impl CrateConfig {
 }
 
 /// The fixed table: a slab whose top is the world plane z = 0.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TableConfig {
     /// Table size along x and y. EST.
@@ -312,7 +312,7 @@ impl TableConfig {
 
 /// Friction and restitution per material. Rapier averages the two colliders' coefficients, so
 /// the pair values are glass-plastic (bottle on crate) 0.45 and plastic-table 0.4 by default.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialConfig {
     /// Friction coefficient of glass (bottle). EST: glass-plastic 0.4-0.5 with plastic 0.4.
@@ -363,7 +363,7 @@ impl MaterialConfig {
 /// shoulder/elbow drive ≈ 1.1·10⁵ N·m/rad, levers 0.3-0.5 m to the bottle, in series ≈ 10⁵ N/m
 /// and, for the three wrist drives in series, ≈ 8·10³ N·m/rad. The controller compensates the
 /// hand's own weight (it is not pulled by gravity); the bottle's weight loads the spring.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ComplianceConfig {
     /// `rigid` (the default: the gripper is kinematic) or `spring` (the hand on the spring-dampers
@@ -380,7 +380,7 @@ pub struct ComplianceConfig {
 }
 
 /// How the gripper sits on the arm ([`ComplianceConfig`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ArmModel {
     /// The gripper follows the planned path exactly (a kinematic body).
@@ -430,7 +430,7 @@ impl ComplianceConfig {
 /// simulated fingers would add two jointed bodies and their contacts to every step for no
 /// insertion fidelity. Past the limits the bottle lags behind the gripper, and it springs back
 /// once the load is gone (a real grasp that slipped would stay slipped).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct GraspConfig {
     /// What holds the bottle: `joint` (v0: the six-axis spring below) or `fork` (the Pick-Up's
@@ -504,7 +504,7 @@ impl GraspConfig {
 }
 
 /// How the Peg-in-Hole gripper holds the bottle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum GraspModel {
     /// A compliant, force-limited six-axis spring at `height_m` (v0).
@@ -526,7 +526,7 @@ pub enum GraspModel {
 /// friction grasp it returns towards the closing pose once the load is gone (stiff, capped
 /// springs: a pure friction model drifted, see `scene::add_squeeze`). The prongs carry the
 /// bottle's weight through its bead; `force_n = 0` leaves the bottle hanging freely in the fork.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SqueezeConfig {
     /// Normal force of each pad on the neck. EST (see the fidelity study).
@@ -562,7 +562,7 @@ impl SqueezeConfig {
 /// when it meets the wider neck or the shoulder, and misses it above the crown: every outcome of
 /// the paper arises from contact, with no joint to tune. Closing jaws would add force-limited
 /// prismatic joints and a squeeze the paper's action has no step for.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ForkConfig {
     /// Width of the slot between the prongs. EST: between the 24 mm neck under the bead and the
@@ -612,7 +612,7 @@ impl ForkConfig {
 
 /// Time step and solver settings. Defaults are the physics reference's recommended configuration
 /// (§9), which inserted 40/40 bottles with 2.5 mm clearance at the lowest cost measured.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PhysicsConfig {
     /// Step length. SRC (reference §5.1): 1/240 s.

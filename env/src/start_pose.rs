@@ -11,7 +11,7 @@ use crate::error::{Result, check_range};
 use crate::math::{Iso, Vec3};
 
 /// The spread of the gripper's start pose, drawn uniformly per episode.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct StartPoseSpread {
     /// Half-width of the uniform offset along each world axis.

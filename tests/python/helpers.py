@@ -12,13 +12,17 @@ _ONE_STEP = {f"bottlegym/{name}-{v}": n for name, n in (("PegInHole", 2), ("Pick
 #: The one-step ids.
 ONE_STEP_IDS = tuple(_ONE_STEP)
 
+#: The deposit: two steps, one parameterised action each (Pick-Up, then Peg-in-Hole).
+DEPOSIT_ID = "bottlegym/BottleDeposit-v0"
+
 #: Action dimension per registered id.
-ACT_DIM = {**_ONE_STEP, **dict.fromkeys(CONTROL_IDS, 6)}
+ACT_DIM = {**_ONE_STEP, DEPOSIT_ID: 5, **dict.fromkeys(CONTROL_IDS, 6)}
 
 #: Observation dimension per registered id (default ``obs_mode``): a pose (3 m + 3 rad) for the
 #: one-step envs; for the control envs the targets' poses, the previous action and the elapsed
-#: fraction (Peg-in-Hole has two targets, the hole and the bottle in the TCP).
-OBS_DIM = {**dict.fromkeys(_ONE_STEP, 6), CONTROL_IDS[0]: 19, CONTROL_IDS[1]: 13}
+#: fraction (Peg-in-Hole has two targets, the hole and the bottle in the TCP); for the deposit
+#: its stage, the target's pose and the held bottle's.
+OBS_DIM = {**dict.fromkeys(_ONE_STEP, 6), DEPOSIT_ID: 13, CONTROL_IDS[0]: 19, CONTROL_IDS[1]: 13}
 
 
 def random_actions(n: int, dim: int, seed: int) -> np.ndarray:

@@ -8,7 +8,7 @@ import gymnasium as gym
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from helpers import CONTROL_IDS
+from helpers import CONTROL_IDS, DEPOSIT_ID
 
 
 def made(env_id: str) -> gym.Env:
@@ -39,6 +39,9 @@ def test_made_env_steps_through_the_passive_checker_without_warnings(env_id: str
         warnings.simplefilter("error")
         env.reset(seed=0)
         env.action_space.seed(0)
-        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
-    # A one-step episode ends with its step; a control episode goes on.
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if env_id == DEPOSIT_ID and info["stage"] == "pick_up" and not (terminated or truncated):
+            # A deposit whose Pick-Up held the bottle ends with its insertion.
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+    # A one-step episode ends with its step (a deposit with its last); a control episode goes on.
     assert (terminated or truncated) == (env_id not in CONTROL_IDS)

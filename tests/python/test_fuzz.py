@@ -44,7 +44,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import bottlegym
-from helpers import ACT_DIM, OBS_DIM, ONE_STEP_IDS
+from helpers import ACT_DIM, DEPOSIT_ID, OBS_DIM, ONE_STEP_IDS
 
 # --- profiles ---------------------------------------------------------------------------------
 
@@ -620,8 +620,16 @@ def test_named_bad_fields_are_config_errors_naming_the_field(env_id: str, case: 
     NaN, inf), zero speeds: ``invalid configuration: <dotted.path> = <value>: must be ...``."""
     path, value = case
     cls = type(single(env_id))
+    # The deposit takes the scene once for both actions (named under the first that refuses
+    # it) and the other tables under an action's own.
+    prefix = ""
+    if env_id == DEPOSIT_ID:
+        if path[0] == "scene":
+            prefix = r"(pick_up|peg_in_hole)\."
+        else:
+            path = ("pick_up", *path)
     override: Any = toml_override(path, value) if as_toml else nest(path, value)
-    field = re.escape(".".join(path))
+    field = prefix + re.escape(".".join(path))
     shown = r"-?[\w.]+"  # a list field names its bad element: size_m[0] = -1.2
     err = expect_error(
         lambda: cls(config=override),
@@ -655,6 +663,8 @@ def test_accepted_configs_simulate(env_id: str, data: st.DataObject) -> None:
         ),
         label="override",
     )
+    if env_id == DEPOSIT_ID and not {"scene", "noise"} >= override.keys():
+        override = {"pick_up": override}
     env = _build_and_run(cls, config=override)
     action = data.draw(valid_actions(ACT_DIM[env_id]), label="action")
     check_step(env, action, env.step(action))
@@ -666,7 +676,10 @@ def test_noise_keywords(env_id: str, data: st.DataObject) -> None:
     """``noise_model=`` (any string, or not a string) and ``noise=`` (dicts of valid and invalid
     frames, fields and values, or not a dict)."""
     cls = type(single(env_id))
-    frames = [k for k, v in default_config(env_id)["noise"].items() if isinstance(v, dict)]
+    cfg = default_config(env_id)
+    # The deposit's shared noise table takes the frames of both its actions.
+    noises = [cfg["pick_up"]["noise"], cfg["peg_in_hole"]["noise"]] if env_id == DEPOSIT_ID else [cfg["noise"]]
+    frames = sorted({k for noise in noises for k, v in noise.items() if isinstance(v, dict)})
     kind = data.draw(st.sampled_from(["model", "model_type", "noise", "noise_type"]))
     if kind == "model":
         model = data.draw(st.one_of(st.sampled_from(["paper", "isotropic", "none", "Paper", "NONE", "", " none"]),
@@ -697,7 +710,8 @@ def test_noise_keywords(env_id: str, data: st.DataObject) -> None:
         if math.isfinite(value) and 0.0 <= value <= limit:
             _build_and_run(cls, noise=noise)
         else:
-            expect_error(lambda: cls(noise=noise), bottlegym.ConfigError, rf"invalid configuration: noise\.{frame}\.{field} = ")
+            section = r"(pick_up|peg_in_hole)\." if env_id == DEPOSIT_ID else ""
+            expect_error(lambda: cls(noise=noise), bottlegym.ConfigError, rf"invalid configuration: {section}noise\.{frame}\.{field} = ")
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)

@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import importlib.metadata
 import inspect
+import json
 import pathlib
+import re
+import subprocess
+import sys
+import tomllib
 
 import gymnasium as gym
 import pytest
@@ -17,9 +22,58 @@ import bottlegym.registration
 import bottlegym.sb3
 import bottlegym.vector
 
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-def test_version_matches_the_installed_distribution() -> None:
-    assert bottlegym.__version__ == importlib.metadata.version("bottlegym")
+
+def _toml(path: str) -> dict:
+    return tomllib.loads((ROOT / path).read_text(encoding="utf-8"))
+
+
+def _wheel_tags(dist: importlib.metadata.Distribution) -> list[str]:
+    """The tags of the wheel ``dist`` was installed from (its ``.dist-info/WHEEL``)."""
+    lines = (dist.read_text("WHEEL") or "").splitlines()
+    return [line.split(":", 1)[1].strip() for line in lines if line.startswith("Tag:")]
+
+
+def test_one_version_for_the_crates_the_package_the_cli_and_the_wheel() -> None:
+    workspace = _toml("Cargo.toml")["workspace"]
+    version = workspace["package"]["version"]
+    for member in workspace["members"]:
+        assert _toml(f"{member}/Cargo.toml")["package"]["version"] == {"workspace": True}, member
+    assert bottlegym.__version__ == version
+    dist = importlib.metadata.distribution("bottlegym")
+    assert dist.version == version  # the wheel's METADATA
+    cli = subprocess.run([sys.executable, "-m", "bottlegym", "--version"], capture_output=True, text=True, check=True)
+    assert cli.stdout.split() == ["bottlegym", version]
+    # The file pip installed it from (scripts/test-all.sh: target/wheels-test/*.whl), when a wheel.
+    url = json.loads(dist.read_text("direct_url.json") or "{}").get("url", "")
+    if url.endswith(".whl"):
+        assert url.rsplit("/", 1)[-1].startswith(f"bottlegym-{version}-"), url
+
+
+def test_the_wheel_is_abi3_from_the_oldest_python_the_package_supports() -> None:
+    """requires-python, pyo3's abi3 feature, the classifiers and the installed wheel's tag name
+    one oldest CPython."""
+    project = _toml("bindings/pyproject.toml")["project"]
+    oldest = re.fullmatch(r">=3\.(\d+)", project["requires-python"])
+    assert oldest, project["requires-python"]
+    minor = int(oldest[1])
+    assert f"abi3-py3{minor}" in _toml("bindings/Cargo.toml")["dependencies"]["pyo3"]["features"]
+    classifier = re.compile(r"Programming Language :: Python :: (3\.\d+)")
+    versions = [m[1] for m in map(classifier.fullmatch, project["classifiers"]) if m]
+    assert versions and versions[0] == f"3.{minor}", versions
+    dist = importlib.metadata.distribution("bottlegym")
+    assert dist.metadata["Requires-Python"] == project["requires-python"]
+    tags = _wheel_tags(dist)
+    assert tags and all(t.startswith(f"cp3{minor}-abi3-") for t in tags), tags
+
+
+def test_every_registered_id_has_its_section_in_the_changelog() -> None:
+    """CHANGELOG.md carries each id's history: a new id needs its own ``### <id>`` section."""
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    sections = {line.removeprefix("### ").strip() for line in changelog.splitlines() if line.startswith("### ")}
+    missing = [env_id for env_id in bottlegym.ENV_IDS if env_id not in sections]
+    assert not missing, f"ids without a section in CHANGELOG.md: {missing}"
 
 
 def test_every_id_is_registered_with_both_entry_points() -> None:
@@ -28,6 +82,7 @@ def test_every_id_is_registered_with_both_entry_points() -> None:
         "bottlegym/PickUp-v1",
         "bottlegym/PegInHole-v0",
         "bottlegym/PickUp-v0",
+        "bottlegym/BottleDeposit-v0",
         "bottlegym/PegInHoleControl-v0",
         "bottlegym/PickUpControl-v0",
     )
@@ -41,11 +96,13 @@ def test_native_names_match_the_classes() -> None:
     assert native.env_names() == [
         bottlegym.PegInHoleEnv.native_name,
         bottlegym.PickUpEnv.native_name,
+        bottlegym.BottleDepositEnv.native_name,
         bottlegym.PegInHoleControlEnv.native_name,
         bottlegym.PickUpControlEnv.native_name,
     ]
     assert bottlegym.PegInHoleVectorEnv.native_name == bottlegym.PegInHoleEnv.native_name
     assert bottlegym.PickUpVectorEnv.native_name == bottlegym.PickUpEnv.native_name
+    assert bottlegym.BottleDepositVectorEnv.native_name == bottlegym.BottleDepositEnv.native_name
     assert bottlegym.PegInHoleControlVectorEnv.native_name == bottlegym.PegInHoleControlEnv.native_name
     assert bottlegym.PickUpControlVectorEnv.native_name == bottlegym.PickUpControlEnv.native_name
 

@@ -84,3 +84,16 @@ def test_episodes_is_the_keyword_and_n_episodes_still_works_with_a_warning() -> 
     with pytest.warns(DeprecationWarning, match="episodes="):
         old = evaluate(None, "bottlegym/PegInHole-v1", n_episodes=4, seed=2, n_envs=2)
     assert old == by_name and by_name["episodes"] == 4
+
+
+def test_a_given_vector_env_may_have_more_sub_environments_than_episodes() -> None:
+    from gymnasium.vector import AutoresetMode
+
+    envs = gym.make_vec(
+        "bottlegym/PegInHole-v1", num_envs=4, vectorization_mode="vector_entry_point", autoreset_mode=AutoresetMode.DISABLED
+    )
+    few = evaluate_policy(None, envs, episodes=2, seed=40)
+    alone = evaluate_policy(None, "bottlegym/PegInHole-v1", episodes=2, seed=40, num_envs=1)
+    assert [e.seed for e in few.episodes] == [40, 41]
+    assert [(e.success, e.episode_return) for e in few.episodes] == [(e.success, e.episode_return) for e in alone.episodes]
+    envs.close()

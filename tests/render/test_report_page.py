@@ -7,7 +7,9 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -24,6 +26,19 @@ def chromium() -> str:
             )
         pytest.skip("no Chromium on this machine (apt-get install chromium)")
     return exe
+
+
+def record_problems(page: Any, problems: list[str], where: Callable[[], str] = lambda: "") -> None:
+    """Appends to ``problems`` what a page reports going wrong: console errors and warnings,
+    uncaught errors, failed requests and HTTP errors, each prefixed by ``where()`` (the page)."""
+
+    def note(text: str) -> None:
+        problems.append(f"{where()}{text}")
+
+    page.on("console", lambda m: note(f"console {m.type}: {m.text}") if m.type in ("error", "warning") else None)
+    page.on("pageerror", lambda e: note(f"page error: {e}"))
+    page.on("requestfailed", lambda r: note(f"request failed: {r.url[:80]}"))
+    page.on("response", lambda r: note(f"HTTP {r.status}: {r.url[:80]}") if r.status >= 400 else None)
 
 
 def test_the_reproduction_page_loads_cleanly_in_chromium(
@@ -50,18 +65,7 @@ def test_the_reproduction_page_loads_cleanly_in_chromium(
     with playwright.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox"])
         page = browser.new_page(viewport={"width": 1366, "height": 768})
-        page.on(
-            "console",
-            lambda m: (
-                problems.append(f"console {m.type}: {m.text}")
-                if m.type in ("error", "warning")
-                else None
-            ),
-        )
-        page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-        page.on(
-            "requestfailed", lambda r: problems.append(f"request failed: {r.url[:80]}")
-        )
+        record_problems(page, problems)
         page.goto(page_file.as_uri())
         page.wait_for_load_state("load")
         images = page.evaluate(

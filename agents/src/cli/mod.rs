@@ -4,10 +4,10 @@
 //!
 //! | module | what it holds |
 //! |---|---|
-//! | [`noise_args`] | `--noise` and the fixed errors |
-//! | [`video_args`] | `--video`, `--camera`, `--video-fps` |
-//! | [`reproduce_args`] | `reproduce`'s arguments and its summary |
-//! | [`executor`] | `--executor` and the Ray options of `reproduce`, and the plan Python runs on Ray |
+//! | `noise_args` | `--noise` and the fixed errors |
+//! | `video_args` | `--video`, `--camera`, `--video-fps` |
+//! | `reproduce_args` | `reproduce`'s arguments and its summary |
+//! | `executor` | `--executor` and the Ray options of `reproduce`, and the plan Python runs on Ray |
 
 mod executor;
 mod noise_args;
@@ -21,7 +21,9 @@ use bottlegym_env::options::{Keywords, Spelling};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
 use bottlegym_env::preset::merge_tables;
 use bottlegym_env::render::Scene;
-use bottlegym_env::{Env, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset, Step};
+use bottlegym_env::{
+    BottleDeposit, DepositConfig, Env, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset, Step,
+};
 use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -142,7 +144,20 @@ impl SceneArgs {
         keywords: &Keywords,
         parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
     ) -> Result<T, String> {
+        self.load_under(Ok, keywords, parse)
+    }
+
+    /// [`SceneArgs::load`] with the keywords' layer passed through `route` first (the
+    /// deposit's [`route_shared`](bottlegym_env::deposit::route_shared), which gives it to both
+    /// actions).
+    fn load_under<T>(
+        &self,
+        route: fn(toml::Table) -> bottlegym_env::Result<toml::Table>,
+        keywords: &Keywords,
+        parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
+    ) -> Result<T, String> {
         let layer = keywords.layer(Spelling::Cli).map_err(|e| e.to_string())?;
+        let layer = route(layer).map_err(|e| e.to_string())?;
         let path = self.config.as_ref();
         let mut text = config_text(path)?;
         if !layer.is_empty() {
@@ -197,6 +212,23 @@ impl EpisodeArgs {
         }
         self.video.write(&env, video_fps)
     }
+
+    /// Runs one deposit with `action` (both steps' parameters; the second step only if the
+    /// first did not end the episode) and prints its report; a video shows the last step run.
+    fn run_deposit(&self, mut env: BottleDeposit, action: &[f64]) -> Result<(), String> {
+        let video_fps = self.video.prepare(&mut env)?;
+        env.reset(Some(self.seed)).map_err(|e| e.to_string())?;
+        let mut steps = vec![env.step(action).map_err(|e| e.to_string())?];
+        if !(steps[0].terminated || steps[0].truncated) {
+            steps.push(env.step(action).map_err(|e| e.to_string())?);
+        }
+        if self.json {
+            println!("{}", episode_report::deposit_json(&steps).map_err(|e| e.to_string())?);
+        } else {
+            print!("{}", episode_report::deposit_table(&steps));
+        }
+        self.video.write(&env, video_fps)
+    }
 }
 
 #[derive(Subcommand)]
@@ -213,6 +245,27 @@ enum EpisodeTask {
         phi_deg: f64,
         #[command(flatten)]
         noise: PegInHoleNoiseArgs,
+        #[command(flatten)]
+        episode: EpisodeArgs,
+    },
+    /// The deposit: Pick-Up, the carry to the crate and Peg-in-Hole as one episode, the bottle
+    /// inserted where the Pick-Up left it in the fork (paper §3, Fig. 1).
+    Deposit {
+        /// Hpu: height of the TCP above the neck plane, in m, in [-0.02, 0.02].
+        #[arg(long, allow_negative_numbers = true)]
+        h: f64,
+        /// Xpu: motion of the TCP towards the bottle along its x axis, in m, in [-0.06, 0].
+        #[arg(long, allow_negative_numbers = true)]
+        x_pu: f64,
+        /// Φpu: pitch of the gripper during the lift, in degrees, in [-45, 45] (> 0 lowers the tips).
+        #[arg(long, allow_negative_numbers = true)]
+        phi_pu_deg: f64,
+        /// Xpih: height of the bottle's bottom centre above the hole plane after the first motion, in m, in [-0.03, 0.03].
+        #[arg(long, allow_negative_numbers = true)]
+        x_pih: f64,
+        /// Φpih: initial tilt of the bottle about the hole's y axis, in degrees, in [-45, 45].
+        #[arg(long, allow_negative_numbers = true)]
+        phi_pih_deg: f64,
         #[command(flatten)]
         episode: EpisodeArgs,
     },
@@ -352,6 +405,37 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
                 episode_report::pick_up_json,
                 episode_report::pick_up_table,
             )
+        }
+        Command::Episode {
+            task:
+                EpisodeTask::Deposit {
+                    h,
+                    x_pu,
+                    phi_pu_deg,
+                    x_pih,
+                    phi_pih_deg,
+                    episode,
+                },
+        } => {
+            let cfg = episode.scene.load_under(
+                bottlegym_env::deposit::route_shared,
+                &episode.keywords(Keywords::default()),
+                DepositConfig::from_toml_str_over,
+            )?;
+            let b = cfg.pick_up.action_bounds;
+            check_flag("--h", h, b.h_pu_m, "m")?;
+            check_flag("--x-pu", x_pu, b.x_pu_m, "m")?;
+            check_flag("--phi-pu-deg", phi_pu_deg, b.phi_pu_deg, "°")?;
+            check_flag("--x-pih", x_pih, X_PIH_RANGE_M, "m")?;
+            check_flag(
+                "--phi-pih-deg",
+                phi_pih_deg,
+                PHI_PIH_RANGE_RAD.map(f64::to_degrees),
+                "°",
+            )?;
+            let env = BottleDeposit::new(cfg).map_err(|e| e.to_string())?;
+            let action = [h, x_pu, phi_pu_deg.to_radians(), x_pih, phi_pih_deg.to_radians()];
+            episode.run_deposit(env, &action)
         }
         Command::Reproduce(args) => args.run(host),
         Command::Demo {

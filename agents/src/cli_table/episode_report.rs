@@ -1,6 +1,7 @@
 //! One episode's outcome as a table for people or as JSON for programs.
 
 use bottlegym_env::Step;
+use bottlegym_env::deposit::DepositInfo;
 use bottlegym_env::peg_in_hole::PegInHoleInfo;
 use bottlegym_env::pick_up::PickUpInfo;
 use bottlegym_env::record::{Record, ToRecord};
@@ -147,4 +148,72 @@ pub fn pick_up_table(step: &Step<PickUpInfo>) -> String {
         ("physics steps", o.steps.to_string()),
     ];
     render(&rows) + &arm_rows(o.arm.as_ref())
+}
+
+/// One JSON object of a deposit: each step's record (as `episode_json` writes one step), the
+/// deposit's verdict and its return.
+pub fn deposit_json(steps: &[Step<DepositInfo>]) -> serde_json::Result<String> {
+    let records: Vec<Record> = steps
+        .iter()
+        .map(|step| {
+            let mut record = step.info.to_record();
+            record
+                .float("reward", step.reward)
+                .bool("terminated", step.terminated)
+                .bool("truncated", step.truncated);
+            record
+        })
+        .collect();
+    let last = steps.last().map(|s| s.info.deposit_success()).unwrap_or(false);
+    serde_json::to_string(&serde_json::json!({
+        "task": "deposit",
+        "steps": records,
+        "deposit_success": last,
+        "return": steps.iter().map(|s| s.reward).sum::<f64>(),
+    }))
+}
+
+/// A deposit as the two actions' tables, the carry between them and the verdict.
+pub fn deposit_table(steps: &[Step<DepositInfo>]) -> String {
+    let mut out = String::new();
+    for step in steps {
+        match &step.info {
+            DepositInfo::PickUp {
+                info,
+                carry_dropped,
+                carried_bottle_in_gripper,
+                ..
+            } => {
+                out += "step 1: Pick-Up\n";
+                out += &pick_up_table(&with_info(step, info.clone()));
+                let carry = match (carry_dropped, carried_bottle_in_gripper) {
+                    (true, _) => "the bottle left the fork".to_owned(),
+                    (false, Some(p)) => format!(
+                        "neck {:.1} mm from the slot's back, {:.1} mm across",
+                        -1e3 * p.translation_m[0],
+                        1e3 * p.translation_m[1]
+                    ),
+                    (false, None) => "nothing to carry".to_owned(),
+                };
+                out += &render(&[("carry", carry)]);
+            }
+            DepositInfo::PegInHole { info, .. } => {
+                out += "step 2: Peg-in-Hole\n";
+                out += &peg_in_hole_table(&with_info(step, info.clone()));
+            }
+        }
+    }
+    let success = steps.last().is_some_and(|s| s.info.deposit_success());
+    out + &render(&[("deposit success", success.to_string())])
+}
+
+/// `step` with the info of its action alone, for that action's table.
+fn with_info<I>(step: &Step<DepositInfo>, info: I) -> Step<I> {
+    Step {
+        observation: step.observation.clone(),
+        reward: step.reward,
+        terminated: step.terminated,
+        truncated: step.truncated,
+        info,
+    }
 }

@@ -7,6 +7,8 @@ whole parameterised action per step on rapier3d physics with the paper's percept
 
 * ``bottlegym/PegInHole-v1`` (``PegInHoleEnv``, ``PegInHoleVectorEnv``),
 * ``bottlegym/PickUp-v1`` (``PickUpEnv``, ``PickUpVectorEnv``),
+* ``bottlegym/BottleDeposit-v0`` (``BottleDepositEnv``, ``BottleDepositVectorEnv``): Pick-Up,
+  the carry and Peg-in-Hole as one two-step episode,
 * ``bottlegym/PegInHoleControl-v0`` and ``bottlegym/PickUpControl-v0`` (``bottlegym.control``),
   the closed-loop versions: TCP deltas at 20 Hz with optional wrist force/torque,
 
@@ -38,13 +40,15 @@ from bottlegym.control import (
     PickUpControlEnv,
     PickUpControlVectorEnv,
 )
-from bottlegym.envs import BottlegymEnv, PegInHoleEnv, PickUpEnv
+from bottlegym.envs import BottleDepositEnv, BottlegymEnv, PegInHoleEnv, PickUpEnv
 from bottlegym.registration import ENV_IDS, register_envs
-from bottlegym.vector import BottlegymVectorEnv, PegInHoleVectorEnv, PickUpVectorEnv
+from bottlegym.vector import BottleDepositVectorEnv, BottlegymVectorEnv, PegInHoleVectorEnv, PickUpVectorEnv
 from bottlegym import policies
 
 __all__ = [
     "ENV_IDS",
+    "BottleDepositEnv",
+    "BottleDepositVectorEnv",
     "BottlegymEnv",
     "BottlegymError",
     "BottlegymVectorEnv",
@@ -63,7 +67,9 @@ __all__ = [
     "PickUpVectorEnv",
     "ResetNeeded",
     "__version__",
+    "agents",
     "derive_seed",
+    "policies",
     "register_envs",
 ]
 

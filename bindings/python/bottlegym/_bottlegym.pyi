@@ -29,6 +29,7 @@ __all__ = [
     "chunk_sizes",
     "cli_main",
     "cli_ray_plan",
+    "config_reference",
     "derive_seed",
     "env_names",
     "evaluate",
@@ -89,6 +90,9 @@ def env_names() -> list[str]:
 
 def gym_ids() -> list[tuple[str, str, bool, str | None]]:
     """The registry's gymnasium ids: ``(id, environment name, closed loop, pinned preset)``."""
+
+def config_reference() -> str:
+    """Every configuration field with its unit, tags, accepted values and presets' values, as TOML."""
 
 def keyword_layer(
     noise_model: str | None = None,

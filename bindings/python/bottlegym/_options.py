@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,8 +21,9 @@ from bottlegym._bottlegym import ConfigError, InvalidActionType, keyword_layer
 #: ``reset_mask``).
 RESET_OPTIONS = ("config", "noise_model", "noise")
 
+# Union, not `|`: an alias is evaluated at run time, and Python 3.9 has no `|` of types.
 #: A configuration override: a (partial, nested) dict or a TOML document.
-ConfigLike = Mapping[str, Any] | str
+ConfigLike = Union[Mapping[str, Any], str]
 
 _U64 = 2**64
 

@@ -39,7 +39,7 @@ import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
-from typing import Any
+from typing import Any, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -65,9 +65,10 @@ __all__ = [
 #: The task names.
 TASKS: tuple[str, ...] = tuple(_bottlegym.task_names())
 
+# Union, not `|`: an alias is evaluated at run time, and Python 3.9 has no `|` of types.
 #: A grid: ``"paper"`` (alias ``"full"``: the paper's lattices), ``"quick"``, ``"smoke"``, or a
 #: dict ``{parameter name: (min, max, step)}`` in SI units, both ends included.
-GridLike = str | Mapping[str, tuple[float, float, float]]
+GridLike = Union[str, Mapping[str, tuple[float, float, float]]]
 
 
 def paper_facts(task: str) -> dict[str, Any]:
@@ -98,8 +99,11 @@ def _check_count(name: str, value: Any, minimum: int) -> int:
 
 def _degrees(names: Sequence[str], values: Sequence[float]) -> dict[str, float]:
     """``{name: value}``, and each angle again in degrees (``phi_pu_rad`` → ``phi_pu_deg``)."""
-    out = {n: float(v) for n, v in zip(names, values, strict=True)}
-    for n, v in zip(names, values, strict=True):
+    # What zip(strict=True) checks, which Python 3.9 lacks.
+    if len(names) != len(values):
+        raise ValueError(f"{len(names)} names for {len(values)} values")
+    out = {n: float(v) for n, v in zip(names, values)}
+    for n, v in zip(names, values):
         if n.endswith("_rad"):
             out[n[: -len("_rad")] + "_deg"] = math.degrees(float(v))
     return out

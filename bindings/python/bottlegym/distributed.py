@@ -149,7 +149,9 @@ def chunk_sizes(sets: int, slots: float, chunk_size: int | None = None) -> list[
 
 
 def _chunks(pending: Sequence[int], sizes: Sequence[int]) -> list[list[int]]:
-    return [list(pending[a:b]) for a, b in itertools.pairwise([0, *itertools.accumulate(sizes)])]
+    ends = [0, *itertools.accumulate(sizes)]
+    # zip(ends, ends[1:]): itertools.pairwise(ends), which Python 3.9 lacks.
+    return [list(pending[a:b]) for a, b in zip(ends, ends[1:])]
 
 
 def fill_results(

@@ -28,7 +28,7 @@ from bottlegym._options import (
     option_layers,
 )
 
-__all__ = ["BottlegymEnv", "PegInHoleEnv", "PickUpEnv"]
+__all__ = ["BottleDepositEnv", "BottlegymEnv", "PegInHoleEnv", "PickUpEnv"]
 
 
 #: The render modes of every single environment (``metadata["render_modes"]``).
@@ -91,7 +91,7 @@ class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32
             the box, as gymnasium's ``ClipAction`` does, and says so in
             ``info["action_clipped"]``: agents that sample outside the box (CleanRL without the
             wrapper, RLlib with ``clip_actions`` off) do not crash mid-training. ``True``
-            raises ``InvalidAction`` instead (the earlier behaviour, README "Version history"). NaN, infinite
+            raises ``InvalidAction`` instead (the earlier behaviour, docs/version-history.md). NaN, infinite
             components and wrong shapes raise either way.
 
         id_preset: set by the registration of the ``-v0`` ids (``"v0"``): they are the
@@ -422,3 +422,78 @@ class PickUpEnv(PickUpFrames, BottlegymEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
+
+
+class BottleDepositEnv(BottlegymEnv):
+    """The bottle deposit: Pick-Up, the carry to the crate and Peg-in-Hole as one two-step episode.
+
+    ## Description
+
+    The paper's behaviour (§3, Fig. 1) rather than its two actions apart. Step 1 executes a whole
+    Pick-Up (``PickUpEnv``). If the bottle is in the fork, the arm carries it to the crate: the
+    fork turns back to level from the pitch Φpu left it at (1 s, fingers open), the bottle slides
+    and settles in the slot under its weight (0.5 s), the fingers close on it where it hangs.
+    Step 2 executes a whole Peg-in-Hole (``PegInHoleEnv``) with the bottle **where the carry left
+    it** (the physics' result, not a fresh grasp), which the robot perceives through the bottle's
+    marker, off by ``peg_in_hole.noise.bottle``.
+
+    ## Action Space
+
+    ``Box(-1, 1, (5,), float32)``: step 1 reads components 0-2, step 2 components 3-4 (the others
+    are ignored, but clipped or checked like the rest).
+
+    | Num | Action | Physical parameter | Step | Min (at -1) | Max (at 1) |
+    |-----|--------|--------------------|------|-------------|------------|
+    | 0 | Hpu | ``h_pu_m`` | 1 | -0.02 m | 0.02 m |
+    | 1 | Xpu | ``x_pu_m`` | 1 | -0.06 m | 0 m |
+    | 2 | Φpu | ``phi_pu_rad`` | 1 | -π/4 rad | π/4 rad |
+    | 3 | Xpih | ``x_pih_m`` | 2 | -0.03 m | 0.03 m |
+    | 4 | Φpih | ``phi_pih_rad`` | 2 | -π/4 rad | π/4 rad |
+
+    ## Observation Space
+
+    ``Box(float32, (13,))``: ``stage`` (0 before the Pick-Up, 1 before the insertion), the
+    perceived target in the gripper's TCP frame (``target_*``: the standing bottle, then the hole)
+    and the perceived bottle in the gripper's TCP frame (``held_*``: zeros, then the carried
+    bottle as its marker shows it), each ``[x, y, z]`` m and a rotation vector in rad.
+
+    ## Rewards
+
+    Step 1: ``reward.pick_up_weight`` (default 0) times the Pick-Up's reward; step 2: the
+    Peg-in-Hole's reward (1 for an insertion).
+
+    ## Episode End
+
+    Step 1 terminates the episode when the Pick-Up fails or the bottle leaves the fork during the
+    carry (``info["carry_dropped"]``); step 2 always does. A diverged physics run truncates it.
+
+    ## Info
+
+    ``stage`` (``"pick_up"`` or ``"peg_in_hole"``), the step's action's own info (as
+    ``PickUpEnv``'s or ``PegInHoleEnv``'s), ``deposit_success``; after step 1 also
+    ``carry_dropped`` and ``carried_bottle_in_gripper`` (the truth step 2 runs with, which its
+    ``true_bottle_in_gripper`` repeats). At the episode's end ``success`` (and ``is_success``) is
+    the deposit's.
+
+    ## Arguments
+
+    ``preset`` (``"paper"`` default, ``"robot"``; ``"v0"`` is refused: its Peg-in-Hole has no
+    fork), ``config`` with a ``pick_up`` and a ``peg_in_hole`` table (each as its own
+    environment's configuration; their scenes must agree but for ``grasp`` and ``compliance``)
+    and a ``reward`` table, ``render_mode``, ``render_options`` and ``strict_actions`` as in
+    ``BottlegymEnv``. ``noise_model``, ``noise`` and ``robot`` are the one-action environments'
+    keywords: here they go in each action's table of ``config``.
+
+    ## Version History
+
+    * v0: the first version.
+
+    >>> import gymnasium as gym
+    >>> import bottlegym
+    >>> env = gym.make("bottlegym/BottleDeposit-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape, info["stage"]
+    ((13,), 'pick_up')
+    """
+
+    native_name: ClassVar[str] = "BottleDeposit"

@@ -179,7 +179,8 @@ def _run(
     next_episode = n
     returns, lengths = np.zeros(n), np.zeros(n, dtype=np.int64)
     done: dict[int, Episode] = {}
-    observations, _ = env.reset(seed=[seeds[e] for e in running])
+    # More sub-environments than episodes: the spare ones run episodes that are dropped.
+    observations, _ = env.reset(seed=[seeds[e % episodes] for e in running])
     while len(done) < episodes:
         actions = np.asarray(act(observations, running))
         if actions.dtype.kind != "f":

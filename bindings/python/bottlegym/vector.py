@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 #: The render modes of the vector environments (``metadata["render_modes"]``).
 VECTOR_RENDER_MODES = ("rgb_array", "depth_array")
 
-__all__ = ["BottlegymVectorEnv", "PegInHoleVectorEnv", "PickUpVectorEnv"]
+__all__ = ["BottleDepositVectorEnv", "BottlegymVectorEnv", "PegInHoleVectorEnv", "PickUpVectorEnv"]
 
 
 def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
@@ -282,3 +282,13 @@ class PickUpVectorEnv(PickUpFrames, BottlegymVectorEnv):
     """
 
     native_name: ClassVar[str] = "PickUp"
+
+
+class BottleDepositVectorEnv(BottlegymVectorEnv):
+    """Native vector environment of ``BottleDepositEnv`` (``bottlegym/BottleDeposit-v0``).
+
+    See ``BottleDepositEnv`` for the task, spaces, reward and info keys, and
+    ``BottlegymVectorEnv`` for the arguments and the autoreset modes.
+    """
+
+    native_name: ClassVar[str] = "BottleDeposit"

@@ -24,6 +24,12 @@ pub trait BindableEnv:
     fn config_toml(&self) -> Result<String, EnvError>;
     /// The complete configuration of `preset`, as TOML.
     fn preset_config_toml(preset: Preset) -> Result<String, EnvError>;
+    /// A configuration layer (a keyword's, a `config=` dict) as the environment reads it: as
+    /// it is, or for the deposit with its shared tables routed to the actions
+    /// (`bottlegym_env::deposit::route_shared`). Applied to each layer before they merge.
+    fn route_layer(layer: toml::Table) -> Result<toml::Table, EnvError> {
+        Ok(layer)
+    }
     /// The physical actions of the paper's primitive with one-step action `params` over the
     /// current episode (control environments only).
     fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError> {
@@ -158,6 +164,8 @@ pub struct EnvKind {
     /// so that a partial table (`{"noise": {"hole": {"position_sigma_m": 0.002}}}`) keeps the
     /// preset's values of its other fields.
     pub preset_toml: fn(Preset) -> Result<String, EnvError>,
+    /// [`BindableEnv::route_layer`].
+    pub route_layer: fn(toml::Table) -> Result<toml::Table, EnvError>,
 }
 
 impl EnvKind {
@@ -166,6 +174,7 @@ impl EnvKind {
             name: entry.name,
             build: build::<E>,
             preset_toml: E::preset_config_toml,
+            route_layer: E::route_layer,
         }
     }
 }
@@ -179,6 +188,7 @@ fn build<E: BindableEnv>(toml: &str) -> Result<Box<dyn DynEnv>, EnvError> {
 pub const ENVS: &[EnvKind] = &[
     EnvKind::of::<bottlegym_env::PegInHole>(&registry::PEG_IN_HOLE),
     EnvKind::of::<bottlegym_env::PickUp>(&registry::PICK_UP),
+    EnvKind::of::<bottlegym_env::BottleDeposit>(&registry::BOTTLE_DEPOSIT),
     EnvKind::of::<bottlegym_env::PegInHoleControl>(&registry::PEG_IN_HOLE_CONTROL),
     EnvKind::of::<bottlegym_env::PickUpControl>(&registry::PICK_UP_CONTROL),
 ];

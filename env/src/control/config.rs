@@ -10,7 +10,7 @@ use crate::preset::merge_tables;
 use crate::start_pose::StartPoseSpread;
 
 /// What the observation holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 pub enum ObsMode {
     /// The perceived target(s) relative to the TCP, the previous action and the elapsed time.
     #[default]
@@ -27,7 +27,7 @@ impl ObsMode {
 }
 
 /// How a control step is rewarded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum RewardMode {
     /// 1 on the step that succeeds, 0 otherwise.
@@ -38,7 +38,7 @@ pub enum RewardMode {
 }
 
 /// The per-step jitter of the perceived poses, on top of the episode's perception error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Jitter {
     /// Standard deviation of each position component, in m. EST: 0.2 mm, a tracker's frame-to-
@@ -58,7 +58,7 @@ impl Default for Jitter {
 }
 
 /// The wrist force/torque sensor's noise (Gaussian, per component and reading).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FtNoise {
     /// Standard deviation of each force component, in N. SRC: 1 N, FORGE's wrist-force noise.
@@ -89,7 +89,7 @@ impl Default for FtNoise {
 /// (measured: 137 of 200 held-out episodes `dropped` after 40,000 steps). A failure priced at the
 /// worst cost for the rest of the episode removes the shortcut, and the success bonus makes
 /// finishing early worth more than hovering near the goal.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DenseReward {
     /// Weight of the distance term, w_d.
@@ -141,7 +141,7 @@ impl DenseReward {
 }
 
 /// The control loop: rate, action scale, time limit, observation, reward and stop.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControlSettings {
     /// Policy steps per second of simulated time; the physics rate must be a whole multiple

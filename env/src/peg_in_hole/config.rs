@@ -22,7 +22,7 @@ pub const PHI_PIH_RANGE_RAD: [f64; 2] = [-std::f64::consts::FRAC_PI_4, std::f64:
 ///
 /// `Default` is the `v0` scene (the base every preset is built over); Python's classes, the
 /// `-v1` ids and the CLI default to the `paper` preset: `PegInHoleConfig::preset(Preset::Paper)`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleConfig {
     /// The scene.
@@ -130,7 +130,7 @@ impl PegInHoleConfig {
 }
 
 /// Perception noise of the Peg-in-Hole action (paper §3.3).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleNoise {
     /// The noise model.
@@ -145,7 +145,7 @@ pub struct PegInHoleNoise {
 }
 
 /// The frame whose perceived pose the hole's [`FrameNoise`] perturbs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum HoleErrorFrame {
     /// The hole frame: a rotation error turns the hole about its own centre and moves it nowhere
@@ -202,7 +202,7 @@ impl PegInHoleNoise {
 }
 
 /// Geometry and timing of the four phases.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleMotion {
     /// Height of the bottom centre above the hole plane in the initial position. SRC: 0.05 m.
@@ -297,7 +297,7 @@ impl Default for PegInHoleMotion {
 }
 
 /// The success thresholds, bounded on both sides.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleSuccess {
     /// Least depth of the bottom centre below the hole plane: deep enough that releasing the
@@ -319,7 +319,7 @@ pub struct PegInHoleSuccess {
 }
 
 /// When a Peg-in-Hole action is judged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EvaluationMoment {
     /// After a hold of `motion.settle_s` at the end of the path, so bottle and crate come to rest
@@ -344,7 +344,7 @@ impl Default for PegInHoleSuccess {
 }
 
 /// Reward shaping.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PegInHoleReward {
     /// The cap on the recorded contact force. SRC: 150 N (paper §3.4).

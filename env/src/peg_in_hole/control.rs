@@ -41,7 +41,7 @@ impl ControlTask for PegInHoleTask {
     }
 
     fn begin(&mut self, draw: &PegInHoleDraw, tcp: &Iso) -> Episode {
-        self.start_episode(tcp, &draw.true_bottle)
+        self.start_episode(None, tcp, &draw.true_bottle)
     }
 
     fn end(&mut self, episode: Episode) {

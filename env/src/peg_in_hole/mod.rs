@@ -122,7 +122,7 @@
 //!
 //! ## Control environment
 //!
-//! [`PegInHoleControl`](crate::PegInHoleControl) steps this scene by TCP deltas
+//! [`PegInHoleControl`] steps this scene by TCP deltas
 //! ([`crate::control`] has the loop, the spaces and the reward):
 //!
 //! * start: where the primitive's initial position would be with Φpih = 0: the bottle upright in
@@ -178,6 +178,24 @@ pub struct PegInHoleDraw {
     perceived_hole: Iso,
     true_bottle: Iso,
     perceived_bottle: Iso,
+    /// The world the episode starts from when it is not the template: the one a carry left
+    /// (the deposit's second stage).
+    world: Option<Box<SimWorld>>,
+}
+
+/// A bottle carried to the insertion ([`PegInHoleTask::carry`]): the world it waits in, the
+/// fingers closed on it, and its rest pose in the gripper's TCP frame.
+pub struct Carried {
+    world: SimWorld,
+    bottle_in_gripper: Iso,
+}
+
+impl Carried {
+    /// Where the bottle rests in the gripper's TCP frame after the carry (the truth the
+    /// insertion runs with).
+    pub fn bottle_in_gripper(&self) -> &Iso {
+        &self.bottle_in_gripper
+    }
 }
 
 /// The Peg-in-Hole parameter environment: one step executes one whole insertion.
@@ -281,8 +299,71 @@ impl PegInHoleTask {
             perceived_hole: *perceived_hole,
             true_bottle: self.nominal_bottle_in_gripper(),
             perceived_bottle: *perceived_bottle_in_gripper,
+            world: None,
         };
         Ok(self.run(action, &frames, trace))
+    }
+
+    /// Carries a bottle held at `held` in the gripper's TCP frame, the gripper's z axis turned by
+    /// `tilt` from the vertical (where a Pick-Up left them), to the insertion: the fork turns back
+    /// to level with the fingers open, the bottle settles in the slot, the fingers close on it
+    /// there. `None` when the bottle leaves the fork on the way (or the physics diverged). Only
+    /// the `fork` grasp carries a bottle: with the `joint` grasp this is `None`.
+    pub fn carry(&self, held: &Iso, tilt: &crate::math::Rot) -> Option<Carried> {
+        if self.assets.config.grasp.model != crate::scene_config::GraspModel::Fork {
+            return None;
+        }
+        let (world, bottle_in_gripper) = world::carry(&self.template, &self.handles, &self.assets, held, tilt)?;
+        Some(Carried {
+            world,
+            bottle_in_gripper,
+        })
+    }
+
+    /// Draws episode `seed`'s perception for a carried bottle: as [`ParamTask::draw`], with the
+    /// true bottle where the carry left it (the perceived one off it by `noise.bottle`, as seen on
+    /// the bottle's marker) and the episode starting from the carry's world.
+    pub fn draw_carried(&self, seed: u64, carried: Carried) -> (Vec<f64>, PegInHolePerception, PegInHoleDraw) {
+        self.draw_with(seed, carried.bottle_in_gripper, Some(Box::new(carried.world)))
+    }
+
+    /// The draw of episode `seed` with the bottle truly at `true_bottle` in the gripper.
+    fn draw_with(
+        &self,
+        seed: u64,
+        true_bottle: Iso,
+        world: Option<Box<SimWorld>>,
+    ) -> (Vec<f64>, PegInHolePerception, PegInHoleDraw) {
+        let mut rng = episode_rng(seed);
+        let n = &self.config.noise;
+        let true_hole = self.true_hole();
+        let perceived_hole = self.perceived_hole(&n.hole.sample(n.model, &mut rng));
+        let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
+        let above = self.config.motion.start_height_m() - self.bottle_in_tcp.translation.z;
+        let mut nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
+        if let Some(turn) = self.config.motion.fork_turn() {
+            nominal_start *= turn;
+        }
+        let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
+        let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
+            .to_array()
+            .to_vec();
+        let perception = PegInHolePerception {
+            seed,
+            true_hole: PoseRecord::from(&true_hole),
+            perceived_hole: PoseRecord::from(&perceived_hole),
+            true_bottle_in_gripper: PoseRecord::from(&true_bottle),
+            perceived_bottle_in_gripper: PoseRecord::from(&perceived_bottle),
+            gripper_start: PoseRecord::from(&gripper_start),
+        };
+        let draw = PegInHoleDraw {
+            true_hole,
+            perceived_hole,
+            true_bottle,
+            perceived_bottle,
+            world,
+        };
+        (observation, perception, draw)
     }
 
     /// Runs `[x, phi]` planned from the perceived frames of `frames` in its true world.
@@ -312,7 +393,7 @@ impl PegInHoleTask {
         let gripper_at = |t: f64| perceived_hole * path.pose_at(t) * bottle_to_tcp;
 
         let mut episode = self
-            .start_episode(&gripper_at(0.0), true_bottle)
+            .start_episode(frames.world.as_deref(), &gripper_at(0.0), true_bottle)
             .with_recording(self.parts.recording().every());
 
         let steps = (path.duration_s() / dt).ceil() as u32;
@@ -378,9 +459,9 @@ impl PegInHoleTask {
         outcome
     }
 
-    /// A fresh episode of the template with the (true) gripper at `g0` and the bottle at
-    /// `g0 * true_bottle`, everything at rest.
-    fn start_episode(&mut self, g0: &Iso, true_bottle: &Iso) -> Episode {
+    /// A fresh episode of `base` (`None`: the template) with the (true) gripper at `g0` and the
+    /// bottle at `g0 * true_bottle`, everything at rest.
+    fn start_episode(&mut self, base: Option<&SimWorld>, g0: &Iso, true_bottle: &Iso) -> Episode {
         let h = self.handles;
         let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
         let watched = [h.bottle, h.crate_body, h.hand];
@@ -390,7 +471,7 @@ impl PegInHoleTask {
         } else {
             &watched[..]
         };
-        let mut world = self.template.clone();
+        let mut world = base.unwrap_or(&self.template).clone();
         world.place_kinematic(h.gripper, g0);
         if h.hand != h.gripper {
             world.place_at_rest(h.hand, &(g0 * h.hand_in_gripper));
@@ -519,36 +600,7 @@ impl ParamTask for PegInHoleTask {
     }
 
     fn draw(&self, seed: u64) -> (Vec<f64>, PegInHolePerception, PegInHoleDraw) {
-        let mut rng = episode_rng(seed);
-        let n = &self.config.noise;
-        let true_hole = self.true_hole();
-        let perceived_hole = self.perceived_hole(&n.hole.sample(n.model, &mut rng));
-        let true_bottle = self.nominal_bottle_in_gripper();
-        let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
-        let above = self.config.motion.start_height_m() - self.bottle_in_tcp.translation.z;
-        let mut nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
-        if let Some(turn) = self.config.motion.fork_turn() {
-            nominal_start *= turn;
-        }
-        let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
-        let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
-            .to_array()
-            .to_vec();
-        let perception = PegInHolePerception {
-            seed,
-            true_hole: PoseRecord::from(&true_hole),
-            perceived_hole: PoseRecord::from(&perceived_hole),
-            true_bottle_in_gripper: PoseRecord::from(&true_bottle),
-            perceived_bottle_in_gripper: PoseRecord::from(&perceived_bottle),
-            gripper_start: PoseRecord::from(&gripper_start),
-        };
-        let draw = PegInHoleDraw {
-            true_hole,
-            perceived_hole,
-            true_bottle,
-            perceived_bottle,
-        };
-        (observation, perception, draw)
+        self.draw_with(seed, self.nominal_bottle_in_gripper(), None)
     }
 
     fn execute(&mut self, action: &[f64], ep: &PegInHoleDraw) -> PegInHoleOutcome {

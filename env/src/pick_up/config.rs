@@ -15,7 +15,7 @@ use crate::trajectory::check_motion_timing;
 ///
 /// `Default` is the `v0` scene (the base every preset is built over); Python's classes, the
 /// `-v1` ids and the CLI default to the `paper` preset: `PickUpConfig::preset(Preset::Paper)`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpConfig {
     /// The scene (the crate is not part of it).
@@ -113,7 +113,7 @@ impl PickUpConfig {
 
 /// Perception noise of the Pick-Up action (paper §3.3): positions only, rotations are not
 /// perturbed because the action uses a predefined rotation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpNoise {
     /// The noise model.
@@ -150,7 +150,7 @@ impl PickUpNoise {
 }
 
 /// Geometry and timing of the four phases.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpMotion {
     /// Height of the neck plane above the bottle's bottom, which Hpu is measured from. EST: 7 mm
@@ -191,7 +191,7 @@ impl Default for PickUpMotion {
 }
 
 /// Thresholds that classify the outcome.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpOutcomeThresholds {
     /// Least height of the bottle's lowest point above the table at the end for a success (the
@@ -218,7 +218,7 @@ impl Default for PickUpOutcomeThresholds {
 }
 
 /// Reward shaping.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpReward {
     /// Reward the grasp score G instead of success.
@@ -256,7 +256,7 @@ impl PickUpReward {
 }
 
 /// Bounds of the action space (defaults: the paper's ranges, §3.3).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PickUpBounds {
     /// Bounds of Hpu.

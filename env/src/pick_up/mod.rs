@@ -79,7 +79,7 @@
 //!
 //! ## Control environment
 //!
-//! [`PickUpControl`](crate::PickUpControl) steps this scene by TCP deltas
+//! [`PickUpControl`] steps this scene by TCP deltas
 //! ([`crate::control`] has the loop, the spaces and the reward):
 //!
 //! * start: the primitive's initial position with Hpu = 0, the TCP `approach_distance_m` from
@@ -215,7 +215,20 @@ impl PickUpTask {
         trace: Option<&mut Vec<PickUpTraceSample>>,
     ) -> Result<PickUpOutcome> {
         self.parts.action_space().check(action)?;
-        Ok(self.run(action, perceived_bottle, gripper_error, trace))
+        Ok(self.run(action, perceived_bottle, gripper_error, trace).0)
+    }
+
+    /// Executes the (checked) `action` of a drawn episode as [`ParamTask::execute`] and also
+    /// returns where the bottle ends in the fork: its pose in the true TCP frame, and the fork's
+    /// tilt (the turn taking the world's vertical, in the TCP frame, onto the TCP's z axis). The
+    /// deposit carries both on.
+    pub fn execute_holding(&mut self, action: &[f64], ep: &PickUpDraw) -> (PickUpOutcome, Iso, crate::math::Rot) {
+        let (outcome, gripper, bottle) = self.run(action, &ep.perceived_bottle, &ep.gripper_error, None);
+        // The turn that brings the world's vertical, seen from the TCP, onto the TCP's z: the
+        // fork's pitch (and roll) without its heading, which the carry does not keep.
+        let up = gripper.rotation.inverse() * Vec3::z();
+        let tilt = crate::math::Rot::rotation_between(&up, &Vec3::z()).unwrap_or_else(crate::math::Rot::identity);
+        (outcome, gripper.inverse() * bottle, tilt)
     }
 
     fn run(
@@ -224,7 +237,7 @@ impl PickUpTask {
         perceived_bottle: &Iso,
         gripper_error: &Iso,
         mut trace: Option<&mut Vec<PickUpTraceSample>>,
-    ) -> PickUpOutcome {
+    ) -> (PickUpOutcome, Iso, Iso) {
         let h = self.handles;
         let dt = self.assets.config.physics.dt_s;
         let path = plan(&self.config.motion, action, perceived_bottle);
@@ -264,9 +277,11 @@ impl PickUpTask {
         });
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps, arm);
+        let end = |b: RigidBodyHandle| from_pose(episode.world().bodies[b].position());
+        let (gripper, bottle) = (end(h.gripper), end(h.bottle));
         self.parts.recording_mut().keep(&mut episode);
         self.pipeline = episode.into_parts().1;
-        outcome
+        (outcome, gripper, bottle)
     }
 
     /// An episode of `world` (a copy of the template with the fork placed), with the arm (if
@@ -416,7 +431,7 @@ impl ParamTask for PickUpTask {
     }
 
     fn execute(&mut self, action: &[f64], ep: &PickUpDraw) -> PickUpOutcome {
-        self.run(action, &ep.perceived_bottle, &ep.gripper_error, None)
+        self.run(action, &ep.perceived_bottle, &ep.gripper_error, None).0
     }
 
     fn diverged(outcome: &PickUpOutcome) -> bool {

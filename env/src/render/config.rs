@@ -6,7 +6,7 @@ use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 
 /// The rendering settings. Every field has a default; from TOML or a Python dict, give only the
 /// ones to change (`{"camera": "wrist", "width": 128}`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct RenderConfig {
     /// Image width, pixels, in `[16, 4096]`.
@@ -57,7 +57,7 @@ impl Default for RenderConfig {
 }
 
 /// The camera that renders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum CameraKind {
     /// Orbits the task's focus (the true hole, the bottle's neck): [`OrbitCamera`].
@@ -69,7 +69,7 @@ pub enum CameraKind {
 }
 
 /// A perspective camera on a sphere around the task's focus.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct OrbitCamera {
     /// Distance from the focus, m, in `(0, 10]`.
@@ -96,7 +96,7 @@ impl Default for OrbitCamera {
 }
 
 /// A perspective camera fixed to the gripper, in its TCP frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct WristCamera {
     /// The eye in the TCP frame, m.
@@ -123,7 +123,7 @@ impl Default for WristCamera {
 }
 
 /// A camera fixed in the world; orthographic when `orthographic_half_height_m` is positive.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FixedCamera {
     /// The eye, world, m.

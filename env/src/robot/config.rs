@@ -22,7 +22,7 @@ use crate::error::{EnvError, Result, check_positive, check_range};
 use crate::math::{Iso, Rot};
 
 /// Whether the TCP is carried by an arm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum RobotModel {
     /// No arm: the TCP moves freely along the planned path (the environments' behaviour so far).
@@ -33,7 +33,7 @@ pub enum RobotModel {
 }
 
 /// The arm: model, variant, mounting, tool, speed limits and IK.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotConfig {
     /// `none` (default: no arm) or `ur5`.
@@ -72,7 +72,7 @@ impl Default for RobotConfig {
 /// The Care-O-Bot 3 "cob3-7" carried its UR5 on a rotary connector 0.775 m above the floor, the
 /// arm's base 0.0551 m above that and tilted by 30° (SRC: `ipa320/cob_robots`, reference §2.4):
 /// 0.830 m above the floor, 0.09 m above a 0.74 m table (DER with an EST table height).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct BasePose {
     /// Position (m). EST: on the table's -y edge (y = -0.5 m for the default 1.2 × 1.0 m table),
@@ -102,7 +102,7 @@ impl Default for BasePose {
 /// The environments' TCP frame has z up the held bottle's axis and x from the bottle towards the
 /// gripper, so the flange, behind the gripper, faces along the TCP's -x: the default turns the
 /// flange frame by 90° about its y axis (TCP x = -flange z, TCP z = flange x).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ToolOffset {
     /// Position of the TCP in the flange frame (m). EST: 0.093 m out along the flange's z, the

@@ -60,7 +60,7 @@ use crate::error::{Result, check_positive, check_range, config_error};
 use crate::math::{Iso, Vec3};
 
 /// The IK's weights, damping, limit gain and residual thresholds (the `[robot.ik]` table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct IkConfig {
     /// Weight of the TCP's position error (1/m). SRC: mink `arm_ur5e.py` and pink `arm_ur5.py`,

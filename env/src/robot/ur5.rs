@@ -41,7 +41,7 @@ pub const ELBOW: usize = 2;
 ///
 /// The two differ by at most 1.65 mm (d5); SDU's RobWork model of 2013-2015 used serie 1, the
 /// current CB3 manual and `ur_kinematics` give CB3.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Ur5Variant {
     /// The CB3 ("serie 3") arm. SRC: UR CB3 manual, appendix B; `ur_kin.cpp` `UR5_PARAMS`.

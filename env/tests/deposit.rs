@@ -1,0 +1,223 @@
+//! The bottle deposit: the insertion runs with the bottle where the Pick-Up's physics and the
+//! carry left it (not a fresh grasp), the stages run in order, the same seed gives the same
+//! episode.
+
+use bottlegym_env::deposit::{BottleDeposit, DepositConfig, Stage};
+use bottlegym_env::episode::BodyRole;
+use bottlegym_env::math::{Iso, Vec3};
+use bottlegym_env::record::{Record, ToRecord, Value};
+use bottlegym_env::render::Scene;
+use bottlegym_env::{Env, EnvError, PickUp, PickUpConfig, Preset};
+
+fn deposit() -> BottleDeposit {
+    BottleDeposit::new(DepositConfig::preset(Preset::Paper)).unwrap()
+}
+
+/// The Pick-Up the sample-efficiency benchmark's reference chose: the neck ends 7 mm from the palm.
+const NEAR_PALM: [f64; 3] = [0.0033, -0.0397, 0.0035];
+/// A shallower approach tipped down: the neck ends 12 mm from the palm.
+const NEAR_MOUTH: [f64; 3] = [0.0, -0.045, 0.3];
+/// The insertion the benchmark's reference chose.
+const INSERT: [f64; 2] = [-0.0115, 0.5445];
+
+/// `[x, y, z, rx, ry, rz]` (m, rotation vector in rad) as a frame.
+fn iso(v: &[f64]) -> Iso {
+    Iso::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+}
+
+fn pose(r: &Record, key: &str) -> Iso {
+    match r.get(key) {
+        Some(Value::Vector(v)) => iso(v),
+        other => panic!("{key}: {other:?}"),
+    }
+}
+
+fn bottle_in_gripper(env: &BottleDeposit, frame: usize) -> Iso {
+    let frames = env.frames();
+    let at = |role| frames[frame].bodies.iter().find(|b| b.role == role).unwrap().pose;
+    at(BodyRole::Gripper).inverse() * at(BodyRole::Bottle)
+}
+
+#[test]
+fn step_one_is_the_pick_up_environment_s_episode() {
+    let mut alone = PickUp::new(PickUpConfig::preset(Preset::Paper)).unwrap();
+    let mut env = deposit();
+    for seed in [3, 11] {
+        let (obs, _) = alone.reset(Some(seed)).unwrap();
+        let (deposit_obs, start) = env.reset(Some(seed)).unwrap();
+        assert_eq!(deposit_obs[0], 0.0);
+        assert_eq!(&deposit_obs[1..7], obs.as_slice());
+        assert_eq!(&deposit_obs[7..], &[0.0; 6]);
+        assert_eq!(start.pick_up.seed, alone.reset(Some(seed)).unwrap().1.seed);
+        let want = alone.step(&NEAR_PALM).unwrap().info.to_record();
+        let got = env.step_stage(Stage::PickUp, &NEAR_PALM).unwrap().info.to_record();
+        for (key, value) in want.fields() {
+            if *key != "params" {
+                assert_eq!(got.get(key), Some(value), "{key}");
+            }
+        }
+        // The deposit's `params` is the whole action, the Pick-Up's its first three.
+        let Some(Value::Vector(params)) = got.get("params") else {
+            panic!()
+        };
+        assert_eq!(&params[..3], &NEAR_PALM);
+    }
+}
+
+#[test]
+fn the_insertion_runs_with_the_bottle_where_the_pick_up_left_it() {
+    let mut env = deposit();
+    let nominal = env.peg_in_hole().nominal_bottle_in_gripper();
+    let fork = env.pick_up().assets().config.fork.clone();
+    env.set_frame_rate(Some(1.0 / env.pick_up().assets().config.physics.dt_s))
+        .unwrap();
+    let mut carried_x = Vec::new();
+    for (seed, pick_up) in [(0, NEAR_PALM), (2, NEAR_MOUTH)] {
+        env.reset(Some(seed)).unwrap();
+        let one = env.step_stage(Stage::PickUp, &pick_up).unwrap();
+        assert!(!one.terminated && !one.truncated, "{:?}", one.info.to_record());
+        assert_eq!(one.observation[0], 1.0);
+        let r1 = one.info.to_record();
+        let carried = pose(&r1, "carried_bottle_in_gripper");
+        // Physically held: the bead on the prongs (the neck's height as for a fresh grasp), the
+        // neck between them, short of the slot's mouth.
+        let p = carried.translation.vector;
+        assert!((p.z - nominal.translation.z).abs() < 1e-3, "{p:?}");
+        assert!(
+            p.y.abs() < fork.gap_m / 2.0 && p.x < 0.0 && p.x > -fork.prong_length_m,
+            "{p:?}"
+        );
+        // Not the fresh grasp: the Pick-Up left the neck away from the palm.
+        assert!((p - nominal.translation.vector).norm() > 5e-3, "{p:?} vs {nominal:?}");
+        // What step 2 observes is the carried bottle through its marker's noise.
+        let perceived = iso(&one.observation[7..]);
+        assert!((perceived.translation.vector - p).norm() < 0.01);
+        let two = env.step_stage(Stage::PegInHole, &INSERT).unwrap();
+        let r2 = two.info.to_record();
+        assert_eq!(r2.get("true_bottle_in_gripper"), r1.get("carried_bottle_in_gripper"));
+        // The world's truth: the bottle in the fork in the insertion's first physics step.
+        let world = bottle_in_gripper(&env, 0);
+        assert!((world.translation.vector - p).norm() < 5e-4, "{world:?} vs {carried:?}");
+        assert!(world.rotation.angle_to(&carried.rotation) < 0.01);
+        carried_x.push(p.x);
+    }
+    assert!((carried_x[0] - carried_x[1]).abs() > 3e-3, "{carried_x:?}");
+}
+
+#[test]
+fn a_failed_pick_up_ends_the_episode() {
+    let mut env = deposit();
+    env.reset(Some(1)).unwrap();
+    // Xpu = 0: the fork stops 5 cm short of the neck.
+    let step = env.step_stage(Stage::PickUp, &[0.0, 0.0, 0.0]).unwrap();
+    let r = step.info.to_record();
+    assert!(step.terminated && !step.truncated);
+    assert_eq!(r.get("success"), Some(&Value::Bool(false)));
+    assert_eq!(r.get("deposit_success"), Some(&Value::Bool(false)));
+    assert_eq!(r.get("carried_bottle_in_gripper"), None);
+    assert_eq!(step.reward, 0.0);
+    assert_eq!(env.stage(), None);
+    assert_eq!(
+        env.step(&[0.0, -0.03, 0.0, 0.0, 0.0]).unwrap_err(),
+        EnvError::ResetNeeded
+    );
+}
+
+#[test]
+fn stages_run_in_order_and_each_takes_its_own_parameters() {
+    let mut env = deposit();
+    let order = |got, expected| EnvError::StageOrder { got, expected };
+    assert_eq!(
+        env.step_stage(Stage::PickUp, &NEAR_PALM).unwrap_err(),
+        order("pick_up", "a reset")
+    );
+    assert_eq!(
+        env.step(&[0.0, -0.03, 0.0, 0.0, 0.0]).unwrap_err(),
+        EnvError::ResetNeeded
+    );
+    env.reset(Some(0)).unwrap();
+    assert_eq!(
+        env.step_stage(Stage::PegInHole, &INSERT).unwrap_err(),
+        order("peg_in_hole", "pick_up")
+    );
+    assert!(matches!(
+        env.step_stage(Stage::PickUp, &INSERT).unwrap_err(),
+        EnvError::ActionShape {
+            expected: 3,
+            got: 2,
+            ..
+        }
+    ));
+    assert!(matches!(
+        env.step(&[0.0, -0.03, 0.0, 0.5, 0.0]).unwrap_err(),
+        EnvError::InvalidAction { field, .. } if field == "x_pih_m"
+    ));
+    // Nothing ran: the episode still waits for its Pick-Up.
+    assert_eq!(env.stage(), Some(Stage::PickUp));
+    env.step_stage(Stage::PickUp, &NEAR_PALM).unwrap();
+    assert_eq!(
+        env.step_stage(Stage::PickUp, &NEAR_PALM).unwrap_err(),
+        order("pick_up", "peg_in_hole")
+    );
+    let end = env.step_stage(Stage::PegInHole, &INSERT).unwrap();
+    assert!(end.terminated || end.truncated);
+    assert_eq!(
+        env.step_stage(Stage::PegInHole, &INSERT).unwrap_err(),
+        order("peg_in_hole", "a reset")
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_deposit_bit_for_bit() {
+    let run = || {
+        let mut env = deposit();
+        let mut records = Vec::new();
+        env.reset(Some(5)).unwrap();
+        for _ in 0..2 {
+            let (obs, start) = env.reset(None).unwrap();
+            records.push((obs, start.to_record()));
+            let one = env.step(&[NEAR_MOUTH.as_slice(), &INSERT].concat()).unwrap();
+            records.push((one.observation, one.info.to_record()));
+            if !one.terminated {
+                let two = env.step(&[NEAR_MOUTH.as_slice(), &INSERT].concat()).unwrap();
+                records.push((two.observation, two.info.to_record()));
+            }
+        }
+        records
+    };
+    let (a, b) = (run(), run());
+    assert!(a.len() >= 4);
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+}
+
+#[test]
+fn a_deposit_needs_the_fork_and_one_world() {
+    let err = BottleDeposit::new(DepositConfig::preset(Preset::V0)).err().unwrap();
+    assert!(err.to_string().contains("peg_in_hole.scene.grasp.model"), "{err}");
+    let mut config = DepositConfig::preset(Preset::Paper);
+    config.pick_up.scene.bottle.body_radius_m *= 1.05;
+    let err = BottleDeposit::new(config).err().unwrap();
+    assert!(err.to_string().contains("pick_up.scene"), "{err}");
+    let err = DepositConfig::from_toml_str("[peg_in_hole.noise.hole]\nposition_sigma_m = -1\n").unwrap_err();
+    assert!(err.to_string().contains("peg_in_hole.noise.hole"), "{err}");
+}
+
+#[test]
+fn a_bottle_carried_from_its_fresh_grasp_stays_there() {
+    // The carry of a bottle hanging where a fresh grasp hangs it, the fork level: nothing to
+    // slide, so the insertion gets the one-step environment's bottle (within the settling's
+    // sub-millimetre).
+    let env = deposit();
+    let nominal = env.peg_in_hole().nominal_bottle_in_gripper();
+    let carried = env
+        .peg_in_hole()
+        .carry(&nominal, &bottlegym_env::math::Rot::identity())
+        .expect("held");
+    let rest = carried.bottle_in_gripper();
+    assert!(
+        (rest.translation.vector - nominal.translation.vector).norm() < 5e-4,
+        "{rest:?} vs {nominal:?}"
+    );
+    let tilt = |r: &Iso| (r.rotation * Vec3::z()).angle(&Vec3::z());
+    assert!((tilt(rest) - tilt(&nominal)).abs() < 0.5f64.to_radians());
+}
