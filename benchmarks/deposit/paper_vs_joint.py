@@ -80,8 +80,8 @@ def pih_kde_optimum(xs: np.ndarray, phis: np.ndarray, successes: np.ndarray) -> 
     y = np.repeat(phis, successes)
     density, grid, _ = kde2d(x, y, n=256)
     i, j = np.unravel_index(np.argmax(density), density.shape)
-    # kde_diffusion returns density[y, x] over grid = (x axis, y axis).
-    return float(grid[0][j]), float(grid[1][i])
+    # kde_diffusion's density is in (x, y) index order over grid = (x axis, y axis).
+    return float(grid[0][i]), float(grid[1][j])
 
 
 def main(argv: list[str] | None = None) -> int:

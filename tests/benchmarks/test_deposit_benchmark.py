@@ -34,8 +34,11 @@ def test_the_kde_finds_the_peak_of_known_successes() -> None:
         from paper_vs_joint import pih_kde_optimum
     finally:
         sys.path.pop(0)
-    # Successes on a lattice, most at (0.01, -0.3): the maximum lies there, not at the box centre.
+    # Successes on a lattice, most at (0.01, -0.3) and a few at the far corner (-0.03, 0.78), so
+    # that the estimate's box is not centred on the peak: the maximum lies at the peak (axes
+    # swapped, it would not).
     xs, phis = np.meshgrid(np.linspace(-0.03, 0.03, 13), np.linspace(-0.78, 0.78, 19), indexing="ij")
     counts = np.round(5 * np.exp(-(((xs - 0.01) / 0.008) ** 2) - ((phis + 0.3) / 0.2) ** 2)).astype(int)
+    counts[0, -1] += 1
     x, phi = pih_kde_optimum(xs.ravel(), phis.ravel(), counts.ravel())
     assert abs(x - 0.01) < 0.003 and abs(phi + 0.3) < 0.06, (x, phi)
