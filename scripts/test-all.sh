@@ -44,20 +44,19 @@ fi
 
 step "cargo fmt"
 cargo fmt --all -- --check
-step "cargo clippy"
-cargo clippy --workspace --all-targets --quiet -- -D warnings
+# clippy and cargo doc in the release profile: their build scripts and proc macros are then the
+# ones `cargo test --release` below uses, compiled once rather than again for the dev profile.
+step "cargo clippy (release profile)"
+cargo clippy --workspace --all-targets --release --quiet -- -D warnings
 step "cargo doc (warnings denied)"
 # The Rust API reference the documentation site links to; it reuses clippy's checked metadata.
-RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --workspace --quiet
 # One build profile and one feature resolution for the tests, the benches and the tests' own
 # `cargo build --release`: the dependencies (rapier, parry, nalgebra, clarabel, ...) are compiled
 # once, not for the dev profile and again for release (`cargo bench` would add a third build: its
 # profile has another name). Debug assertions stay on in plain `cargo test`.
 step "cargo test --release"
 cargo test --release --quiet
-step "benches compile"
-cargo test --release --quiet --benches --no-run
-
 step "maturin build --release: the package's wheel (one abi3 wheel, cp39-abi3), installed"
 # The same cargo build as `pip install ./bindings`: it reuses the release artifacts of the steps
 # above and compiles only bindings/'s crates. The tests then import the wheel a user would
@@ -70,6 +69,16 @@ ls -l "$wheel"
 # --force-reinstall: pip skips a wheel of the version already installed; --no-deps: the
 # dependencies came with tests/requirements.txt.
 pip_install --force-reinstall --no-deps "$wheel"
+
+# mypy.stubtest is one single-threaded process: it runs beside the two steps after it, and its
+# report and verdict come after them. From a temporary folder, so that mypy's cache stays out of
+# the work tree.
+stubtest_dir=$(mktemp -d)
+(cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym) >"$stubtest_dir/out" 2>&1 &
+stubtest_pid=$!
+
+step "benches compile"
+cargo test --release --quiet --benches --no-run
 step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py)"
 # Its dependencies come from PyPI; nothing is built (--only-binary).
 smoke=$PWD/tests/wheel/smoke.py
@@ -86,11 +95,15 @@ python3 -m venv "$clean_venv"
     python "$smoke"
 )
 rm -rf "$clean_venv"
-step "mypy.stubtest bottlegym._bottlegym"
-# From a temporary folder, so that mypy's cache stays out of the work tree.
-stubtest_dir=$(mktemp -d)
-(cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym)
+step "mypy.stubtest bottlegym._bottlegym (started with the benches' compilation)"
+stubtest_rc=0
+wait "$stubtest_pid" || stubtest_rc=$?
+cat "$stubtest_dir/out"
 rm -rf "$stubtest_dir"
+if [ "$stubtest_rc" -ne 0 ]; then
+    echo "mypy.stubtest failed" >&2
+    exit "$stubtest_rc"
+fi
 
 step "pytest"
 set +e

@@ -16,7 +16,7 @@ deposits (evaluation seeds the searches never saw, the same episodes for every c
 
     python3 benchmarks/deposit/paper_vs_joint.py --out benchmarks/results/deposit
 
-``--quick`` shrinks everything to a minute (the test of this script). The figures and the
+``--quick`` shrinks everything to seconds (the test of this script). The figures and the
 command that made them go to ``OUT/README.md`` and ``OUT/results.json``.
 """
 
@@ -94,9 +94,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--num-envs", type=int, default=4)
     args = p.parse_args(argv)
     grid = "smoke" if args.quick else "quick"
-    held_out = 40 if args.quick else args.held_out
-    top_k, others = (4, 4) if args.quick else (20, 20)
-    screen = 10 if args.quick else 30
+    held_out = 24 if args.quick else args.held_out
+    top_k, others = (3, 3) if args.quick else (20, 20)
+    screen = 6 if args.quick else 30
     started = time.time()
     deposits = Deposits(args.num_envs)
     out: dict[str, Any] = {"grid": grid, "seed": args.seed, "held_out_episodes": held_out}
