@@ -42,3 +42,10 @@ def test_the_kde_finds_the_peak_of_known_successes() -> None:
     counts[0, -1] += 1
     x, phi = pih_kde_optimum(xs.ravel(), phis.ravel(), counts.ravel())
     assert abs(x - 0.01) < 0.003 and abs(phi + 0.3) < 0.06, (x, phi)
+
+
+def test_the_throughput_script_prints_its_three_rates() -> None:
+    out = subprocess.run(
+        [sys.executable, str(SCRIPT.parent / "throughput.py"), "--episodes", "3"], check=True, capture_output=True, text=True
+    ).stdout
+    assert out.startswith("deposit ") and "Pick-Up" in out and "Peg-in-Hole" in out and "the carry" in out
