@@ -31,6 +31,7 @@ CLI = "<!-- generated: cli -->"
 TITLES = {
     "peg_in_hole": "Peg-in-Hole",
     "pick_up": "Pick-Up",
+    "deposit": "The deposit: `[reward]` beside `[pick_up]` and `[peg_in_hole]`",
     "control": "The control loop: `[control]`",
     "render": "Rendering: `render_options`",
 }

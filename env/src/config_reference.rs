@@ -1,8 +1,9 @@
 //! The configuration reference of the documentation site (`docs/configuration.md`), generated
 //! from the configuration types themselves so that it cannot drift from them.
 //!
-//! For every field of [`PegInHoleConfig`], [`PickUpConfig`] and the control environments'
-//! `[control]` table ([`ControlSettings`]), and of the renderer's settings
+//! For every field of [`PegInHoleConfig`], [`PickUpConfig`], the deposit's own `[reward]`
+//! ([`DepositConfig`](crate::deposit::DepositConfig)), the control environments' `[control]`
+//! table ([`ControlSettings`]), and of the renderer's settings
 //! ([`RenderConfig`](crate::render::RenderConfig)), it gives the dotted path, the type, the unit (from
 //! the name's suffix: `_m`, `_deg`, `_s`, `_n`, ...), the provenance tags of its doc comment
 //! (SRC sourced, DER derived, EST estimate, CAL calibrated), the doc comment itself (through
@@ -106,6 +107,7 @@ pub fn config_reference() -> Result<ConfigReference> {
             "",
             &|cfg: &PickUpConfig| cfg.validate(),
         )?,
+        deposit_document()?,
         control_document()?,
         render_document()?,
     ];
@@ -138,6 +140,44 @@ fn control_document() -> Result<DocumentReference> {
     )?;
     doc.description = description(&generator().into_root_schema_for::<ControlSettings>());
     Ok(doc)
+}
+
+/// The deposit's own table (`[reward]`); its `[pick_up]` and `[peg_in_hole]` tables are the
+/// two documents before it. The `v0` preset has no deposit (its Peg-in-Hole has no fork), so its
+/// column repeats the default.
+fn deposit_document() -> Result<DocumentReference> {
+    let tables: Vec<Table> = Preset::ALL
+        .iter()
+        .map(|p| {
+            let reward = crate::deposit::DepositConfig::preset(*p).reward;
+            let mut outer = Table::new();
+            outer.insert("reward".into(), Value::Table(to_table(&reward)?));
+            Ok(outer)
+        })
+        .collect::<Result<_>>()?;
+    let mut doc = document::<DepositWrapper>(
+        "deposit",
+        "bottlegym_env::deposit::DepositConfig",
+        &tables,
+        "",
+        &|cfg: &DepositWrapper| {
+            crate::deposit::DepositConfig {
+                reward: cfg.reward,
+                ..crate::deposit::DepositConfig::preset(Preset::Paper)
+            }
+            .validate()
+        },
+    )?;
+    doc.description = description(&generator().into_root_schema_for::<crate::deposit::DepositConfig>());
+    Ok(doc)
+}
+
+/// The deposit's `[reward]` as a table of its own (the actions' tables sit beside it).
+#[derive(serde::Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct DepositWrapper {
+    /// How the deposit's two steps' rewards add up.
+    reward: crate::deposit::DepositReward,
 }
 
 /// The renderer's settings (`render_options` in Python, `bottlegym_env::render::RenderConfig`):

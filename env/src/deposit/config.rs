@@ -19,7 +19,7 @@ use crate::scene_config::GraspModel;
 /// `joint` grasp has no slot for the carried bottle to sit in.
 ///
 /// `Default` is the `paper` preset (the `v0` scene has the `joint` grasp).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DepositConfig {
     /// The Pick-Up: step 1.
@@ -37,7 +37,7 @@ impl Default for DepositConfig {
 }
 
 /// How the deposit's steps are rewarded.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DepositReward {
     /// The weight of the Pick-Up's own reward (its success, or its grasp score with
