@@ -57,7 +57,7 @@ pub struct ReproduceOptions {
     pub kde_domain: KdeDomain,
 }
 
-pub use crate::run_report::{Report, Timing};
+pub use crate::run_report::{DepositRun, Report, Timing};
 
 /// Errors of a reproduction run.
 #[derive(Debug, thiserror::Error)]
@@ -181,6 +181,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
     let robot_seed = derive_seed(opts.seed, 3);
     let real_robot_sets = robot_sets(&pu_task, &pih_task, robot_episodes, robot_seed, threads)?;
     lap("robot sets");
+    let deposit = deposit_run(opts, &pu_kde, &pih_kde, robot_episodes, derive_seed(opts.seed, 4))?;
+    lap("deposit");
     let figures = draw_figures(out, &pu_lattice, &pu_sweep, &pu_kde, &pih_lattice, &pih_sweep, &pih_kde)?;
     lap("figures");
     let clips = robot_clips(&pu_task, &pih_task, robot_seed)?;
@@ -188,8 +190,10 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
 
     let pu_report = pick_up_report(&pu_lattice, pu_plan.repetitions, &pu_sweep, &pu_kde);
     let pih_report = peg_in_hole_report(&pih_lattice, pih_plan.repetitions, &pih_kde);
-    let episodes =
-        pu_report.episodes + pih_report.episodes + real_robot_sets.iter().map(|s| u64::from(s.episodes)).sum::<u64>();
+    let episodes = pu_report.episodes
+        + pih_report.episodes
+        + real_robot_sets.iter().map(|s| u64::from(s.episodes)).sum::<u64>()
+        + deposit.as_ref().map_or(0, |d| u64::from(d.episodes));
     let targets = targets(opts.preset, &pu_report, &pih_report, &real_robot_sets);
     let report = Report {
         scale: opts.scale,
@@ -201,6 +205,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report, ReproduceError> {
         pick_up: pu_report,
         peg_in_hole: pih_report,
         real_robot_sets,
+        deposit,
         targets,
         figures,
         timings,
@@ -449,6 +454,52 @@ fn robot_sets(
         robot_set(pih.name(), paper, real, json(&set), s, f)
     }));
     Ok(sets)
+}
+
+/// The whole deposit at both KDE optima, `episodes` of them, episode `e` reset with
+/// `evaluation_seed(seed, e)`; `None` when the preset's Peg-in-Hole has no fork.
+fn deposit_run(
+    opts: &ReproduceOptions,
+    pu: &PickUpKde,
+    pih: &PegInHoleKde,
+    episodes: u32,
+    seed: u64,
+) -> Result<Option<DepositRun>, ReproduceError> {
+    use bottlegym_env::deposit::{BottleDeposit, DepositConfig, DepositInfo};
+    use bottlegym_env::{Env, scene_config::GraspModel};
+    if opts.peg_in_hole.scene.grasp.model != GraspModel::Fork {
+        return Ok(None);
+    }
+    let mut env = BottleDeposit::new(DepositConfig {
+        pick_up: opts.pick_up.clone(),
+        peg_in_hole: opts.peg_in_hole.clone(),
+        ..DepositConfig::default()
+    })?;
+    let [h, x, phi] = pu.optimum;
+    let params = [h, x, phi, pih.optimum.x_pih_m, pih.optimum.phi_pih_rad];
+    let mut run = DepositRun {
+        params,
+        episodes,
+        successes: 0,
+        pick_up_failures: 0,
+        carry_drops: 0,
+    };
+    for e in 0..episodes {
+        env.reset(Some(crate::run_sets::evaluation_seed(seed, u64::from(e))))?;
+        let mut step = env.step(&params)?;
+        if let DepositInfo::PickUp {
+            info, carry_dropped, ..
+        } = &step.info
+        {
+            run.pick_up_failures += u32::from(!info.outcome.success);
+            run.carry_drops += u32::from(*carry_dropped);
+        }
+        if !(step.terminated || step.truncated) {
+            step = env.step(&params)?;
+        }
+        run.successes += u32::from(step.info.deposit_success());
+    }
+    Ok(Some(run))
 }
 
 fn json(params: &impl Serialize) -> serde_json::Value {

@@ -28,12 +28,31 @@ pub struct Report {
     pub peg_in_hole: PegInHoleReport,
     /// The parameter sets tried on the robot (§4.2, §4.4).
     pub real_robot_sets: Vec<RobotSet>,
+    /// The whole deposit (`bottlegym/BottleDeposit-v0`) at both KDE optima; `None` when the
+    /// preset's Peg-in-Hole has no fork to carry the bottle in (`v0`).
+    pub deposit: Option<DepositRun>,
     /// The preset's fidelity targets and whether this run meets them.
     pub targets: Vec<Target>,
     /// Figures written, relative to the output directory.
     pub figures: Vec<String>,
     /// Wall time of each phase of the run.
     pub timings: Vec<Timing>,
+}
+
+/// The whole deposit at both KDE optima: the Pick-Up's, then the Peg-in-Hole's with the bottle
+/// where the Pick-Up and the carry left it (§3, Fig. 1).
+#[derive(Debug, Clone, Serialize)]
+pub struct DepositRun {
+    /// `[h_pu_m, x_pu_m, phi_pu_rad, x_pih_m, phi_pih_rad]`.
+    pub params: [f64; 5],
+    /// Deposits run.
+    pub episodes: u32,
+    /// Deposits whose insertion succeeded.
+    pub successes: u32,
+    /// Deposits whose Pick-Up failed.
+    pub pick_up_failures: u32,
+    /// Deposits whose bottle left the fork during the carry.
+    pub carry_drops: u32,
 }
 
 /// The wall time of one phase of a run.

@@ -63,9 +63,48 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
     let met = targets.iter().filter(|t| t["met"] == true).count();
     assert!(md.contains("## Targets of the `v0` preset"));
     assert!(md.contains(&format!("{met} of 4 targets are met")) || (met == 4 && md.contains("all 4 targets")));
+    // The v0 scene has no fork to carry the bottle in: no deposit.
+    assert!(json["deposit"].is_null() && report.deposit.is_none());
     // Running again over the finished sweeps reuses them and reaches the same optima.
     let again = reproduce(&opts).unwrap();
     assert_eq!(again.pick_up.optimum, report.pick_up.optimum);
     assert_eq!(again.peg_in_hole.optimum, report.peg_in_hole.optimum);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn the_paper_preset_s_reproduction_runs_the_whole_deposit_at_both_optima() {
+    let out = std::env::temp_dir().join(format!("bottlegym-reproduce-deposit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = ReproduceOptions {
+        scale: Scale::Smoke,
+        out: out.clone(),
+        threads: 2,
+        seed: 5,
+        progress: false,
+        preset: Preset::Paper,
+        pick_up: bottlegym_env::PickUpConfig::preset(Preset::Paper),
+        peg_in_hole: bottlegym_env::PegInHoleConfig::preset(Preset::Paper),
+        kde_domain: Default::default(),
+    };
+    let report = reproduce(&opts).unwrap();
+    let d = report
+        .deposit
+        .as_ref()
+        .expect("the paper preset's Peg-in-Hole holds the bottle in the fork");
+    let [h, x, phi] = [
+        report.pick_up.optimum.h_pu_m,
+        report.pick_up.optimum.x_pu_m,
+        report.pick_up.optimum.phi_pu_deg,
+    ];
+    assert!((d.params[0] - h).abs() < 1e-12 && (d.params[1] - x).abs() < 1e-12);
+    assert!((d.params[2].to_degrees() - phi).abs() < 1e-9);
+    assert!((d.params[3] - report.peg_in_hole.optimum.x_pih_m).abs() < 1e-12);
+    assert_eq!(d.episodes, 4);
+    assert!(d.successes + d.pick_up_failures + d.carry_drops <= d.episodes);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("## The whole deposit at both optima") && md.contains(&format!("{} of 4 deposits", d.successes))
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
