@@ -4,9 +4,9 @@ use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};
 use bottlegym_agents::scale::Scale;
 use bottlegym_env::Preset;
 
-#[test]
-fn the_smoke_reproduction_writes_every_report_field_and_figure() {
-    let out = std::env::temp_dir().join(format!("bottlegym-reproduce-{}", std::process::id()));
+/// A smoke-scale reproduction of `preset` into a fresh temporary folder named after `name`.
+fn smoke(name: &str, preset: Preset) -> (std::path::PathBuf, ReproduceOptions) {
+    let out = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let opts = ReproduceOptions {
         scale: Scale::Smoke,
@@ -14,11 +14,17 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
         threads: 2,
         seed: 5,
         progress: false,
-        preset: Preset::V0,
-        pick_up: Default::default(),
-        peg_in_hole: Default::default(),
+        preset,
+        pick_up: bottlegym_env::PickUpConfig::preset(preset),
+        peg_in_hole: bottlegym_env::PegInHoleConfig::preset(preset),
         kde_domain: Default::default(),
     };
+    (out, opts)
+}
+
+#[test]
+fn the_smoke_reproduction_writes_every_report_field_and_figure() {
+    let (out, opts) = smoke("bottlegym-reproduce", Preset::V0);
     let report = reproduce(&opts).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
@@ -74,19 +80,7 @@ fn the_smoke_reproduction_writes_every_report_field_and_figure() {
 
 #[test]
 fn the_paper_preset_s_reproduction_runs_the_whole_deposit_at_both_optima() {
-    let out = std::env::temp_dir().join(format!("bottlegym-reproduce-deposit-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let opts = ReproduceOptions {
-        scale: Scale::Smoke,
-        out: out.clone(),
-        threads: 2,
-        seed: 5,
-        progress: false,
-        preset: Preset::Paper,
-        pick_up: bottlegym_env::PickUpConfig::preset(Preset::Paper),
-        peg_in_hole: bottlegym_env::PegInHoleConfig::preset(Preset::Paper),
-        kde_domain: Default::default(),
-    };
+    let (out, opts) = smoke("bottlegym-reproduce-deposit", Preset::Paper);
     let report = reproduce(&opts).unwrap();
     let d = report
         .deposit
