@@ -178,6 +178,13 @@ pub fn page(report: &Report, out: &Path, clips: &[Clip], arguments: &[(&str, Str
         );
     }
     let _ = write!(w, "</table>");
+    if let Some(d) = &r.deposit {
+        let _ = write!(
+            w,
+            "<h2>The whole deposit at both optima</h2><p>{}</p>",
+            escape(&d.summary())
+        );
+    }
 
     let _ = write!(w, "<h2>The run</h2><table><tr><th>argument</th><th>value</th></tr>");
     for (name, value) in arguments {

@@ -55,6 +55,27 @@ pub struct DepositRun {
     pub carry_drops: u32,
 }
 
+impl DepositRun {
+    /// The run in a sentence, for both reports: the parameters, the successes and where the
+    /// others ended.
+    pub fn summary(&self) -> String {
+        let [h, x, phi, x_pih, phi_pih] = self.params;
+        format!(
+            "bottlegym/BottleDeposit-v0: the Pick-Up at [{:.4} m, {:.4} m, {:.1}°], the carry, the Peg-in-Hole at [{:.4} m, {:.1}°] with the bottle where the carry left it. {} of {} deposits succeeded ({:.0} %); {} ended at a failed Pick-Up, {} dropped the bottle in the carry.",
+            h,
+            x,
+            phi.to_degrees(),
+            x_pih,
+            phi_pih.to_degrees(),
+            self.successes,
+            self.episodes,
+            100.0 * f64::from(self.successes) / f64::from(self.episodes.max(1)),
+            self.pick_up_failures,
+            self.carry_drops
+        )
+    }
+}
+
 /// The wall time of one phase of a run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Timing {

@@ -126,20 +126,7 @@ pub(super) fn markdown(r: &Report) -> String {
         ));
     }
     if let Some(d) = &r.deposit {
-        let [h, x, phi, x_pih, phi_pih] = d.params;
-        s.push_str(&format!(
-            "\n## The whole deposit at both optima\n\n`bottlegym/BottleDeposit-v0`: the Pick-Up at [{:.4} m, {:.4} m, {:.1}°], the carry, the Peg-in-Hole at [{:.4} m, {:.1}°] with the bottle where the carry left it. {} of {} deposits succeeded ({:.0} %); {} ended at a failed Pick-Up, {} dropped the bottle in the carry.\n",
-            h,
-            x,
-            phi.to_degrees(),
-            x_pih,
-            phi_pih.to_degrees(),
-            d.successes,
-            d.episodes,
-            100.0 * f64::from(d.successes) / f64::from(d.episodes.max(1)),
-            d.pick_up_failures,
-            d.carry_drops
-        ));
+        s.push_str(&format!("\n## The whole deposit at both optima\n\n{}\n", d.summary()));
     }
     s.push_str("\n## Figures\n\n");
     for f in &r.figures {
