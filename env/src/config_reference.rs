@@ -121,54 +121,61 @@ pub fn config_reference() -> Result<ConfigReference> {
 /// task and the preset (`ControlConfig::with_task`), and it is checked against the physics
 /// step of the preset's scene.
 fn control_document() -> Result<DocumentReference> {
-    let tables: Vec<Table> = Preset::ALL
-        .iter()
-        .map(|p| {
-            let settings = crate::control::ControlConfig::with_task(PegInHoleConfig::preset(*p)).control;
-            let mut outer = Table::new();
-            outer.insert("control".into(), Value::Table(to_table(&settings)?));
-            Ok(outer)
-        })
-        .collect::<Result<_>>()?;
     let dt_s = PegInHoleConfig::preset(Preset::Paper).scene.physics.dt_s;
-    let mut doc = document::<ControlWrapper>(
+    table_document::<ControlWrapper, ControlSettings, _>(
         "control",
         "bottlegym_env::control::ControlSettings",
-        &tables,
-        "",
+        "control",
+        |p| crate::control::ControlConfig::with_task(PegInHoleConfig::preset(p)).control,
         &|cfg: &ControlWrapper| cfg.control.validate(dt_s),
-    )?;
-    doc.description = description(&generator().into_root_schema_for::<ControlSettings>());
-    Ok(doc)
+    )
 }
 
 /// The deposit's own table (`[reward]`); its `[pick_up]` and `[peg_in_hole]` tables are the
 /// two documents before it. The `v0` preset has no deposit (its Peg-in-Hole has no fork), so its
 /// column repeats the default.
 fn deposit_document() -> Result<DocumentReference> {
-    let tables: Vec<Table> = Preset::ALL
-        .iter()
-        .map(|p| {
-            let reward = crate::deposit::DepositConfig::preset(*p).reward;
-            let mut outer = Table::new();
-            outer.insert("reward".into(), Value::Table(to_table(&reward)?));
-            Ok(outer)
-        })
-        .collect::<Result<_>>()?;
-    let mut doc = document::<DepositWrapper>(
+    use crate::deposit::DepositConfig;
+    table_document::<DepositWrapper, DepositConfig, _>(
         "deposit",
         "bottlegym_env::deposit::DepositConfig",
-        &tables,
-        "",
+        "reward",
+        |p| DepositConfig::preset(p).reward,
         &|cfg: &DepositWrapper| {
-            crate::deposit::DepositConfig {
+            DepositConfig {
                 reward: cfg.reward,
-                ..crate::deposit::DepositConfig::preset(Preset::Paper)
+                ..DepositConfig::preset(Preset::Paper)
             }
             .validate()
         },
-    )?;
-    doc.description = description(&generator().into_root_schema_for::<crate::deposit::DepositConfig>());
+    )
+}
+
+/// The document of one table that sits beside others in its configuration: `W` holds it under
+/// `key` (as the configuration's TOML does), `preset` gives its value in each preset, and the
+/// document's description is `D`'s, the type the table belongs to.
+fn table_document<W, D, T>(
+    name: &str,
+    rust_type: &str,
+    key: &str,
+    preset: impl Fn(Preset) -> T,
+    validate: &dyn Fn(&W) -> Result<()>,
+) -> Result<DocumentReference>
+where
+    W: JsonSchema + DeserializeOwned,
+    D: JsonSchema,
+    T: Serialize,
+{
+    let tables: Vec<Table> = Preset::ALL
+        .iter()
+        .map(|p| {
+            let mut outer = Table::new();
+            outer.insert(key.into(), Value::Table(to_table(&preset(*p))?));
+            Ok(outer)
+        })
+        .collect::<Result<_>>()?;
+    let mut doc = document::<W>(name, rust_type, &tables, "", validate)?;
+    doc.description = description(&generator().into_root_schema_for::<D>());
     Ok(doc)
 }
 

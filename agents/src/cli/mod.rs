@@ -144,13 +144,13 @@ impl SceneArgs {
         keywords: &Keywords,
         parse: impl Fn(&str, Preset) -> bottlegym_env::Result<T>,
     ) -> Result<T, String> {
-        self.load_under(Ok, keywords, parse)
+        self.load_routed(Ok, keywords, parse)
     }
 
     /// [`SceneArgs::load`] with the keywords' layer passed through `route` first (the
     /// deposit's [`route_shared`](bottlegym_env::deposit::route_shared), which gives it to both
     /// actions).
-    fn load_under<T>(
+    fn load_routed<T>(
         &self,
         route: fn(toml::Table) -> bottlegym_env::Result<toml::Table>,
         keywords: &Keywords,
@@ -417,7 +417,7 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
                     episode,
                 },
         } => {
-            let cfg = episode.scene.load_under(
+            let cfg = episode.scene.load_routed(
                 bottlegym_env::deposit::route_shared,
                 &episode.keywords(Keywords::default()),
                 DepositConfig::from_toml_str_over,

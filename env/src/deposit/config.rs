@@ -6,6 +6,8 @@ use crate::error::{EnvError, Result, check_range, config_error};
 use crate::peg_in_hole::{PegInHoleConfig, PegInHoleNoise};
 use crate::pick_up::{PickUpConfig, PickUpNoise};
 use crate::preset::{Preset, merge_tables, parse_over};
+
+use super::Stage;
 use crate::scene_config::GraspModel;
 
 /// Everything that defines a [`BottleDeposit`](super::BottleDeposit). Partial TOML is accepted;
@@ -84,8 +86,9 @@ impl DepositConfig {
     /// Checks every field: each action's as its own environment does (the errors name the
     /// field under `pick_up.` or `peg_in_hole.`), then that they share one world.
     pub fn validate(&self) -> Result<()> {
-        self.pick_up.validate().map_err(|e| under("pick_up", e))?;
-        self.peg_in_hole.validate().map_err(|e| under("peg_in_hole", e))?;
+        let [pick_up, peg_in_hole] = SECTIONS;
+        self.pick_up.validate().map_err(|e| under(pick_up, e))?;
+        self.peg_in_hole.validate().map_err(|e| under(peg_in_hole, e))?;
         let grasp = self.peg_in_hole.scene.grasp.model;
         if grasp != GraspModel::Fork {
             return Err(config_error(
@@ -120,8 +123,8 @@ fn under(section: &str, error: EnvError) -> EnvError {
     }
 }
 
-/// The deposit's actions' tables, in order.
-pub const SECTIONS: [&str; 2] = ["pick_up", "peg_in_hole"];
+/// The deposit's actions' tables, in order: its stages' names.
+pub const SECTIONS: [&str; 2] = [Stage::PickUp.as_str(), Stage::PegInHole.as_str()];
 
 /// The tables a deposit's configuration layer may give once for both actions, moved into the
 /// actions' own: `scene` and `robot` go to both (one world, one arm), `noise.model` to both, and
