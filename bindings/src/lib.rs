@@ -26,6 +26,7 @@ pub mod env;
 pub mod envs;
 pub mod errors;
 pub mod info;
+pub mod marker;
 pub mod policies;
 pub mod reference;
 pub mod render;
@@ -124,6 +125,9 @@ mod _bottlegym {
 
     #[pymodule_export]
     use crate::reference::config_reference;
+
+    #[pymodule_export]
+    use crate::marker::{head_camera, marker_readings, render_marker, solve_marker_pose};
 
     #[pymodule_export]
     use crate::env::NativeEnv;

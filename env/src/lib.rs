@@ -27,6 +27,7 @@ mod env_api;
 pub mod episode;
 mod error;
 mod lathe_hull;
+pub mod marker;
 pub mod math;
 pub mod noise;
 pub mod options;

@@ -48,6 +48,20 @@ impl Camera {
         }
     }
 
+    /// A pinhole camera at the origin looking along +z in its own (computer-vision) frame, so
+    /// that world and camera frame agree: what [`super::render_marker`] sees poses in.
+    pub(crate) fn pinhole(width: u32, height: u32, focal_px: f64) -> Self {
+        Self {
+            eye: Vec3::zeros(),
+            rotation: Rotation3::identity(),
+            projection: Projection::Perspective(focal_px),
+            width,
+            height,
+            near_m: 0.01,
+            far_m: 100.0,
+        }
+    }
+
     fn perspective(config: &RenderConfig, fov_deg: f64) -> Projection {
         Projection::Perspective(f64::from(config.height) / 2.0 / (fov_deg.to_radians() / 2.0).tan())
     }

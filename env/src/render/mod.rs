@@ -24,12 +24,14 @@
 
 mod camera;
 mod config;
+mod marker;
 mod mesh;
 mod raster;
 mod scene_log;
 
 pub use camera::Camera;
 pub use config::{CameraKind, FixedCamera, OrbitCamera, RenderConfig, WristCamera};
+pub use marker::render_marker;
 pub use raster::Frame;
 pub use scene_log::{LoggedContact, LoggedFrame, LoggedMesh, LoggedShape, Pose7, SceneLog};
 

@@ -139,10 +139,15 @@ pub(crate) fn draw_mesh(frame: &mut Frame, camera: &Camera, mesh: &Mesh, pose: &
         // what is seen.
         let shade = 0.35 + 0.5 * n.dot(&light).abs() + 0.15 * n.dot(&view).abs();
         let rgb = base.map(|c| (c * shade).min(255.0) as u8);
-        let polygon = clip_near([cam[a], cam[b], cam[c]], camera.near_m());
-        for k in 1..polygon.len().saturating_sub(1) {
-            fill(frame, camera, [polygon[0], polygon[k], polygon[k + 1]], rgb, id);
-        }
+        draw_triangle(frame, camera, [cam[a], cam[b], cam[c]], rgb, id);
+    }
+}
+
+/// Fills one camera-frame triangle in `rgb`, the part of it in front of the near plane.
+pub(crate) fn draw_triangle(frame: &mut Frame, camera: &Camera, tri: [CamVertex; 3], rgb: [u8; 3], id: u8) {
+    let polygon = clip_near(tri, camera.near_m());
+    for k in 1..polygon.len().saturating_sub(1) {
+        fill(frame, camera, [polygon[0], polygon[k], polygon[k + 1]], rgb, id);
     }
 }
 
