@@ -41,15 +41,13 @@ import bottlegym
 from bottlegym.agents import KdeGridSearch
 from bottlegym.evaluation import evaluate_policy
 
+# The benchmarks' statistics, beside the sample-efficiency harness.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sample_efficiency"))
+from stats import wilson_interval  # noqa: E402
+
 DEPOSIT = "bottlegym/BottleDeposit-v0"
 #: The held-out episodes' base seed: the searches' seeds are small.
 HELD_OUT_SEED = 1_000_000
-
-
-def wilson(k: int, n: int) -> tuple[float, float]:
-    """The Wilson score interval of ``k`` successes in ``n``."""
-    lo, hi = sstats.binomtest(k, n).proportion_ci(0.95, method="wilson")
-    return float(lo), float(hi)
 
 
 class Deposits:
@@ -179,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     judged = {}
     for name, params in candidates.items():
         k, n = deposits.rate(params, held_out, HELD_OUT_SEED + 10_000)
-        judged[name] = {"params": params.tolist(), "successes": k, "episodes": n, "rate": k / n, "wilson95": wilson(k, n)}
+        judged[name] = {"params": params.tolist(), "successes": k, "episodes": n, "rate": k / n, "wilson95": wilson_interval(k, n)}
     out["held_out"] = judged
     out["wall_s"] = time.time() - started
     deposits.close()

@@ -142,12 +142,33 @@ def _table_geom(t: dict[str, Any]) -> str:
     return f'    <geom name="table" type="box" size="{sx / 2!r} {sy / 2!r} {th / 2!r}" pos="0 0 {-th / 2!r}"/>'
 
 
-def _kinematic_body(name: str, pose: Iso, inner: str) -> str:
-    return f"""    <body name="{name}" pos="{_v(pose.p)}" quat="{_v(pose.q)}" gravcomp="1">
+def _free_body(name: str, inner: str, attributes: str = "") -> str:
+    return f"""    <body name="{name}"{attributes}>
       <freejoint name="{name}"/>
-      <inertial pos="0 0 0" mass="{KINEMATIC_MASS_KG!r}" diaginertia="{_v([KINEMATIC_INERTIA] * 3)}"/>
 {inner}
     </body>"""
+
+
+def _kinematic_body(name: str, pose: Iso, inner: str) -> str:
+    inertial = f'      <inertial pos="0 0 0" mass="{KINEMATIC_MASS_KG!r}" diaginertia="{_v([KINEMATIC_INERTIA] * 3)}"/>'
+    return _free_body(name, inertial + "\n" + inner, f' pos="{_v(pose.p)}" quat="{_v(pose.q)}" gravcomp="1"')
+
+
+def _document(head: str, meshes: str, table: dict[str, Any], bodies: list[str], pairs: list[str], tail: str = "") -> str:
+    """A scene's MJCF: its assets, the table and ``bodies`` in the world, the contact pairs, then
+    ``tail`` (actuators, sensors)."""
+    return f"""{head}  <asset>
+{meshes}
+  </asset>
+  <worldbody>
+{_table_geom(table)}
+{chr(10).join(bodies)}
+  </worldbody>
+  <contact>
+{chr(10).join(pairs)}
+  </contact>
+{tail}</mujoco>
+"""
 
 
 def peg_in_hole_mjcf(cfg: dict[str, Any]) -> str:
@@ -194,28 +215,15 @@ def peg_in_hole_mjcf(cfg: dict[str, Any]) -> str:
         + _pairs(bottle_g, ["table"], avg(mat["glass_friction"], mat["table_friction"]), solref)
         + _pairs(crate_g, ["table"], avg(mat["plastic_friction"], mat["table_friction"]), solref)
     )
-    return f"""{head}  <asset>
-{meshes}
-  </asset>
-  <worldbody>
-{_table_geom(sc["table"])}
-    <body name="crate">
-      <freejoint name="crate"/>
-{crate_geoms}
-    </body>
-{_kinematic_body("gripper", park, bottle)}
-  </worldbody>
-  <contact>
-{chr(10).join(pairs)}
-  </contact>
-  <actuator>
+    tail = f"""  <actuator>
 {acts}
   </actuator>
   <sensor>
     <contact name="bottle_crate" body1="bottle" body2="crate" data="force" num="{CONTACT_SLOTS}"/>
   </sensor>
-</mujoco>
 """
+    bodies = [_free_body("crate", crate_geoms), _kinematic_body("gripper", park, bottle)]
+    return _document(head, meshes, sc["table"], bodies, pairs, tail)
 
 
 def pick_up_mjcf(cfg: dict[str, Any]) -> str:
@@ -238,19 +246,8 @@ def pick_up_mjcf(cfg: dict[str, Any]) -> str:
     pairs = _pairs(bottle_g, ["table"], 0.5 * (mat["glass_friction"] + mat["table_friction"]), solref) + _pairs(
         bottle_g, names, 0.5 * (mat["glass_friction"] + f["friction"]), solref
     )
-    return f"""{head}  <asset>
-{meshes}
-  </asset>
-  <worldbody>
-{_table_geom(sc["table"])}
-    <body name="bottle">
-      <freejoint name="bottle"/>
-      {bottle_inner}
-    </body>
-{_kinematic_body("fork", Iso.translation(0.0, 0.0, 1.0), fork_geoms)}
-  </worldbody>
-  <contact>
-{chr(10).join(pairs)}
-  </contact>
-</mujoco>
-"""
+    bodies = [
+        _free_body("bottle", "      " + bottle_inner),
+        _kinematic_body("fork", Iso.translation(0.0, 0.0, 1.0), fork_geoms),
+    ]
+    return _document(head, meshes, sc["table"], bodies, pairs)

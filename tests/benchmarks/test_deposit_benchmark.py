@@ -33,7 +33,8 @@ def test_the_kde_finds_the_peak_of_known_successes() -> None:
     try:
         from paper_vs_joint import pih_kde_optimum
     finally:
-        sys.path.pop(0)
+        # By value: the import puts the benchmarks' statistics module in front of it.
+        sys.path.remove(str(SCRIPT.parent))
     # Successes on a lattice, most at (0.01, -0.3) and a few at the far corner (-0.03, 0.78), so
     # that the estimate's box is not centred on the peak: the maximum lies at the peak (axes
     # swapped, it would not).

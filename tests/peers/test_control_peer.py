@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,9 +16,8 @@ pytest.importorskip("mujoco")
 
 import bottlegym  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-PEERS = ROOT / "benchmarks" / "peers"
-sys.path.insert(0, str(PEERS))
+# First: it puts the peer's folder on sys.path.
+from peer_scripts import PEERS, run_python  # noqa: E402
 
 from control_peer import PegInHoleControlPeer  # noqa: E402
 from mujoco_peer import Iso, slerp  # noqa: E402
@@ -141,12 +138,8 @@ def test_bad_actions_raise(peer: PegInHoleControlPeer, action: object) -> None:
 
 
 def test_control_speed_quick_writes_sane_results(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [sys.executable, str(PEERS / "control_speed.py"), "--quick", "--rounds", "2", "--steps-per-round", "20", "--out", str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
+    proc = run_python(
+        str(PEERS / "control_speed.py"), "--quick", "--rounds", "2", "--steps-per-round", "20", "--out", str(tmp_path)
     )
     assert proc.returncode == 0, proc.stderr
     res = json.loads((tmp_path / "mujoco_control_speed_quick.json").read_text())

@@ -5,8 +5,6 @@ the comparison script's quick mode writes sane results. Skipped without ``mujoco
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,9 +14,8 @@ mujoco = pytest.importorskip("mujoco")
 
 import bottlegym  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-PEERS = ROOT / "benchmarks" / "peers"
-sys.path.insert(0, str(PEERS))
+# First: it puts the peer's folder on sys.path.
+from peer_scripts import PEERS, run_python  # noqa: E402
 
 from mujoco_peer import Iso, PegInHolePeer, PickUpPeer  # noqa: E402
 
@@ -85,13 +82,7 @@ def test_pick_up_at_the_optimum_succeeds_and_over_the_crown_misses(pu) -> None:
 
 
 def test_compare_quick_writes_sane_results(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [sys.executable, str(PEERS / "compare.py"), "--quick", "--out", str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    proc = run_python(str(PEERS / "compare.py"), "--quick", "--out", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     res = json.loads((tmp_path / "mujoco_compare_quick.json").read_text())
     assert res["noise_model"] == "none" and res["machine"] and res["date"]
@@ -126,13 +117,7 @@ except ValueError as e:
     out["error"] = str(e)
 print(json.dumps(out))
 """
-    proc = subprocess.run(
-        [sys.executable, "-c", probe, str(PEERS), *(str(v) for v in PIH_OPTIMUM)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    proc = run_python("-c", probe, str(PEERS), *(str(v) for v in PIH_OPTIMUM))
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["substeps"] == 1
@@ -143,13 +128,7 @@ print(json.dumps(out))
 
 
 def test_compare_refuses_a_substep_setting_its_convergence_run_would_ignore(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [sys.executable, str(PEERS / "compare.py"), "--convergence", "--peer-substeps", "2", "--out", str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    proc = run_python(str(PEERS / "compare.py"), "--convergence", "--peer-substeps", "2", "--out", str(tmp_path))
     assert proc.returncode == 2, proc.stderr
     assert "--peer-substeps and --convergence exclude each other" in proc.stderr
     assert not any(tmp_path.iterdir()), "nothing was run or written"

@@ -31,10 +31,10 @@ def run_example(script: str, *args: str, cwd: pathlib.Path) -> list[str]:
 LAST_LINE = re.compile(r"^trained success rate (\d\.\d\d) vs random (\d\.\d\d) over (\d+) episodes$")
 
 
-@pytest.mark.parametrize("script", ["train_ppo.py", "train_sac.py"])
-def test_example_runs_in_reduced_mode(script: str, tmp_path: pathlib.Path) -> None:
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_sb3_example_runs_in_reduced_mode(algo: str, tmp_path: pathlib.Path) -> None:
     model = tmp_path / "model.zip"
-    last = run_example(script, "--save", str(model), cwd=tmp_path)[-1]
+    last = run_example("train_sb3.py", "--algo", algo, "--save", str(model), cwd=tmp_path)[-1]
     match = LAST_LINE.match(last)
     assert match, last
     trained, random, episodes = float(match[1]), float(match[2]), int(match[3])

@@ -802,31 +802,31 @@ def test_single_numpy_int_seed_resets(seed: Any) -> None:
     assert info["seed"] == env.reset(seed=int(seed))[1]["seed"]
 
 
-# Regression test of a bug the fuzzer found: non-int seeds (1.0, '1', np.float64(1)) to a single
-# env raise gymnasium.error.Error (not a ValueError/TypeError, not a BottlegymError) instead of
-# check_seed's ConfigError 'seed must be an int, got float'
-@pytest.mark.parametrize("seed", [1.0, "1", np.float64(1.0)])
-def test_single_non_int_seed_is_a_config_error(seed: Any) -> None:
-    env = single(ENV_IDS[0])
+# Regression tests of two bugs the fuzzer found:
+# - non-int seeds (1.0, '1', np.float64(1)) to a single env raise gymnasium.error.Error (not a
+#   ValueError/TypeError, not a BottlegymError) instead of check_seed's ConfigError 'seed must be
+#   an int, got float';
+# - the vector env accepts bool seeds (reset(seed=True) seeds like 1; seed=[True, 0, 0] too)
+#   where the single env raises ConfigError 'seed must be an int, got bool'.
+@pytest.mark.parametrize(
+    ("make", "seed", "message"),
+    [
+        *((single, seed, "seed must be an int") for seed in (1.0, "1", np.float64(1.0))),
+        *((vector, seed, "bool") for seed in (True, [True, 0, 0])),
+    ],
+    ids=["single-float", "single-str", "single-np.float64", "vector-bool", "vector-bool-list"],
+)
+def test_a_seed_of_the_wrong_type_is_a_config_error(
+    make: Callable[[str], Any], seed: Any, message: str
+) -> None:
+    env = make(ENV_IDS[0])
     try:
         env.reset(seed=seed)
     except bottlegym.ConfigError as err:
-        assert "seed must be an int" in str(err)
+        assert message in str(err)
+        return
     except Exception as err:  # noqa: BLE001
         raise AssertionError(f"{type(err).__module__}.{type(err).__name__}: {err}") from err
-
-
-# Regression test of a bug the fuzzer found: the vector env accepts bool seeds (reset(seed=True)
-# seeds like 1; seed=[True, 0, 0] too) where the single env raises ConfigError 'seed must be an
-# int, got bool'
-@pytest.mark.parametrize("seed", [True, [True, 0, 0]])
-def test_vector_bool_seed_is_a_config_error(seed: Any) -> None:
-    envs = vector(ENV_IDS[0])
-    try:
-        envs.reset(seed=seed)
-    except bottlegym.ConfigError as err:
-        assert "bool" in str(err)
-        return
     raise AssertionError(f"reset(seed={seed!r}) was accepted")
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -13,6 +14,7 @@ from .base import AskTellLearner
 from .spec import TaskSpec
 
 
+@dataclass
 class CmaEsLearner(AskTellLearner):
     """CMA-ES (the ``cma`` package) in the normalized box with bounds [-1, 1].
 
@@ -30,10 +32,9 @@ class CmaEsLearner(AskTellLearner):
 
     name = "CMA-ES"
 
-    def __init__(self, popsize: int | None = None, sigma0: float = 0.5, episodes_per_candidate: int = 2) -> None:
-        self.popsize = popsize
-        self.sigma0 = sigma0
-        self.episodes_per_candidate = episodes_per_candidate
+    popsize: int | None = None
+    sigma0: float = 0.5
+    episodes_per_candidate: int = 2
 
     def start(self, task: TaskSpec, seed: int) -> None:
         """Creates the CMA-ES instance with a seeded random start point."""

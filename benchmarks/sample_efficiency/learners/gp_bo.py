@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,7 @@ def beta_posterior(total: NDArray[np.float64], n: NDArray[np.float64]) -> tuple[
     return mean, a * b / ((a + b) ** 2 * (a + b + 1.0))
 
 
+@dataclass
 class BoTorchLearner(AskTellLearner):
     """Gaussian-process Bayesian optimisation with BoTorch: ``SingleTaskGP`` with a known,
     per-point noise and ``qLogNoisyExpectedImprovement``.
@@ -45,14 +47,16 @@ class BoTorchLearner(AskTellLearner):
 
     name = "GP-BO (BoTorch)"
 
-    def __init__(self, episodes_per_point: int = 2, q: int = 4, n_init: int = 8, num_restarts: int = 4, raw_samples: int = 128) -> None:
+    episodes_per_point: int = 2
+    q: int = 4
+    n_init: int = 8
+    num_restarts: int = 4
+    raw_samples: int = 128
+
+    def __post_init__(self) -> None:
+        # Not a setting one chooses, but one the results should name (``settings()``).
         self.kernel = "Matern52, lengthscale prior Gamma(3, 6)"
-        self.episodes_per_point = episodes_per_point
-        self.q = q
-        self.n_init = n_init
-        self.num_restarts = num_restarts
-        self.raw_samples = raw_samples
-        self.batch = q * episodes_per_point
+        self.batch = self.q * self.episodes_per_point
 
     def start(self, task: TaskSpec, seed: int) -> None:
         """Seeds torch and draws the Sobol design."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,7 @@ from .oracle import Oracle
 from .spec import TaskSpec
 
 
+@dataclass
 class NevergradLearner(AskTellLearner):
     """nevergrad's ``NGOpt``, the library's algorithm selector, told the objective is noisy
     (``parametrization.function.deterministic = False``), in the normalized box.
@@ -32,10 +34,11 @@ class NevergradLearner(AskTellLearner):
 
     name = "NGOpt (nevergrad)"
 
-    def __init__(self, episodes_per_candidate: int = 2, num_workers: int = 4) -> None:
-        self.episodes_per_candidate = episodes_per_candidate
-        self.num_workers = num_workers
-        self.batch = episodes_per_candidate * num_workers
+    episodes_per_candidate: int = 2
+    num_workers: int = 4
+
+    def __post_init__(self) -> None:
+        self.batch = self.episodes_per_candidate * self.num_workers
 
     def start(self, task: TaskSpec, seed: int) -> None:
         """Creates the seeded optimiser for the run's budget."""

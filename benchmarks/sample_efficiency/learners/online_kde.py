@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -13,6 +14,7 @@ from .base import AskTellLearner, Checkpoint, FixedParams
 from .oracle import Oracle, outcome_of
 
 
+@dataclass
 class OnlineKdeLearner(AskTellLearner):
     """Online KDE with action elimination after Sørensen et al. (2016), implemented in the agents
     crate (``bottlegym.agents.OnlineKde``): a lattice, kernel-weighted Wilson bounds per lattice
@@ -31,19 +33,11 @@ class OnlineKdeLearner(AskTellLearner):
 
     name = "online KDE"
 
-    def __init__(
-        self,
-        grid: Any = "paper",
-        bandwidth_steps: float = 1.0,
-        confidence_z: float = 1.96,
-        initial_samples: int = 1,
-        batch: int = 8,
-    ) -> None:
-        self.grid = grid
-        self.bandwidth_steps = bandwidth_steps
-        self.confidence_z = confidence_z
-        self.initial_samples = initial_samples
-        self.batch = batch
+    grid: Any = "paper"
+    bandwidth_steps: float = 1.0
+    confidence_z: float = 1.96
+    initial_samples: int = 1
+    batch: int = 8
 
     def run(self, oracle: Oracle, checkpoints: Sequence[int], seed: int) -> Iterator[Checkpoint]:
         """Like :meth:`AskTellLearner.run`, but over the crate's lattice indices."""

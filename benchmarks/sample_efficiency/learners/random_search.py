@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -12,6 +14,7 @@ from .smoothed import smoothed_best
 from .spec import TaskSpec
 
 
+@dataclass
 class RandomSearchLearner(AskTellLearner):
     """Uniform random search: one episode per uniformly drawn point of the box; the
     recommendation is :func:`smoothed_best` with a bandwidth of ``bandwidth_steps`` paper
@@ -25,10 +28,9 @@ class RandomSearchLearner(AskTellLearner):
 
     name = "random search"
 
-    def __init__(self, bandwidth_steps: float = 2.0, z: float = 1.96, batch: int = 16) -> None:
-        self.bandwidth_steps = bandwidth_steps
-        self.z = z
-        self.batch = batch
+    bandwidth_steps: float = 2.0
+    z: float = 1.96
+    batch: int = 16
 
     def start(self, task: TaskSpec, seed: int) -> None:
         """Seeds the sampler and clears the history."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,7 @@ from .smoothed import smoothed_best
 from .spec import TaskSpec
 
 
+@dataclass
 class TpeLearner(AskTellLearner):
     """Optuna's TPE sampler (seeded, multivariate) over the normalized box, one trial =
     ``episodes_per_trial`` episodes, value = mean outcome (maximised).
@@ -33,20 +35,14 @@ class TpeLearner(AskTellLearner):
 
     name = "TPE (Optuna)"
 
-    def __init__(
-        self,
-        n_startup_trials: int = 10,
-        episodes_per_trial: int = 1,
-        parallel: int = 4,
-        bandwidth_steps: float = 2.0,
-        z: float = 1.96,
-    ) -> None:
-        self.n_startup_trials = n_startup_trials
-        self.episodes_per_trial = episodes_per_trial
-        self.parallel = parallel
-        self.bandwidth_steps = bandwidth_steps
-        self.z = z
-        self.batch = parallel * episodes_per_trial
+    n_startup_trials: int = 10
+    episodes_per_trial: int = 1
+    parallel: int = 4
+    bandwidth_steps: float = 2.0
+    z: float = 1.96
+
+    def __post_init__(self) -> None:
+        self.batch = self.parallel * self.episodes_per_trial
 
     def start(self, task: TaskSpec, seed: int) -> None:
         """Creates a seeded in-memory study."""

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from bottlegym._bottlegym import ConfigError
-from bottlegym._options import check_id_preset
+from bottlegym._options import ConfigLike, check_id_preset, config_layers
 
 
 def check_render_mode(render_mode: str | None, modes: Sequence[str]) -> None:
@@ -33,6 +33,10 @@ class NativeSpaces:
     _native: Any
     _preset: str
     _clip_actions: bool
+    render_mode: str | None
+    _render_options: Mapping[str, Any] | str | None
+    _base_layers: list[Mapping[str, Any] | str]
+    _option_layers: list[Mapping[str, Any] | str]
 
     def _check_keywords(
         self,
@@ -43,7 +47,8 @@ class NativeSpaces:
         render_options: Mapping[str, Any] | str | None,
         render_modes: Sequence[str],
     ) -> None:
-        """Checks the keywords both kinds of environment take and keeps ``strict_actions``.
+        """Checks the keywords both kinds of environment take and keeps ``strict_actions`` and
+        the render settings.
 
         Raises:
             ConfigError: a preset the id does not allow, a ``strict_actions`` that is not a bool,
@@ -56,6 +61,28 @@ class NativeSpaces:
         if render_options is not None and render_mode is None:
             raise ConfigError("render_options without a render_mode: nothing would render")
         self._clip_actions = not strict_actions
+        self.render_mode = render_mode
+        self._render_options = render_options
+
+    def _keep_configuration(
+        self,
+        preset: str,
+        config: ConfigLike | None,
+        noise_model: str | None,
+        noise: Mapping[str, Any] | None,
+        frame_errors: Mapping[str, Any] | None,
+        control: Mapping[str, Any] | None,
+        robot: str | None,
+    ) -> None:
+        """Keeps the constructor's configuration: its layers, which ``reset``'s options are
+        added to (none yet), and its preset.
+
+        Raises:
+            ConfigError: as ``config_layers``.
+        """
+        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
+        self._option_layers = []
+        self._preset = preset
 
     def _single_spaces(self) -> tuple[spaces.Box, spaces.Box]:
         """One environment's normalized action space and its observation space (``float32``)."""

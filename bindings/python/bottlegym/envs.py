@@ -23,7 +23,6 @@ from bottlegym._options import (
     PickUpFrames,
     as_action_array,
     check_seed,
-    config_layers,
     draw_seed,
     option_layers,
 )
@@ -123,12 +122,8 @@ class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32
         id_preset: str | None = None,
     ) -> None:
         self._check_keywords(preset, id_preset, strict_actions, render_mode, render_options, RENDER_MODES)
-        self.render_mode = render_mode
-        self._render_options = render_options
         self._collected: list[NDArray[Any]] = []
-        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
-        self._option_layers: list[Mapping[str, Any] | str] = []
-        self._preset = preset
+        self._keep_configuration(preset, config, noise_model, noise, frame_errors, control, robot)
         self._native = NativeEnv(self.native_name, self._base_layers, preset, self._clip_actions)
         self._start_render()
         self._native_seeded = False

@@ -27,7 +27,6 @@ from bottlegym._options import (
     PickUpFrames,
     as_action_array,
     check_seed,
-    config_layers,
     draw_seed,
     option_layers,
 )
@@ -130,13 +129,9 @@ class BottlegymVectorEnv(
             )
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {"render_modes": list(VECTOR_RENDER_MODES), "autoreset_mode": self.autoreset_mode}
-        self.render_mode = render_mode
-        self._render_options = render_options
         self.num_envs = int(num_envs)
         self._num_threads = None if not num_threads else int(num_threads)
-        self._base_layers = config_layers(config, noise_model, noise, frame_errors, control, robot)
-        self._option_layers: list[Mapping[str, Any] | str] = []
-        self._preset = preset
+        self._keep_configuration(preset, config, noise_model, noise, frame_errors, control, robot)
         self._native = self._build(self._base_layers)
         self._native_seeded = False
         self.single_action_space, self.single_observation_space = self._single_spaces()
