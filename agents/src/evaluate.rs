@@ -43,15 +43,7 @@ pub fn evaluate<T: SweepTask>(
     base_seed: u64,
     threads: usize,
 ) -> Result<Vec<SetSummary>> {
-    let sets: Vec<ParamSet<'_>> = params
-        .iter()
-        .enumerate()
-        .map(|(i, p)| ParamSet {
-            index: i,
-            params: p,
-            seeds: SeedStream::Evaluation { base: base_seed },
-        })
-        .collect();
+    let sets = ParamSet::numbered(params, |_| SeedStream::Evaluation { base: base_seed });
     // Nothing cancels an evaluation, so every set comes back.
     Ok(run_sets(task, &sets, episodes, RunControl::threads(threads))?
         .into_iter()

@@ -41,6 +41,15 @@ pub enum SeedStream {
 }
 
 impl SeedStream {
+    /// The stream of set `index` of a sweep with base seed `base` and `repetitions` episodes per
+    /// set: episode `r` gets `derive_seed(base, index · repetitions + r)`.
+    pub fn sweep(base: u64, index: usize, repetitions: u32) -> Self {
+        Self::Derived {
+            base,
+            first: index as u64 * u64::from(repetitions),
+        }
+    }
+
     /// The seed of episode `r`.
     pub fn seed(&self, r: u64) -> u64 {
         match *self {
@@ -69,6 +78,21 @@ pub struct ParamSet<'a> {
     pub params: &'a [f64],
     /// The seeds of its episodes.
     pub seeds: SeedStream,
+}
+
+impl<'a> ParamSet<'a> {
+    /// `points` as sets numbered by their position, set `i` on the stream `seeds(i)`.
+    pub fn numbered<P: AsRef<[f64]>>(points: &'a [P], seeds: impl Fn(usize) -> SeedStream) -> Vec<Self> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(index, point)| ParamSet {
+                index,
+                params: point.as_ref(),
+                seeds: seeds(index),
+            })
+            .collect()
+    }
 }
 
 /// How a [`run_sets`] is run besides its sets.

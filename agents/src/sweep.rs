@@ -145,10 +145,7 @@ fn param_sets<'a>(indices: &[usize], points: &'a [Vec<f64>], spec: &SweepSpec) -
         .map(|(&i, point)| ParamSet {
             index: i,
             params: point,
-            seeds: SeedStream::Derived {
-                base: spec.base_seed,
-                first: i as u64 * u64::from(spec.repetitions),
-            },
+            seeds: SeedStream::sweep(spec.base_seed, i, spec.repetitions),
         })
         .collect()
 }

@@ -34,78 +34,73 @@ pub struct PickUpTask {
     pub config: PickUpConfig,
 }
 
-impl SweepTask for PickUpTask {
-    type Env = PickUp;
-    fn name(&self) -> &'static str {
-        TaskKind::PickUp.name()
-    }
-    fn parameter_columns(&self) -> &'static [&'static str] {
-        &["h_pu_m", "x_pu_m", "phi_pu_deg"]
-    }
-    fn summary_columns(&self) -> SummaryColumns {
-        PICK_UP_COLUMNS
-    }
-    fn to_column_value(&self, axis: usize, value: f64) -> f64 {
-        if axis == 2 { value.to_degrees() } else { value }
-    }
-    fn make_env(&self) -> bottlegym_env::Result<PickUp> {
-        PickUp::new(self.config.clone())
-    }
-    fn run_episode(&self, env: &mut PickUp, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
-        env.reset(Some(seed))?;
-        let o = env.step(params)?.info.outcome;
-        Ok(EpisodeRecord {
-            success: o.success,
-            grasp_score: o.grasp_score,
-            max_force_n: 0.0,
-            crate_displacement_m: 0.0,
-            cause: FailureCause::ALL.iter().position(|&c| c == o.failure).unwrap_or(0),
-        })
-    }
-    fn config_text(&self) -> String {
-        toml::to_string(&self.config).unwrap_or_default()
-    }
-}
-
 /// The Peg-in-Hole task: lattice axes `[x_pih_m, phi_pih_rad]`.
 pub struct PegInHoleTask {
     /// The environment configuration.
     pub config: PegInHoleConfig,
 }
 
-impl SweepTask for PegInHoleTask {
-    type Env = PegInHole;
-    fn name(&self) -> &'static str {
-        TaskKind::PegInHole.name()
-    }
-    fn parameter_columns(&self) -> &'static [&'static str] {
-        &["x_pih_m", "phi_pih_deg"]
-    }
-    fn summary_columns(&self) -> SummaryColumns {
-        PEG_IN_HOLE_COLUMNS
-    }
-    fn to_column_value(&self, axis: usize, value: f64) -> f64 {
-        if axis == 1 { value.to_degrees() } else { value }
-    }
-    fn make_env(&self) -> bottlegym_env::Result<PegInHole> {
-        PegInHole::new(self.config.clone())
-    }
-    fn run_episode(&self, env: &mut PegInHole, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
-        env.reset(Some(seed))?;
-        let o = env.step(params)?.info.outcome;
-        Ok(EpisodeRecord {
-            success: o.success,
-            grasp_score: 0.0,
-            max_force_n: if o.max_force_n.is_finite() { o.max_force_n } else { 0.0 },
-            crate_displacement_m: if o.crate_displacement_m.is_finite() {
-                o.crate_displacement_m
-            } else {
-                0.0
-            },
-            cause: PegInHoleFailure::ALL.iter().position(|&c| c == o.failure).unwrap_or(0),
-        })
-    }
-    fn config_text(&self) -> String {
-        toml::to_string(&self.config).unwrap_or_default()
-    }
+/// Implements [`SweepTask`] for a task struct whose `config` makes its environment: the two
+/// tasks differ only in their kind, columns, angle axis and how an outcome becomes a record.
+macro_rules! sweep_task {
+    (
+        $task:ty, $env:ident, $kind:expr,
+        columns: $columns:expr, summary: $summary:expr, angle_axis: $angle:expr,
+        record: |$o:ident| $record:expr $(,)?
+    ) => {
+        impl SweepTask for $task {
+            type Env = $env;
+            fn name(&self) -> &'static str {
+                $kind.name()
+            }
+            fn parameter_columns(&self) -> &'static [&'static str] {
+                $columns
+            }
+            fn summary_columns(&self) -> SummaryColumns {
+                $summary
+            }
+            fn to_column_value(&self, axis: usize, value: f64) -> f64 {
+                if axis == $angle { value.to_degrees() } else { value }
+            }
+            fn make_env(&self) -> bottlegym_env::Result<$env> {
+                $env::new(self.config.clone())
+            }
+            fn run_episode(&self, env: &mut $env, params: &[f64], seed: u64) -> bottlegym_env::Result<EpisodeRecord> {
+                env.reset(Some(seed))?;
+                let $o = env.step(params)?.info.outcome;
+                Ok($record)
+            }
+            fn config_text(&self) -> String {
+                toml::to_string(&self.config).unwrap_or_default()
+            }
+        }
+    };
 }
+
+sweep_task!(
+    PickUpTask, PickUp, TaskKind::PickUp,
+    columns: &["h_pu_m", "x_pu_m", "phi_pu_deg"], summary: PICK_UP_COLUMNS, angle_axis: 2,
+    record: |o| EpisodeRecord {
+        success: o.success,
+        grasp_score: o.grasp_score,
+        max_force_n: 0.0,
+        crate_displacement_m: 0.0,
+        cause: FailureCause::ALL.iter().position(|&c| c == o.failure).unwrap_or(0),
+    },
+);
+
+sweep_task!(
+    PegInHoleTask, PegInHole, TaskKind::PegInHole,
+    columns: &["x_pih_m", "phi_pih_deg"], summary: PEG_IN_HOLE_COLUMNS, angle_axis: 1,
+    record: |o| EpisodeRecord {
+        success: o.success,
+        grasp_score: 0.0,
+        max_force_n: if o.max_force_n.is_finite() { o.max_force_n } else { 0.0 },
+        crate_displacement_m: if o.crate_displacement_m.is_finite() {
+            o.crate_displacement_m
+        } else {
+            0.0
+        },
+        cause: PegInHoleFailure::ALL.iter().position(|&c| c == o.failure).unwrap_or(0),
+    },
+);

@@ -1,11 +1,13 @@
 //! Criterion benches: one Peg-in-Hole episode, one physics step in contact, one world reset.
 
+mod common;
+
 use bottlegym_env::math::Iso;
 use bottlegym_env::scene::{SceneAssets, add_bottle, add_crate, add_grasp, add_gripper, add_table};
 use bottlegym_env::scene_config::SceneConfig;
 use bottlegym_env::sim_world::SimWorld;
-use bottlegym_env::{Env, PegInHole, PegInHoleConfig};
-use criterion::{BatchSize, Criterion, Throughput, criterion_main};
+use bottlegym_env::{PegInHole, PegInHoleConfig};
+use criterion::{BatchSize, Criterion, criterion_main};
 use rapier3d::prelude::PhysicsPipeline;
 
 /// A world with the bottle held 20 mm deep in its cell, pressed against a divider, after it has
@@ -35,19 +37,9 @@ fn world_in_contact() -> (SimWorld, PhysicsPipeline) {
 }
 
 fn benches(c: &mut Criterion) {
-    let mut group = c.benchmark_group("peg_in_hole");
-    group.sample_size(30);
-    group.throughput(Throughput::Elements(1));
-
-    let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
-    let mut seed = 0u64;
-    group.bench_function("episode (paper optimum, paper noise)", |b| {
-        b.iter(|| {
-            seed += 1;
-            env.reset(Some(seed)).unwrap();
-            env.step(&[0.0035, 5f64.to_radians()]).unwrap()
-        })
-    });
+    let mut group = common::task_group(c, "peg_in_hole");
+    let env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+    common::bench_episode(&mut group, env, &[0.0035, 5f64.to_radians()]);
 
     let (world, mut pipeline) = world_in_contact();
     group.bench_function("physics step, bottle against a divider", |b| {

@@ -46,13 +46,13 @@ pub(super) struct PegInHoleNoiseArgs {
 impl PegInHoleNoiseArgs {
     /// The noise model and the fixed errors, as keywords.
     pub(super) fn keywords(&self) -> Result<Keywords, String> {
-        Ok(Keywords::new()
-            .noise_model(Some(self.noise.into()))
-            .fixed_error("hole", parse_fixed_error("--hole-error", self.hole_error.as_deref())?)
-            .fixed_error(
-                "bottle",
-                parse_fixed_error("--bottle-error", self.bottle_error.as_deref())?,
-            ))
+        noise_keywords(
+            self.noise,
+            [
+                ("hole", self.hole_error.as_deref()),
+                ("bottle", self.bottle_error.as_deref()),
+            ],
+        )
     }
 }
 
@@ -74,17 +74,24 @@ pub(super) struct PickUpNoiseArgs {
 impl PickUpNoiseArgs {
     /// The noise model and the fixed errors, as keywords.
     pub(super) fn keywords(&self) -> Result<Keywords, String> {
-        Ok(Keywords::new()
-            .noise_model(Some(self.noise.into()))
-            .fixed_error(
-                "gripper",
-                parse_fixed_error("--gripper-error", self.gripper_error.as_deref())?,
-            )
-            .fixed_error(
-                "bottle",
-                parse_fixed_error("--bottle-error", self.bottle_error.as_deref())?,
-            ))
+        noise_keywords(
+            self.noise,
+            [
+                ("gripper", self.gripper_error.as_deref()),
+                ("bottle", self.bottle_error.as_deref()),
+            ],
+        )
     }
+}
+
+/// `noise` and the fixed errors of the two frames `errors` (the frame, the text of its
+/// `--FRAME-error` flag), as keywords.
+fn noise_keywords(noise: Noise, errors: [(&str, Option<&str>); 2]) -> Result<Keywords, String> {
+    errors
+        .into_iter()
+        .try_fold(Keywords::new().noise_model(Some(noise.into())), |keywords, (frame, text)| {
+            Ok(keywords.fixed_error(frame, parse_fixed_error(&format!("--{frame}-error"), text)?))
+        })
 }
 
 /// The value of a `--*-error` flag.

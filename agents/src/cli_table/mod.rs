@@ -33,18 +33,7 @@ pub fn demo_table(cfg: PegInHoleConfig, repetitions: u32, seed: u64) -> Result<S
     let task = PegInHoleTask { config: cfg };
     let sets = demo_sets();
     let points: Vec<[f64; 2]> = sets.iter().map(|&(x, phi_deg)| [x, phi_deg.to_radians()]).collect();
-    let runs: Vec<ParamSet<'_>> = points
-        .iter()
-        .enumerate()
-        .map(|(i, point)| ParamSet {
-            index: i,
-            params: point,
-            seeds: SeedStream::Derived {
-                base: seed,
-                first: i as u64 * u64::from(repetitions),
-            },
-        })
-        .collect();
+    let runs = ParamSet::numbered(&points, |i| SeedStream::sweep(seed, i, repetitions));
     let summaries = run_sets(&task, &runs, repetitions, RunControl::threads(0))?;
     let mut out = String::new();
     out.push_str(&format!(

@@ -524,66 +524,32 @@ fn same_options_and_tells_give_the_same_asks_bit_for_bit() {
     assert_ne!(a.0, c.0);
 }
 
+/// `err` is an invalid argument of `field` and its message names it.
+fn assert_names(err: &KdeError, field: &str) {
+    assert!(
+        matches!(err, KdeError::InvalidArgument { field: f, .. } if *f == field),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains(field), "{err}");
+}
+
 #[test]
 fn errors_name_the_field() {
     let lattice = grid(&[3, 3]);
-    for (options, field) in [
-        (
-            OnlineKdeOptions {
-                bandwidth_steps: 0.0,
-                ..Default::default()
-            },
-            "bandwidth_steps",
-        ),
-        (
-            OnlineKdeOptions {
-                bandwidth_steps: -1.0,
-                ..Default::default()
-            },
-            "bandwidth_steps",
-        ),
-        (
-            OnlineKdeOptions {
-                bandwidth_steps: f64::NAN,
-                ..Default::default()
-            },
-            "bandwidth_steps",
-        ),
-        (
-            OnlineKdeOptions {
-                bandwidth_steps: f64::INFINITY,
-                ..Default::default()
-            },
-            "bandwidth_steps",
-        ),
-        (
-            OnlineKdeOptions {
-                confidence_z: 0.0,
-                ..Default::default()
-            },
-            "confidence_z",
-        ),
-        (
-            OnlineKdeOptions {
-                confidence_z: f64::NAN,
-                ..Default::default()
-            },
-            "confidence_z",
-        ),
-        (
-            OnlineKdeOptions {
-                confidence_z: f64::INFINITY,
-                ..Default::default()
-            },
-            "confidence_z",
-        ),
-    ] {
-        let err = OnlineKde::new(lattice.clone(), options).unwrap_err();
-        assert!(
-            matches!(&err, KdeError::InvalidArgument { field: f, .. } if *f == field),
-            "{err:?}"
-        );
-        assert!(err.to_string().contains(field), "{err}");
+    let bandwidth = |bandwidth_steps| OnlineKdeOptions {
+        bandwidth_steps,
+        ..Default::default()
+    };
+    let confidence = |confidence_z| OnlineKdeOptions {
+        confidence_z,
+        ..Default::default()
+    };
+    let bad_options = [0.0, -1.0, f64::NAN, f64::INFINITY]
+        .map(|v| (bandwidth(v), "bandwidth_steps"))
+        .into_iter()
+        .chain([0.0, f64::NAN, f64::INFINITY].map(|v| (confidence(v), "confidence_z")));
+    for (options, field) in bad_options {
+        assert_names(&OnlineKde::new(lattice.clone(), options).unwrap_err(), field);
     }
     // A huge bandwidth is fine: the kernel is clipped to the lattice.
     let wide = OnlineKdeOptions {
@@ -610,12 +576,7 @@ fn errors_name_the_field() {
         (0, 1.0 + 1e-12, "outcome"),
         (0, f64::INFINITY, "outcome"),
     ] {
-        let err = learner.tell(index, outcome).unwrap_err();
-        assert!(
-            matches!(&err, KdeError::InvalidArgument { field: f, .. } if *f == field),
-            "{err:?}"
-        );
-        assert!(err.to_string().contains(field), "{err}");
+        assert_names(&learner.tell(index, outcome).unwrap_err(), field);
     }
     assert_eq!(
         before,

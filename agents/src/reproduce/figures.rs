@@ -158,13 +158,6 @@ pub(super) fn draw_figures(
             none,
         ),
     ];
-    draw_panels(
-        &out.join("fig09_peg_in_hole_maps.png"),
-        "Peg-in-Hole before KDE (Fig. 9)",
-        &maps,
-        2,
-    )?;
-    written.push("fig09_peg_in_hole_maps.png".into());
     let kdes = [
         panel(
             "success KDE (Fig. 11a)",
@@ -194,12 +187,22 @@ pub(super) fn draw_figures(
             &peak_marks,
         ),
     ];
-    draw_panels(
-        &out.join("fig11_peg_in_hole_kde.png"),
-        "Peg-in-Hole after KDE (Fig. 11)",
-        &kdes,
-        3,
-    )?;
-    written.push("fig11_peg_in_hole_kde.png".into());
+    for (file, name, panels, columns) in [
+        (
+            "fig09_peg_in_hole_maps.png",
+            "Peg-in-Hole before KDE (Fig. 9)",
+            &maps[..],
+            2,
+        ),
+        (
+            "fig11_peg_in_hole_kde.png",
+            "Peg-in-Hole after KDE (Fig. 11)",
+            &kdes[..],
+            3,
+        ),
+    ] {
+        draw_panels(&out.join(file), name, panels, columns)?;
+        written.push(file.to_owned());
+    }
     Ok(written)
 }

@@ -96,6 +96,20 @@ fn median_ik_step_us(steps: usize) -> f64 {
     times[times.len() / 2]
 }
 
+/// The episodes of `action` on `[without the arm, with it]`: `result` reads an episode's success
+/// and the arm's outcome from its step info.
+fn episodes_of<E: Env + 'static>(
+    [mut free, mut arm]: [E; 2],
+    action: Vec<f64>,
+    result: fn(E::StepInfo) -> (bool, Option<ArmOutcome>),
+) -> Box<EpisodeFn> {
+    Box::new(move |seed, with_arm| {
+        let env = if with_arm { &mut arm } else { &mut free };
+        env.reset(Some(seed)).expect("reset");
+        result(env.step(&action).expect("step").info)
+    })
+}
+
 fn speed(episodes: u64) -> (String, f64) {
     let mut lines = Vec::new();
     let mut shares = Vec::new();
@@ -109,32 +123,24 @@ fn speed(episodes: u64) -> (String, f64) {
     let pih_arm = PegInHoleConfig::from_toml_str_over(UR5, Preset::Paper).expect("config");
     let pu_free = PickUpConfig::preset(Preset::Paper);
     let pu_arm = PickUpConfig::from_toml_str_over(UR5, Preset::Paper).expect("config");
-    let mut runs: Vec<(&str, Box<EpisodeFn>)> = Vec::new();
-    let (mut a, mut b) = (
-        PegInHole::new(pih_free).expect("env"),
-        PegInHole::new(pih_arm).expect("env"),
-    );
-    let pih = PAPER_PIH_OPTIMUM.point();
-    runs.push((
-        "Peg-in-Hole",
-        Box::new(move |seed, arm| {
-            let env = if arm { &mut b } else { &mut a };
-            env.reset(Some(seed)).expect("reset");
-            let o = env.step(&pih).expect("step").info.outcome;
-            (o.success, o.arm)
-        }),
-    ));
-    let (mut c, mut d) = (PickUp::new(pu_free).expect("env"), PickUp::new(pu_arm).expect("env"));
-    let pu = PAPER_PU_OPTIMUM.point();
-    runs.push((
-        "Pick-Up",
-        Box::new(move |seed, arm| {
-            let env = if arm { &mut d } else { &mut c };
-            env.reset(Some(seed)).expect("reset");
-            let o = env.step(&pu).expect("step").info.outcome;
-            (o.success, o.arm)
-        }),
-    ));
+    let runs: [(&str, Box<EpisodeFn>); 2] = [
+        (
+            "Peg-in-Hole",
+            episodes_of(
+                [pih_free, pih_arm].map(|c| PegInHole::new(c).expect("env")),
+                PAPER_PIH_OPTIMUM.point().to_vec(),
+                |i| (i.outcome.success, i.outcome.arm),
+            ),
+        ),
+        (
+            "Pick-Up",
+            episodes_of(
+                [pu_free, pu_arm].map(|c| PickUp::new(c).expect("env")),
+                PAPER_PU_OPTIMUM.point().to_vec(),
+                |i| (i.outcome.success, i.outcome.arm),
+            ),
+        ),
+    ];
     for (name, mut run) in runs {
         let (mut free, mut arm) = (Tally::default(), Tally::default());
         for seed in 0..episodes {
