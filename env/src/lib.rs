@@ -45,6 +45,7 @@ pub mod sim_world;
 mod spaces;
 mod start_pose;
 pub mod stream;
+mod task_world;
 pub mod trajectory;
 pub mod vector_env;
 

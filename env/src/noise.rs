@@ -135,24 +135,48 @@ impl FrameNoise {
     }
 }
 
+/// A task's noise table's `none()`: its `Default` with the model `None`, no perception error
+/// at all (a macro, as each task's table is a type of its own with a `model` field).
+macro_rules! noise_table_none {
+    ($table:ty) => {
+        impl $table {
+            /// No perception error at all.
+            pub fn none() -> Self {
+                Self {
+                    model: crate::noise::NoiseModel::None,
+                    ..Self::default()
+                }
+            }
+        }
+    };
+}
+pub(crate) use noise_table_none;
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_pcg::Pcg64Mcg;
 
-    #[test]
-    fn paper_model_moves_along_exactly_one_axis_with_the_given_spread() {
+    /// Draws per statistical test: the spreads come out within 3 %.
+    const N_DRAWS: usize = 20_000;
+
+    /// [`N_DRAWS`] errors of `model` with these spreads, from a stream seeded `seed`.
+    fn draws(model: NoiseModel, position_sigma_m: f64, rotation_sigma_deg: f64, seed: u64) -> Vec<Iso> {
         let noise = FrameNoise {
-            position_sigma_m: 0.0035,
-            rotation_sigma_deg: 3.0,
+            position_sigma_m,
+            rotation_sigma_deg,
             ..FrameNoise::default()
         };
-        let mut rng = Pcg64Mcg::seed_from_u64(7);
-        let n = 20_000;
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        (0..N_DRAWS).map(|_| noise.sample(model, &mut rng)).collect()
+    }
+
+    #[test]
+    fn paper_model_moves_along_exactly_one_axis_with_the_given_spread() {
+        let n = N_DRAWS;
         let (mut sum_sq, mut axis_counts) = (0.0, [0usize; 3]);
-        for _ in 0..n {
-            let e = noise.sample(NoiseModel::Paper, &mut rng);
+        for e in draws(NoiseModel::Paper, 0.0035, 3.0, 7) {
             let t = e.translation.vector;
             let nonzero: Vec<usize> = (0..3).filter(|&i| t[i] != 0.0).collect();
             assert_eq!(nonzero.len(), 1, "offset {t:?}");
@@ -173,23 +197,21 @@ mod tests {
 
     #[test]
     fn isotropic_model_spreads_every_axis_and_none_is_exact() {
-        let noise = FrameNoise {
-            position_sigma_m: 0.002,
-            rotation_sigma_deg: 1.0,
-            ..FrameNoise::default()
-        };
-        let mut rng = Pcg64Mcg::seed_from_u64(1);
-        let n = 20_000;
+        let n = N_DRAWS;
         let mut sum_sq = Vec3::zeros();
-        for _ in 0..n {
-            let t = noise.sample(NoiseModel::Isotropic, &mut rng).translation.vector;
+        for e in draws(NoiseModel::Isotropic, 0.002, 1.0, 1) {
+            let t = e.translation.vector;
             sum_sq += t.component_mul(&t);
         }
         for i in 0..3 {
             let s = (sum_sq[i] / n as f64).sqrt();
             assert!((s - 0.002).abs() < 0.002 * 0.03, "axis {i}: sigma {s}");
         }
-        assert_eq!(noise.sample(NoiseModel::None, &mut rng), Iso::identity());
+        assert!(
+            draws(NoiseModel::None, 0.002, 1.0, 1)
+                .iter()
+                .all(|e| *e == Iso::identity())
+        );
     }
 
     #[test]

@@ -5,13 +5,17 @@
 //! tasks; everything they share (seeding, the reset/step cycle, the action check, the reward's
 //! divergence rule, the spaces) lives here once.
 
+use rapier3d::prelude::RigidBodyHandle;
+
 use crate::env_api::{Env, Step};
-use crate::episode::{Recording, Snapshot};
+use crate::episode::{BodyRole, Recording, Snapshot, WorldView};
 use crate::error::{EnvError, Result};
+use crate::math::{Iso, PoseRecord};
 use crate::render::{Scene, ViewTarget};
-use crate::rng::EpisodeSeeds;
+use crate::rng::{EpisodeRng, EpisodeSeeds};
 use crate::robot::RobotConfig;
 use crate::scene_config::SceneConfig;
+use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use crate::start_pose::StartPoseSpread;
 
@@ -121,6 +125,75 @@ impl TaskParts {
     pub fn recording_mut(&mut self) -> &mut Recording {
         &mut self.recording
     }
+}
+
+/// The [`ParamTask`] methods every task writes the same way, for a task with the fields `config`
+/// and `parts` and a `new(config)` that builds it (a macro, as the two tasks are distinct types
+/// with the same fields).
+macro_rules! task_accessors {
+    () => {
+        fn build(config: Self::Config) -> crate::error::Result<Self> {
+            Self::new(config)
+        }
+
+        fn config(&self) -> &Self::Config {
+            &self.config
+        }
+
+        fn parts(&self) -> &crate::param_env::TaskParts {
+            &self.parts
+        }
+
+        fn parts_mut(&mut self) -> &mut crate::param_env::TaskParts {
+            &mut self.parts
+        }
+    };
+}
+pub(crate) use task_accessors;
+
+/// The inherent `from_toml_str` and `validate` of a task's configuration, a type with the fields
+/// `scene`, `start_pose` and `robot` and a `validate_own` for the rest (see
+/// [`validate_task_config`]).
+macro_rules! task_config_checks {
+    ($config:ty) => {
+        impl $config {
+            /// Parses a (partial) TOML document and validates it.
+            pub fn from_toml_str(text: &str) -> crate::error::Result<Self> {
+                crate::error::from_toml_validated(text, Self::validate)
+            }
+
+            /// Checks every field.
+            pub fn validate(&self) -> crate::error::Result<()> {
+                crate::param_env::validate_task_config(
+                    &self.scene,
+                    || self.validate_own(),
+                    &self.start_pose,
+                    &self.robot,
+                )
+            }
+        }
+    };
+}
+pub(crate) use task_config_checks;
+
+/// Draws the gripper's start pose of an episode around `nominal` and returns it with the
+/// episode's observation: the perceived `target` (world) in the start pose's frame.
+pub(crate) fn observe_from_start(
+    spread: &StartPoseSpread,
+    nominal: &Iso,
+    target: &Iso,
+    rng: &mut EpisodeRng,
+) -> (Iso, Vec<f64>) {
+    let gripper_start = spread.sample(nominal, rng);
+    let observation = PoseRecord::from(&(gripper_start.inverse() * target))
+        .to_array()
+        .to_vec();
+    (gripper_start, observation)
+}
+
+/// The scene as it waits for an action: `world`'s bodies in `roles`, at rest.
+pub(crate) fn idle_snapshot(world: &SimWorld, roles: &[(RigidBodyHandle, BodyRole)]) -> Snapshot {
+    Snapshot::of(&WorldView::of(world, roles), 0.0, None)
 }
 
 /// Checks a task's configuration: its scene first, as the task's own bounds refer to it (the

@@ -7,11 +7,14 @@ use bottlegym_env::episode::{BodyRole, Episode};
 use bottlegym_env::math::{Iso, Rot, Vec3};
 use bottlegym_env::peg_in_hole::PegInHoleFailure;
 use bottlegym_env::prelude::*;
-use bottlegym_env::robot::{ArmDrive, LimitKind, RobotConfig, RobotModel};
+use bottlegym_env::robot::{ArmDrive, ArmOutcome, LimitKind, RobotConfig, RobotModel};
 use bottlegym_env::scene::{SceneAssets, add_gripper, add_table};
 use bottlegym_env::sim_world::SimWorld;
 use bottlegym_env::{FailureCause as PickUpFailure, PegInHoleControl};
 use rapier3d::prelude::{ColliderBuilder, PhysicsPipeline, RigidBodyBuilder, Vector};
+
+mod common;
+use common::{PairedDifference, step_seed, successes};
 
 const UR5: &str = "[robot]\nmodel = \"ur5\"\n";
 
@@ -22,16 +25,8 @@ const PU_OPTIMUM: [f64; 3] = [0.0025, -0.0275, -0.130_899_693_899_574_72];
 /// Two paired success records differ by less than 2.6 standard errors of the mean of their
 /// per-episode differences (a 1 % two-sided test), or agree exactly.
 fn assert_same_rate(a: &[bool], b: &[bool], what: &str) {
-    let n = a.len() as f64;
-    let d: Vec<f64> = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| f64::from(u8::from(*x)) - f64::from(u8::from(*y)))
-        .collect();
-    let mean = d.iter().sum::<f64>() / n;
-    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    let se = (var / n).sqrt();
-    let (ka, kb) = (a.iter().filter(|x| **x).count(), b.iter().filter(|x| **x).count());
+    let PairedDifference { mean, se, .. } = PairedDifference::of(a, b);
+    let (ka, kb) = (successes(a), successes(b));
     assert!(
         mean.abs() <= 2.6 * se + 1e-12,
         "{what}: {ka}/{} with the arm vs {kb}/{} without (difference {mean:.3}, se {se:.3})",
@@ -40,46 +35,51 @@ fn assert_same_rate(a: &[bool], b: &[bool], what: &str) {
     );
 }
 
+/// The successes of episodes `0..n` at `action` with the arm and without, read from the step's
+/// info by `outcome` with the arm's outcome; every episode with the arm has an arm's outcome,
+/// which `check` sees, and none without it has.
+fn with_and_without<E: Env>(
+    with: &mut E,
+    without: &mut E,
+    n: u64,
+    action: &[f64],
+    outcome: fn(E::StepInfo) -> (bool, Option<ArmOutcome>),
+    check: impl Fn(&ArmOutcome),
+) -> (Vec<bool>, Vec<bool>) {
+    (0..n)
+        .map(|seed| {
+            let (arm_success, arm) = outcome(step_seed(with, seed, action));
+            let (free_success, free) = outcome(step_seed(without, seed, action));
+            check(&arm.expect("an arm's outcome"));
+            assert!(free.is_none());
+            (arm_success, free_success)
+        })
+        .unzip()
+}
+
 #[test]
 fn peg_in_hole_with_the_ur5_at_the_papers_optimum_succeeds_as_often_as_without() {
-    let n = 24;
     let mut with = PegInHole::new(PegInHoleConfig::from_toml_str_over(UR5, Preset::Paper).unwrap()).unwrap();
     let mut without = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    for seed in 0..n {
-        with.reset(Some(seed)).unwrap();
-        let arm = with.step(&PIH_OPTIMUM).unwrap().info.outcome;
-        without.reset(Some(seed)).unwrap();
-        let free = without.step(&PIH_OPTIMUM).unwrap().info.outcome;
-        let report = arm.arm.expect("an arm's outcome");
-        assert!(free.arm.is_none());
+    let outcome = |i: PegInHoleInfo| (i.outcome.success, i.outcome.arm);
+    let (a, b) = with_and_without(&mut with, &mut without, 24, &PIH_OPTIMUM, outcome, |report| {
         assert!(report.ik_steps > 0);
         assert!(report.max_residual_m <= 1e-3, "{report:?}");
-        a.push(arm.success);
-        b.push(free.success);
-    }
+    });
     assert!(b.iter().any(|s| *s), "the optimum never succeeds without the arm");
     assert_same_rate(&a, &b, "Peg-in-Hole");
 }
 
 #[test]
 fn pick_up_with_the_ur5_at_the_papers_optimum_succeeds_as_often_as_without() {
-    let n = 16;
     let mut with = PickUp::new(PickUpConfig::from_toml_str_over(UR5, Preset::Paper).unwrap()).unwrap();
     let mut without = PickUp::new(PickUpConfig::preset(Preset::Paper)).unwrap();
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    for seed in 0..n {
-        with.reset(Some(seed)).unwrap();
-        let arm = with.step(&PU_OPTIMUM).unwrap().info.outcome;
-        without.reset(Some(seed)).unwrap();
-        let free = without.step(&PU_OPTIMUM).unwrap().info.outcome;
-        let report = arm.arm.expect("an arm's outcome");
+    let outcome = |i: PickUpInfo| (i.outcome.success, i.outcome.arm);
+    let (a, b) = with_and_without(&mut with, &mut without, 16, &PU_OPTIMUM, outcome, |report| {
         assert!(report.unreachable.is_none(), "{report:?}");
         // The lift moves the shoulder, the elbow and the wrist.
         assert!(report.peak_joint_speed_rad_s[1] > 0.05, "{report:?}");
-        a.push(arm.success);
-        b.push(free.success);
-    }
+    });
     assert!(b.iter().any(|s| *s));
     assert_same_rate(&a, &b, "Pick-Up");
 }

@@ -6,6 +6,9 @@ use bottlegym_env::scene_config::ArmModel;
 use bottlegym_env::{PegInHoleControl, PickUpControl};
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::{PairedDifference, step_seed, successes};
+
 fn pih(preset: Preset, toml: &str) -> PegInHoleControl {
     let base = ControlConfig::with_task(PegInHoleConfig::preset(preset));
     PegInHoleControl::new(ControlConfig::from_toml_str_over(toml, &base).unwrap()).unwrap()
@@ -37,19 +40,10 @@ fn run_primitive<T: bottlegym_env::control::ControlTask>(
 /// the standard error of the mean of the per-seed differences).
 fn assert_same_rate(one: &[bool], control: &[bool], what: &str) {
     let n = one.len() as f64;
-    let d: Vec<f64> = one
-        .iter()
-        .zip(control)
-        .map(|(a, b)| f64::from(u8::from(*a)) - f64::from(u8::from(*b)))
-        .collect();
-    let mean = d.iter().sum::<f64>() / n;
-    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let PairedDifference { diffs: d, mean, se } = PairedDifference::of(one, control);
     // At least one episode's worth, so that perfect agreement on a sample is not a zero bound.
-    let bound = (2.0 * (var / n).sqrt()).max(1.0 / n);
-    let (a, b) = (
-        one.iter().filter(|x| **x).count(),
-        control.iter().filter(|x| **x).count(),
-    );
+    let bound = (2.0 * se).max(1.0 / n);
+    let (a, b) = (successes(one), successes(control));
     assert!(
         mean.abs() <= bound,
         "{what}: one-step {a}/{n}, control {b}/{n}: difference {mean:.3} beyond {bound:.3}"
@@ -59,6 +53,19 @@ fn assert_same_rate(one: &[bool], control: &[bool], what: &str) {
     assert!(agree >= 0.9 * n, "{what}: only {agree} of {n} seeds agree");
 }
 
+/// Per episode of `0..n`: the one-step action's success (`one_step`) and that of the paper's
+/// primitive with `params` in the control env.
+fn one_step_and_control<T: bottlegym_env::control::ControlTask>(
+    ctl: &mut bottlegym_env::control::ControlEnv<T>,
+    n: u64,
+    params: &[f64],
+    mut one_step: impl FnMut(u64) -> bool,
+) -> (Vec<bool>, Vec<bool>) {
+    (0..n)
+        .map(|seed| (one_step(seed), run_primitive(ctl, seed, params).0))
+        .unzip()
+}
+
 #[test]
 fn the_paper_primitive_in_the_control_env_succeeds_as_often_as_the_one_step_action() {
     // Peg-in-Hole at the paper's optimum under its noise: about half succeed, so the test sees
@@ -66,13 +73,10 @@ fn the_paper_primitive_in_the_control_env_succeeds_as_often_as_the_one_step_acti
     for params in [[0.0035, 5f64.to_radians()], [-0.01, (-30f64).to_radians()]] {
         let mut one = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();
         let mut ctl = pih(Preset::Paper, "");
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for seed in 0..120 {
-            one.reset(Some(seed)).unwrap();
-            a.push(one.step(&params).unwrap().info.outcome.success);
-            b.push(run_primitive(&mut ctl, seed, &params).0);
-        }
-        let k = a.iter().filter(|x| **x).count();
+        let (a, b) = one_step_and_control(&mut ctl, 120, &params, |seed| {
+            step_seed(&mut one, seed, &params).outcome.success
+        });
+        let k = successes(&a);
         assert!(
             k > 10 && k < 110,
             "{params:?}: {k} of 120 one-step successes: not a test of both outcomes"
@@ -86,12 +90,9 @@ fn the_paper_primitive_in_the_control_env_succeeds_as_often_as_the_one_step_acti
     ] {
         let mut one = PickUp::new(PickUpConfig::preset(Preset::Paper)).unwrap();
         let mut ctl = pick_up(Preset::Paper, "");
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for seed in 0..60 {
-            one.reset(Some(seed)).unwrap();
-            a.push(one.step(&params).unwrap().info.outcome.success);
-            b.push(run_primitive(&mut ctl, seed, &params).0);
-        }
+        let (a, b) = one_step_and_control(&mut ctl, 60, &params, |seed| {
+            step_seed(&mut one, seed, &params).outcome.success
+        });
         assert_same_rate(&a, &b, &format!("Pick-Up {params:?}"));
     }
 }

@@ -1,8 +1,11 @@
 //! Peg-in-Hole: insertion physics, determinism and bad input.
 
 use bottlegym_env::math::Iso;
-use bottlegym_env::peg_in_hole::{PegInHoleNoise, TraceSample};
+use bottlegym_env::peg_in_hole::{PegInHoleMotion, PegInHoleNoise, TraceSample};
 use bottlegym_env::{Env, EnvError, PegInHole, PegInHoleConfig};
+
+mod common;
+use common::{assert_each_names_field, assert_repeatable};
 
 fn noiseless() -> PegInHole {
     PegInHole::new(PegInHoleConfig {
@@ -87,20 +90,18 @@ fn a_fixed_end_depth_brings_every_start_height_to_the_same_depth() {
         (higher - shifted(None, 0.05, 0.0).1.bottle_depth_m + 0.01).abs() < 1e-3,
         "{higher}"
     );
-    let mut bad = PegInHoleConfig::default();
-    bad.motion.hole_plane_offset_m = Some(0.05);
-    let err = bad.validate().unwrap_err().to_string();
-    assert!(
-        err.contains("motion.hole_plane_offset_m") && err.contains("0.03"),
-        "{err}"
-    );
-    let mut bad = PegInHoleConfig::default();
-    bad.motion.insertion_end_depth_m = Some(0.07);
-    let err = bad.validate().unwrap_err().to_string();
-    assert!(
-        err.contains("motion.insertion_end_depth_m") && err.contains("max_depth_m"),
-        "{err}"
-    );
+    // Out of range, named with the bound: the plane's ±3 cm, the end depth's cell.
+    let offset: fn(&mut PegInHoleMotion) = |m| m.hole_plane_offset_m = Some(0.05);
+    let end_depth: fn(&mut PegInHoleMotion) = |m| m.insertion_end_depth_m = Some(0.07);
+    for (set, field, bound) in [
+        (offset, "motion.hole_plane_offset_m", "0.03"),
+        (end_depth, "motion.insertion_end_depth_m", "max_depth_m"),
+    ] {
+        let mut bad = PegInHoleConfig::default();
+        set(&mut bad.motion);
+        let err = bad.validate().unwrap_err().to_string();
+        assert!(err.contains(field) && err.contains(bound), "{err}");
+    }
 }
 
 #[test]
@@ -150,31 +151,8 @@ fn the_crate_rests_until_the_bottle_touches_it() {
 
 #[test]
 fn the_same_seed_gives_bit_identical_outcomes_across_runs_and_threads() {
-    let run = || {
-        let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
-        let mut out = Vec::new();
-        env.reset(Some(42)).unwrap();
-        for k in 0..4 {
-            if k > 0 {
-                env.reset(None).unwrap();
-            }
-            let s = env.step(&[0.002 * k as f64, 0.1 * k as f64]).unwrap();
-            let o = s.info.outcome;
-            out.push((
-                s.observation,
-                o.max_force_n.to_bits(),
-                o.bottle_depth_m.to_bits(),
-                o.crate_displacement_m.to_bits(),
-                o.success,
-            ));
-        }
-        out
-    };
-    let a = run();
-    let b = run();
-    let c = std::thread::spawn(run).join().unwrap();
-    assert_eq!(a, b);
-    assert_eq!(a, c);
+    let actions = (0..4).map(|k| vec![0.002 * k as f64, 0.1 * k as f64]).collect();
+    assert_repeatable(|| PegInHole::new(PegInHoleConfig::default()).unwrap(), 42, actions);
 }
 
 #[test]
@@ -242,26 +220,26 @@ fn bad_actions_are_rejected_with_the_field_and_range() {
 
 #[test]
 fn bad_configurations_name_the_field() {
-    for (toml, field) in [
-        (
-            "[scene.deposit_crate]\nclearance_m = -0.001",
-            "scene.deposit_crate.clearance_m",
-        ),
-        ("[scene.bottle]\nmass_kg = 0.0", "scene.bottle.mass_kg"),
-        ("[scene.physics]\ndt_s = 0.0", "scene.physics.dt_s"),
-        (
-            "[noise.hole]\nposition_sigma_m = -1.0\nrotation_sigma_deg = 3.0",
-            "noise.hole.position_sigma_m",
-        ),
-        (
-            "[success]\nmin_depth_m = 0.05\nmax_depth_m = 0.01",
-            "success.max_depth_m",
-        ),
-        ("[motion]\nspeed_m_per_s = nan", "motion.speed_m_per_s"),
-    ] {
-        let e = PegInHoleConfig::from_toml_str(toml).unwrap_err();
-        assert!(e.to_string().contains(field), "{toml}: {e}");
-    }
+    assert_each_names_field(
+        PegInHoleConfig::from_toml_str,
+        &[
+            (
+                "[scene.deposit_crate]\nclearance_m = -0.001",
+                "scene.deposit_crate.clearance_m",
+            ),
+            ("[scene.bottle]\nmass_kg = 0.0", "scene.bottle.mass_kg"),
+            ("[scene.physics]\ndt_s = 0.0", "scene.physics.dt_s"),
+            (
+                "[noise.hole]\nposition_sigma_m = -1.0\nrotation_sigma_deg = 3.0",
+                "noise.hole.position_sigma_m",
+            ),
+            (
+                "[success]\nmin_depth_m = 0.05\nmax_depth_m = 0.01",
+                "success.max_depth_m",
+            ),
+            ("[motion]\nspeed_m_per_s = nan", "motion.speed_m_per_s"),
+        ],
+    );
     let e = PegInHoleConfig::from_toml_str("[noise]\nmodel = \"gaussian\"").unwrap_err();
     assert!(matches!(e, EnvError::ConfigParse(_)), "{e}");
     let e = PegInHoleConfig::from_toml_str("bogus = 1").unwrap_err();

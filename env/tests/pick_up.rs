@@ -4,6 +4,9 @@ use bottlegym_env::math::Iso;
 use bottlegym_env::pick_up::{PickUpNoise, PickUpTraceSample};
 use bottlegym_env::{Env, EnvError, FailureCause, PickUp, PickUpConfig, PickUpOutcome};
 
+mod common;
+use common::{assert_each_names_field, assert_repeatable};
+
 /// A noiseless environment whose Hpu bounds are widened to ±6 cm, so that the fork can be put on
 /// the shoulder or above the crown.
 fn noiseless() -> PickUp {
@@ -104,28 +107,10 @@ fn the_bottle_rests_on_the_table_before_the_gripper_arrives() {
 
 #[test]
 fn the_same_seed_gives_bit_identical_outcomes_across_runs_and_threads() {
-    let run = || {
-        let mut env = PickUp::new(PickUpConfig::default()).unwrap();
-        env.reset(Some(7)).unwrap();
-        let mut out = Vec::new();
-        for k in 0..3 {
-            if k > 0 {
-                env.reset(None).unwrap();
-            }
-            let s = env.step(&[0.0025, -0.0275 - 0.003 * k as f64, -0.13]).unwrap();
-            let o = s.info.outcome;
-            out.push((
-                s.observation,
-                o.grasp_score.to_bits(),
-                o.bottle_lift_m.to_bits(),
-                o.failure,
-            ));
-        }
-        out
-    };
-    let a = run();
-    assert_eq!(a, run());
-    assert_eq!(a, std::thread::spawn(run).join().unwrap());
+    let actions = (0..3)
+        .map(|k| vec![0.0025, -0.0275 - 0.003 * k as f64, -0.13])
+        .collect();
+    assert_repeatable(|| PickUp::new(PickUpConfig::default()).unwrap(), 7, actions);
 }
 
 #[test]
@@ -166,18 +151,18 @@ fn bad_actions_and_configurations_are_rejected_with_the_field() {
             ..
         })
     ));
-    for (toml, field) in [
-        ("[motion]\nneck_plane_height_m = 0.1", "motion.neck_plane_height_m"),
-        ("[scene.fork]\ngap_m = 0.0", "scene.fork.gap_m"),
-        ("[action_bounds]\nx_pu_m = [0.0, -0.06]", "action_bounds.x_pu_m"),
-        (
-            "[noise.bottle]\nposition_sigma_m = -0.002\nrotation_sigma_deg = 0.0",
-            "noise.bottle.position_sigma_m",
-        ),
-    ] {
-        let e = PickUpConfig::from_toml_str(toml).unwrap_err().to_string();
-        assert!(e.contains(field), "{toml}: {e}");
-    }
+    assert_each_names_field(
+        PickUpConfig::from_toml_str,
+        &[
+            ("[motion]\nneck_plane_height_m = 0.1", "motion.neck_plane_height_m"),
+            ("[scene.fork]\ngap_m = 0.0", "scene.fork.gap_m"),
+            ("[action_bounds]\nx_pu_m = [0.0, -0.06]", "action_bounds.x_pu_m"),
+            (
+                "[noise.bottle]\nposition_sigma_m = -0.002\nrotation_sigma_deg = 0.0",
+                "noise.bottle.position_sigma_m",
+            ),
+        ],
+    );
 }
 
 #[test]

@@ -8,6 +8,9 @@ use bottlegym_env::prelude::*;
 use bottlegym_env::render::{CameraKind, FixedCamera, Frame, ViewTarget};
 use rapier3d::prelude::SharedShape;
 
+mod common;
+use common::assert_each_names_field;
+
 const CRATE: u8 = 2;
 const BOTTLE: u8 = 3;
 
@@ -246,19 +249,19 @@ fn a_one_step_episode_records_frames_at_the_rate_asked_and_shows_the_scene_after
 
 #[test]
 fn invalid_render_settings_name_the_field_and_range() {
-    for (toml, field) in [
-        ("width = 8", "render.width"),
-        ("fps = 0.0", "render.fps"),
-        ("[side]\nfov_deg = 0.5", "render.side.fov_deg"),
-        ("near_m = 20.0", "render.near_m"),
-        (
-            "camera = \"fixed\"\n[fixed]\neye_m = [0.0, 0.0, 1.0]\ntarget_m = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, 1.0]",
-            "render.fixed.up",
-        ),
-    ] {
-        let err = RenderConfig::from_toml_str(toml).unwrap_err().to_string();
-        assert!(err.contains(field), "{toml}: {err}");
-    }
+    assert_each_names_field(
+        RenderConfig::from_toml_str,
+        &[
+            ("width = 8", "render.width"),
+            ("fps = 0.0", "render.fps"),
+            ("[side]\nfov_deg = 0.5", "render.side.fov_deg"),
+            ("near_m = 20.0", "render.near_m"),
+            (
+                "camera = \"fixed\"\n[fixed]\neye_m = [0.0, 0.0, 1.0]\ntarget_m = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, 1.0]",
+                "render.fixed.up",
+            ),
+        ],
+    );
     assert!(
         RenderConfig::from_toml_str("colour = 1")
             .unwrap_err()

@@ -6,7 +6,6 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, check_positive, check_range, config_error};
 use crate::math::{Iso, Vec3};
 use crate::noise::{FrameNoise, NoiseModel};
-use crate::param_env::validate_task_config;
 use crate::scene_config::GraspModel;
 use crate::scene_config::SceneConfig;
 use crate::start_pose::StartPoseSpread;
@@ -43,17 +42,9 @@ pub struct PegInHoleConfig {
     pub robot: crate::robot::RobotConfig,
 }
 
+crate::param_env::task_config_checks!(PegInHoleConfig);
+
 impl PegInHoleConfig {
-    /// Parses a (partial) TOML document and validates it.
-    pub fn from_toml_str(text: &str) -> Result<Self> {
-        crate::error::from_toml_validated(text, Self::validate)
-    }
-
-    /// Checks every field.
-    pub fn validate(&self) -> Result<()> {
-        validate_task_config(&self.scene, || self.validate_own(), &self.start_pose, &self.robot)
-    }
-
     /// Checks the task's own fields, the scene already checked.
     fn validate_own(&self) -> Result<()> {
         self.noise.hole.validate("noise.hole")?;
@@ -191,15 +182,7 @@ impl Default for PegInHoleNoise {
     }
 }
 
-impl PegInHoleNoise {
-    /// No perception error at all.
-    pub fn none() -> Self {
-        Self {
-            model: NoiseModel::None,
-            ..Self::default()
-        }
-    }
-}
+crate::noise::noise_table_none!(PegInHoleNoise);
 
 /// Geometry and timing of the four phases.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]

@@ -45,7 +45,7 @@ impl ControlTask for PegInHoleTask {
     }
 
     fn end(&mut self, episode: Episode) {
-        self.pipeline = episode.into_parts().1;
+        self.world.end(episode);
     }
 
     fn perceived_targets(&self, draw: &PegInHoleDraw, believed: &Iso) -> Vec<Iso> {
@@ -54,8 +54,8 @@ impl ControlTask for PegInHoleTask {
 
     fn true_targets(&self, world: &SimWorld, _: &PegInHoleDraw, tcp: &Iso) -> Vec<Iso> {
         let h = self.handles;
-        let hole =
-            crate::math::from_pose(world.bodies()[h.crate_body].position()) * self.assets.crate_geometry.hole_in_crate;
+        let hole = crate::math::from_pose(world.bodies()[h.crate_body].position())
+            * self.world.assets.crate_geometry.hole_in_crate;
         let bottle = crate::math::from_pose(world.bodies()[h.bottle].position());
         let to_tcp = tcp.inverse();
         vec![to_tcp * hole, to_tcp * bottle]

@@ -155,20 +155,19 @@ pub use config::*;
 pub use control::PegInHoleControl;
 pub use outcome::*;
 
-use std::sync::Arc;
-
 use rapier3d::prelude::*;
 
-use crate::episode::{BodyRole, Episode, Observed, Snapshot, WorldView};
+use crate::episode::{BodyRole, Episode, Observed, Snapshot};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
 use crate::rng::episode_rng;
-use crate::robot::{ArmDrive, ArmOutcome, DiffIk, Ur5};
+use crate::robot::ArmOutcome;
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
+use crate::task_world::TaskWorld;
 
-use crate::param_env::{ParamEnv, ParamTask, TaskParts};
+use crate::param_env::{ParamEnv, ParamTask, TaskParts, idle_snapshot, observe_from_start, task_accessors};
 use crate::render::ViewTarget;
 use plan::{Plan, plan};
 use world::{Handles, build_template};
@@ -201,13 +200,10 @@ impl Carried {
 /// The Peg-in-Hole parameter environment: one step executes one whole insertion.
 pub struct PegInHoleTask {
     config: PegInHoleConfig,
-    assets: Arc<SceneAssets>,
-    template: SimWorld,
+    world: TaskWorld,
     handles: Handles,
     crate_rest: Iso,
     bottle_in_tcp: Iso,
-    robot: Option<(Ur5, DiffIk)>,
-    pipeline: PhysicsPipeline,
     parts: TaskParts,
 }
 
@@ -228,32 +224,29 @@ impl PegInHoleTask {
         let observation_space = BoxSpace::relative_pose(crate::math::pose_names!("hole"));
         let parts = TaskParts::new(action_space, observation_space, assets.config.physics.dt_s);
         Ok(Self {
-            robot,
+            world: TaskWorld::new(assets, template, robot),
             config,
-            assets,
-            template,
             handles,
             crate_rest,
             bottle_in_tcp,
-            pipeline: PhysicsPipeline::new(),
             parts,
         })
     }
 
     /// The scene's geometry.
     pub fn assets(&self) -> &SceneAssets {
-        &self.assets
+        &self.world.assets
     }
 
     /// The template world every episode starts from (a copy of it): the crate settled on the table and the gripper parked 1 m up with the bottle in its grasp. For renderers,
     /// loggers and what-if studies that want to step a world of their own.
     pub fn template(&self) -> &SimWorld {
-        &self.template
+        &self.world.template
     }
 
     /// The true hole frame in the world (the crate at rest on the table).
     pub fn true_hole(&self) -> Iso {
-        self.crate_rest * self.assets.crate_geometry.hole_in_crate
+        self.crate_rest * self.world.assets.crate_geometry.hole_in_crate
     }
 
     /// The hole frame the robot perceives when its perception of the hole is off by `error`, in
@@ -264,11 +257,18 @@ impl PegInHoleTask {
         match self.config.noise.hole_error_frame {
             HoleErrorFrame::Hole => true_hole * error,
             HoleErrorFrame::Crate => {
-                let hole_in_crate = self.assets.crate_geometry.hole_in_crate;
+                let hole_in_crate = self.world.assets.crate_geometry.hole_in_crate;
                 true_hole * hole_in_crate.inverse() * error * hole_in_crate
             }
             HoleErrorFrame::LeverM(lever) => {
-                let towards_crate = self.assets.crate_geometry.hole_in_crate.inverse().translation.vector;
+                let towards_crate = self
+                    .world
+                    .assets
+                    .crate_geometry
+                    .hole_in_crate
+                    .inverse()
+                    .translation
+                    .vector;
                 let p = towards_crate.normalize() * lever;
                 let pivot = Iso::translation(p.x, p.y, p.z);
                 true_hole * pivot * error * pivot.inverse()
@@ -310,10 +310,11 @@ impl PegInHoleTask {
     /// there. `None` when the bottle leaves the fork on the way (or the physics diverged). Only
     /// the `fork` grasp carries a bottle: with the `joint` grasp this is `None`.
     pub fn carry(&self, held: &Iso, tilt: &crate::math::Rot) -> Option<Carried> {
-        if self.assets.config.grasp.model != crate::scene_config::GraspModel::Fork {
+        if self.world.assets.config.grasp.model != crate::scene_config::GraspModel::Fork {
             return None;
         }
-        let (world, bottle_in_gripper) = world::carry(&self.template, &self.handles, &self.assets, held, tilt)?;
+        let (world, bottle_in_gripper) =
+            world::carry(&self.world.template, &self.handles, &self.world.assets, held, tilt)?;
         Some(Carried {
             world,
             bottle_in_gripper,
@@ -344,10 +345,8 @@ impl PegInHoleTask {
         if let Some(turn) = self.config.motion.fork_turn() {
             nominal_start *= turn;
         }
-        let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
-        let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_hole))
-            .to_array()
-            .to_vec();
+        let (gripper_start, observation) =
+            observe_from_start(&self.config.start_pose, &nominal_start, &perceived_hole, &mut rng);
         let perception = PegInHolePerception {
             seed,
             true_hole: PoseRecord::from(&true_hole),
@@ -378,12 +377,12 @@ impl PegInHoleTask {
             (&frames.perceived_hole, &frames.perceived_bottle, &frames.true_bottle);
         let m = self.config.motion;
         let h = self.handles;
-        let dt = self.assets.config.physics.dt_s;
+        let dt = self.world.assets.config.physics.dt_s;
         let bottle_to_tcp = perceived_bottle.inverse();
         let Plan { path, release_at } = plan(
             &m,
             self.config.success.moment,
-            &self.assets.config.fork,
+            &self.world.assets.config.fork,
             x,
             phi,
             perceived_bottle,
@@ -455,7 +454,7 @@ impl PegInHoleTask {
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_force, diverged, stopped, done, arm);
         self.parts.recording_mut().keep(&mut episode);
-        self.pipeline = episode.into_parts().1;
+        self.world.end(episode);
         outcome
     }
 
@@ -463,7 +462,6 @@ impl PegInHoleTask {
     /// bottle at `g0 * true_bottle`, everything at rest.
     fn start_episode(&mut self, base: Option<&SimWorld>, g0: &Iso, true_bottle: &Iso) -> Episode {
         let h = self.handles;
-        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
         let watched = [h.bottle, h.crate_body, h.hand];
         // A rigid gripper is kinematic: nothing to watch.
         let watch = if h.hand == h.gripper {
@@ -471,7 +469,7 @@ impl PegInHoleTask {
         } else {
             &watched[..]
         };
-        let mut world = base.unwrap_or(&self.template).clone();
+        let mut world = base.unwrap_or(&self.world.template).clone();
         world.place_kinematic(h.gripper, g0);
         if h.hand != h.gripper {
             world.place_at_rest(h.hand, &(g0 * h.hand_in_gripper));
@@ -486,10 +484,8 @@ impl PegInHoleTask {
         if h.hand != h.gripper {
             roles.push((h.hand, BodyRole::Hand));
         }
-        let arm = ArmDrive::start_optional(self.robot.as_ref(), &mut world, g0, &[h.gripper, h.hand]);
-        Episode::new(world, std::mem::take(&mut self.pipeline), h.gripper, watch, max_speed)
-            .with_roles(&roles)
-            .with_arm(arm)
+        self.world
+            .episode(world, g0, h.gripper, &[h.gripper, h.hand], watch, &roles)
     }
 
     fn evaluate(
@@ -525,7 +521,7 @@ impl PegInHoleTask {
                 arm,
             };
         }
-        let hole_end = crate_end * self.assets.crate_geometry.hole_in_crate;
+        let hole_end = crate_end * self.world.assets.crate_geometry.hole_in_crate;
         let rel = hole_end.inverse() * bottle_end;
         let p = rel.translation.vector;
         let depth = -p.z;
@@ -534,7 +530,7 @@ impl PegInHoleTask {
         let s = &self.config.success;
         // A released bottle drops to the cell's floor.
         let max_depth = match self.config.motion.release_tilt_deg {
-            Some(_) => self.assets.config.deposit_crate.divider_height_m + 0.005,
+            Some(_) => self.world.assets.config.deposit_crate.divider_height_m + 0.005,
             None => s.max_depth_m,
         };
         // Each condition is written as "not passed" (`!(x <= bound)`), so that a NaN reading, which
@@ -583,21 +579,7 @@ impl ParamTask for PegInHoleTask {
     type Outcome = PegInHoleOutcome;
     type Info = PegInHoleInfo;
 
-    fn build(config: PegInHoleConfig) -> Result<Self> {
-        Self::new(config)
-    }
-
-    fn config(&self) -> &PegInHoleConfig {
-        &self.config
-    }
-
-    fn parts(&self) -> &TaskParts {
-        &self.parts
-    }
-
-    fn parts_mut(&mut self) -> &mut TaskParts {
-        &mut self.parts
-    }
+    task_accessors!();
 
     fn draw(&self, seed: u64) -> (Vec<f64>, PegInHolePerception, PegInHoleDraw) {
         self.draw_with(seed, self.nominal_bottle_in_gripper(), None)
@@ -629,7 +611,7 @@ impl ParamTask for PegInHoleTask {
         // The bottle and the gripper wait for the action's start pose: the empty crate.
         let h = self.handles;
         let roles = [(h.table, BodyRole::Table), (h.crate_body, BodyRole::Crate)];
-        Snapshot::of(&WorldView::of(&self.template, &roles), 0.0, None)
+        idle_snapshot(&self.world.template, &roles)
     }
 
     fn view_target(&self) -> ViewTarget {

@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, check_positive, check_range, config_error};
 use crate::noise::{FrameNoise, NoiseModel};
-use crate::param_env::validate_task_config;
 use crate::scene_config::SceneConfig;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::check_motion_timing;
@@ -61,17 +60,9 @@ impl Default for PickUpConfig {
     }
 }
 
+crate::param_env::task_config_checks!(PickUpConfig);
+
 impl PickUpConfig {
-    /// Parses a (partial) TOML document and validates it.
-    pub fn from_toml_str(text: &str) -> Result<Self> {
-        crate::error::from_toml_validated(text, Self::validate)
-    }
-
-    /// Checks every field.
-    pub fn validate(&self) -> Result<()> {
-        validate_task_config(&self.scene, || self.validate_own(), &self.start_pose, &self.robot)
-    }
-
     /// Checks the task's own fields, the scene already checked.
     fn validate_own(&self) -> Result<()> {
         if self.scene.compliance.model != crate::scene_config::ArmModel::Rigid {
@@ -139,15 +130,7 @@ impl Default for PickUpNoise {
     }
 }
 
-impl PickUpNoise {
-    /// No perception error at all.
-    pub fn none() -> Self {
-        Self {
-            model: NoiseModel::None,
-            ..Self::default()
-        }
-    }
-}
+crate::noise::noise_table_none!(PickUpNoise);
 
 /// Geometry and timing of the four phases.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]

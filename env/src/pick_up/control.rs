@@ -36,13 +36,13 @@ impl ControlTask for PickUpTask {
     }
 
     fn begin(&mut self, _: &PickUpDraw, tcp: &Iso) -> Episode {
-        let mut world = self.template.clone();
+        let mut world = self.world.template.clone();
         world.place_kinematic(self.handles.gripper, tcp);
         self.start_episode(world)
     }
 
     fn end(&mut self, episode: Episode) {
-        self.pipeline = episode.into_parts().1;
+        self.world.end(episode);
     }
 
     fn perceived_targets(&self, draw: &PickUpDraw, believed: &Iso) -> Vec<Iso> {
@@ -69,7 +69,11 @@ impl ControlTask for PickUpTask {
     fn judge(&self, world: &SimWorld, tcp: &Iso, _: f64, steps: u32, max_lift: &mut f64) -> Judgement {
         let h = self.handles;
         let bottle = from_pose(world.bodies()[h.bottle].position());
-        let lift = clearance(&self.assets.config.bottle, self.bottle_rest.translation.z, &bottle);
+        let lift = clearance(
+            &self.world.assets.config.bottle,
+            self.bottle_rest.translation.z,
+            &bottle,
+        );
         if lift.is_finite() {
             *max_lift = max_lift.max(lift);
         }
@@ -95,7 +99,7 @@ impl ControlTask for PickUpTask {
             None
         };
         // The goal: the TCP where the neck rests against the palm at the neck plane, then the lift.
-        let f = &self.assets.config.fork;
+        let f = &self.world.assets.config.fork;
         let neck = bottle * nalgebra::Point3::new(0.0, 0.0, self.config.motion.neck_plane_height_m);
         let ideal = neck.coords + tcp.rotation * Vec3::new(f.gap_m / 2.0, 0.0, 0.0);
         let to_grasp = (tcp.translation.vector - ideal).norm();

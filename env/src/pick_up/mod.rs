@@ -116,17 +116,18 @@ use std::sync::Arc;
 
 use rapier3d::prelude::*;
 
-use crate::episode::{BodyRole, Episode, Observed, Snapshot, WorldView};
+use crate::episode::{BodyRole, Episode, Observed, Snapshot};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::rng::episode_rng;
-use crate::robot::{ArmDrive, ArmOutcome, DiffIk, Ur5};
+use crate::robot::ArmOutcome;
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
+use crate::task_world::TaskWorld;
 use settling::Settling;
 
-use crate::param_env::{ParamEnv, ParamTask, TaskParts};
+use crate::param_env::{ParamEnv, ParamTask, TaskParts, idle_snapshot, observe_from_start, task_accessors};
 use crate::render::ViewTarget;
 use plan::{approach_frame, plan};
 use world::{Handles, build_template, clearance};
@@ -139,13 +140,10 @@ pub struct PickUpDraw {
 /// The Pick-Up parameter environment: one step executes one whole pick-up.
 pub struct PickUpTask {
     config: PickUpConfig,
-    assets: Arc<SceneAssets>,
-    template: SimWorld,
+    world: TaskWorld,
     handles: Handles,
     settling: Settling,
     bottle_rest: Iso,
-    robot: Option<(Ur5, DiffIk)>,
-    pipeline: PhysicsPipeline,
     parts: TaskParts,
 }
 
@@ -169,27 +167,24 @@ impl PickUpTask {
         let observation_space = BoxSpace::relative_pose(crate::math::pose_names!("bottle"));
         let parts = TaskParts::new(action_space, observation_space, assets.config.physics.dt_s);
         Ok(Self {
-            robot,
+            world: TaskWorld::new(assets, template, robot),
             config,
-            assets,
-            template,
             handles,
             settling,
             bottle_rest,
-            pipeline: PhysicsPipeline::new(),
             parts,
         })
     }
 
     /// The scene's geometry.
     pub fn assets(&self) -> &SceneAssets {
-        &self.assets
+        &self.world.assets
     }
 
     /// The template world every episode starts from (a copy of it): the bottle standing settled on the table and the fork parked 1 m up. For renderers,
     /// loggers and what-if studies that want to step a world of their own.
     pub fn template(&self) -> &SimWorld {
-        &self.template
+        &self.world.template
     }
 
     /// The true bottle frame in the world (standing at rest on the table).
@@ -239,23 +234,23 @@ impl PickUpTask {
         mut trace: Option<&mut Vec<PickUpTraceSample>>,
     ) -> (PickUpOutcome, Iso, Iso) {
         let h = self.handles;
-        let dt = self.assets.config.physics.dt_s;
+        let dt = self.world.assets.config.physics.dt_s;
         let path = plan(&self.config.motion, action, perceived_bottle);
         let gripper_at = |t: f64| path.pose_at(t) * gripper_error;
 
-        let mut world = self.template.clone();
+        let mut world = self.world.template.clone();
         world.place_kinematic(h.gripper, &gripper_at(0.0));
         let mut episode = self.start_episode(world).with_recording(self.parts.recording().every());
         let steps = (path.duration_s() / dt).ceil() as u32;
         let mut max_lift = 0.0f64;
-        let assets = Arc::clone(&self.assets);
+        let assets = Arc::clone(&self.world.assets);
         let rest_z = self.bottle_rest.translation.z;
         let clearance = |b: &Iso| clearance(&assets.config.bottle, rest_z, b);
         // The settling rules know the fork's path, not the arm's links: with an arm the whole path
         // runs; so it does when recorded, for a picture of all of it (the verdict is the same).
         let early_stop = self.config.early_stop
             && trace.is_none()
-            && self.robot.is_none()
+            && self.world.robot.is_none()
             && self.parts.recording().every().is_none();
         let mut settling = self.settling.episode(if early_stop { steps } else { 0 });
         let run = episode.drive(steps, gripper_at, |w, k, t| {
@@ -280,30 +275,22 @@ impl PickUpTask {
         let end = |b: RigidBodyHandle| from_pose(episode.world().bodies[b].position());
         let (gripper, bottle) = (end(h.gripper), end(h.bottle));
         self.parts.recording_mut().keep(&mut episode);
-        self.pipeline = episode.into_parts().1;
+        self.world.end(episode);
         (outcome, gripper, bottle)
     }
 
     /// An episode of `world` (a copy of the template with the fork placed), with the arm (if
     /// any) holding the fork where it is.
-    fn start_episode(&mut self, mut world: SimWorld) -> Episode {
+    fn start_episode(&mut self, world: SimWorld) -> Episode {
         let h = self.handles;
-        let max_speed = self.assets.config.physics.divergence_speed_m_per_s;
         let g0 = from_pose(world.bodies[h.gripper].position());
-        let arm = ArmDrive::start_optional(self.robot.as_ref(), &mut world, &g0, &[h.gripper]);
-        Episode::new(
-            world,
-            std::mem::take(&mut self.pipeline),
-            h.gripper,
-            &[h.bottle],
-            max_speed,
-        )
-        .with_roles(&[
+        let roles = [
             (h.table, BodyRole::Table),
             (h.bottle, BodyRole::Bottle),
             (h.gripper, BodyRole::Gripper),
-        ])
-        .with_arm(arm)
+        ];
+        self.world
+            .episode(world, &g0, h.gripper, &[h.gripper], &[h.bottle], &roles)
     }
 
     fn evaluate(
@@ -319,7 +306,11 @@ impl PickUpTask {
         let bottle = from_pose(world.bodies[h.bottle].position());
         let gripper = from_pose(world.bodies[h.gripper].position());
         let finite = bottle.translation.vector.iter().all(|c| c.is_finite());
-        let lift = clearance(&self.assets.config.bottle, self.bottle_rest.translation.z, &bottle);
+        let lift = clearance(
+            &self.world.assets.config.bottle,
+            self.bottle_rest.translation.z,
+            &bottle,
+        );
         let tilt = tilt_between(&Iso::identity(), &bottle);
         let displacement = (bottle.translation.vector.xy() - self.bottle_rest.translation.vector.xy()).norm();
         let diverged = diverged || !finite;
@@ -362,7 +353,7 @@ impl PickUpTask {
 
     /// `G = max(0, 1 − d / d₀) · max(0, 1 − θ / θ₀)` (module docs).
     fn grasp_score(&self, gripper: &Iso, bottle: &Iso) -> f64 {
-        let fork = &self.assets.config.fork;
+        let fork = &self.world.assets.config.fork;
         let reward = &self.config.reward;
         let rel = gripper.inverse() * bottle;
         let origin = rel.translation.vector;
@@ -389,21 +380,7 @@ impl ParamTask for PickUpTask {
     type Outcome = PickUpOutcome;
     type Info = PickUpInfo;
 
-    fn build(config: PickUpConfig) -> Result<Self> {
-        Self::new(config)
-    }
-
-    fn config(&self) -> &PickUpConfig {
-        &self.config
-    }
-
-    fn parts(&self) -> &TaskParts {
-        &self.parts
-    }
-
-    fn parts_mut(&mut self) -> &mut TaskParts {
-        &mut self.parts
-    }
+    task_accessors!();
 
     fn draw(&self, seed: u64) -> (Vec<f64>, PickUpPerception, PickUpDraw) {
         let mut rng = episode_rng(seed);
@@ -412,10 +389,8 @@ impl ParamTask for PickUpTask {
         let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
         let gripper_error = n.gripper.sample(n.model, &mut rng);
         let nominal_start = approach_frame(&self.config.motion, &true_bottle) * Iso::translation(0.1, 0.0, 0.0);
-        let gripper_start = self.config.start_pose.sample(&nominal_start, &mut rng);
-        let observation = PoseRecord::from(&(gripper_start.inverse() * perceived_bottle))
-            .to_array()
-            .to_vec();
+        let (gripper_start, observation) =
+            observe_from_start(&self.config.start_pose, &nominal_start, &perceived_bottle, &mut rng);
         let perception = PickUpPerception {
             seed,
             true_bottle: PoseRecord::from(&true_bottle),
@@ -458,12 +433,12 @@ impl ParamTask for PickUpTask {
         // The fork waits for the action's start pose: the bottle standing on the table.
         let h = self.handles;
         let roles = [(h.table, BodyRole::Table), (h.bottle, BodyRole::Bottle)];
-        Snapshot::of(&WorldView::of(&self.template, &roles), 0.0, None)
+        idle_snapshot(&self.world.template, &roles)
     }
 
     fn view_target(&self) -> ViewTarget {
         // The standing bottle's top: the grasp below it, the lifted bottle above it.
-        let top = self.bottle_rest * nalgebra::Point3::new(0.0, 0.0, self.assets.config.bottle.height_m);
+        let top = self.bottle_rest * nalgebra::Point3::new(0.0, 0.0, self.world.assets.config.bottle.height_m);
         ViewTarget {
             focus: top.coords,
             force: (BodyRole::Bottle, BodyRole::Gripper),
