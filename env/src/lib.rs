@@ -42,6 +42,7 @@ pub mod rng;
 pub mod robot;
 pub mod scene;
 pub mod scene_config;
+pub mod servo;
 pub mod sim_world;
 mod spaces;
 mod start_pose;

@@ -27,6 +27,11 @@ pub enum NoiseModel {
     None,
     /// The same error in every episode: [`FrameNoise::fixed_error`] of each frame. Draws nothing.
     Fixed,
+    /// The frames as the visual servo's last marker readings leave them ([`crate::servo`], §3.1):
+    /// the error arises from the marker detection at the head camera's geometry, the loop's
+    /// iterations and residual go to the info. The frames' `position_sigma_m` and
+    /// `rotation_sigma_deg` are not used.
+    Servo,
 }
 
 impl std::str::FromStr for NoiseModel {
@@ -37,10 +42,11 @@ impl std::str::FromStr for NoiseModel {
             "isotropic" => Ok(Self::Isotropic),
             "none" => Ok(Self::None),
             "fixed" => Ok(Self::Fixed),
+            "servo" => Ok(Self::Servo),
             other => Err(EnvError::InvalidConfig {
                 field: "noise.model".into(),
                 value: other.into(),
-                expected: "must be one of paper, isotropic, none, fixed".into(),
+                expected: "must be one of paper, isotropic, none, fixed, servo".into(),
             }),
         }
     }
@@ -113,7 +119,8 @@ impl FrameNoise {
         // changing one deviation does not reshuffle the others' draws.
         let std = Normal::new(0.0, 1.0).expect("unit normal");
         match model {
-            NoiseModel::None => Iso::identity(),
+            // The servo's frames come from its loop (`crate::servo`), which the tasks run.
+            NoiseModel::None | NoiseModel::Servo => Iso::identity(),
             NoiseModel::Fixed => self.fixed(),
             NoiseModel::Paper => {
                 let t_axis = rng.random_range(0..3usize);

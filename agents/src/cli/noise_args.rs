@@ -15,6 +15,8 @@ pub(super) enum Noise {
     None,
     /// The same error in every episode, given with the `--*-error` flags (zero without them).
     Fixed,
+    /// The visual servo's last marker readings (§3.1; `[noise.servo]` sets the loop).
+    Servo,
 }
 
 impl From<Noise> for NoiseModel {
@@ -24,6 +26,7 @@ impl From<Noise> for NoiseModel {
             Noise::Isotropic => NoiseModel::Isotropic,
             Noise::None => NoiseModel::None,
             Noise::Fixed => NoiseModel::Fixed,
+            Noise::Servo => NoiseModel::Servo,
         }
     }
 }

@@ -40,7 +40,7 @@ def config_layers(
 
     Args:
         config: a partial configuration, as a nested dict or a TOML string.
-        noise_model: ``"paper"``, ``"isotropic"``, ``"none"`` or ``"fixed"``; overrides
+        noise_model: ``"paper"``, ``"isotropic"``, ``"none"``, ``"fixed"`` or ``"servo"``; overrides
             ``config``.
         noise: partial ``noise`` table (the noise levels, e.g. ``{"hole": {"position_sigma_m":
             0.002}}``); overrides ``config``.
@@ -83,7 +83,7 @@ def config_layers(
         layers.append({"noise": copy.deepcopy(dict(noise))})
     if noise_model is not None and not isinstance(noise_model, str):
         raise ConfigError(
-            "noise_model must be a string ('paper', 'isotropic', 'none' or 'fixed'), got "
+            "noise_model must be a string ('paper', 'isotropic', 'none', 'fixed' or 'servo'), got "
             f"{type(noise_model).__name__}"
         )
     errors = [

@@ -233,7 +233,7 @@ class KdeGridSearch:
         preset: the configuration the overrides merge over, ``"paper"`` (default), ``"robot"``
             or ``"v0"``, as for the environments.
         config: configuration overrides, as for the environments (dict or TOML string).
-        noise_model: ``"paper"``, ``"isotropic"``, ``"none"`` or ``"fixed"``.
+        noise_model: ``"paper"``, ``"isotropic"``, ``"none"``, ``"fixed"`` or ``"servo"``.
         noise: partial ``noise`` table.
         threads: worker threads, 0 for one per core. Results do not depend on it.
         results_path: a CSV file the sweep streams its finished sets to; a rerun with the same

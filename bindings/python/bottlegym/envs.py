@@ -52,8 +52,12 @@ class BottlegymEnv(NativeSpaces, gym.Env[NDArray[np.float32], NDArray[np.float32
             or a TOML string, validated by the Rust environment's ``from_toml_str``: unknown
             fields, wrong types and values out of range raise ``ConfigError`` naming the field.
         noise_model: the perception noise model, ``"paper"`` (default), ``"isotropic"``,
-            ``"none"`` or ``"fixed"`` (the same error in every episode, given by the subclasses'
-            ``*_error`` keywords); overrides ``config``.
+            ``"none"``, ``"fixed"`` (the same error in every episode, given by the subclasses'
+            ``*_error`` keywords) or ``"servo"`` (the frames as the visual servo's last marker
+            readings leave them, §3.1; the info gains ``servo_iterations``,
+            ``servo_lost_readings``, ``servo_final_distance_m`` and ``servo_residual_m``; the
+            loop's threshold is ``noise={"servo": {"threshold_m": ...}}``, 5 mm by default);
+            overrides ``config``.
         noise: noise levels as a partial ``noise`` table, e.g. ``{"hole": {"position_sigma_m":
             0.002, "rotation_sigma_deg": 1.0}}``; overrides ``config``.
         render_mode: ``None`` (default: nothing renders), ``"rgb_array"`` (``render()`` returns

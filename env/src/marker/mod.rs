@@ -194,6 +194,11 @@ impl MarkerReading {
         Ok(Self { shrink_px, ..self })
     }
 
+    /// The printed side, m.
+    pub fn side_m(&self) -> f64 {
+        self.side_m
+    }
+
     /// The pose the model reads for a marker truly at `truth` (marker in camera frame); an error
     /// when a corner falls behind the camera or the solution does not converge.
     pub fn read(&self, camera: &Intrinsics, truth: &Iso, rng: &mut impl Rng) -> Result<Iso> {

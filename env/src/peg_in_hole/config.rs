@@ -8,6 +8,7 @@ use crate::math::{Iso, Vec3};
 use crate::noise::{FrameNoise, NoiseModel};
 use crate::scene_config::GraspModel;
 use crate::scene_config::SceneConfig;
+use crate::servo::ServoConfig;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::check_motion_timing;
 
@@ -49,6 +50,7 @@ impl PegInHoleConfig {
     fn validate_own(&self) -> Result<()> {
         self.noise.hole.validate("noise.hole")?;
         self.noise.bottle.validate("noise.bottle")?;
+        self.noise.servo.validate("noise.servo")?;
         if let HoleErrorFrame::LeverM(lever) = self.noise.hole_error_frame {
             check_range("noise.hole_error_frame.lever_m", lever, 0.0, MAX_HOLE_ERROR_LEVER_M)?;
         }
@@ -133,6 +135,9 @@ pub struct PegInHoleNoise {
     /// Which frame the hole's error perturbs: the hole frame itself (v0), or the crate's frame,
     /// which carries the hole (see [`HoleErrorFrame`]).
     pub hole_error_frame: HoleErrorFrame,
+    /// The visual servo of `model = "servo"` (on the crate's and the end effector's ArUco
+    /// markers).
+    pub servo: ServoConfig,
 }
 
 /// The frame whose perceived pose the hole's [`FrameNoise`] perturbs.
@@ -178,6 +183,7 @@ impl Default for PegInHoleNoise {
                 fixed_error: [0.0; 6],
             },
             hole_error_frame: HoleErrorFrame::Hole,
+            servo: ServoConfig::default(),
         }
     }
 }

@@ -160,7 +160,9 @@ use rapier3d::prelude::*;
 use crate::episode::{BodyRole, Episode, Observed, Snapshot};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
+use crate::noise::NoiseModel;
 use crate::rng::episode_rng;
+use crate::servo::{self, MarkerModel};
 use crate::robot::ArmOutcome;
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
@@ -338,13 +340,25 @@ impl PegInHoleTask {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_hole = self.true_hole();
-        let perceived_hole = self.perceived_hole(&n.hole.sample(n.model, &mut rng));
-        let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
         let above = self.config.motion.start_height_m() - self.bottle_in_tcp.translation.z;
         let mut nominal_start = true_hole * Iso::translation(0.0, 0.0, above);
         if let Some(turn) = self.config.motion.fork_turn() {
             nominal_start *= turn;
         }
+        let (hole_error, bottle_error, servo) = if n.model == NoiseModel::Servo {
+            let goal = (true_hole.inverse() * nominal_start).translation.vector;
+            let run = servo::servo(&n.servo, &MarkerModel::CRATE_ARUCO, &true_hole.rotation, &goal, &mut rng);
+            // The robot believes the end effector, and the bottle it holds, where the tool's
+            // marker reads: the perceived bottle is off by that reading's error, in its axes.
+            let bottle_rotation = nominal_start.rotation * true_bottle.rotation;
+            let bottle_error = servo::in_axes(&run.tool_error, &true_hole.rotation, &bottle_rotation);
+            (run.object_error, bottle_error, Some(run.report))
+        } else {
+            let hole_error = n.hole.sample(n.model, &mut rng);
+            (hole_error, n.bottle.sample(n.model, &mut rng), None)
+        };
+        let perceived_hole = self.perceived_hole(&hole_error);
+        let perceived_bottle = true_bottle * bottle_error;
         let (gripper_start, observation) =
             observe_from_start(&self.config.start_pose, &nominal_start, &perceived_hole, &mut rng);
         let perception = PegInHolePerception {
@@ -354,6 +368,7 @@ impl PegInHoleTask {
             true_bottle_in_gripper: PoseRecord::from(&true_bottle),
             perceived_bottle_in_gripper: PoseRecord::from(&perceived_bottle),
             gripper_start: PoseRecord::from(&gripper_start),
+            servo,
         };
         let draw = PegInHoleDraw {
             true_hole,

@@ -1,6 +1,7 @@
 //! What one Peg-in-Hole episode reports: the perception, the physical outcome, the info and the
 //! trace.
 
+use crate::servo::ServoReport;
 use serde::Serialize;
 
 use crate::math::{Iso, PoseRecord};
@@ -74,6 +75,8 @@ pub struct PegInHolePerception {
     pub perceived_bottle_in_gripper: PoseRecord,
     /// The gripper's start pose in the world.
     pub gripper_start: PoseRecord,
+    /// What the visual servo did (`noise.model = "servo"` only).
+    pub servo: Option<ServoReport>,
 }
 
 /// The physical result of one executed action.
@@ -140,6 +143,9 @@ impl ToRecord for PegInHolePerception {
             .pose("true_bottle_in_gripper", &self.true_bottle_in_gripper)
             .pose("perceived_bottle_in_gripper", &self.perceived_bottle_in_gripper)
             .pose("gripper_start", &self.gripper_start);
+        if let Some(servo) = &self.servo {
+            r.part(servo);
+        }
     }
 }
 

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, check_positive, check_range, config_error};
 use crate::noise::{FrameNoise, NoiseModel};
 use crate::scene_config::SceneConfig;
+use crate::servo::ServoConfig;
 use crate::start_pose::StartPoseSpread;
 use crate::trajectory::check_motion_timing;
 
@@ -75,6 +76,7 @@ impl PickUpConfig {
         }
         self.noise.gripper.validate("noise.gripper")?;
         self.noise.bottle.validate("noise.bottle")?;
+        self.noise.servo.validate("noise.servo")?;
         let m = &self.motion;
         let b = &self.scene.bottle;
         if !(m.neck_plane_height_m.is_finite()
@@ -113,6 +115,8 @@ pub struct PickUpNoise {
     pub gripper: FrameNoise,
     /// Error of the perceived bottle frame. SRC: 2 mm.
     pub bottle: FrameNoise,
+    /// The visual servo of `model = "servo"` (on the bottle's and the gripper's ALVAR markers).
+    pub servo: ServoConfig,
 }
 
 impl Default for PickUpNoise {
@@ -126,6 +130,7 @@ impl Default for PickUpNoise {
             model: NoiseModel::Paper,
             gripper: two_mm,
             bottle: two_mm,
+            servo: ServoConfig::default(),
         }
     }
 }

@@ -119,7 +119,9 @@ use rapier3d::prelude::*;
 use crate::episode::{BodyRole, Episode, Observed, Snapshot};
 use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
+use crate::noise::NoiseModel;
 use crate::rng::episode_rng;
+use crate::servo::{self, MarkerModel};
 use crate::robot::ArmOutcome;
 use crate::scene::SceneAssets;
 use crate::sim_world::SimWorld;
@@ -386,9 +388,24 @@ impl ParamTask for PickUpTask {
         let mut rng = episode_rng(seed);
         let n = &self.config.noise;
         let true_bottle = self.true_bottle();
-        let perceived_bottle = true_bottle * n.bottle.sample(n.model, &mut rng);
-        let gripper_error = n.gripper.sample(n.model, &mut rng);
         let nominal_start = approach_frame(&self.config.motion, &true_bottle) * Iso::translation(0.1, 0.0, 0.0);
+        let (bottle_error, gripper_error, servo) = if n.model == NoiseModel::Servo {
+            let goal = (true_bottle.inverse() * nominal_start).translation.vector;
+            let run = servo::servo(&n.servo, &MarkerModel::ALVAR_4CM, &true_bottle.rotation, &goal, &mut rng);
+            // Positions only, as the other models: the action's rotation is predefined (§3.3).
+            // The robot believes its gripper where the tool's marker reads, so the true TCP is
+            // that far the other way, in the TCP's axes.
+            let believed = servo::in_axes(&run.tool_error, &true_bottle.rotation, &nominal_start.rotation);
+            (
+                Iso::translation(run.object_error.translation.x, run.object_error.translation.y, run.object_error.translation.z),
+                Iso::from_parts((-believed.translation.vector).into(), Default::default()),
+                Some(run.report),
+            )
+        } else {
+            let bottle_error = n.bottle.sample(n.model, &mut rng);
+            (bottle_error, n.gripper.sample(n.model, &mut rng), None)
+        };
+        let perceived_bottle = true_bottle * bottle_error;
         let (gripper_start, observation) =
             observe_from_start(&self.config.start_pose, &nominal_start, &perceived_bottle, &mut rng);
         let perception = PickUpPerception {
@@ -397,6 +414,7 @@ impl ParamTask for PickUpTask {
             perceived_bottle: PoseRecord::from(&perceived_bottle),
             gripper_error: PoseRecord::from(&gripper_error),
             gripper_start: PoseRecord::from(&gripper_start),
+            servo,
         };
         let draw = PickUpDraw {
             perceived_bottle,

@@ -1,6 +1,7 @@
 //! What one Pick-Up episode reports: the failure cause, the perception, the physical outcome,
 //! the info and the trace.
 
+use crate::servo::ServoReport;
 use serde::{Deserialize, Serialize};
 
 use crate::math::{Iso, PoseRecord};
@@ -67,6 +68,8 @@ pub struct PickUpPerception {
     pub gripper_error: PoseRecord,
     /// The gripper's (commanded) start pose in the world.
     pub gripper_start: PoseRecord,
+    /// What the visual servo did (`noise.model = "servo"` only).
+    pub servo: Option<ServoReport>,
 }
 
 /// The physical result of one executed action.
@@ -124,6 +127,9 @@ impl ToRecord for PickUpPerception {
             .pose("perceived_bottle", &self.perceived_bottle)
             .pose("gripper_error", &self.gripper_error)
             .pose("gripper_start", &self.gripper_start);
+        if let Some(servo) = &self.servo {
+            r.part(servo);
+        }
     }
 }
 
