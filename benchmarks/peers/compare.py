@@ -234,12 +234,19 @@ def convergence(task: str, quick: bool) -> dict[str, Any]:
     return {"task": task, "sets": len(sets), "rows": rows}
 
 
-def convergence_markdown(res: dict[str, Any]) -> str:
-    lines = [
-        "# The MuJoCo peer's own step convergence",
+def _header(title: str, res: dict[str, Any], machine_end: str) -> list[str]:
+    """A report's title, command and machine lines; ``machine_end`` finishes the machine's."""
+    return [
+        f"# {title}",
         "",
         f"Command: `{res['command']}`  ",
-        f"Machine: {res['machine']}; date {res['date']}; one pinned core (CPU {res['cpu']}); mujoco {res['versions']['mujoco']}.",
+        f"Machine: {res['machine']}; date {res['date']}; one pinned core (CPU {res['cpu']}){machine_end}",
+    ]
+
+
+def convergence_markdown(res: dict[str, Any]) -> str:
+    lines = [
+        *_header("The MuJoCo peer's own step convergence", res, f"; mujoco {res['versions']['mujoco']}."),
         "",
         "The peer alone (no bottlegym in the loop), the `v0` scene without noise, the same sets as "
         "`compare.py`, at each number of `mj_step`s per 1/240 s step; every setting is compared "
@@ -295,10 +302,7 @@ def _spearman(a: np.ndarray, b: np.ndarray) -> float | None:
 
 def markdown(res: dict[str, Any]) -> str:
     lines = [
-        "# bottlegym vs its MuJoCo peer",
-        "",
-        f"Command: `{res['command']}`  ",
-        f"Machine: {res['machine']}; date {res['date']}; one pinned core (CPU {res['cpu']}), every thread pool at 1 thread.  ",
+        *_header("bottlegym vs its MuJoCo peer", res, ", every thread pool at 1 thread.  "),
         f"Versions: bottlegym {res['versions']['bottlegym']} (rapier3d-f64 0.36), mujoco {res['versions']['mujoco']}, "
         f"numpy {res['versions']['numpy']}, Python {res['versions']['python']}.",
         "",

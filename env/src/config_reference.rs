@@ -93,19 +93,17 @@ impl ConfigReference {
 /// Builds the reference.
 pub fn config_reference() -> Result<ConfigReference> {
     let documents = vec![
-        document::<PegInHoleConfig>(
+        task_document(
             "peg_in_hole",
             "bottlegym_env::PegInHoleConfig",
-            &presets(PegInHoleConfig::preset)?,
-            "",
-            &|cfg: &PegInHoleConfig| cfg.validate(),
+            PegInHoleConfig::preset,
+            PegInHoleConfig::validate,
         )?,
-        document::<PickUpConfig>(
+        task_document(
             "pick_up",
             "bottlegym_env::PickUpConfig",
-            &presets(PickUpConfig::preset)?,
-            "",
-            &|cfg: &PickUpConfig| cfg.validate(),
+            PickUpConfig::preset,
+            PickUpConfig::validate,
         )?,
         deposit_document()?,
         control_document()?,
@@ -210,9 +208,18 @@ struct ControlWrapper {
     control: ControlSettings,
 }
 
-/// Every preset's configuration as a TOML table.
-fn presets<T: Serialize>(preset: fn(Preset) -> T) -> Result<Vec<Table>> {
-    Preset::ALL.iter().map(|p| to_table(&preset(*p))).collect()
+/// The document of a task's whole configuration: `preset` gives it in each preset.
+fn task_document<T: JsonSchema + DeserializeOwned + Serialize>(
+    name: &str,
+    rust_type: &str,
+    preset: fn(Preset) -> T,
+    validate: fn(&T) -> Result<()>,
+) -> Result<DocumentReference> {
+    let tables: Vec<Table> = Preset::ALL
+        .iter()
+        .map(|p| to_table(&preset(*p)))
+        .collect::<Result<_>>()?;
+    document::<T>(name, rust_type, &tables, "", &validate)
 }
 
 fn to_table<T: Serialize>(value: &T) -> Result<Table> {

@@ -35,53 +35,56 @@ fn assert_same_rate(a: &[bool], b: &[bool], what: &str) {
     );
 }
 
-/// The successes of episodes `0..n` at `action` with the arm and without, read from the step's
-/// info by `outcome` with the arm's outcome; every episode with the arm has an arm's outcome,
-/// which `check` sees, and none without it has.
-fn with_and_without<E: Env>(
-    with: &mut E,
-    without: &mut E,
+/// Episodes `0..n` at `action` with the arm (the `paper` preset under [`UR5`], built by `make`)
+/// succeed as often as without it (the preset alone), and the latter sometimes do. The successes
+/// and the arm's outcome are read from the step's info by `outcome`; every episode with the arm
+/// has an arm's outcome, which `check` sees, and none without it has.
+fn assert_same_rate_with_and_without<E: Env>(
+    make: fn(&str) -> E,
     n: u64,
     action: &[f64],
     outcome: fn(E::StepInfo) -> (bool, Option<ArmOutcome>),
     check: impl Fn(&ArmOutcome),
-) -> (Vec<bool>, Vec<bool>) {
-    (0..n)
+    what: &str,
+) {
+    let (mut with, mut without) = (make(UR5), make(""));
+    let (a, b): (Vec<bool>, Vec<bool>) = (0..n)
         .map(|seed| {
-            let (arm_success, arm) = outcome(step_seed(with, seed, action));
-            let (free_success, free) = outcome(step_seed(without, seed, action));
+            let (arm_success, arm) = outcome(step_seed(&mut with, seed, action));
+            let (free_success, free) = outcome(step_seed(&mut without, seed, action));
             check(&arm.expect("an arm's outcome"));
             assert!(free.is_none());
             (arm_success, free_success)
         })
-        .unzip()
+        .unzip();
+    assert!(
+        b.iter().any(|s| *s),
+        "{what}: the optimum never succeeds without the arm"
+    );
+    assert_same_rate(&a, &b, what);
 }
 
 #[test]
 fn peg_in_hole_with_the_ur5_at_the_papers_optimum_succeeds_as_often_as_without() {
-    let mut with = PegInHole::new(PegInHoleConfig::from_toml_str_over(UR5, Preset::Paper).unwrap()).unwrap();
-    let mut without = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();
+    let make = |toml: &str| PegInHole::new(PegInHoleConfig::from_toml_str_over(toml, Preset::Paper).unwrap()).unwrap();
     let outcome = |i: PegInHoleInfo| (i.outcome.success, i.outcome.arm);
-    let (a, b) = with_and_without(&mut with, &mut without, 24, &PIH_OPTIMUM, outcome, |report| {
+    let check = |report: &ArmOutcome| {
         assert!(report.ik_steps > 0);
         assert!(report.max_residual_m <= 1e-3, "{report:?}");
-    });
-    assert!(b.iter().any(|s| *s), "the optimum never succeeds without the arm");
-    assert_same_rate(&a, &b, "Peg-in-Hole");
+    };
+    assert_same_rate_with_and_without(make, 24, &PIH_OPTIMUM, outcome, check, "Peg-in-Hole");
 }
 
 #[test]
 fn pick_up_with_the_ur5_at_the_papers_optimum_succeeds_as_often_as_without() {
-    let mut with = PickUp::new(PickUpConfig::from_toml_str_over(UR5, Preset::Paper).unwrap()).unwrap();
-    let mut without = PickUp::new(PickUpConfig::preset(Preset::Paper)).unwrap();
+    let make = |toml: &str| PickUp::new(PickUpConfig::from_toml_str_over(toml, Preset::Paper).unwrap()).unwrap();
     let outcome = |i: PickUpInfo| (i.outcome.success, i.outcome.arm);
-    let (a, b) = with_and_without(&mut with, &mut without, 16, &PU_OPTIMUM, outcome, |report| {
+    let check = |report: &ArmOutcome| {
         assert!(report.unreachable.is_none(), "{report:?}");
         // The lift moves the shoulder, the elbow and the wrist.
         assert!(report.peak_joint_speed_rad_s[1] > 0.05, "{report:?}");
-    });
-    assert!(b.iter().any(|s| *s));
-    assert_same_rate(&a, &b, "Pick-Up");
+    };
+    assert_same_rate_with_and_without(make, 16, &PU_OPTIMUM, outcome, check, "Pick-Up");
 }
 
 #[test]

@@ -5,14 +5,21 @@ use bottlegym_env::peg_in_hole::{PegInHoleMotion, PegInHoleNoise, TraceSample};
 use bottlegym_env::{Env, EnvError, PegInHole, PegInHoleConfig};
 
 mod common;
-use common::{assert_each_names_field, assert_repeatable};
+use common::{assert_each_names_field, assert_repeatable, distinct_draws};
 
-fn noiseless() -> PegInHole {
-    PegInHole::new(PegInHoleConfig {
+fn default_env() -> PegInHole {
+    PegInHole::new(PegInHoleConfig::default()).unwrap()
+}
+
+fn noiseless_config() -> PegInHoleConfig {
+    PegInHoleConfig {
         noise: PegInHoleNoise::none(),
         ..Default::default()
-    })
-    .unwrap()
+    }
+}
+
+fn noiseless() -> PegInHole {
+    PegInHole::new(noiseless_config()).unwrap()
 }
 
 /// Runs the action with the perceived hole offset by `dx` along the hole's x axis.
@@ -46,10 +53,7 @@ fn a_fixed_end_depth_brings_every_start_height_to_the_same_depth() {
     // With the stroke a start 10 mm higher ends 10 mm shallower; with an end depth both end at
     // it, measured by the physics (the bottle's bottom centre in the true hole frame).
     let depth_at = |end_depth: Option<f64>, x: f64| {
-        let mut config = PegInHoleConfig {
-            noise: PegInHoleNoise::none(),
-            ..Default::default()
-        };
+        let mut config = noiseless_config();
         config.motion.insertion_end_depth_m = end_depth;
         let mut env = PegInHole::new(config).unwrap();
         env.reset(Some(0)).unwrap();
@@ -66,10 +70,7 @@ fn a_fixed_end_depth_brings_every_start_height_to_the_same_depth() {
     // The hole frame's plane 10 mm below the dividers' top: Xpih = 0 and the 0.05 m approach
     // from it are the dividers' Xpih = −10 mm from a 0.04 m approach, to the last bit.
     let shifted = |offset: Option<f64>, approach: f64, x: f64| {
-        let mut config = PegInHoleConfig {
-            noise: PegInHoleNoise::none(),
-            ..Default::default()
-        };
+        let mut config = noiseless_config();
         config.motion.hole_plane_offset_m = offset;
         config.motion.approach_height_m = approach;
         let mut env = PegInHole::new(config).unwrap();
@@ -152,29 +153,21 @@ fn the_crate_rests_until_the_bottle_touches_it() {
 #[test]
 fn the_same_seed_gives_bit_identical_outcomes_across_runs_and_threads() {
     let actions = (0..4).map(|k| vec![0.002 * k as f64, 0.1 * k as f64]).collect();
-    assert_repeatable(|| PegInHole::new(PegInHoleConfig::default()).unwrap(), 42, actions);
+    assert_repeatable(default_env, 42, actions);
 }
 
 #[test]
 fn different_seeds_draw_different_noise() {
-    let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
-    let (obs_a, info_a) = env.reset(Some(1)).unwrap();
-    let (obs_b, info_b) = env.reset(Some(2)).unwrap();
-    let (obs_c, info_c) = env.reset(None).unwrap();
-    assert_ne!(info_a.perceived_hole, info_b.perceived_hole);
-    assert_ne!(info_b.perceived_hole, info_c.perceived_hole);
-    assert_ne!(obs_a, obs_b);
-    assert_ne!(obs_b, obs_c);
+    let [a, b, c] = distinct_draws(&mut default_env());
+    assert_ne!(a.perceived_hole, b.perceived_hole);
+    assert_ne!(b.perceived_hole, c.perceived_hole);
     // The truth is the same in every episode.
-    assert_eq!(info_a.true_hole, info_b.true_hole);
-    // Reseeding repeats the draw.
-    let (obs_a2, _) = env.reset(Some(1)).unwrap();
-    assert_eq!(obs_a, obs_a2);
+    assert_eq!(a.true_hole, b.true_hole);
 }
 
 #[test]
 fn the_observation_is_the_perceived_hole_in_the_gripper_frame() {
-    let mut env = PegInHole::new(PegInHoleConfig::default()).unwrap();
+    let mut env = default_env();
     let (obs, info) = env.reset(Some(3)).unwrap();
     let g = Iso::from(&info.gripper_start);
     let h = Iso::from(&info.perceived_hole);
@@ -265,10 +258,7 @@ fn divergence_ends_the_episode_with_a_flag_not_a_crash() {
     // first steps, and the plumbing reports it as truncation with a finite observation, zero
     // reward and no made-up readings; just above the fastest the bottle moves, none does.
     let run = |threshold: f64| {
-        let mut cfg = PegInHoleConfig {
-            noise: PegInHoleNoise::none(),
-            ..Default::default()
-        };
+        let mut cfg = noiseless_config();
         cfg.scene.physics.divergence_speed_m_per_s = threshold;
         let mut env = PegInHole::new(cfg).unwrap();
         env.reset(Some(0)).unwrap();

@@ -5,15 +5,23 @@ use bottlegym_env::pick_up::{PickUpNoise, PickUpTraceSample};
 use bottlegym_env::{Env, EnvError, FailureCause, PickUp, PickUpConfig, PickUpOutcome};
 
 mod common;
-use common::{assert_each_names_field, assert_repeatable};
+use common::{assert_each_names_field, assert_repeatable, distinct_draws};
+
+fn default_env() -> PickUp {
+    PickUp::new(PickUpConfig::default()).unwrap()
+}
+
+fn noiseless_config() -> PickUpConfig {
+    PickUpConfig {
+        noise: PickUpNoise::none(),
+        ..Default::default()
+    }
+}
 
 /// A noiseless environment whose Hpu bounds are widened to ±6 cm, so that the fork can be put on
 /// the shoulder or above the crown.
 fn noiseless() -> PickUp {
-    let mut cfg = PickUpConfig {
-        noise: PickUpNoise::none(),
-        ..Default::default()
-    };
+    let mut cfg = noiseless_config();
     cfg.action_bounds.h_pu_m = [-0.06, 0.06];
     PickUp::new(cfg).unwrap()
 }
@@ -110,17 +118,14 @@ fn the_same_seed_gives_bit_identical_outcomes_across_runs_and_threads() {
     let actions = (0..3)
         .map(|k| vec![0.0025, -0.0275 - 0.003 * k as f64, -0.13])
         .collect();
-    assert_repeatable(|| PickUp::new(PickUpConfig::default()).unwrap(), 7, actions);
+    assert_repeatable(default_env, 7, actions);
 }
 
 #[test]
 fn different_seeds_draw_different_noise_on_positions_only() {
-    let mut env = PickUp::new(PickUpConfig::default()).unwrap();
-    let (obs_a, a) = env.reset(Some(1)).unwrap();
-    let (obs_b, b) = env.reset(Some(2)).unwrap();
+    let [a, b, _] = distinct_draws(&mut default_env());
     assert_ne!(a.perceived_bottle, b.perceived_bottle);
     assert_ne!(a.gripper_error, b.gripper_error);
-    assert_ne!(obs_a, obs_b);
     // Rotations are not perturbed (paper §3.3).
     assert_eq!(
         a.perceived_bottle.rotation_vector_rad,
@@ -131,7 +136,7 @@ fn different_seeds_draw_different_noise_on_positions_only() {
 
 #[test]
 fn bad_actions_and_configurations_are_rejected_with_the_field() {
-    let mut env = PickUp::new(PickUpConfig::default()).unwrap();
+    let mut env = default_env();
     assert_eq!(env.step(&[0.0, -0.03, 0.0]).unwrap_err(), EnvError::ResetNeeded);
     env.reset(Some(0)).unwrap();
     for (action, field) in [
@@ -172,7 +177,7 @@ fn deciding_failures_early_gives_the_outcomes_of_the_whole_path() {
         early_stop: false,
         ..Default::default()
     };
-    let mut early = PickUp::new(PickUpConfig::default()).unwrap();
+    let mut early = default_env();
     let mut full = PickUp::new(full_cfg).unwrap();
     let (mut early_steps, mut full_steps, mut failures) = (0u64, 0u64, 0u32);
     for i in 0..36u64 {
@@ -212,10 +217,7 @@ fn the_grasp_score_s_scales_act_on_its_own_two_terms() {
     // rebuilt from them: a scale applied to the wrong term, or not at all, fails.
     let action = [0.0025, -0.03, (-10.0f64).to_radians()];
     let episode = |length: Option<f64>, angle: Option<f64>| {
-        let mut cfg = PickUpConfig {
-            noise: PickUpNoise::none(),
-            ..Default::default()
-        };
+        let mut cfg = noiseless_config();
         cfg.reward.grasp_score_length_m = length;
         cfg.reward.grasp_score_angle_deg = angle;
         let mut env = PickUp::new(cfg).unwrap();

@@ -39,29 +39,24 @@ fn rgb(c: [u8; 3]) -> Rgb<u8> {
     Rgb(c)
 }
 
-/// A Pick-Up-like lattice: heights in metres against angles in degrees.
-fn lattice() -> (Vec<f64>, Vec<f64>) {
-    let xs = (0..12).map(|i| -0.01 + 0.0025 * f64::from(i)).collect();
-    let ys = (0..13).map(|i| -30.0 + 5.0 * f64::from(i)).collect();
-    (xs, ys)
-}
-
-/// x + y, normalised: minimum at the first lattice point, maximum at the last.
-fn ramp(xs: &[f64], ys: &[f64]) -> Vec<f64> {
+/// A Pick-Up-like lattice, heights in metres against angles in degrees, and x + y on it,
+/// normalised: minimum at the first lattice point, maximum at the last.
+fn ramp_on_lattice() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let xs: Vec<f64> = (0..12).map(|i| -0.01 + 0.0025 * f64::from(i)).collect();
+    let ys: Vec<f64> = (0..13).map(|i| -30.0 + 5.0 * f64::from(i)).collect();
     let mut values = Vec::new();
-    for &x in xs {
-        for &y in ys {
+    for &x in &xs {
+        for &y in &ys {
             values.push((x - xs[0]) / (xs[xs.len() - 1] - xs[0]) + (y - ys[0]) / 60.0);
         }
     }
-    values
+    (xs, ys, values)
 }
 
 #[test]
 fn known_function_puts_colour_map_ends_at_its_extremes() {
     let dir = Scratch::new("known");
-    let (xs, ys) = lattice();
-    let values = ramp(&xs, &ys);
+    let (xs, ys, values) = ramp_on_lattice();
     let map = Heatmap::new("x + y", ("Hpu [m]", &xs), ("Φpu [°]", &ys), ("success rate", &values));
     let path = dir.file("ramp.png");
     let geometry = draw_heatmap_geometry(&path, &map).unwrap();
@@ -160,8 +155,7 @@ fn nan_is_grey_and_fixed_range_is_respected() {
 #[test]
 fn marks_are_drawn_where_asked() {
     let dir = Scratch::new("marks");
-    let (xs, ys) = lattice();
-    let values = ramp(&xs, &ys);
+    let (xs, ys, values) = ramp_on_lattice();
     let plain = Heatmap::new("plain", ("x", &xs), ("y", &ys), ("v", &values));
     let marks = [
         Mark {
@@ -309,8 +303,7 @@ fn invalid_maps_are_refused_before_any_file_is_written() {
 #[test]
 fn panels_make_one_png_of_the_announced_size() {
     let dir = Scratch::new("panels");
-    let (xs, ys) = lattice();
-    let values = ramp(&xs, &ys);
+    let (xs, ys, values) = ramp_on_lattice();
     let flipped: Vec<f64> = values.iter().map(|v| 2.0 - v).collect();
     let titles = [
         "(a) Xpu = 0 m",

@@ -32,6 +32,19 @@ pub fn stream_steps<E: Env>(
         .collect()
 }
 
+/// Seeds 1 and 2, and the stream's episode after 2 (`reset(None)`), observe three different draws,
+/// and reseeding with 1 observes its draw again: their reset infos in that order, for the task's
+/// own checks.
+pub fn distinct_draws<E: Env>(env: &mut E) -> [E::ResetInfo; 3] {
+    let (obs_a, a) = env.reset(Some(1)).unwrap();
+    let (obs_b, b) = env.reset(Some(2)).unwrap();
+    let (obs_c, c) = env.reset(None).unwrap();
+    assert_ne!(obs_a, obs_b);
+    assert_ne!(obs_b, obs_c);
+    assert_eq!(env.reset(Some(1)).unwrap().0, obs_a, "reseeding repeats the draw");
+    [a, b, c]
+}
+
 /// The steps of `actions` from seed `seed`'s stream (see [`stream_steps`]) in a fresh `make()`
 /// are the same in two runs and once more on another thread, to the last bit of every number
 /// (compared in their `Debug` form, which writes each float exactly).
