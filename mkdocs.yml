@@ -73,6 +73,7 @@ nav:
       - PickUpControl: envs/pick-up-control.md
       - The UR5 arm: envs/arm.md
       - The scene: envs/scene.md
+      - Visual servoing: envs/servo.md
   - Rendering and videos: rendering.md
   - Python: python.md
   - Paper reproduction: reproduction.md

@@ -81,7 +81,12 @@ impl ServoConfig {
         }
         check_range(&format!("{path}.start_offset_m"), self.start_offset_m, 0.0, 0.5)?;
         check_range(&format!("{path}.camera_distance_m"), self.camera_distance_m, 0.2, 3.0)?;
-        check_range(&format!("{path}.view_elevation_deg"), self.view_elevation_deg, 0.0, 75.0)
+        check_range(
+            &format!("{path}.view_elevation_deg"),
+            self.view_elevation_deg,
+            0.0,
+            75.0,
+        )
     }
 }
 
@@ -209,6 +214,19 @@ pub fn servo(
     }
 }
 
+/// [`servo`] for a tool whose goal is the world pose `tool_goal`, on an object at the world pose
+/// `object`.
+pub fn servo_to(
+    config: &ServoConfig,
+    marker: &MarkerModel,
+    object: &Iso,
+    tool_goal: &Iso,
+    rng: &mut impl Rng,
+) -> ServoResult {
+    let goal = (object.inverse() * tool_goal).translation.vector;
+    servo(config, marker, &object.rotation, &goal, rng)
+}
+
 /// An error given in the axes of a frame rotated `from` in the world, in the axes of one rotated
 /// `to`: the same displacement and turn, other coordinates.
 pub fn in_axes(error: &Iso, from: &UnitQuaternion<f64>, to: &UnitQuaternion<f64>) -> Iso {
@@ -266,7 +284,10 @@ impl View {
         // The error in the marker's frame, then in the object's axes.
         let error = in_camera.inverse() * seen;
         let rotation = self.mount * error.rotation * self.mount.inverse();
-        Some(Iso::from_parts((self.mount * error.translation.vector).into(), rotation))
+        Some(Iso::from_parts(
+            (self.mount * error.translation.vector).into(),
+            rotation,
+        ))
     }
 }
 
@@ -298,7 +319,10 @@ mod tests {
                 let r = run(&config, seed).report;
                 assert!(r.final_distance_m < config.threshold_m, "seed {seed}: {r:?}");
                 let halvings = (start / config.threshold_m).log2().ceil() as u32;
-                assert!(r.iterations >= halvings.saturating_sub(2) && r.iterations <= halvings + 8, "seed {seed}: {r:?}");
+                assert!(
+                    r.iterations >= halvings.saturating_sub(2) && r.iterations <= halvings + 8,
+                    "seed {seed}: {r:?}"
+                );
                 // The true residual is the measured one give or take the readings' error.
                 assert!(r.residual_m < 0.03, "seed {seed}: {r:?}");
                 assert_eq!(r.lost_readings, 0);
@@ -322,7 +346,11 @@ mod tests {
             &Vec3::new(-0.1, 0.05, 0.2),
             &mut episode_rng(4),
         );
-        assert!((r.report.residual_m - r.report.final_distance_m).abs() < 1e-9, "{:?}", r.report);
+        assert!(
+            (r.report.residual_m - r.report.final_distance_m).abs() < 1e-9,
+            "{:?}",
+            r.report
+        );
         assert!(r.object_error.translation.vector.norm() < 1e-9);
         assert!(r.object_error.rotation.angle() < 1e-9);
     }
@@ -332,7 +360,9 @@ mod tests {
     #[test]
     fn the_object_reading_scatters_by_millimetres_mostly_along_the_line_of_sight() {
         let config = ServoConfig::default();
-        let errors: Vec<Vec3> = (0..400).map(|s| run(&config, s).object_error.translation.vector).collect();
+        let errors: Vec<Vec3> = (0..400)
+            .map(|s| run(&config, s).object_error.translation.vector)
+            .collect();
         let rms = (errors.iter().map(|e| e.norm_squared()).sum::<f64>() / (3.0 * errors.len() as f64)).sqrt();
         assert!((0.0008..0.006).contains(&rms), "RMS per axis {rms}");
         let el = config.view_elevation_deg.to_radians();
@@ -371,16 +401,17 @@ mod tests {
 
     #[test]
     fn bad_settings_are_refused_by_name() {
-        let bad = ServoConfig {
-            gain: 1.5,
-            ..ServoConfig::default()
-        };
-        assert!(bad.validate("noise.servo").unwrap_err().to_string().contains("noise.servo.gain"));
-        let bad = ServoConfig {
-            max_iterations: 0,
-            ..ServoConfig::default()
-        };
-        assert!(bad.validate("noise.servo").unwrap_err().to_string().contains("max_iterations"));
+        let cases: [(fn(&mut ServoConfig), &str); 3] = [
+            (|c| c.gain = 1.5, "noise.servo.gain"),
+            (|c| c.max_iterations = 0, "noise.servo.max_iterations"),
+            (|c| c.threshold_m = 0.0, "noise.servo.threshold_m"),
+        ];
+        for (spoil, field) in cases {
+            let mut bad = ServoConfig::default();
+            spoil(&mut bad);
+            let err = bad.validate("noise.servo").unwrap_err().to_string();
+            assert!(err.contains(field), "{err}");
+        }
         assert!(ServoConfig::default().validate("noise.servo").is_ok());
     }
 }

@@ -36,9 +36,13 @@ __all__ = [
     "evaluation_seeds",
     "grid_search",
     "gym_ids",
+    "head_camera",
     "keyword_layer",
+    "marker_readings",
     "paper_facts",
+    "render_marker",
     "run_episodes",
+    "solve_marker_pose",
     "sweep_chunk",
     "sweep_pending",
     "task_names",
@@ -93,6 +97,39 @@ def gym_ids() -> list[tuple[str, str, bool, str | None]]:
 
 def config_reference() -> str:
     """Every configuration field with its unit, tags, accepted values and presets' values, as TOML."""
+
+def head_camera() -> tuple[int, int, float]:
+    """The head camera the marker study models: ``(width, height, focal_px)``."""
+
+def render_marker(
+    white: NDArray[np.bool_],
+    side_m: float,
+    pose: Sequence[float],
+    camera: tuple[int, int, float],
+    supersample: int = 4,
+) -> NDArray[np.uint8]:
+    """A grey image ``(height, width)`` of a marker (``white``: its ``(n, n)`` cells, the border
+    included) of side ``side_m`` at ``pose`` ``[x, y, z, rx, ry, rz]`` (marker in camera frame)."""
+
+def marker_readings(
+    pose: Sequence[float],
+    side_m: float,
+    sigma_px: float,
+    camera: tuple[int, int, float],
+    n: int,
+    seed: int,
+    shrink_px: float = 0.0,
+) -> NDArray[np.float64]:
+    """``n`` readings ``(n, 6)`` of the fast marker error model for a marker truly at ``pose``."""
+
+def solve_marker_pose(
+    corners: Sequence[Sequence[float]],
+    side_m: float,
+    guess: Sequence[float],
+    camera: tuple[int, int, float],
+) -> NDArray[np.float64]:
+    """The pose ``[x, y, z, rx, ry, rz]`` that puts a marker's four corners at ``corners`` (``(4, 2)``
+    pixels, the renderer's convention), solved from ``guess``."""
 
 def keyword_layer(
     noise_model: str | None = None,

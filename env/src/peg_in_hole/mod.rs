@@ -162,9 +162,9 @@ use crate::error::Result;
 use crate::math::{Iso, PoseRecord, from_pose, tilt_between};
 use crate::noise::NoiseModel;
 use crate::rng::episode_rng;
-use crate::servo::{self, MarkerModel};
 use crate::robot::ArmOutcome;
 use crate::scene::SceneAssets;
+use crate::servo::{self, MarkerModel};
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use crate::task_world::TaskWorld;
@@ -346,8 +346,13 @@ impl PegInHoleTask {
             nominal_start *= turn;
         }
         let (hole_error, bottle_error, servo) = if n.model == NoiseModel::Servo {
-            let goal = (true_hole.inverse() * nominal_start).translation.vector;
-            let run = servo::servo(&n.servo, &MarkerModel::CRATE_ARUCO, &true_hole.rotation, &goal, &mut rng);
+            let run = servo::servo_to(
+                &n.servo,
+                &MarkerModel::CRATE_ARUCO,
+                &true_hole,
+                &nominal_start,
+                &mut rng,
+            );
             // The robot believes the end effector, and the bottle it holds, where the tool's
             // marker reads: the perceived bottle is off by that reading's error, in its axes.
             let bottle_rotation = nominal_start.rotation * true_bottle.rotation;

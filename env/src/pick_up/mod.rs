@@ -121,9 +121,9 @@ use crate::error::Result;
 use crate::math::{Iso, PoseRecord, Vec3, from_pose, tilt_between};
 use crate::noise::NoiseModel;
 use crate::rng::episode_rng;
-use crate::servo::{self, MarkerModel};
 use crate::robot::ArmOutcome;
 use crate::scene::SceneAssets;
+use crate::servo::{self, MarkerModel};
 use crate::sim_world::SimWorld;
 use crate::spaces::BoxSpace;
 use crate::task_world::TaskWorld;
@@ -390,14 +390,23 @@ impl ParamTask for PickUpTask {
         let true_bottle = self.true_bottle();
         let nominal_start = approach_frame(&self.config.motion, &true_bottle) * Iso::translation(0.1, 0.0, 0.0);
         let (bottle_error, gripper_error, servo) = if n.model == NoiseModel::Servo {
-            let goal = (true_bottle.inverse() * nominal_start).translation.vector;
-            let run = servo::servo(&n.servo, &MarkerModel::ALVAR_4CM, &true_bottle.rotation, &goal, &mut rng);
+            let run = servo::servo_to(
+                &n.servo,
+                &MarkerModel::ALVAR_4CM,
+                &true_bottle,
+                &nominal_start,
+                &mut rng,
+            );
             // Positions only, as the other models: the action's rotation is predefined (§3.3).
             // The robot believes its gripper where the tool's marker reads, so the true TCP is
             // that far the other way, in the TCP's axes.
             let believed = servo::in_axes(&run.tool_error, &true_bottle.rotation, &nominal_start.rotation);
             (
-                Iso::translation(run.object_error.translation.x, run.object_error.translation.y, run.object_error.translation.z),
+                Iso::translation(
+                    run.object_error.translation.x,
+                    run.object_error.translation.y,
+                    run.object_error.translation.z,
+                ),
                 Iso::from_parts((-believed.translation.vector).into(), Default::default()),
                 Some(run.report),
             )
