@@ -4,7 +4,7 @@
 //! The paper's robot does not start an action from a perception error drawn once: it first
 //! servos. The head camera reads the marker on the object (the bottle's ALVAR marker for
 //! Pick-Up, the crate's ArUco marker for Peg-in-Hole) and the marker on the tool, the arm moves
-//! by a fraction of the measured error ("incremental displacements [that] decrease as the
+//! by a fraction of the measured error ("incremental displacements" that "decrease as the
 //! Euclidean distance between the markers decreases"), and the loop repeats "until the Euclidean
 //! distance between the AR markers ... is smaller than a pre-defined threshold". Then "a final
 //! reading of the attached marker" gives the object's pose the action is planned from.
@@ -401,7 +401,8 @@ mod tests {
 
     #[test]
     fn bad_settings_are_refused_by_name() {
-        let cases: [(fn(&mut ServoConfig), &str); 3] = [
+        type Spoil = fn(&mut ServoConfig);
+        let cases: [(Spoil, &str); 3] = [
             (|c| c.gain = 1.5, "noise.servo.gain"),
             (|c| c.max_iterations = 0, "noise.servo.max_iterations"),
             (|c| c.threshold_m = 0.0, "noise.servo.threshold_m"),
