@@ -679,12 +679,13 @@ def test_noise_keywords(env_id: str, data: st.DataObject) -> None:
     cfg = default_config(env_id)
     # The deposit's shared noise table takes the frames of both its actions.
     noises = [cfg["pick_up"]["noise"], cfg["peg_in_hole"]["noise"]] if env_id == DEPOSIT_ID else [cfg["noise"]]
-    frames = sorted({k for noise in noises for k, v in noise.items() if isinstance(v, dict)})
+    # The frames are the tables with a spread (not the servo's settings, `noise.servo`).
+    frames = sorted({k for noise in noises for k, v in noise.items() if isinstance(v, dict) and "position_sigma_m" in v})
     kind = data.draw(st.sampled_from(["model", "model_type", "noise", "noise_type"]))
     if kind == "model":
-        model = data.draw(st.one_of(st.sampled_from(["paper", "isotropic", "none", "Paper", "NONE", "", " none"]),
+        model = data.draw(st.one_of(st.sampled_from(["paper", "isotropic", "none", "servo", "Paper", "NONE", "", " none"]),
                                     st.text(alphabet=st.characters(exclude_categories=("Cs",)), max_size=8)))
-        if model in ("paper", "isotropic", "none"):
+        if model in ("paper", "isotropic", "none", "servo"):
             assert f'model = "{model}"' in _build_and_run(cls, noise_model=model).config_toml
         else:
             expect_error(lambda: cls(noise_model=model), bottlegym.ConfigError, r"unknown variant `.*`, expected one of `paper`, `isotropic`, `none`")
