@@ -456,3 +456,23 @@ fn a_deposit_names_its_bad_flags_and_refuses_a_scene_without_the_fork() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("peg_in_hole.scene.grasp.model"), "{err}");
 }
+
+/// `--noise` sets both actions' model: with `servo` both steps report their loop, with `none`
+/// neither perceives an error, and the default is the preset's (`paper`) for both.
+#[test]
+fn a_deposits_noise_flag_reaches_both_actions() {
+    let servo = json_of(&[&DEPOSIT[..], &["--noise", "servo"]].concat());
+    let steps = servo["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 2, "{servo}");
+    assert!(
+        steps.iter().all(|s| s["servo_iterations"].as_u64().unwrap() >= 1),
+        "{servo}"
+    );
+    let none = json_of(&[&DEPOSIT[..], &["--noise", "none"]].concat());
+    let first = &none["steps"][0];
+    assert_eq!(first["perceived_bottle"], first["true_bottle"]);
+    assert_eq!(
+        json_of(&[&DEPOSIT[..], &["--noise", "paper"]].concat()),
+        json_of(&DEPOSIT)
+    );
+}

@@ -28,7 +28,7 @@ use clap::builder::TypedValueParser;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 pub use executor::{PlannedSweep, RayPlan};
-use noise_args::{PegInHoleNoiseArgs, PickUpNoiseArgs};
+use noise_args::{DepositNoiseArgs, PegInHoleNoiseArgs, PickUpNoiseArgs};
 use reproduce_args::ReproduceArgs;
 use video_args::VideoArgs;
 
@@ -267,6 +267,8 @@ enum EpisodeTask {
         #[arg(long, allow_negative_numbers = true)]
         phi_pih_deg: f64,
         #[command(flatten)]
+        noise: DepositNoiseArgs,
+        #[command(flatten)]
         episode: EpisodeArgs,
     },
     /// Pick-Up: lift a standing bottle by its neck with the fork (paper §3.2).
@@ -414,12 +416,13 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
                     phi_pu_deg,
                     x_pih,
                     phi_pih_deg,
+                    noise,
                     episode,
                 },
         } => {
             let cfg = episode.scene.load_routed(
                 bottlegym_env::deposit::route_shared,
-                &episode.keywords(Keywords::default()),
+                &episode.keywords(noise.keywords()),
                 DepositConfig::from_toml_str_over,
             )?;
             let b = cfg.pick_up.action_bounds;

@@ -59,6 +59,22 @@ impl PegInHoleNoiseArgs {
     }
 }
 
+/// The perception noise of a deposit run: the model, for both actions (a fixed error is set per
+/// action in `--config`'s `[pick_up.noise]` and `[peg_in_hole.noise]` tables).
+#[derive(Args)]
+pub(super) struct DepositNoiseArgs {
+    /// Perception noise model of both actions.
+    #[arg(long, value_enum, default_value_t = Noise::Paper)]
+    pub(super) noise: Noise,
+}
+
+impl DepositNoiseArgs {
+    /// The noise model, as keywords.
+    pub(super) fn keywords(&self) -> Keywords {
+        Keywords::default().noise_model(Some(self.noise.into()))
+    }
+}
+
 /// The perception noise of a Pick-Up run.
 #[derive(Args)]
 pub(super) struct PickUpNoiseArgs {
