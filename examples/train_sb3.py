@@ -74,7 +74,7 @@ def main() -> None:
     parser.add_argument("--n-envs", type=int, help="sub-environments of the vector env (ppo 8, sac 4)")
     parser.add_argument("--eval-episodes", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--noise-model", default="paper", choices=["paper", "isotropic", "none"])
+    parser.add_argument("--noise-model", default="paper", choices=["paper", "isotropic", "none", "servo"])
     parser.add_argument("--save", help="where to save the trained model (.zip)")
     parser.add_argument("--quick", action="store_true", help="reduced mode: a tiny run, as in the tests")
     args = parser.parse_args()
@@ -99,7 +99,7 @@ def main() -> None:
     kwargs = {"noise_model": args.noise_model}
     trained = evaluate(model, args.env_id, args.eval_episodes, eval_seed, **kwargs)
     random = evaluate(None, args.env_id, args.eval_episodes, eval_seed, **kwargs)
-    single = gym.make(args.env_id).unwrapped
+    single = gym.make(args.env_id, **kwargs).unwrapped
     observation, _ = single.reset(seed=eval_seed)
     action, _ = model.predict(observation, deterministic=True)
     physical = single.to_physical(action)

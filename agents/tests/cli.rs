@@ -458,7 +458,7 @@ fn a_deposit_names_its_bad_flags_and_refuses_a_scene_without_the_fork() {
 }
 
 /// `--noise` sets both actions' model: with `servo` both steps report their loop, with `none`
-/// neither perceives an error, and the default is the preset's (`paper`) for both.
+/// neither perceives an error; without it the preset's (`paper`) or `--config`'s model stands.
 #[test]
 fn a_deposits_noise_flag_reaches_both_actions() {
     let servo = json_of(&[&DEPOSIT[..], &["--noise", "servo"]].concat());
@@ -475,4 +475,11 @@ fn a_deposits_noise_flag_reaches_both_actions() {
         json_of(&[&DEPOSIT[..], &["--noise", "paper"]].concat()),
         json_of(&DEPOSIT)
     );
+    // Without `--noise`, a model set per action in `--config` stands.
+    let toml = std::env::temp_dir().join(format!("bottlegym-cli-deposit-{}.toml", std::process::id()));
+    std::fs::write(&toml, "[pick_up.noise]\nmodel = 'none'\n").unwrap();
+    let configured = json_of(&[&DEPOSIT[..], &["--config", toml.to_str().unwrap()]].concat());
+    std::fs::remove_file(&toml).unwrap();
+    let first = &configured["steps"][0];
+    assert_eq!(first["perceived_bottle"], first["true_bottle"], "{configured}");
 }

@@ -248,10 +248,13 @@ def validate(detector: Detector, model: dict[str, Any], poses: list[np.ndarray],
         "detected": len(det_all),
         "poses": len(rows),
         "flip_rate": (len(det_all) - len(kept)) / max(1, len(det_all)),
-        # The detector's spread as the paper states its σ: per position axis (RMS over x, y, z
-        # of the error, m) and of the rotation angle (deg), flips excluded.
-        "detector_sigma_m": float(np.sqrt(np.mean([d["position_m"] ** 2 for d in kept]) / 3)) if kept else float("nan"),
-        "detector_sigma_deg": float(np.sqrt(np.mean([d["rotation_deg"] ** 2 for d in kept]) / 3)) if kept else float("nan"),
+        # The detector's spread in the convention of the paper's σ (§3.3; `NoiseModel::Paper`:
+        # one random axis by N(0, σ), a rotation about one random axis by N(0, σ_rot)), whose
+        # error's RMS length is σ and RMS angle σ_rot: the RMS of the position error's length (m)
+        # and of the rotation angle (deg), flips excluded.
+        "detector_rms_m": float(np.sqrt(np.mean([d["position_m"] ** 2 for d in kept]))) if kept else float("nan"),
+        "detector_rms_deg": float(np.sqrt(np.mean([d["rotation_deg"] ** 2 for d in kept]))) if kept else float("nan"),
+        "detector_depth_bias_m": float(np.mean([d["depth_m"] for d in kept])) if kept else float("nan"),
         "all_within_tolerance": all(b["within_tolerance"] for b in bands),
     }
 
@@ -297,19 +300,22 @@ def markdown(results: dict[str, Any], command: str) -> str:
         "",
         "## Against the paper's σ (§3.3)",
         "",
-        "| marker | detector σ position (mm) | paper σ position (mm) | detector σ rotation (°) | paper σ rotation (°) | flip rate |",
-        "|---|---|---|---|---|---|",
+        "| marker | detector RMS position error (mm) | of it, mean depth bias (mm) | paper σ position (mm) | detector RMS angle (°) | paper σ rotation (°) | flip rate |",
+        "|---|---|---|---|---|---|---|",
     ]
     for m in results["markers"]:
         v = m["validation"]
         lines.append(
-            f"| {m['name']} | {1e3 * v['detector_sigma_m']:.2f} | {1e3 * m['paper_sigma'][0]:.1f} | "
-            f"{v['detector_sigma_deg']:.2f} | {m['paper_sigma'][1]:.1f} | {v['flip_rate']:.3f} |"
+            f"| {m['name']} | {1e3 * v['detector_rms_m']:.2f} | {1e3 * v['detector_depth_bias_m']:+.2f} | "
+            f"{1e3 * m['paper_sigma'][0]:.1f} | {v['detector_rms_deg']:.2f} | {m['paper_sigma'][1]:.1f} | {v['flip_rate']:.3f} |"
         )
     lines += [
         "",
-        "σ here is the RMS per axis of the held-out readings' error (flips excluded), the paper's σ its",
-        "simulated perception error. A flip is a reading more than "
+        "Both sides in one convention: the paper's model draws N(0, σ) along one random axis and a",
+        "rotation of N(0, σ_rot) about one random axis, so its error's RMS length is σ and its RMS angle",
+        "σ_rot; the detector's columns are the RMS length of the held-out readings' position error and",
+        "the RMS of their rotation angle (flips excluded). The position medians of the table above",
+        "include the flipped readings. A flip is a reading more than "
         f"{FLIP_DEG:.0f}° off: the other pose of the planar ambiguity, which `SOLVEPNP_IPPE_SQUARE` picks",
         "when the two reproject alike (a marker seen nearly head-on); the fast model starts at the truth and",
         "never flips.",

@@ -17,8 +17,13 @@
 //!
 //! The geometry (EST: the paper gives none): the camera `camera_distance_m` from the middle of the
 //! object and the tool's goal, `view_elevation_deg` above the horizontal, on the robot's side (the
-//! object frame's -x), aimed at that middle; each marker faces the robot, its up along the world's
-//! up.
+//! world's -x), aimed at that middle; each marker faces the robot, its up along the world's up, at
+//! its frame's origin (EST: the crate's marker at the hole frame's origin, the bottle's at its
+//! frame's).
+//!
+//! What the loop leaves is the final readings: they are the frames' errors. Where the tool ended
+//! (`servo_residual_m`) is reported, not used: the action starts from the environment's own start
+//! pose (`start_pose`), as with the other noise models.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 use rand::Rng;
@@ -43,8 +48,8 @@ pub struct ServoConfig {
     /// The fraction of the measured error each step moves (0, 1]: the steps shrink with the
     /// distance, as §3.1 says, and 0.5 does not overshoot a reading that is off.
     pub gain: f64,
-    /// At most this many steps; a loop that has not converged by then starts the action where it
-    /// is (the info says so through its final distance).
+    /// At most this many steps; a loop that has not converged by then takes its final readings
+    /// where it is (the info says so through its final distance).
     pub max_iterations: u32,
     /// How far from its goal the tool starts, m (a random direction).
     pub start_offset_m: f64,
@@ -79,8 +84,11 @@ impl ServoConfig {
                 "must be in [1, 10000]",
             ));
         }
-        check_range(&format!("{path}.start_offset_m"), self.start_offset_m, 0.0, 0.5)?;
-        check_range(&format!("{path}.camera_distance_m"), self.camera_distance_m, 0.2, 3.0)?;
+        // The tasks' goals lie about 0.25 m from the object and the camera aims halfway, so a tool
+        // at most 0.3 m from its goal stays within 0.43 m of the aim: in front of a camera at
+        // least 0.5 m away, where every marker can be read.
+        check_range(&format!("{path}.start_offset_m"), self.start_offset_m, 0.0, 0.3)?;
+        check_range(&format!("{path}.camera_distance_m"), self.camera_distance_m, 0.5, 3.0)?;
         check_range(
             &format!("{path}.view_elevation_deg"),
             self.view_elevation_deg,
@@ -135,7 +143,8 @@ pub struct ServoReport {
     /// The measured distance between the tool and its goal when the loop stopped, m (NaN when no
     /// reading found both markers).
     pub final_distance_m: f64,
-    /// The true distance between the tool and its goal when the loop stopped, m.
+    /// The true distance between the tool and its goal when the loop stopped, m (reported; the
+    /// action starts from the environment's start pose).
     pub residual_m: f64,
 }
 
@@ -181,6 +190,9 @@ pub fn servo(
     let mut tool_at = goal_m + direction * config.start_offset_m;
     let (mut iterations, mut lost) = (0, 0);
     let mut measured = f64::NAN;
+    // The last pair of readings that found both markers: what the robot believes if the final
+    // reading loses one.
+    let mut last_seen = None;
     while iterations < config.max_iterations {
         let seen = view
             .read(&object_reading, &Vec3::zeros(), rng)
@@ -191,6 +203,7 @@ pub fn servo(
             lost += 1;
             continue;
         };
+        last_seen = Some((seen_object, seen_tool));
         let error = (tool_at + seen_tool.translation.vector) - seen_object.translation.vector - goal_m;
         measured = error.norm();
         if measured < config.threshold_m {
@@ -198,10 +211,20 @@ pub fn servo(
         }
         tool_at -= error * config.gain;
     }
-    // The final reading; a lost one leaves the frame as last believed (exact, never read).
+    // "A final reading of the attached marker"; when it is lost, the last that found both.
     let object_error = view.read(&object_reading, &Vec3::zeros(), rng);
     let tool_error = view.read(&tool_reading, &tool_at, rng);
     lost += u32::from(object_error.is_none()) + u32::from(tool_error.is_none());
+    let last = |i: usize| last_seen.map(|pair: (Iso, Iso)| if i == 0 { pair.0 } else { pair.1 });
+    // No reading ever found both markers (a camera that cannot see them): the head would turn
+    // to them, so the model reads them wherever they are in front of it.
+    let blind = |at: &Vec3, reading: &MarkerReading, rng: &mut _| view.read_anywhere(reading, at, rng);
+    let object_error = object_error
+        .or_else(|| last(0))
+        .or_else(|| blind(&Vec3::zeros(), &object_reading, rng));
+    let tool_error = tool_error
+        .or_else(|| last(1))
+        .or_else(|| blind(&tool_at, &tool_reading, rng));
     ServoResult {
         report: ServoReport {
             iterations,
@@ -209,6 +232,7 @@ pub fn servo(
             final_distance_m: measured,
             residual_m: (tool_at - goal_m).norm(),
         },
+        // Behind the camera even then: not within the validated ranges (see `validate`).
         object_error: object_error.unwrap_or_else(Iso::identity),
         tool_error: tool_error.unwrap_or_else(Iso::identity),
     }
@@ -275,11 +299,17 @@ impl View {
     /// axes (translation: where the reading puts the marker minus where it is).
     /// `None` when the marker is not wholly in the image or its pose does not solve.
     fn read(&self, reading: &MarkerReading, at: &Vec3, rng: &mut impl Rng) -> Option<Iso> {
-        let marker = Iso::from_parts((*at).into(), self.mount);
-        let in_camera = self.camera_pose.inverse() * marker;
+        let in_camera = self.camera_pose.inverse() * Iso::from_parts((*at).into(), self.mount);
         if !self.camera.sees(&in_camera, reading.side_m(), 2.0) {
             return None;
         }
+        self.read_anywhere(reading, at, rng)
+    }
+
+    /// [`Self::read`] without the image's bounds: `None` only behind the camera or unsolvable.
+    fn read_anywhere(&self, reading: &MarkerReading, at: &Vec3, rng: &mut impl Rng) -> Option<Iso> {
+        let marker = Iso::from_parts((*at).into(), self.mount);
+        let in_camera = self.camera_pose.inverse() * marker;
         let seen = reading.read(&self.camera, &in_camera, rng).ok()?;
         // The error in the marker's frame, then in the object's axes.
         let error = in_camera.inverse() * seen;
@@ -372,18 +402,52 @@ mod tests {
         assert!(along / total > 0.6, "share along the line of sight {}", along / total);
     }
 
-    /// A camera too close to see the tool's marker: the readings are lost, counted, and the loop
-    /// gives up after its iterations with the frames as believed.
+    /// Markers the camera cannot see (both 30 cm beside where it aims, at 0.5 m): every reading
+    /// is lost and counted, the loop runs out of iterations, and the frames are still read (as
+    /// the head would turn to them), not left exact.
     #[test]
-    fn markers_out_of_sight_are_lost_readings_not_errors() {
+    fn markers_out_of_sight_are_lost_readings_and_still_perceived_with_an_error() {
         let config = ServoConfig {
-            camera_distance_m: 0.2,
-            start_offset_m: 0.3,
+            camera_distance_m: 0.5,
+            start_offset_m: 0.0,
             ..ServoConfig::default()
         };
-        let r = run(&config, 1).report;
-        assert!(r.lost_readings > 0, "{r:?}");
-        assert!(r.iterations <= config.max_iterations);
+        let r = servo(
+            &config,
+            &MarkerModel::CRATE_ARUCO,
+            &UnitQuaternion::identity(),
+            &Vec3::new(0.0, 0.6, 0.0),
+            &mut episode_rng(1),
+        );
+        assert_eq!(r.report.lost_readings, config.max_iterations + 2, "{:?}", r.report);
+        assert!(r.report.final_distance_m.is_nan());
+        assert!(r.object_error.translation.vector.norm() > 1e-5, "{:?}", r.object_error);
+        assert!(r.tool_error.translation.vector.norm() > 1e-5, "{:?}", r.tool_error);
+    }
+
+    /// The shrink reads every marker farther than it is; with one tracker for both markers the
+    /// relative error (what the action meets: the tool against the object) is much smaller than
+    /// either reading's, which is why the servo's frames are closer than one reading would be.
+    #[test]
+    fn a_shared_bias_cancels_between_the_object_and_the_tool() {
+        let biased = MarkerModel {
+            side_m: 0.04,
+            sigma_px: 0.0,
+            shrink_px: 0.3,
+        };
+        let r = servo(
+            &ServoConfig::default(),
+            &biased,
+            &UnitQuaternion::identity(),
+            &Vec3::new(-0.1, 0.0, 0.1),
+            &mut episode_rng(2),
+        );
+        let (o, t) = (r.object_error.translation.vector, r.tool_error.translation.vector);
+        assert!(
+            o.norm() > 0.005,
+            "the bias alone moves a 4 cm marker by millimetres: {o:?}"
+        );
+        assert!((t - o).norm() < 0.3 * o.norm(), "object {o:?}, tool {t:?}");
     }
 
     #[test]

@@ -10,9 +10,8 @@ fn peg_in_hole(extra: &str) -> PegInHole {
 }
 
 /// Every servo episode's info carries the loop's record, the loop stopped below its threshold,
-/// and the perceived hole is off by what the marker study measured the detector to be at the
-/// camera's distance (3 mm RMS per axis near 0.9 m; the paper's σ is 3.5 mm): millimetres, not
-/// the paper model's single-axis draws.
+/// and the perceived hole is off by millimetres, as the marker study measured the detector at the
+/// camera's distance (3.7 mm median position error between 0.77 and 1.03 m).
 #[test]
 fn a_servo_episode_reports_its_loop_and_perceives_within_millimetres() {
     let mut env = peg_in_hole("");
@@ -90,12 +89,17 @@ fn bad_servo_settings_name_the_field() {
     let err =
         PegInHoleConfig::from_toml_str_over(&format!("{SERVO}[noise.servo]\ngain = 2.0\n"), Preset::Paper).unwrap_err();
     assert!(err.to_string().contains("noise.servo.gain"), "{err}");
-    let err = PickUpConfig::from_toml_str_over(&format!("{SERVO}[noise.servo]\nthreshold = 0.01\n"), Preset::Paper)
+    let err = PickUpConfig::from_toml_str_over(&format!("{SERVO}[noise.servo]\nthreshold_m = 0.5\n"), Preset::Paper)
         .unwrap_err();
-    assert!(err.to_string().contains("threshold"), "{err}");
+    let text = err.to_string();
+    assert!(
+        text.contains("noise.servo.threshold_m") && text.contains("(0, 0.1]"),
+        "{text}"
+    );
 }
 
-/// The other noise models draw exactly as before: no servo record, the same perception.
+/// The other noise models carry no servo record (that their draws are unchanged is
+/// `outcome_check`'s comparison of whole dumps).
 #[test]
 fn other_models_have_no_servo_record() {
     let mut env = PegInHole::new(PegInHoleConfig::preset(Preset::Paper)).unwrap();

@@ -63,15 +63,15 @@ impl PegInHoleNoiseArgs {
 /// action in `--config`'s `[pick_up.noise]` and `[peg_in_hole.noise]` tables).
 #[derive(Args)]
 pub(super) struct DepositNoiseArgs {
-    /// Perception noise model of both actions.
-    #[arg(long, value_enum, default_value_t = Noise::Paper)]
-    pub(super) noise: Noise,
+    /// Perception noise model of both actions (absent: the preset's, or what `--config` sets).
+    #[arg(long, value_enum)]
+    pub(super) noise: Option<Noise>,
 }
 
 impl DepositNoiseArgs {
     /// The noise model, as keywords.
     pub(super) fn keywords(&self) -> Keywords {
-        Keywords::default().noise_model(Some(self.noise.into()))
+        Keywords::default().noise_model(self.noise.map(NoiseModel::from))
     }
 }
 

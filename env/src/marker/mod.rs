@@ -9,7 +9,7 @@
 //! This module holds the geometry shared by the renderer (which draws a [`Marker`]'s cells, see
 //! [`crate::render::render_marker`]) and by the error model ([`MarkerReading`]): each corner's
 //! image position is off by an isotropic normal pixel error, and the pose is solved again from the
-//! four perturbed corners ([`solve_pose`], Gauss-Newton on the reprojection error). The pixel σ
+//! four perturbed corners ([`solve_pose`], Levenberg-Marquardt on the reprojection error). The pixel σ
 //! is what `benchmarks/servo/marker_study.py` measures with OpenCV's ArUco detector on images
 //! this crate renders; the study then checks the model against the detector on poses it did not
 //! fit on.
