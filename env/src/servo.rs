@@ -327,17 +327,32 @@ mod tests {
     use crate::rng::episode_rng;
 
     fn run(config: &ServoConfig, seed: u64) -> ServoResult {
-        servo(
+        run_with(
             config,
-            &MarkerModel::CRATE_ARUCO,
-            &UnitQuaternion::identity(),
-            &Vec3::new(-0.1, 0.0, 0.2),
-            &mut episode_rng(seed),
+            MarkerModel::CRATE_ARUCO,
+            [0.0, 0.0, 0.0],
+            [-0.1, 0.0, 0.2],
+            seed,
         )
     }
 
-    /// From 10 cm and from 20 cm (the image at 0.9 m holds not much more) the loop ends below its threshold, in the steps a gain of 0.5
-    /// needs to halve the distance to under it (log2(d / threshold) plus a few for the noise).
+    /// The loop with `marker`, the object turned by Euler angles `rpy`, the tool's goal `goal`.
+    fn run_with(config: &ServoConfig, marker: MarkerModel, rpy: [f64; 3], goal: [f64; 3], seed: u64) -> ServoResult {
+        let rotation = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        servo(config, &marker, &rotation, &Vec3::from(goal), &mut episode_rng(seed))
+    }
+
+    fn noiseless(side_m: f64, shrink_px: f64) -> MarkerModel {
+        MarkerModel {
+            side_m,
+            sigma_px: 0.0,
+            shrink_px,
+        }
+    }
+
+    /// From 10 cm and from 20 cm (the image at 0.9 m holds not much more) the loop ends below its
+    /// threshold, in the steps a gain of 0.5 needs to halve the distance to under it
+    /// (log2(d / threshold) plus a few for the noise).
     #[test]
     fn the_loop_converges_from_far_starts_and_stops_at_the_threshold() {
         for start in [0.1, 0.2] {
@@ -364,18 +379,8 @@ mod tests {
     /// the final readings are exact.
     #[test]
     fn exact_markers_read_exact_frames() {
-        let exact = MarkerModel {
-            side_m: 0.1,
-            sigma_px: 0.0,
-            shrink_px: 0.0,
-        };
-        let r = servo(
-            &ServoConfig::default(),
-            &exact,
-            &UnitQuaternion::from_euler_angles(0.0, 0.0, 0.7),
-            &Vec3::new(-0.1, 0.05, 0.2),
-            &mut episode_rng(4),
-        );
+        let exact = noiseless(0.1, 0.0);
+        let r = run_with(&ServoConfig::default(), exact, [0.0, 0.0, 0.7], [-0.1, 0.05, 0.2], 4);
         assert!(
             (r.report.residual_m - r.report.final_distance_m).abs() < 1e-9,
             "{:?}",
@@ -412,13 +417,7 @@ mod tests {
             start_offset_m: 0.0,
             ..ServoConfig::default()
         };
-        let r = servo(
-            &config,
-            &MarkerModel::CRATE_ARUCO,
-            &UnitQuaternion::identity(),
-            &Vec3::new(0.0, 0.6, 0.0),
-            &mut episode_rng(1),
-        );
+        let r = run_with(&config, MarkerModel::CRATE_ARUCO, [0.0; 3], [0.0, 0.6, 0.0], 1);
         assert_eq!(r.report.lost_readings, config.max_iterations + 2, "{:?}", r.report);
         assert!(r.report.final_distance_m.is_nan());
         assert!(r.object_error.translation.vector.norm() > 1e-5, "{:?}", r.object_error);
@@ -430,18 +429,8 @@ mod tests {
     /// either reading's, which is why the servo's frames are closer than one reading would be.
     #[test]
     fn a_shared_bias_cancels_between_the_object_and_the_tool() {
-        let biased = MarkerModel {
-            side_m: 0.04,
-            sigma_px: 0.0,
-            shrink_px: 0.3,
-        };
-        let r = servo(
-            &ServoConfig::default(),
-            &biased,
-            &UnitQuaternion::identity(),
-            &Vec3::new(-0.1, 0.0, 0.1),
-            &mut episode_rng(2),
-        );
+        let biased = noiseless(0.04, 0.3);
+        let r = run_with(&ServoConfig::default(), biased, [0.0; 3], [-0.1, 0.0, 0.1], 2);
         let (o, t) = (r.object_error.translation.vector, r.tool_error.translation.vector);
         assert!(
             o.norm() > 0.005,
