@@ -93,6 +93,17 @@ def test_noise_model_servo_reports_its_loop_in_the_info(env_id: str) -> None:
     assert step_info["servo_iterations"] == info["servo_iterations"]
 
 
+@pytest.mark.parametrize("env_id", ["bottlegym/PegInHoleControl-v0", "bottlegym/PickUpControl-v0"])
+def test_the_control_envs_start_from_the_servos_readings(env_id: str) -> None:
+    """A control episode perceives what the one-step episode of its seed perceives, the servo
+    included."""
+    one_step = env_id.replace("Control-v0", "-v1")
+    _, control = gym.make(env_id, noise_model="servo").reset(seed=4)
+    _, single = gym.make(one_step, noise_model="servo").reset(seed=4)
+    assert control["servo_iterations"] == single["servo_iterations"] >= 1
+    assert control["servo_final_distance_m"] == single["servo_final_distance_m"]
+
+
 def test_a_bad_servo_setting_is_a_config_error_naming_the_field() -> None:
     with pytest.raises(bottlegym.ConfigError, match=r"noise\.servo\.gain"):
         gym.make("bottlegym/PegInHole-v1", noise_model="servo", noise={"servo": {"gain": 3.0}})
