@@ -180,7 +180,7 @@ pub fn servo(
     rng: &mut impl Rng,
 ) -> ServoResult {
     let view = View::new(config, object_rotation, &(goal_m / 2.0));
-    let (object_reading, tool_reading) = (marker.reading(), marker.reading());
+    let reading = marker.reading();
     let direction = loop {
         let d = Vec3::from_fn(|_, _| StandardNormal.sample(rng));
         if d.norm() > 1e-9 {
@@ -195,8 +195,8 @@ pub fn servo(
     let mut last_seen = None;
     while iterations < config.max_iterations {
         let seen = view
-            .read(&object_reading, &Vec3::zeros(), rng)
-            .zip(view.read(&tool_reading, &tool_at, rng));
+            .read(&reading, &Vec3::zeros(), rng)
+            .zip(view.read(&reading, &tool_at, rng));
         iterations += 1;
         let Some((seen_object, seen_tool)) = seen else {
             // A marker out of sight or unsolvable: the tracker has no reading this time.
@@ -212,19 +212,18 @@ pub fn servo(
         tool_at -= error * config.gain;
     }
     // "A final reading of the attached marker"; when it is lost, the last that found both.
-    let object_error = view.read(&object_reading, &Vec3::zeros(), rng);
-    let tool_error = view.read(&tool_reading, &tool_at, rng);
+    let object_error = view.read(&reading, &Vec3::zeros(), rng);
+    let tool_error = view.read(&reading, &tool_at, rng);
     lost += u32::from(object_error.is_none()) + u32::from(tool_error.is_none());
-    let last = |i: usize| last_seen.map(|pair: (Iso, Iso)| if i == 0 { pair.0 } else { pair.1 });
     // No reading ever found both markers (a camera that cannot see them): the head would turn
     // to them, so the model reads them wherever they are in front of it.
-    let blind = |at: &Vec3, reading: &MarkerReading, rng: &mut _| view.read_anywhere(reading, at, rng);
+    let (last_object, last_tool) = last_seen.unzip();
     let object_error = object_error
-        .or_else(|| last(0))
-        .or_else(|| blind(&Vec3::zeros(), &object_reading, rng));
+        .or(last_object)
+        .or_else(|| view.read_anywhere(&reading, &Vec3::zeros(), rng));
     let tool_error = tool_error
-        .or_else(|| last(1))
-        .or_else(|| blind(&tool_at, &tool_reading, rng));
+        .or(last_tool)
+        .or_else(|| view.read_anywhere(&reading, &tool_at, rng));
     ServoResult {
         report: ServoReport {
             iterations,
@@ -299,24 +298,30 @@ impl View {
     /// axes (translation: where the reading puts the marker minus where it is).
     /// `None` when the marker is not wholly in the image or its pose does not solve.
     fn read(&self, reading: &MarkerReading, at: &Vec3, rng: &mut impl Rng) -> Option<Iso> {
-        let in_camera = self.camera_pose.inverse() * Iso::from_parts((*at).into(), self.mount);
-        if !self.camera.sees(&in_camera, reading.side_m(), 2.0) {
-            return None;
-        }
-        self.read_anywhere(reading, at, rng)
+        let in_camera = self.in_camera(at);
+        self.camera
+            .sees(&in_camera, reading.side_m(), 2.0)
+            .then(|| self.read_at(reading, &in_camera, rng))
+            .flatten()
     }
 
     /// [`Self::read`] without the image's bounds: `None` only behind the camera or unsolvable.
     fn read_anywhere(&self, reading: &MarkerReading, at: &Vec3, rng: &mut impl Rng) -> Option<Iso> {
-        let marker = Iso::from_parts((*at).into(), self.mount);
-        let in_camera = self.camera_pose.inverse() * marker;
-        let seen = reading.read(&self.camera, &in_camera, rng).ok()?;
+        self.read_at(reading, &self.in_camera(at), rng)
+    }
+
+    /// The marker at `at` (object frame) in the camera frame.
+    fn in_camera(&self, at: &Vec3) -> Iso {
+        self.camera_pose.inverse() * Iso::from_parts((*at).into(), self.mount)
+    }
+
+    fn read_at(&self, reading: &MarkerReading, in_camera: &Iso, rng: &mut impl Rng) -> Option<Iso> {
+        let seen = reading.read(&self.camera, in_camera, rng).ok()?;
         // The error in the marker's frame, then in the object's axes.
-        let error = in_camera.inverse() * seen;
-        let rotation = self.mount * error.rotation * self.mount.inverse();
-        Some(Iso::from_parts(
-            (self.mount * error.translation.vector).into(),
-            rotation,
+        Some(in_axes(
+            &(in_camera.inverse() * seen),
+            &self.mount,
+            &UnitQuaternion::identity(),
         ))
     }
 }

@@ -402,12 +402,8 @@ impl ParamTask for PickUpTask {
             // that far the other way, in the TCP's axes.
             let believed = servo::in_axes(&run.tool_error, &true_bottle.rotation, &nominal_start.rotation);
             (
-                Iso::translation(
-                    run.object_error.translation.x,
-                    run.object_error.translation.y,
-                    run.object_error.translation.z,
-                ),
-                Iso::from_parts((-believed.translation.vector).into(), Default::default()),
+                Iso::from(run.object_error.translation),
+                Iso::from(believed.translation.inverse()),
                 Some(run.report),
             )
         } else {
