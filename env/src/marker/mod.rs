@@ -39,7 +39,7 @@ use nalgebra::Point3;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::error::{EnvError, Result, check_positive, config_error};
+use crate::error::{EnvError, Result, check_positive, check_range, config_error};
 use crate::math::{Iso, Vec3};
 
 /// A pinhole camera's intrinsics in the renderer's convention: the principal point at the image's
@@ -174,7 +174,7 @@ impl MarkerReading {
     /// no shrink.
     pub fn new(side_m: f64, sigma_px: f64) -> Result<Self> {
         check_positive("marker.side_m", side_m, 2.0)?;
-        check_pixels("marker.sigma_px", sigma_px)?;
+        check_range("marker.sigma_px", sigma_px, 0.0, 20.0)?;
         Ok(Self {
             side_m,
             sigma_px,
@@ -184,13 +184,7 @@ impl MarkerReading {
 
     /// The same reading with its corners moved `shrink_px` towards the centre (negative: away).
     pub fn with_shrink(self, shrink_px: f64) -> Result<Self> {
-        if !(shrink_px.is_finite() && shrink_px.abs() <= 5.0) {
-            return Err(config_error(
-                "marker.shrink_px",
-                shrink_px,
-                "must be a finite number in [-5, 5]",
-            ));
-        }
+        check_range("marker.shrink_px", shrink_px, -5.0, 5.0)?;
         Ok(Self { shrink_px, ..self })
     }
 
@@ -217,14 +211,6 @@ impl MarkerReading {
             )
         });
         solve_pose(camera, self.side_m, &seen, truth)
-    }
-}
-
-fn check_pixels(field: &str, value: f64) -> Result<()> {
-    if value.is_finite() && (0.0..=20.0).contains(&value) {
-        Ok(())
-    } else {
-        Err(config_error(field, value, "must be a finite number in [0, 20]"))
     }
 }
 
