@@ -71,6 +71,7 @@ nav:
       - BottleDeposit: envs/bottle-deposit.md
       - PegInHoleControl: envs/peg-in-hole-control.md
       - PickUpControl: envs/pick-up-control.md
+      - BottleDepositControl: envs/bottle-deposit-control.md
       - The UR5 arm: envs/arm.md
       - The scene: envs/scene.md
       - Visual servoing: envs/servo.md

@@ -51,7 +51,7 @@ mod task_world;
 pub mod trajectory;
 pub mod vector_env;
 
-pub use deposit::{BottleDeposit, DepositConfig};
+pub use deposit::{BottleDeposit, BottleDepositControl, DepositConfig};
 pub use env_api::{Env, Step};
 pub use error::{EnvError, Result, short_number};
 pub use noise::{FrameNoise, NoiseModel};
@@ -74,8 +74,8 @@ pub mod prelude {
     pub use crate::render::{RenderConfig, Renderer, Scene};
     pub use crate::vector_env::{AutoresetMode, VectorEnv};
     pub use crate::{
-        BoxSpace, Env, EnvError, FailureCause, NoiseModel, PegInHole, PegInHoleConfig, PegInHoleControl, PegInHoleInfo,
-        PegInHoleOutcome, PickUp, PickUpConfig, PickUpControl, PickUpInfo, PickUpOutcome, Preset, Result, SceneConfig,
-        Step,
+        BottleDeposit, BottleDepositControl, BoxSpace, DepositConfig, Env, EnvError, FailureCause, NoiseModel,
+        PegInHole, PegInHoleConfig, PegInHoleControl, PegInHoleInfo, PegInHoleOutcome, PickUp, PickUpConfig,
+        PickUpControl, PickUpInfo, PickUpOutcome, Preset, Result, SceneConfig, Step,
     };
 }

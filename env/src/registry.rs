@@ -73,14 +73,24 @@ pub const PICK_UP_CONTROL: EnvEntry = EnvEntry {
     versions: &[(0, None)],
 };
 
+/// The bottle deposit by TCP deltas: Pick-Up, carry and Peg-in-Hole as one closed-loop episode
+/// ([`crate::BottleDepositControl`]).
+pub const BOTTLE_DEPOSIT_CONTROL: EnvEntry = EnvEntry {
+    name: "BottleDepositControl",
+    task: None,
+    closed_loop: true,
+    versions: &[(0, None)],
+};
+
 /// Every environment: the one-step ones, the deposit (one parameterised action a step, two
 /// steps), then the closed-loop ones.
-pub const ENVS: [EnvEntry; 5] = [
+pub const ENVS: [EnvEntry; 6] = [
     PEG_IN_HOLE,
     PICK_UP,
     BOTTLE_DEPOSIT,
     PEG_IN_HOLE_CONTROL,
     PICK_UP_CONTROL,
+    BOTTLE_DEPOSIT_CONTROL,
 ];
 
 /// A gymnasium id of an environment.

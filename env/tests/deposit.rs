@@ -2,12 +2,16 @@
 //! carry left it (not a fresh grasp), the stages run in order, the same seed gives the same
 //! episode.
 
-use bottlegym_env::deposit::{BottleDeposit, DepositConfig, Stage};
+use bottlegym_env::control::{ControlConfig, PaperPrimitive};
+use bottlegym_env::deposit::{BottleDeposit, BottleDepositControl, DepositConfig, DepositControlInfo, Stage};
 use bottlegym_env::episode::BodyRole;
 use bottlegym_env::math::{Iso, Vec3};
 use bottlegym_env::record::{Record, ToRecord, Value};
 use bottlegym_env::render::Scene;
-use bottlegym_env::{Env, EnvError, PickUp, PickUpConfig, Preset};
+use bottlegym_env::{Env, EnvError, PickUp, PickUpConfig, PickUpControl, Preset, Step};
+
+mod common;
+use common::{PairedDifference, successes};
 
 fn deposit() -> BottleDeposit {
     BottleDeposit::new(DepositConfig::preset(Preset::Paper)).unwrap()
@@ -32,7 +36,7 @@ fn pose(r: &Record, key: &str) -> Iso {
     }
 }
 
-fn bottle_in_gripper(env: &BottleDeposit, frame: usize) -> Iso {
+fn bottle_in_gripper(env: &impl Scene, frame: usize) -> Iso {
     let frames = env.frames();
     let at = |role| frames[frame].bodies.iter().find(|b| b.role == role).unwrap().pose;
     at(BodyRole::Gripper).inverse() * at(BodyRole::Bottle)
@@ -196,8 +200,10 @@ fn a_deposit_needs_the_fork_and_one_world() {
     assert!(err.to_string().contains("peg_in_hole.scene.grasp.model"), "{err}");
     let mut config = DepositConfig::preset(Preset::Paper);
     config.pick_up.scene.bottle.body_radius_m *= 1.05;
-    let err = BottleDeposit::new(config).err().unwrap();
-    assert!(err.to_string().contains("pick_up.scene"), "{err}");
+    let err = BottleDeposit::new(config).err().unwrap().to_string();
+    // The field that differs, with both values.
+    assert!(err.contains("pick_up.scene.bottle.body_radius_m"), "{err}");
+    assert!(err.contains("peg_in_hole.scene.bottle.body_radius_m"), "{err}");
     let err = DepositConfig::from_toml_str("[peg_in_hole.noise.hole]\nposition_sigma_m = -1\n").unwrap_err();
     assert!(err.to_string().contains("peg_in_hole.noise.hole"), "{err}");
 }
@@ -220,4 +226,232 @@ fn a_bottle_carried_from_its_fresh_grasp_stays_there() {
     );
     let tilt = |r: &Iso| (r.rotation * Vec3::z()).angle(&Vec3::z());
     assert!((tilt(rest) - tilt(&nominal)).abs() < 0.5f64.to_radians());
+}
+
+// The closed-loop deposit (`BottleDepositControl`).
+
+fn deposit_control(toml: &str) -> BottleDepositControl {
+    let base = ControlConfig::with_task(DepositConfig::preset(Preset::Paper));
+    BottleDepositControl::new(ControlConfig::from_toml_str_over(toml, &base).unwrap()).unwrap()
+}
+
+fn pick_up_control(toml: &str) -> PickUpControl {
+    let base = ControlConfig::with_task(PickUpConfig::preset(Preset::Paper));
+    PickUpControl::new(ControlConfig::from_toml_str_over(toml, &base).unwrap()).unwrap()
+}
+
+/// The deposit's whole one-step action: the Pick-Up's parameters, then the insertion's.
+fn whole(pick_up: &[f64; 3]) -> Vec<f64> {
+    [pick_up.as_slice(), &INSERT].concat()
+}
+
+/// Runs the paper's primitive with `params` (planned again at each stage's start) to the
+/// episode's end: every step, and the stage's start where the carry handed over.
+fn run_deposit_primitive(env: &mut BottleDepositControl, seed: u64, params: &[f64]) -> Vec<Step<DepositControlInfo>> {
+    env.reset(Some(seed)).unwrap();
+    let mut policy = PaperPrimitive::new(params);
+    policy.plan(env).unwrap();
+    let mut steps = Vec::new();
+    loop {
+        let step = env.step(&policy.act()).unwrap();
+        let (end, handover) = (step.terminated || step.truncated, step.info.carry.is_some());
+        steps.push(step);
+        if end {
+            return steps;
+        }
+        if handover {
+            policy.plan(env).unwrap();
+        }
+    }
+}
+
+#[test]
+fn the_closed_loop_deposit_starts_as_pick_up_control_s_episode() {
+    // With the Pick-Up's reward weighted 1, its stage is `PickUpControl`'s episode, step by step.
+    let mut env = deposit_control("[reward]\npick_up_weight = 1.0\n[control]\nobs_mode = 'state+ft'\n");
+    let mut alone = pick_up_control("[control]\nobs_mode = 'state+ft'\n");
+    assert_eq!(env.observation_space().dim(), alone.observation_space().dim() + 7);
+    for seed in [3, 11] {
+        let (obs, _) = alone.reset(Some(seed)).unwrap();
+        let (got, start) = env.reset(Some(seed)).unwrap();
+        assert_eq!(start.pick_up.seed, alone.reset(Some(seed)).unwrap().1.seed);
+        let laid_out = |own: &[f64], flag: bool| {
+            let head: &[f64] = if flag { &[0.0] } else { &[] };
+            [head, &own[..6], &[0.0; 6], &own[6..]].concat()
+        };
+        assert_eq!(got, laid_out(&obs, true));
+        let mut policy = PaperPrimitive::new(&NEAR_PALM);
+        policy.plan(&alone).unwrap();
+        let mut steps = 0;
+        loop {
+            let action = policy.act();
+            let (want, got) = (alone.step(&action).unwrap(), env.step(&action).unwrap());
+            steps += 1;
+            assert_eq!(got.info.stage, Stage::PickUp);
+            assert_eq!(got.reward, want.reward);
+            assert_eq!(got.info.control.privileged, laid_out(&want.info.privileged, false));
+            let (want_r, got_r) = (want.info.to_record(), got.info.to_record());
+            for (key, value) in want_r.fields() {
+                if *key != "privileged" {
+                    assert_eq!(got_r.get(key), Some(value), "{key}");
+                }
+            }
+            if want.terminated || want.truncated {
+                // The Pick-Up succeeded: the deposit goes on to the insertion.
+                assert!(want.info.success, "{want_r:?}");
+                assert!(!got.terminated && !got.truncated);
+                assert_eq!(got.observation[0], 1.0);
+                assert_eq!(env.stage(), Some(Stage::PegInHole));
+                break;
+            }
+            assert_eq!(got.observation, laid_out(&want.observation, true));
+        }
+        assert!(steps > 5, "{steps}");
+    }
+}
+
+#[test]
+fn the_closed_loop_insertion_starts_from_the_bottle_the_pick_up_left() {
+    let mut env = deposit_control("");
+    let nominal = env.peg_in_hole().task().nominal_bottle_in_gripper();
+    let mut carried_x = Vec::new();
+    for seed in [0, 3] {
+        env.reset(Some(seed)).unwrap();
+        let mut policy = PaperPrimitive::new(&whole(&NEAR_PALM));
+        policy.plan(&env).unwrap();
+        let handover = loop {
+            let step = env.step(&policy.act()).unwrap();
+            assert!(!step.terminated && !step.truncated, "{:?}", step.info.to_record());
+            if step.info.carry.is_some() {
+                break step;
+            }
+        };
+        let r = handover.info.to_record();
+        assert_eq!(r.get("carry_dropped"), Some(&Value::Bool(false)));
+        let carried = pose(&r, "carried_bottle_in_gripper");
+        // The insertion's truth is the carried bottle, and its perception is off it by the
+        // marker's noise.
+        assert_eq!(r.get("true_bottle_in_gripper"), r.get("carried_bottle_in_gripper"));
+        let p = carried.translation.vector;
+        assert!((iso(&handover.observation[7..13]).translation.vector - p).norm() < 0.01);
+        assert!((p.z - nominal.translation.z).abs() < 1e-3, "{p:?}");
+        // The world's truth after the insertion's still first control step: the bottle where
+        // the carry left it, in the fingers.
+        let world = bottle_in_gripper(&env, 0);
+        assert!((world.translation.vector - p).norm() < 1e-3, "{world:?} vs {carried:?}");
+        carried_x.push(p.x);
+    }
+    // One Pick-Up under two seeds' perception errors, two bottles in the fingers (the
+    // one-step insertion's fresh grasp always has the nominal one): seed 0's perception left
+    // the neck at the slot's mouth.
+    assert!((carried_x[0] - carried_x[1]).abs() > 5e-3, "{carried_x:?}");
+    assert!(
+        carried_x.iter().any(|x| (x - nominal.translation.x).abs() > 5e-3),
+        "{carried_x:?} vs {nominal:?}"
+    );
+}
+
+#[test]
+fn the_closed_loop_deposit_succeeds_where_the_one_step_deposit_does() {
+    // The same world two ways: the paper's primitive, step by step, deposits the bottles the
+    // one-step deposit deposits with the same parameters (not every one: the control's
+    // Pick-Up ends once the bottle is up, the one-step one at its path's end).
+    let (mut one, mut env) = (deposit(), deposit_control(""));
+    let n = 16;
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for seed in 0..n {
+        one.reset(Some(seed)).unwrap();
+        let first = one.step(&whole(&NEAR_PALM)).unwrap();
+        a.push(!first.terminated && one.step(&whole(&NEAR_PALM)).unwrap().info.deposit_success());
+        let steps = run_deposit_primitive(&mut env, seed, &whole(&NEAR_PALM));
+        b.push(steps.last().unwrap().info.deposit_success());
+    }
+    let PairedDifference { mean, se, diffs } = PairedDifference::of(&a, &b);
+    let (sa, sb) = (successes(&a), successes(&b));
+    assert!(sa >= n as usize / 2, "the one-step deposit: {sa}/{n}");
+    assert!(
+        mean.abs() <= (2.0 * se).max(1.0 / n as f64),
+        "one-step {sa}/{n}, control {sb}/{n}"
+    );
+    assert!(
+        diffs.iter().filter(|d| **d == 0.0).count() as f64 >= 0.8 * n as f64,
+        "{a:?} {b:?}"
+    );
+}
+
+#[test]
+fn a_closed_loop_pick_up_that_fails_costs_the_insertion_s_time_in_the_dense_reward() {
+    // Straight down onto the bottle: a failure nothing undoes (the protective stop).
+    let down = [0.0, 0.0, -0.02, 0.0, 0.0, 0.0];
+    let dense = "[reward]\npick_up_weight = 1.0\n[control]\nreward_mode = 'dense'\n";
+    let mut env = deposit_control(dense);
+    let mut alone = pick_up_control("[control]\nreward_mode = 'dense'\n");
+    env.reset(Some(4)).unwrap();
+    alone.reset(Some(4)).unwrap();
+    let (want, got) = loop {
+        let (want, got) = (alone.step(&down).unwrap(), env.step(&down).unwrap());
+        if got.terminated || got.truncated {
+            break (want, got);
+        }
+        assert_eq!(got.reward, want.reward);
+    };
+    assert!(
+        got.terminated && !got.info.control.success,
+        "{:?}",
+        got.info.to_record()
+    );
+    assert_eq!(got.info.control.failure_cause, want.info.failure_cause);
+    // The insertion's 200 steps (10 s at 20 Hz) at the worst cost, 2 each.
+    let s = env.config().control;
+    let skipped = s.dense.max_cost() * s.time_limit_s * s.control_hz;
+    assert_eq!(skipped, 400.0);
+    assert!(
+        (got.reward - (want.reward - skipped)).abs() < 1e-9,
+        "{} vs {}",
+        got.reward,
+        want.reward
+    );
+    assert_eq!(env.step(&down).unwrap_err(), EnvError::ResetNeeded);
+}
+
+#[test]
+fn the_closed_loop_deposit_refuses_steps_out_of_order() {
+    let mut env = deposit_control("");
+    let still = [0.0; 6];
+    assert_eq!(env.step(&still).unwrap_err(), EnvError::ResetNeeded);
+    assert_eq!(
+        env.primitive_actions(&whole(&NEAR_PALM)).unwrap_err(),
+        EnvError::ResetNeeded
+    );
+    env.reset(Some(0)).unwrap();
+    // The primitive takes the deposit's whole one-step action, naming its components.
+    let err = env.primitive_actions(&NEAR_PALM).unwrap_err();
+    assert!(
+        matches!(&err, EnvError::ActionShape { expected: 5, got: 3, fields } if fields.contains("x_pih_m")),
+        "{err:?}"
+    );
+    assert!(matches!(
+        env.step(&[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]).unwrap_err(),
+        EnvError::InvalidAction { field, .. } if field == "dz_m"
+    ));
+    env.step(&still).unwrap();
+    // A stage part-way through has no primitive to plan.
+    assert_eq!(
+        env.primitive_actions(&whole(&NEAR_PALM)).unwrap_err(),
+        EnvError::ResetNeeded
+    );
+    assert_eq!(env.stage(), Some(Stage::PickUp));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_closed_loop_deposit_bit_for_bit() {
+    let run = || {
+        let mut env = deposit_control("[control]\nobs_mode = 'state+ft'\n");
+        let steps = run_deposit_primitive(&mut env, 7, &whole(&NEAR_MOUTH));
+        assert!(steps.iter().any(|s| s.info.stage == Stage::PegInHole));
+        format!("{steps:?}")
+    };
+    let a = run();
+    assert_eq!(a, run());
+    assert_eq!(a, std::thread::spawn(run).join().unwrap());
 }

@@ -124,6 +124,7 @@ def test_the_site_builds_strictly_with_every_page(site: Path) -> None:
         "envs/",
         *ENV_PAGES,
         "envs/bottle-deposit/",
+        "envs/bottle-deposit-control/",
         "envs/arm/",
         "envs/scene/",
         "reproduction/",

@@ -11,7 +11,7 @@ import pytest
 
 import bottlegym
 from bottlegym.evaluation import evaluate_policy
-from helpers import DEPOSIT_ID
+from helpers import CONTROL_IDS, DEPOSIT_ID
 
 #: A Pick-Up that holds the bottle and an insertion, physical units (m, rad).
 HOLDS = [0.0, -0.045, 0.3, -0.0115, 0.5445]
@@ -105,3 +105,59 @@ def test_each_action_has_its_own_configuration_table() -> None:
     _, _, _, _, two = env.step(env.to_normalized(HOLDS))
     np.testing.assert_array_equal(two["perceived_bottle_in_gripper"], two["true_bottle_in_gripper"])
     np.testing.assert_array_equal(two["perceived_hole"], two["true_hole"])
+
+
+# The closed-loop deposit (``bottlegym/BottleDepositControl-v0``).
+
+#: The Pick-Up the sample-efficiency benchmark's reference chose, and the insertion.
+NEAR_PALM = [0.0033, -0.0397, 0.0035, -0.0115, 0.5445]
+
+
+def _run_primitive(env: gym.Env, seed: int, params: list[float]) -> list[dict]:
+    """The paper's primitive with the deposit's five parameters, to the episode's end: each
+    step's info."""
+    from bottlegym.policies import PaperPrimitive
+
+    policy = PaperPrimitive(env, params)
+    obs, _ = env.reset(seed=seed)
+    infos = []
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        infos.append(info)
+        if terminated or truncated:
+            return infos
+
+
+def test_the_closed_loop_deposit_runs_the_primitive_through_both_stages() -> None:
+    env = gym.make(CONTROL_IDS[2], obs_mode="state+ft")
+    assert env.observation_space.shape == (26,)
+    ends = []
+    for seed in range(4):
+        infos = _run_primitive(env, seed, NEAR_PALM)
+        stages = [info["stage"] for info in infos]
+        # The Pick-Up's steps, then the insertion's; the handover reports the carry.
+        handover = stages.index("peg_in_hole") - 1
+        assert set(stages[: handover + 1]) == {"pick_up"} and set(stages[handover + 1 :]) == {"peg_in_hole"}
+        assert infos[handover]["success"] and not infos[handover]["carry_dropped"]
+        np.testing.assert_array_equal(infos[handover]["true_bottle_in_gripper"], infos[handover]["carried_bottle_in_gripper"])
+        end = infos[-1]
+        assert end["is_success"] == end["deposit_success"] == end["success"]
+        ends.append(end["deposit_success"])
+    # The one-step deposit with these parameters deposits most bottles; so does the closed loop.
+    assert sum(ends) >= 2, ends
+    # Random actions do not pick the bottle up.
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(400):
+        obs, _, terminated, truncated, info = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+        if terminated or truncated:
+            break
+    assert info["stage"] == "pick_up" and not info["deposit_success"]
+
+
+def test_the_closed_loop_deposit_primitive_needs_all_five_parameters() -> None:
+    env = gym.make(CONTROL_IDS[2]).unwrapped
+    env.reset(seed=0)
+    with pytest.raises(bottlegym.InvalidAction, match="x_pih_m"):
+        env.primitive_actions(NEAR_PALM[:3])
+    assert env.primitive_actions(NEAR_PALM).shape[1] == 6

@@ -44,7 +44,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import bottlegym
-from helpers import ACT_DIM, DEPOSIT_ID, OBS_DIM, ONE_STEP_IDS
+from helpers import ACT_DIM, DEPOSIT_IDS, OBS_DIM, ONE_STEP_IDS
 
 # --- profiles ---------------------------------------------------------------------------------
 
@@ -623,7 +623,7 @@ def test_named_bad_fields_are_config_errors_naming_the_field(env_id: str, case: 
     # The deposit takes the scene once for both actions (named under the first that refuses
     # it) and the other tables under an action's own.
     prefix = ""
-    if env_id == DEPOSIT_ID:
+    if env_id in DEPOSIT_IDS:
         if path[0] == "scene":
             prefix = r"(pick_up|peg_in_hole)\."
         else:
@@ -663,7 +663,7 @@ def test_accepted_configs_simulate(env_id: str, data: st.DataObject) -> None:
         ),
         label="override",
     )
-    if env_id == DEPOSIT_ID and not {"scene", "noise"} >= override.keys():
+    if env_id in DEPOSIT_IDS and not {"scene", "noise"} >= override.keys():
         override = {"pick_up": override}
     env = _build_and_run(cls, config=override)
     action = data.draw(valid_actions(ACT_DIM[env_id]), label="action")
@@ -678,7 +678,7 @@ def test_noise_keywords(env_id: str, data: st.DataObject) -> None:
     cls = type(single(env_id))
     cfg = default_config(env_id)
     # The deposit's shared noise table takes the frames of both its actions.
-    noises = [cfg["pick_up"]["noise"], cfg["peg_in_hole"]["noise"]] if env_id == DEPOSIT_ID else [cfg["noise"]]
+    noises = [cfg["pick_up"]["noise"], cfg["peg_in_hole"]["noise"]] if env_id in DEPOSIT_IDS else [cfg["noise"]]
     # The frames are the tables with a spread (not the servo's settings, `noise.servo`).
     frames = sorted({k for noise in noises for k, v in noise.items() if isinstance(v, dict) and "position_sigma_m" in v})
     kind = data.draw(st.sampled_from(["model", "model_type", "noise", "noise_type"]))
@@ -711,7 +711,7 @@ def test_noise_keywords(env_id: str, data: st.DataObject) -> None:
         if math.isfinite(value) and 0.0 <= value <= limit:
             _build_and_run(cls, noise=noise)
         else:
-            section = r"(pick_up|peg_in_hole)\." if env_id == DEPOSIT_ID else ""
+            section = r"(pick_up|peg_in_hole)\." if env_id in DEPOSIT_IDS else ""
             expect_error(lambda: cls(noise=noise), bottlegym.ConfigError, rf"invalid configuration: {section}noise\.{frame}\.{field} = ")
 
 

@@ -85,6 +85,7 @@ def test_every_id_is_registered_with_both_entry_points() -> None:
         "bottlegym/BottleDeposit-v0",
         "bottlegym/PegInHoleControl-v0",
         "bottlegym/PickUpControl-v0",
+        "bottlegym/BottleDepositControl-v0",
     )
     for env_id in bottlegym.ENV_IDS:
         spec = gym.spec(env_id)
@@ -99,12 +100,17 @@ def test_native_names_match_the_classes() -> None:
         bottlegym.BottleDepositEnv.native_name,
         bottlegym.PegInHoleControlEnv.native_name,
         bottlegym.PickUpControlEnv.native_name,
+        bottlegym.BottleDepositControlEnv.native_name,
     ]
     assert bottlegym.PegInHoleVectorEnv.native_name == bottlegym.PegInHoleEnv.native_name
     assert bottlegym.PickUpVectorEnv.native_name == bottlegym.PickUpEnv.native_name
     assert bottlegym.BottleDepositVectorEnv.native_name == bottlegym.BottleDepositEnv.native_name
     assert bottlegym.PegInHoleControlVectorEnv.native_name == bottlegym.PegInHoleControlEnv.native_name
     assert bottlegym.PickUpControlVectorEnv.native_name == bottlegym.PickUpControlEnv.native_name
+    assert (
+        bottlegym.BottleDepositControlVectorEnv.native_name
+        == bottlegym.BottleDepositControlEnv.native_name
+    )
 
 
 def test_make_and_make_vec_build_the_registered_classes(env_id: str) -> None:

@@ -9,8 +9,9 @@ whole parameterised action per step on rapier3d physics with the paper's percept
 * ``bottlegym/PickUp-v1`` (``PickUpEnv``, ``PickUpVectorEnv``),
 * ``bottlegym/BottleDeposit-v0`` (``BottleDepositEnv``, ``BottleDepositVectorEnv``): Pick-Up,
   the carry and Peg-in-Hole as one two-step episode,
-* ``bottlegym/PegInHoleControl-v0`` and ``bottlegym/PickUpControl-v0`` (``bottlegym.control``),
-  the closed-loop versions: TCP deltas at 20 Hz with optional wrist force/torque,
+* ``bottlegym/PegInHoleControl-v0``, ``bottlegym/PickUpControl-v0`` and
+  ``bottlegym/BottleDepositControl-v0`` (``bottlegym.control``), the closed-loop versions: TCP
+  deltas at 20 Hz with optional wrist force/torque,
 
 over the ``"paper"`` preset by default (``preset=`` picks ``"robot"`` or ``"v0"``), and
 ``bottlegym/PegInHole-v0`` and ``bottlegym/PickUp-v0``, the original scene (``preset="v0"``),
@@ -34,6 +35,8 @@ from bottlegym._bottlegym import (
 )
 from bottlegym import agents
 from bottlegym.control import (
+    BottleDepositControlEnv,
+    BottleDepositControlVectorEnv,
     ControlEnv,
     PegInHoleControlEnv,
     PegInHoleControlVectorEnv,
@@ -47,6 +50,8 @@ from bottlegym import policies
 
 __all__ = [
     "ENV_IDS",
+    "BottleDepositControlEnv",
+    "BottleDepositControlVectorEnv",
     "BottleDepositEnv",
     "BottleDepositVectorEnv",
     "BottlegymEnv",

@@ -4,8 +4,9 @@
 ``bottlegym_env::control`` (their docs hold every rule): the same scenes, presets (``"paper"`` by
 default), perception noise and evaluation as ``PegInHoleEnv`` and ``PickUpEnv``, but each step
 moves the TCP by a small delta and the policy sees the world again, with an optional wrist
-force/torque reading. ``bottlegym.policies.PaperPrimitive`` runs the one-step action as a policy
-of these environments.
+force/torque reading. ``bottlegym/BottleDepositControl-v0`` runs both, with the carry between
+them, as one episode (``bottlegym_env::deposit``). ``bottlegym.policies.PaperPrimitive`` runs
+the one-step action as a policy of these environments.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from bottlegym.envs import BottlegymEnv
 from bottlegym.vector import BottlegymVectorEnv
 
 __all__ = [
+    "BottleDepositControlEnv",
+    "BottleDepositControlVectorEnv",
     "ControlEnv",
     "PegInHoleControlEnv",
     "PegInHoleControlVectorEnv",
@@ -186,6 +189,51 @@ class PickUpControlEnv(PickUpFrames, ControlEnv):
     native_name: ClassVar[str] = "PickUpControl"
 
 
+class BottleDepositControlEnv(ControlEnv):
+    __doc__ = (
+        """The bottle deposit, closed loop: Pick-Up, the carry and Peg-in-Hole as one episode of
+    TCP deltas.
+
+    ## Description
+
+    The episode starts as ``PickUpControlEnv``'s episode of its seed, step for step. On the step
+    the Pick-Up succeeds, the arm carries the bottle to the crate from where this episode's
+    physics left it in the fork (as ``BottleDepositEnv`` does: the fork turns back to level, the
+    bottle settles in the slot, the fingers close), and ``PegInHoleControlEnv``'s episode starts
+    with that bottle, perceived through its marker; the same step returns its first
+    observation. A failed Pick-Up, or a bottle dropped on the carry (``info["carry_dropped"]``),
+    ends the episode. Each stage has its own clock (``time_limit_s``).
+
+    The observation is each stage's own with ``stage`` (0, then 1) in front: ``target_*`` (the
+    perceived bottle, then the perceived hole), ``held_*`` (zeros, then the perceived bottle in
+    the TCP frame), and the loop's ``prev_*``, ``elapsed_fraction`` (the stage's) and with
+    ``obs_mode="state+ft"`` the wrist reading: ``Box(float32, (20,))`` or ``(26,)``.
+    ``info["privileged"]`` is laid out alike. Rewards: the stage's own, the Pick-Up's times
+    ``reward.pick_up_weight`` (``config={"reward": {"pick_up_weight": 1.0}}``; default 0); with
+    ``reward_mode="dense"`` a Pick-Up that ends the episode also costs the insertion's whole
+    time limit at the worst step, so failing early never pays.
+
+    Info: ``stage`` (the step's), the stage's control info (``success`` is the stage's),
+    ``deposit_success``; on the step the Pick-Up succeeds also ``carry_dropped``,
+    ``carried_bottle_in_gripper`` and the insertion's perception. At the episode's end
+    ``success`` (and ``is_success``) is the deposit's. ``PaperPrimitive(env, params)`` takes the
+    deposit's five parameters and plans each stage at its start. Arguments: as
+    ``BottleDepositEnv``'s (``config`` with ``pick_up``, ``peg_in_hole``, ``reward`` and
+    ``control`` tables) and the loop's.
+
+    >>> import gymnasium as gym
+    >>> import bottlegym
+    >>> env = gym.make("bottlegym/BottleDepositControl-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape, float(obs[0])
+    ((20,), 0.0)
+"""
+        + _CONTROL_DOC
+    )
+
+    native_name: ClassVar[str] = "BottleDepositControl"
+
+
 class _ControlVectorEnv(ControlKeywords, BottlegymVectorEnv):
     """The native vector environments of the control environments: ``ControlEnv``'s keywords
     and ``BottlegymVectorEnv``'s."""
@@ -209,3 +257,14 @@ class PickUpControlVectorEnv(PickUpFrames, _ControlVectorEnv):
     """
 
     native_name: ClassVar[str] = "PickUpControl"
+
+
+class BottleDepositControlVectorEnv(_ControlVectorEnv):
+    """Native vector environment of ``BottleDepositControlEnv``
+    (``bottlegym/BottleDepositControl-v0``).
+
+    See ``BottleDepositControlEnv`` for the task and ``BottlegymVectorEnv`` for the autoreset
+    modes; the keywords are both's.
+    """
+
+    native_name: ClassVar[str] = "BottleDepositControl"

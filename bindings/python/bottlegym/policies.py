@@ -26,7 +26,8 @@ def _control_env(env: gym.Env[Any, Any]) -> ControlEnv:
     if not isinstance(inner, ControlEnv):
         raise TypeError(
             f"the scripted policies need a control environment (bottlegym/PegInHoleControl-v0, "
-            f"bottlegym/PickUpControl-v0), got {type(inner).__name__}"
+            f"bottlegym/PickUpControl-v0, bottlegym/BottleDepositControl-v0), got "
+            f"{type(inner).__name__}"
         )
     return inner
 
@@ -60,7 +61,9 @@ class PaperPrimitive(_ScriptedPolicy):
     Args:
         env: a control environment (or a wrapper of one).
         params: the physical one-step action, SI units: ``[x_pih_m, phi_pih_rad]`` for
-            Peg-in-Hole, ``[h_pu_m, x_pu_m, phi_pu_rad]`` for Pick-Up (e.g. the KDE optimum).
+            Peg-in-Hole, ``[h_pu_m, x_pu_m, phi_pu_rad]`` for Pick-Up (e.g. the KDE optimum),
+            all five for the deposit (Pick-Up's, then Peg-in-Hole's; each stage is planned at
+            its start, when its ``elapsed_fraction`` is 0).
 
     Raises:
         TypeError: ``env`` is not a control environment.

@@ -3,7 +3,8 @@
 ``-v1`` ids build over the ``"paper"`` preset by default (``preset=`` picks another); ``-v0`` ids
 are the original scene, pinned: ``preset="v0"`` is their keyword, and another preset raises
 ``ConfigError`` (an id names one behaviour). The closed-loop environments
-(``PegInHoleControl-v0``, ``PickUpControl-v0``) have one version, over the ``"paper"`` preset.
+(``PegInHoleControl-v0``, ``PickUpControl-v0``, ``BottleDepositControl-v0``) have one version,
+over the ``"paper"`` preset.
 """
 
 from __future__ import annotations

@@ -1,14 +1,20 @@
 //! The closed-loop environments: their names and constructors (their infos are records:
 //! `bottlegym_env::record`).
 
-use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask};
-use bottlegym_env::{EnvError, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl, Preset};
+use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask, PrimitiveActions};
+use bottlegym_env::{
+    BottleDepositControl, DepositConfig, EnvError, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl,
+    Preset,
+};
 
 use super::BindableEnv;
 
 /// A control environment's configuration in and out of TOML, and its primitive.
 macro_rules! bindable_control_env {
     ($env:ty, $task_config:ty) => {
+        bindable_control_env!($env, $task_config, Ok);
+    };
+    ($env:ty, $task_config:ty, $route:expr) => {
         impl BindableEnv for $env {
             fn from_toml(text: &str) -> Result<Self, EnvError> {
                 <$env>::new(ControlConfig::<$task_config>::from_toml_str(text)?)
@@ -22,12 +28,16 @@ macro_rules! bindable_control_env {
                 ControlConfig::with_task(<$task_config>::preset(preset)).to_toml_string()
             }
 
+            fn route_layer(layer: toml::Table) -> Result<toml::Table, EnvError> {
+                $route(layer)
+            }
+
             fn primitive_actions(&self, params: &[f64]) -> Result<Vec<[f64; 6]>, EnvError> {
-                ControlEnv::primitive_actions(self, params)
+                PrimitiveActions::primitive_actions(self, params)
             }
 
             fn privileged_names(&self) -> Vec<&'static str> {
-                ControlEnv::privileged_names(self).to_vec()
+                <$env>::privileged_names(self).to_vec()
             }
         }
     };
@@ -35,6 +45,11 @@ macro_rules! bindable_control_env {
 
 bindable_control_env!(PegInHoleControl, PegInHoleConfig);
 bindable_control_env!(PickUpControl, PickUpConfig);
+bindable_control_env!(
+    BottleDepositControl,
+    DepositConfig,
+    bottlegym_env::deposit::route_shared
+);
 
 /// Both kinds are control environments (a compile-time check that the macro covers them).
 const _: fn() = || {

@@ -47,7 +47,15 @@ fn not_a_control_env() -> EnvError {
     EnvError::InvalidConfig {
         field: "env".into(),
         value: "a one-step environment".into(),
-        expected: "the paper's primitive runs in a control environment (PegInHoleControl, PickUpControl)".into(),
+        expected: format!(
+            "the paper's primitive runs in a control environment ({})",
+            registry::ENVS
+                .iter()
+                .filter(|e| e.closed_loop)
+                .map(|e| e.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     }
 }
 
@@ -191,6 +199,7 @@ pub const ENVS: &[EnvKind] = &[
     EnvKind::of::<bottlegym_env::BottleDeposit>(&registry::BOTTLE_DEPOSIT),
     EnvKind::of::<bottlegym_env::PegInHoleControl>(&registry::PEG_IN_HOLE_CONTROL),
     EnvKind::of::<bottlegym_env::PickUpControl>(&registry::PICK_UP_CONTROL),
+    EnvKind::of::<bottlegym_env::BottleDepositControl>(&registry::BOTTLE_DEPOSIT_CONTROL),
 ];
 
 /// Environment kind `name`, if there is one.

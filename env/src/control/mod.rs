@@ -8,6 +8,8 @@
 //! environment's episode `s` perceives) and evaluation rules. The task-specific parts (start,
 //! targets, success, decided failures, the dense reward's distance) are documented with each task:
 //! [`crate::peg_in_hole`] and [`crate::pick_up`], section *Control environment*.
+//! [`crate::deposit::control`] runs the two, with the deposit's carry between them, as one
+//! episode.
 //!
 //! ## The loop
 //!
@@ -79,7 +81,7 @@ mod search;
 pub(crate) mod wrist;
 
 pub use config::{ControlConfig, ControlSettings, DenseReward, FtNoise, Jitter, ObsMode, RewardMode};
-pub use primitive::{PaperPrimitive, Piece, PrimitivePath};
+pub use primitive::{PaperPrimitive, Piece, PrimitiveActions, PrimitivePath};
 pub use search::{SpiralSearch, SpiralSettings};
 
 use rand_distr::{Distribution, Normal};
@@ -359,6 +361,50 @@ impl<T: ControlTask> ControlEnv<T> {
         Ok(follow(&path, &r.start, self.period_s(), &self.settings))
     }
 
+    /// Starts episode `episode_seed` from its perception and draw (what [`Env::reset`] draws, or
+    /// for the deposit's insertion the carried bottle's draw), the previous episode ended: the
+    /// first observation and the perception with the start pose recorded.
+    pub(crate) fn start(
+        &mut self,
+        episode_seed: u64,
+        mut perception: T::Perception,
+        draw: T::Draw,
+    ) -> (Vec<f64>, T::Perception) {
+        self.end_episode();
+        let mut rng = episode_rng(derive_seed(episode_seed, CONTROL_STREAM));
+        let start = self
+            .settings
+            .start_pose
+            .sample(&self.task.nominal_start(&draw), &mut rng);
+        T::record_start(&mut perception, &start);
+        let episode = self.task.begin(&draw, &T::true_tcp(&draw, &start));
+        self.running = Some(Running {
+            episode,
+            draw,
+            start,
+            command: start,
+            prev_action: [0.0; 6],
+            control_steps: 0,
+            held_s: 0.0,
+            rng,
+            memory: T::Memory::default(),
+            done: false,
+        });
+        // One still control step before the clock starts: the first wrist reading.
+        let still = self.run_physics(&start);
+        let mut r = self.running.take().expect("just started");
+        let obs = self.observe(&mut r, &still.wrist);
+        self.running = Some(r);
+        (obs, perception)
+    }
+
+    /// Ends the running episode, if any, giving its pipeline back to the task.
+    pub(crate) fn end_episode(&mut self) {
+        if let Some(old) = self.running.take() {
+            self.task.end(old.episode);
+        }
+    }
+
     fn observe(&self, r: &mut Running<T>, ft: &[f64; 6]) -> Vec<f64> {
         let s = &self.settings;
         let std = Normal::new(0.0, 1.0).expect("unit normal");
@@ -447,9 +493,7 @@ impl<T: ControlTask> crate::stream::Resumable for ControlEnv<T> {
     /// Between episodes: the physics of a running episode is not part of the state, so the
     /// restored environment needs a reset, which draws the next episode of the stream.
     fn restore_stream(&mut self, state: crate::stream::StreamState) -> Result<Option<Vec<f64>>> {
-        if let Some(old) = self.running.take() {
-            self.task.end(old.episode);
-        }
+        self.end_episode();
         self.seeds = EpisodeSeeds::at((state.base, state.next_index));
         Ok(None)
     }
@@ -460,36 +504,9 @@ impl<T: ControlTask> Env for ControlEnv<T> {
     type StepInfo = ControlInfo;
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, T::Perception)> {
-        if let Some(old) = self.running.take() {
-            self.task.end(old.episode);
-        }
         let episode_seed = self.seeds.next(seed);
-        let (_, mut perception, draw) = self.task.draw(episode_seed);
-        let mut rng = episode_rng(derive_seed(episode_seed, CONTROL_STREAM));
-        let start = self
-            .settings
-            .start_pose
-            .sample(&self.task.nominal_start(&draw), &mut rng);
-        T::record_start(&mut perception, &start);
-        let episode = self.task.begin(&draw, &T::true_tcp(&draw, &start));
-        self.running = Some(Running {
-            episode,
-            draw,
-            start,
-            command: start,
-            prev_action: [0.0; 6],
-            control_steps: 0,
-            held_s: 0.0,
-            rng,
-            memory: T::Memory::default(),
-            done: false,
-        });
-        // One still control step before the clock starts: the first wrist reading.
-        let still = self.run_physics(&start);
-        let mut r = self.running.take().expect("just started");
-        let obs = self.observe(&mut r, &still.wrist);
-        self.running = Some(r);
-        Ok((obs, perception))
+        let (_, perception, draw) = self.task.draw(episode_seed);
+        Ok(self.start(episode_seed, perception, draw))
     }
 
     fn step(&mut self, action: &[f64]) -> Result<Step<ControlInfo>> {

@@ -81,6 +81,23 @@ pub(crate) fn follow(path: &PrimitivePath, start: &Iso, period_s: f64, s: &Contr
         .collect()
 }
 
+/// An environment that can say how the paper's primitive runs its current episode.
+pub trait PrimitiveActions {
+    /// The physical actions with which the paper's primitive, with one-step action `params`,
+    /// executes the current episode (or stage) from its start.
+    ///
+    /// # Errors
+    /// [`crate::EnvError::ResetNeeded`] without a fresh episode, an action error when `params`
+    /// is outside the one-step action space.
+    fn primitive_actions(&self, params: &[f64]) -> crate::Result<Vec<[f64; 6]>>;
+}
+
+impl<T: super::ControlTask> PrimitiveActions for super::ControlEnv<T> {
+    fn primitive_actions(&self, params: &[f64]) -> crate::Result<Vec<[f64; 6]>> {
+        super::ControlEnv::primitive_actions(self, params)
+    }
+}
+
 /// The paper's primitive with parameters `params` (the one-step environment's action, SI units),
 /// as a policy of a control environment: at the episode's start it plans the one-step action's
 /// path from what the robot perceived (the perception error, without the per-step jitter) and
@@ -114,8 +131,9 @@ impl PaperPrimitive {
         }
     }
 
-    /// Plans the current episode of `env` (call it after each reset).
-    pub fn plan<T: super::ControlTask>(&mut self, env: &super::ControlEnv<T>) -> crate::Result<()> {
+    /// Plans the current episode of `env` (call it after each reset; in the closed-loop
+    /// deposit, after each stage's start).
+    pub fn plan(&mut self, env: &impl PrimitiveActions) -> crate::Result<()> {
         self.actions = env.primitive_actions(&self.params)?;
         self.next = 0;
         Ok(())

@@ -101,13 +101,45 @@ impl DepositConfig {
         shared.grasp = self.peg_in_hole.scene.grasp.clone();
         shared.compliance = self.peg_in_hole.scene.compliance;
         if shared != self.peg_in_hole.scene {
+            let table = |scene: &crate::SceneConfig| toml::Value::try_from(scene).expect("a scene serialises");
+            let (field, ours, theirs) = first_difference(&table(&shared), &table(&self.peg_in_hole.scene))
+                .unwrap_or_else(|| (String::new(), "differs".into(), "another value".into()));
+            let dotted = |section: &str| format!("{section}.scene{}{field}", if field.is_empty() { "" } else { "." });
             return Err(config_error(
-                "pick_up.scene",
-                "differs from peg_in_hole.scene",
-                "must equal peg_in_hole.scene but for grasp and compliance: one bottle, fork, table, crate and physics",
+                &dotted(pick_up),
+                ours,
+                format!(
+                    "must equal {} ({theirs}): one bottle, fork, table, crate and physics (only grasp and compliance may differ)",
+                    dotted(peg_in_hole)
+                ),
             ));
         }
         check_range("reward.pick_up_weight", self.reward.pick_up_weight, 0.0, 1.0)
+    }
+}
+
+/// The first leaf where `a` and `b` differ: its dotted path and both values.
+fn first_difference(a: &toml::Value, b: &toml::Value) -> Option<(String, String, String)> {
+    match (a, b) {
+        (toml::Value::Table(x), toml::Value::Table(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter().find_map(|key| {
+                let missing = toml::Value::String("absent".into());
+                let (p, q) = (x.get(key).unwrap_or(&missing), y.get(key).unwrap_or(&missing));
+                first_difference(p, q).map(|(path, v, w)| {
+                    let dotted = if path.is_empty() {
+                        key.clone()
+                    } else {
+                        format!("{key}.{path}")
+                    };
+                    (dotted, v, w)
+                })
+            })
+        }
+        _ if a == b => None,
+        _ => Some((String::new(), a.to_string(), b.to_string())),
     }
 }
 

@@ -18,6 +18,10 @@
 //! The transfer to the crate itself is collision-free and not simulated (as each action's own
 //! transfer to its start is not); the carry's turn and settling are.
 //!
+//! [`control`] has the deposit in closed loop ([`BottleDepositControl`],
+//! `bottlegym/BottleDepositControl-v0`): the control environments' episodes with this carry
+//! between them.
+//!
 //! ## Action space
 //!
 //! One box for both steps; step 1 reads components 0-2, step 2 components 3-4, and the others
@@ -73,8 +77,10 @@
 //! * v0: the first version (presets `paper`, default, and `robot`).
 
 mod config;
+pub mod control;
 
 pub use config::{DepositConfig, DepositReward, SECTIONS, route_shared};
+pub use control::{BottleDepositControl, CarryReport, DepositControlConfig, DepositControlInfo};
 
 use crate::env_api::{Env, Step};
 use crate::episode::Snapshot;
@@ -222,6 +228,16 @@ pub struct BottleDeposit {
     shown: Option<Stage>,
 }
 
+/// The deposit's one-step action: the Pick-Up's parameters, then the Peg-in-Hole's.
+fn params_space(pick_up: &PickUpTask, peg_in_hole: &PegInHoleTask) -> BoxSpace {
+    let (a, b) = (ParamTask::action_space(pick_up), ParamTask::action_space(peg_in_hole));
+    BoxSpace {
+        names: [a.names.as_slice(), b.names.as_slice()].concat(),
+        low: [a.low.as_slice(), b.low.as_slice()].concat(),
+        high: [a.high.as_slice(), b.high.as_slice()].concat(),
+    }
+}
+
 /// The observation's `held_*` block before anything is held.
 const NOTHING_HELD: [f64; 6] = [0.0; 6];
 
@@ -231,12 +247,7 @@ impl BottleDeposit {
         config.validate()?;
         let pick_up = PickUpTask::new(config.pick_up.clone())?;
         let peg_in_hole = PegInHoleTask::new(config.peg_in_hole.clone())?;
-        let (a, b) = (ParamTask::action_space(&pick_up), ParamTask::action_space(&peg_in_hole));
-        let action_space = BoxSpace {
-            names: [a.names.as_slice(), b.names.as_slice()].concat(),
-            low: [a.low.as_slice(), b.low.as_slice()].concat(),
-            high: [a.high.as_slice(), b.high.as_slice()].concat(),
-        };
+        let action_space = params_space(&pick_up, &peg_in_hole);
         let mut names = vec!["stage"];
         names.extend(pose_names!("target", "held"));
         let pose = |v: [f64; 6]| [v, v].concat();

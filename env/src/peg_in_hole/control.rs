@@ -41,7 +41,8 @@ impl ControlTask for PegInHoleTask {
     }
 
     fn begin(&mut self, draw: &PegInHoleDraw, tcp: &Iso) -> Episode {
-        self.start_episode(None, tcp, &draw.true_bottle)
+        // A carried bottle's draw (the deposit's) starts from the world the carry left.
+        self.start_episode(draw.world.as_deref(), tcp, &draw.true_bottle)
     }
 
     fn end(&mut self, episode: Episode) {

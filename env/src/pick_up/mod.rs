@@ -220,12 +220,22 @@ impl PickUpTask {
     /// tilt (the turn taking the world's vertical, in the TCP frame, onto the TCP's z axis). The
     /// deposit carries both on.
     pub fn execute_holding(&mut self, action: &[f64], ep: &PickUpDraw) -> (PickUpOutcome, Iso, crate::math::Rot) {
-        let (outcome, gripper, bottle) = self.run(action, &ep.perceived_bottle, &ep.gripper_error, None);
+        let (outcome, (held, tilt)) = self.run(action, &ep.perceived_bottle, &ep.gripper_error, None);
+        (outcome, held, tilt)
+    }
+
+    /// Where the bottle is in `world`'s fork: its pose in the fork's TCP frame, and the fork's
+    /// tilt (the turn taking the world's vertical, in the TCP frame, onto the TCP's z axis), as
+    /// [`Self::execute_holding`] reports them at a Pick-Up's end.
+    pub fn held_in_fork(&self, world: &SimWorld) -> (Iso, crate::math::Rot) {
+        let h = self.handles;
+        let end = |b: RigidBodyHandle| from_pose(world.bodies[b].position());
+        let (gripper, bottle) = (end(h.gripper), end(h.bottle));
         // The turn that brings the world's vertical, seen from the TCP, onto the TCP's z: the
         // fork's pitch (and roll) without its heading, which the carry does not keep.
         let up = gripper.rotation.inverse() * Vec3::z();
         let tilt = crate::math::Rot::rotation_between(&up, &Vec3::z()).unwrap_or_else(crate::math::Rot::identity);
-        (outcome, gripper.inverse() * bottle, tilt)
+        (gripper.inverse() * bottle, tilt)
     }
 
     fn run(
@@ -234,7 +244,7 @@ impl PickUpTask {
         perceived_bottle: &Iso,
         gripper_error: &Iso,
         mut trace: Option<&mut Vec<PickUpTraceSample>>,
-    ) -> (PickUpOutcome, Iso, Iso) {
+    ) -> (PickUpOutcome, (Iso, crate::math::Rot)) {
         let h = self.handles;
         let dt = self.world.assets.config.physics.dt_s;
         let path = plan(&self.config.motion, action, perceived_bottle);
@@ -274,11 +284,10 @@ impl PickUpTask {
         });
         let arm = episode.arm_outcome();
         let outcome = self.evaluate(episode.world(), max_lift, run.diverged, run.steps, arm);
-        let end = |b: RigidBodyHandle| from_pose(episode.world().bodies[b].position());
-        let (gripper, bottle) = (end(h.gripper), end(h.bottle));
+        let held = self.held_in_fork(episode.world());
         self.parts.recording_mut().keep(&mut episode);
         self.world.end(episode);
-        (outcome, gripper, bottle)
+        (outcome, held)
     }
 
     /// An episode of `world` (a copy of the template with the fork placed), with the arm (if
