@@ -32,6 +32,18 @@ pub struct EnvEntry {
     pub versions: &'static [(u32, Option<Preset>)],
 }
 
+impl EnvEntry {
+    /// A closed-loop environment: no parameter task, one version over any preset.
+    const fn closed_loop(name: &'static str) -> Self {
+        Self {
+            name,
+            task: None,
+            closed_loop: true,
+            versions: &[(0, None)],
+        }
+    }
+}
+
 /// Peg-in-Hole, one action an episode ([`crate::PegInHole`]).
 pub const PEG_IN_HOLE: EnvEntry = EnvEntry {
     name: "PegInHole",
@@ -58,29 +70,14 @@ pub const BOTTLE_DEPOSIT: EnvEntry = EnvEntry {
 };
 
 /// Peg-in-Hole by TCP deltas ([`crate::PegInHoleControl`]).
-pub const PEG_IN_HOLE_CONTROL: EnvEntry = EnvEntry {
-    name: "PegInHoleControl",
-    task: None,
-    closed_loop: true,
-    versions: &[(0, None)],
-};
+pub const PEG_IN_HOLE_CONTROL: EnvEntry = EnvEntry::closed_loop("PegInHoleControl");
 
 /// Pick-Up by TCP deltas ([`crate::PickUpControl`]).
-pub const PICK_UP_CONTROL: EnvEntry = EnvEntry {
-    name: "PickUpControl",
-    task: None,
-    closed_loop: true,
-    versions: &[(0, None)],
-};
+pub const PICK_UP_CONTROL: EnvEntry = EnvEntry::closed_loop("PickUpControl");
 
 /// The bottle deposit by TCP deltas: Pick-Up, carry and Peg-in-Hole as one closed-loop episode
 /// ([`crate::BottleDepositControl`]).
-pub const BOTTLE_DEPOSIT_CONTROL: EnvEntry = EnvEntry {
-    name: "BottleDepositControl",
-    task: None,
-    closed_loop: true,
-    versions: &[(0, None)],
-};
+pub const BOTTLE_DEPOSIT_CONTROL: EnvEntry = EnvEntry::closed_loop("BottleDepositControl");
 
 /// Every environment: the one-step ones, the deposit (one parameterised action a step, two
 /// steps), then the closed-loop ones.

@@ -9,11 +9,9 @@ use bottlegym_env::{
 
 use super::BindableEnv;
 
-/// A control environment's configuration in and out of TOML, and its primitive.
+/// A control environment's configuration in and out of TOML, its layers' routing (`Ok`: none)
+/// and its primitive.
 macro_rules! bindable_control_env {
-    ($env:ty, $task_config:ty) => {
-        bindable_control_env!($env, $task_config, Ok);
-    };
     ($env:ty, $task_config:ty, $route:expr) => {
         impl BindableEnv for $env {
             fn from_toml(text: &str) -> Result<Self, EnvError> {
@@ -43,8 +41,8 @@ macro_rules! bindable_control_env {
     };
 }
 
-bindable_control_env!(PegInHoleControl, PegInHoleConfig);
-bindable_control_env!(PickUpControl, PickUpConfig);
+bindable_control_env!(PegInHoleControl, PegInHoleConfig, Ok);
+bindable_control_env!(PickUpControl, PickUpConfig, Ok);
 bindable_control_env!(
     BottleDepositControl,
     DepositConfig,
