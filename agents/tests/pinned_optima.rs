@@ -9,7 +9,7 @@
 //! When the physics changes on purpose, record the new values (and say why in the commit):
 //!
 //! ```text
-//! BOTTLEGYM_REPIN=1 cargo test --release -p bottlegym-agents --test pinned_optima
+//! BOTTLEGYM_REPIN=1 cargo test --release -p bottlegym-agents --test integration pinned_optima::
 //! ```
 
 use bottlegym_agents::reproduce::{ReproduceOptions, reproduce};

@@ -13,8 +13,7 @@ use bottlegym_env::sim_world::SimWorld;
 use bottlegym_env::{FailureCause as PickUpFailure, PegInHoleControl};
 use rapier3d::prelude::{ColliderBuilder, PhysicsPipeline, RigidBodyBuilder, Vector};
 
-mod common;
-use common::{PairedDifference, step_seed, successes};
+use crate::common::{PairedDifference, step_seed, successes};
 
 const UR5: &str = "[robot]\nmodel = \"ur5\"\n";
 

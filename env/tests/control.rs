@@ -6,8 +6,7 @@ use bottlegym_env::scene_config::ArmModel;
 use bottlegym_env::{PegInHoleControl, PickUpControl};
 use rand::{Rng, SeedableRng};
 
-mod common;
-use common::{PairedDifference, step_seed, successes};
+use crate::common::{PairedDifference, step_seed, successes};
 
 fn pih(preset: Preset, toml: &str) -> PegInHoleControl {
     let base = ControlConfig::with_task(PegInHoleConfig::preset(preset));

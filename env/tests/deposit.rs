@@ -10,8 +10,7 @@ use bottlegym_env::record::{Record, ToRecord, Value};
 use bottlegym_env::render::Scene;
 use bottlegym_env::{Env, EnvError, PickUp, PickUpConfig, PickUpControl, Preset, Step};
 
-mod common;
-use common::{PairedDifference, successes};
+use crate::common::{PairedDifference, successes};
 
 fn deposit() -> BottleDeposit {
     BottleDeposit::new(DepositConfig::preset(Preset::Paper)).unwrap()

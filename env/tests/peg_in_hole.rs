@@ -4,8 +4,7 @@ use bottlegym_env::math::Iso;
 use bottlegym_env::peg_in_hole::{PegInHoleMotion, PegInHoleNoise, TraceSample};
 use bottlegym_env::{Env, EnvError, PegInHole, PegInHoleConfig};
 
-mod common;
-use common::{assert_each_names_field, assert_repeatable, distinct_draws};
+use crate::common::{assert_each_names_field, assert_repeatable, distinct_draws};
 
 fn default_env() -> PegInHole {
     PegInHole::new(PegInHoleConfig::default()).unwrap()

@@ -4,8 +4,7 @@ use bottlegym_env::math::Iso;
 use bottlegym_env::pick_up::{PickUpNoise, PickUpTraceSample};
 use bottlegym_env::{Env, EnvError, FailureCause, PickUp, PickUpConfig, PickUpOutcome};
 
-mod common;
-use common::{assert_each_names_field, assert_repeatable, distinct_draws};
+use crate::common::{assert_each_names_field, assert_repeatable, distinct_draws};
 
 fn default_env() -> PickUp {
     PickUp::new(PickUpConfig::default()).unwrap()

@@ -8,8 +8,7 @@ use bottlegym_env::prelude::*;
 use bottlegym_env::render::{CameraKind, FixedCamera, Frame, ViewTarget};
 use rapier3d::prelude::SharedShape;
 
-mod common;
-use common::assert_each_names_field;
+use crate::common::assert_each_names_field;
 
 const CRATE: u8 = 2;
 const BOTTLE: u8 = 3;
