@@ -70,22 +70,20 @@ ls -l "$wheel"
 # dependencies came with tests/requirements.txt.
 pip_install --force-reinstall --no-deps "$wheel"
 
-# mypy.stubtest is one single-threaded process: it runs beside the two steps after it, and its
-# report and verdict come after them. From a temporary folder, so that mypy's cache stays out of
-# the work tree.
+# mypy.stubtest is one single-threaded process, and the wheel's smoke test in a fresh venv mostly
+# waits on pip: both run beside the benches' compilation, and their reports and verdicts come
+# after it. From temporary folders, so that mypy's cache and the venv stay out of the work tree.
 stubtest_dir=$(mktemp -d)
 (cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym) >"$stubtest_dir/out" 2>&1 &
 stubtest_pid=$!
-
-step "benches compile"
-cargo test --release --quiet --benches --no-run
-step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py)"
-# Its dependencies come from PyPI; nothing is built (--only-binary).
+# The wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py); its
+# dependencies come from PyPI, nothing is built (--only-binary).
 smoke=$PWD/tests/wheel/smoke.py
 clean_venv=$(mktemp -d)
-python3 -m venv "$clean_venv"
 (
+    set -e
     cd "$clean_venv"
+    python3 -m venv "$clean_venv"
     export PATH="$clean_venv/bin:/usr/bin:/bin"
     if command -v cargo || command -v rustc; then
         echo "cargo or rustc on the fresh venv's PATH" >&2
@@ -93,17 +91,28 @@ python3 -m venv "$clean_venv"
     fi
     python -m pip install --quiet --disable-pip-version-check --only-binary :all: "$wheel"
     python "$smoke"
-)
-rm -rf "$clean_venv"
-step "mypy.stubtest bottlegym._bottlegym (started with the benches' compilation)"
-stubtest_rc=0
-wait "$stubtest_pid" || stubtest_rc=$?
-cat "$stubtest_dir/out"
+) >"$clean_venv.out" 2>&1 &
+smoke_pid=$!
+
+step "benches compile (mypy.stubtest and the wheel's smoke test beside it)"
+cargo test --release --quiet --benches --no-run
+
+# Waits for a background check, prints its report, and stops the script if it failed.
+report() {
+    local name=$1 pid=$2 out=$3 rc=0
+    wait "$pid" || rc=$?
+    cat "$out"
+    if [ "$rc" -ne 0 ]; then
+        echo "$name failed" >&2
+        exit "$rc"
+    fi
+}
+step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py; started with the benches)"
+report "the wheel's smoke test" "$smoke_pid" "$clean_venv.out"
+rm -rf "$clean_venv" "$clean_venv.out"
+step "mypy.stubtest bottlegym._bottlegym (started with the benches)"
+report "mypy.stubtest" "$stubtest_pid" "$stubtest_dir/out"
 rm -rf "$stubtest_dir"
-if [ "$stubtest_rc" -ne 0 ]; then
-    echo "mypy.stubtest failed" >&2
-    exit "$stubtest_rc"
-fi
 
 step "pytest"
 set +e
