@@ -5,7 +5,9 @@
 //!
 //! Every step is a uniform random action in the normalized box (seeded), as an exploring RL
 //! agent sends; episodes end by success, failure or the 10 s limit and are reset, inside the
-//! timed loop.
+//! timed loop. Random actions never lift the bottle, so `BottleDepositControl` is also timed with
+//! the paper's primitive (the reference parameters of the sample-efficiency benchmark), whose
+//! episodes run both stages and the carry between them.
 //!
 //! `cargo run --release -p bottlegym-benchmarks --bin control_throughput -- [--steps N]
 //! [--threads T] [--preset P]`; prints a table per task.
@@ -13,10 +15,12 @@
 use std::time::Instant;
 
 use bottlegym_benchmarks::flag_or;
-use bottlegym_env::control::{ControlConfig, ControlEnv, ControlTask};
+use bottlegym_env::control::{ControlConfig, PaperPrimitive};
 use bottlegym_env::rng::episode_rng;
 use bottlegym_env::vector_env::{AutoresetMode, Seeds, VectorEnv};
-use bottlegym_env::{Env, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl, Preset};
+use bottlegym_env::{
+    BottleDepositControl, DepositConfig, Env, PegInHoleConfig, PegInHoleControl, PickUpConfig, PickUpControl, Preset,
+};
 use rand::Rng;
 
 fn random_actions(n: usize, seed: u64) -> Vec<f64> {
@@ -25,7 +29,7 @@ fn random_actions(n: usize, seed: u64) -> Vec<f64> {
 }
 
 /// Steps/s of one environment stepped `steps` times, resetting at each episode's end.
-fn single<T: ControlTask>(mut env: ControlEnv<T>, steps: usize) -> (f64, usize) {
+fn single<E: Env>(mut env: E, steps: usize) -> (f64, usize) {
     let actions = random_actions(steps * 6, 1);
     let space = env.action_space().clone();
     env.reset(Some(0)).expect("reset");
@@ -42,10 +46,10 @@ fn single<T: ControlTask>(mut env: ControlEnv<T>, steps: usize) -> (f64, usize) 
 }
 
 /// Env steps/s of a vector env of `n` sub-environments, `steps` env steps in all.
-fn vector<T: ControlTask + Send>(make: impl Fn() -> ControlEnv<T> + Sync, n: usize, steps: usize, threads: usize) -> f64
+fn vector<E: Env + Send>(make: impl Fn() -> E + Sync, n: usize, steps: usize, threads: usize) -> f64
 where
-    T::Perception: Send,
-    ControlEnv<T>: Send,
+    E::ResetInfo: Send,
+    E::StepInfo: Send,
 {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -62,10 +66,10 @@ where
     (calls * n) as f64 / start.elapsed().as_secs_f64()
 }
 
-fn report<T: ControlTask + Send>(name: &str, make: impl Fn() -> ControlEnv<T> + Sync, steps: usize, threads: usize)
+fn report<E: Env + Send>(name: &str, make: impl Fn() -> E + Sync, steps: usize, threads: usize)
 where
-    T::Perception: Send,
-    ControlEnv<T>: Send,
+    E::ResetInfo: Send,
+    E::StepInfo: Send,
 {
     let (rate, episodes) = single(make(), steps);
     println!("\n{name}: {steps} steps per measurement, {threads} thread(s) for the vector env");
@@ -95,4 +99,33 @@ fn main() {
         steps,
         threads,
     );
+    let deposit = || BottleDepositControl::new(ControlConfig::with_task(DepositConfig::preset(preset))).expect("env");
+    report("BottleDepositControl", deposit, steps, threads);
+    let (rate, episodes, deposited) = primitive(deposit(), steps);
+    println!(
+        "| single, the paper's primitive | 1 | {rate:.0} | {rate:.0} |   ({episodes} episodes, {deposited} deposited)"
+    );
+}
+
+/// Steps/s of the deposit stepped `steps` times by the paper's primitive (planned at each stage's
+/// start), the carry included; the episodes run and how many deposited.
+fn primitive(mut env: BottleDepositControl, steps: usize) -> (f64, usize, usize) {
+    const PARAMS: [f64; 5] = [0.0033, -0.0397, 0.0035, -0.0115, 0.5445];
+    let mut policy = PaperPrimitive::new(&PARAMS);
+    env.reset(Some(0)).expect("reset");
+    policy.plan(&env).expect("plan");
+    let (mut episodes, mut deposited) = (0, 0);
+    let start = Instant::now();
+    for _ in 0..steps {
+        let s = env.step(&policy.act()).expect("step");
+        if s.terminated || s.truncated {
+            episodes += 1;
+            deposited += usize::from(s.info.deposit_success());
+            env.reset(None).expect("reset");
+            policy.plan(&env).expect("plan");
+        } else if s.info.carry.is_some() {
+            policy.plan(&env).expect("plan");
+        }
+    }
+    (steps as f64 / start.elapsed().as_secs_f64(), episodes, deposited)
 }
