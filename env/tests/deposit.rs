@@ -288,7 +288,6 @@ fn the_closed_loop_deposit_starts_as_pick_up_control_s_episode() {
             steps += 1;
             assert_eq!(got.info.stage, Stage::PickUp);
             assert_eq!(got.reward, want.reward);
-            assert_eq!(got.info.control.privileged, laid_out(&want.info.privileged, false));
             let (want_r, got_r) = (want.info.to_record(), got.info.to_record());
             for (key, value) in want_r.fields() {
                 if *key != "privileged" {
@@ -299,11 +298,14 @@ fn the_closed_loop_deposit_starts_as_pick_up_control_s_episode() {
                 // The Pick-Up succeeded: the deposit goes on to the insertion.
                 assert!(want.info.success, "{want_r:?}");
                 assert!(!got.terminated && !got.truncated);
+                // Its observation and privileged vector are the insertion's first state.
                 assert_eq!(got.observation[0], 1.0);
+                assert!(got.info.control.privileged[6..12].iter().any(|v| *v != 0.0));
                 assert_eq!(env.stage(), Some(Stage::PegInHole));
                 break;
             }
             assert_eq!(got.observation, laid_out(&want.observation, true));
+            assert_eq!(got.info.control.privileged, laid_out(&want.info.privileged, false));
         }
         assert!(steps > 5, "{steps}");
     }
@@ -453,4 +455,96 @@ fn the_same_seed_gives_the_same_closed_loop_deposit_bit_for_bit() {
     let a = run();
     assert_eq!(a, run());
     assert_eq!(a, std::thread::spawn(run).join().unwrap());
+}
+
+/// The insertion's hand on a spring far too soft to carry the bottle: the Pick-Up (which does
+/// not read `compliance`) succeeds, the carry drops it.
+const SOFT_HAND: &str = "[peg_in_hole.scene.compliance]\nmodel = 'spring'\nlinear_stiffness_n_per_m = 1.0\n";
+
+#[test]
+fn a_bottle_dropped_on_the_carry_ends_the_deposit_as_a_failure() {
+    let mut one = BottleDeposit::new(DepositConfig::from_toml_str_over(SOFT_HAND, Preset::Paper).unwrap()).unwrap();
+    one.reset(Some(0)).unwrap();
+    let step = one.step_stage(Stage::PickUp, &NEAR_PALM).unwrap();
+    let r = step.info.to_record();
+    assert!(step.terminated, "{r:?}");
+    assert_eq!(r.get("carry_dropped"), Some(&Value::Bool(true)));
+    assert_eq!(r.get("success"), Some(&Value::Bool(false)));
+    assert_eq!(r.get("is_success"), Some(&Value::Bool(false)));
+    assert_eq!(r.get("failure_cause"), Some(&Value::Text("carry_dropped")));
+    // The closed loop: the dense price of the insertion never run, on a failure.
+    let mut env = deposit_control(&format!("{SOFT_HAND}[control]\nreward_mode = 'dense'\n"));
+    let steps = run_deposit_primitive(&mut env, 0, &whole(&NEAR_PALM));
+    let end = steps.last().unwrap();
+    let r = end.info.to_record();
+    assert!(
+        end.terminated && end.info.carry.as_ref().is_some_and(|c| c.dropped),
+        "{r:?}"
+    );
+    assert_eq!(r.get("success"), Some(&Value::Bool(false)));
+    assert_eq!(r.get("failure_cause"), Some(&Value::Text("carry_dropped")));
+    assert!(end.reward <= -400.0, "{}", end.reward);
+}
+
+#[test]
+fn a_closed_loop_pick_up_out_of_time_or_diverged_ends_the_deposit() {
+    let still = [0.0; 6];
+    // Out of time: truncated, and with the dense reward the insertion's time at the worst cost.
+    let mut env = deposit_control("[control]\nreward_mode = 'dense'\ntime_limit_s = 0.5\n");
+    env.reset(Some(1)).unwrap();
+    let mut steps = 0;
+    let end = loop {
+        let step = env.step(&still).unwrap();
+        steps += 1;
+        if step.terminated || step.truncated {
+            break step;
+        }
+    };
+    assert!(
+        end.truncated && !end.terminated && steps == 10,
+        "{steps} {:?}",
+        end.info.to_record()
+    );
+    let s = env.config().control;
+    assert!((end.reward + s.dense.max_cost() * 10.0).abs() < 1e-9, "{}", end.reward);
+    assert_eq!(env.stage(), None);
+    // Diverged at once: truncated, reward 0, no price.
+    // (`ControlConfig` takes the deposit's tables as they are: the scene under both actions.)
+    let diverging = "divergence_speed_m_per_s = 1e-9\n";
+    let mut env = deposit_control(&format!(
+        "[control]\nreward_mode = 'dense'\n[pick_up.scene.physics]\n{diverging}[peg_in_hole.scene.physics]\n{diverging}"
+    ));
+    env.reset(Some(1)).unwrap();
+    let end = env.step(&still).unwrap();
+    assert!(end.truncated, "{:?}", end.info.to_record());
+    assert_eq!(end.info.control.failure_cause, "diverged");
+    assert_eq!(end.reward, 0.0);
+}
+
+#[test]
+fn a_reset_during_the_insertion_starts_a_fresh_pick_up() {
+    let mut env = deposit_control("");
+    let steps = run_deposit_primitive(&mut env, 2, &whole(&NEAR_PALM));
+    let handover = steps.iter().position(|s| s.info.carry.is_some()).unwrap();
+    // Again to the handover, then a reset in the middle of the insertion.
+    env.reset(Some(2)).unwrap();
+    let mut policy = PaperPrimitive::new(&whole(&NEAR_PALM));
+    policy.plan(&env).unwrap();
+    for _ in 0..=handover + 3 {
+        env.step(&policy.act()).unwrap();
+    }
+    assert_eq!(env.stage(), Some(Stage::PegInHole));
+    let (obs, _) = env.reset(Some(5)).unwrap();
+    assert_eq!(obs, deposit_control("").reset(Some(5)).unwrap().0);
+    assert_eq!(env.stage(), Some(Stage::PickUp));
+    // The handover's privileged vector is the insertion's first state, as its observation.
+    let info = &steps[handover].info.control;
+    let held = &info.privileged[6..12];
+    assert!(held.iter().any(|v| *v != 0.0), "{held:?}");
+    let carried = steps[handover].info.carry.as_ref().unwrap().bottle_in_gripper.unwrap();
+    let truth = iso(held).translation.vector;
+    assert!(
+        (truth - iso(&carried.to_array()).translation.vector).norm() < 1e-3,
+        "{truth:?}"
+    );
 }

@@ -161,3 +161,20 @@ def test_the_closed_loop_deposit_primitive_needs_all_five_parameters() -> None:
     with pytest.raises(bottlegym.InvalidAction, match="x_pih_m"):
         env.primitive_actions(NEAR_PALM[:3])
     assert env.primitive_actions(NEAR_PALM).shape[1] == 6
+
+
+#: The insertion's hand on a spring far too soft to hold the bottle: the Pick-Up (which does not
+#: read ``compliance``) succeeds, the carry drops the bottle.
+SOFT_HAND = {"peg_in_hole": {"scene": {"compliance": {"model": "spring", "linear_stiffness_n_per_m": 1.0}}}}
+
+
+def test_a_bottle_dropped_on_the_carry_ends_either_deposit_as_a_failure() -> None:
+    one = gym.make(DEPOSIT_ID, config=SOFT_HAND).unwrapped
+    one.reset(seed=0)
+    _, _, terminated, _, info = one.step(one.to_normalized(NEAR_PALM))
+    assert terminated and info["carry_dropped"], info
+    assert not info["success"] and not info["is_success"] and info["failure_cause"] == "carry_dropped"
+    closed = gym.make(CONTROL_IDS[2], config=SOFT_HAND)
+    end = _run_primitive(closed, 0, NEAR_PALM)[-1]
+    assert end["stage"] == "pick_up" and end["carry_dropped"], end
+    assert not end["is_success"] and end["failure_cause"] == "carry_dropped"

@@ -210,12 +210,16 @@ class BottleDepositControlEnv(ControlEnv):
     ``obs_mode="state+ft"`` the wrist reading: ``Box(float32, (20,))`` or ``(26,)``.
     ``info["privileged"]`` is laid out alike. Rewards: the stage's own, the Pick-Up's times
     ``reward.pick_up_weight`` (``config={"reward": {"pick_up_weight": 1.0}}``; default 0); with
-    ``reward_mode="dense"`` a Pick-Up that ends the episode also costs the insertion's whole
-    time limit at the worst step, so failing early never pays.
+    ``reward_mode="dense"`` a Pick-Up that ends the episode (failed, out of time, or the bottle
+    dropped on the carry) also costs the insertion's whole time limit at the worst step, so
+    failing early never pays (not when the physics diverged: reward 0). The time limit below is
+    each stage's: an episode lasts up to twice ``time_limit_s``.
 
     Info: ``stage`` (the step's), the stage's control info (``success`` is the stage's),
     ``deposit_success``; on the step the Pick-Up succeeds also ``carry_dropped``,
-    ``carried_bottle_in_gripper`` and the insertion's perception. At the episode's end
+    ``carried_bottle_in_gripper`` and the insertion's perception, and its observation and
+    ``privileged`` are the insertion's first state. A bottle dropped on the carry ends the
+    episode with ``success`` false and ``failure_cause="carry_dropped"``. At the episode's end
     ``success`` (and ``is_success``) is the deposit's. ``PaperPrimitive(env, params)`` takes the
     deposit's five parameters and plans each stage at its start. Arguments: as
     ``BottleDepositEnv``'s (``config`` with ``pick_up``, ``peg_in_hole``, ``reward`` and

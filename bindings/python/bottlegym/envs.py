@@ -464,7 +464,8 @@ class BottleDepositEnv(BottlegymEnv):
     ## Episode End
 
     Step 1 terminates the episode when the Pick-Up fails or the bottle leaves the fork during the
-    carry (``info["carry_dropped"]``); step 2 always does. A diverged physics run truncates it.
+    carry (``info["carry_dropped"]``, then ``success`` is false and ``failure_cause`` is
+    ``"carry_dropped"``); step 2 always does. A diverged physics run truncates it.
 
     ## Info
 

@@ -363,13 +363,14 @@ impl<T: ControlTask> ControlEnv<T> {
 
     /// Starts episode `episode_seed` from its perception and draw (what [`Env::reset`] draws, or
     /// for the deposit's insertion the carried bottle's draw), the previous episode ended: the
-    /// first observation and the perception with the start pose recorded.
+    /// first observation, the perception with the start pose recorded, and the privileged vector
+    /// of that first state (as a step's `info["privileged"]`).
     pub(crate) fn start(
         &mut self,
         episode_seed: u64,
         mut perception: T::Perception,
         draw: T::Draw,
-    ) -> (Vec<f64>, T::Perception) {
+    ) -> (Vec<f64>, T::Perception, Vec<f64>) {
         self.end_episode();
         let mut rng = episode_rng(derive_seed(episode_seed, CONTROL_STREAM));
         let start = self
@@ -394,8 +395,9 @@ impl<T: ControlTask> ControlEnv<T> {
         let still = self.run_physics(&start);
         let mut r = self.running.take().expect("just started");
         let obs = self.observe(&mut r, &still.wrist);
+        let privileged = self.privileged(&r, &still.wrist, still.max_force_n);
         self.running = Some(r);
-        (obs, perception)
+        (obs, perception, privileged)
     }
 
     /// Ends the running episode, if any, giving its pipeline back to the task.
@@ -506,7 +508,8 @@ impl<T: ControlTask> Env for ControlEnv<T> {
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f64>, T::Perception)> {
         let episode_seed = self.seeds.next(seed);
         let (_, perception, draw) = self.task.draw(episode_seed);
-        Ok(self.start(episode_seed, perception, draw))
+        let (observation, perception, _) = self.start(episode_seed, perception, draw);
+        Ok((observation, perception))
     }
 
     fn step(&mut self, action: &[f64]) -> Result<Step<ControlInfo>> {

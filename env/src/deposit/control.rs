@@ -38,12 +38,14 @@
 //! reward, a Pick-Up that ends the episode without a carried bottle (failed, timed out, or
 //! dropped on the carry) also costs the insertion's worst step for every step of the insertion's
 //! time limit: the control environments' rule that ending early by failing never pays, applied
-//! to the stage the failure skips.
+//! to the stage the failure skips. Not when the physics diverged: that step's reward is 0, as in
+//! the control environments.
 //!
 //! ## Episode end
 //!
 //! * The Pick-Up's stage ends as `PickUpControl`'s episode would, and a failure there (or a
-//!   bottle dropped on the carry, `info["carry_dropped"]`) ends the deposit: `terminated`, or
+//!   bottle dropped on the carry: `info["carry_dropped"]`, `failure_cause = "carry_dropped"`,
+//!   `success` false) ends the deposit: `terminated`, or
 //!   `truncated` at its time limit or when the physics diverged.
 //! * The insertion's stage ends the deposit as `PegInHoleControl`'s episode would.
 //! * Each stage has its own clock (`control.time_limit_s`): the episode lasts at most twice it.
@@ -53,7 +55,9 @@
 //!
 //! `stage` (the step's: `"pick_up"` or `"peg_in_hole"`), the stage's control info
 //! ([`ControlInfo`]: `success` is the stage's), and `deposit_success`, true only on the step
-//! the insertion succeeds. On the step the Pick-Up succeeds, also `carry_dropped`, and after a
+//! the insertion succeeds. On the step that hands over, the observation and `info["privileged"]`
+//! are the insertion's first state (what the policy and a critic see next); the rest of the
+//! info is the Pick-Up's last step. On the step the Pick-Up succeeds, also `carry_dropped`, and after a
 //! carry `carried_bottle_in_gripper` (the truth) and the insertion's perception (as
 //! `PegInHoleControl`'s reset info: `seed`, `true_hole`, `perceived_hole`, ...). At the
 //! episode's end `success` (and `is_success`) is the deposit's.
@@ -84,7 +88,10 @@ use crate::spaces::BoxSpace;
 use super::{DepositConfig, DepositStart, Stage};
 
 /// The closed-loop deposit's configuration: the deposit's tables and the `[control]` table of
-/// both stages.
+/// both stages. Its TOML parser ([`ControlConfig::from_toml_str`]) takes the deposit's tables as
+/// they are (`[pick_up.scene]`, `[peg_in_hole.scene]`); a document with shared top-level
+/// `scene`, `robot` or `noise` tables goes through [`route_shared`](super::route_shared) first,
+/// as the Python keywords do.
 pub type DepositControlConfig = ControlConfig<DepositConfig>;
 
 /// What the carry did, reported on the step the Pick-Up succeeded.
@@ -162,6 +169,9 @@ pub struct BottleDepositControl {
     /// The stage that ran last (or waits): what the renderer shows.
     shown: Stage,
 }
+
+/// The failure cause of a deposit whose bottle left the fork on the carry.
+pub const CARRY_DROPPED: &str = "carry_dropped";
 
 /// The Pick-Up's missing `held_*` block.
 const NOTHING_HELD: [f64; 6] = [0.0; 6];
@@ -305,7 +315,7 @@ impl BottleDepositControl {
                 let pose = PoseRecord::from(carried.bottle_in_gripper());
                 let insertion = derive_seed(seed, 1);
                 let (_, perception, draw) = self.peg_in_hole.task().draw_carried(insertion, carried);
-                let (observation, perception) = self.peg_in_hole.start(insertion, perception, draw);
+                let (observation, perception, privileged) = self.peg_in_hole.start(insertion, perception, draw);
                 self.phase = Phase::PegInHole;
                 self.shown = Stage::PegInHole;
                 let mut out = Self::relayout(
@@ -317,7 +327,9 @@ impl BottleDepositControl {
                         peg_in_hole: Some(perception),
                     }),
                 );
+                // What the policy and a critic see next: the insertion's first state.
                 out.observation = Self::layout(Stage::PegInHole, true, &observation);
+                out.info.control.privileged = privileged;
                 out.terminated = false;
                 return Ok(out);
             }
@@ -326,6 +338,9 @@ impl BottleDepositControl {
                 bottle_in_gripper: None,
                 peg_in_hole: None,
             });
+            // The Pick-Up succeeded, the deposit did not: the episode ends as a failure.
+            step.info.success = false;
+            step.info.failure_cause = CARRY_DROPPED;
             step.terminated = true;
         }
         self.phase = Phase::Done;
@@ -353,7 +368,7 @@ impl Env for BottleDepositControl {
         let seed = self.seeds.next(seed);
         self.peg_in_hole.end_episode();
         let (_, perception, draw) = self.pick_up.task().draw(seed);
-        let (observation, perception) = self.pick_up.start(seed, perception, draw);
+        let (observation, perception, _) = self.pick_up.start(seed, perception, draw);
         self.phase = Phase::PickUp { seed };
         self.shown = Stage::PickUp;
         Ok((
@@ -391,7 +406,8 @@ impl Env for BottleDepositControl {
 
 impl crate::stream::Resumable for BottleDepositControl {
     fn stream_state(&self) -> crate::stream::StreamState {
-        self.seeds.state(self.stage().is_some())
+        // As the control environments: an episode is running from its reset, ended or not.
+        self.seeds.state(self.phase != Phase::Idle)
     }
 
     /// Between episodes, as the control environments: a running episode's physics is not part

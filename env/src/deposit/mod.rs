@@ -52,7 +52,8 @@
 //! ## Episode end
 //!
 //! * Step 1 ends the episode (`terminated`) when the Pick-Up fails or the bottle leaves the fork
-//!   during the carry (`info["carry_dropped"]`); `truncated` when the physics diverged.
+//!   during the carry (`info["carry_dropped"]`; then `success` is false and `failure_cause` is
+//!   `carry_dropped`, the Pick-Up's own verdict left out); `truncated` when the physics diverged.
 //! * Step 2 always ends it (`truncated` when the physics diverged).
 //! * A step after the end is [`EnvError::ResetNeeded`]; [`BottleDeposit::step_stage`] names the
 //!   stage it expects ([`EnvError::StageOrder`]).
@@ -195,9 +196,25 @@ impl ToRecord for DepositInfo {
             Self::PickUp { action, info, .. } => (Stage::PickUp, action, info.to_record()),
             Self::PegInHole { action, info } => (Stage::PegInHole, action, info.to_record()),
         };
+        // A bottle dropped on the carry ends the deposit as a failure, whatever the Pick-Up was.
+        let dropped = matches!(
+            self,
+            Self::PickUp {
+                carry_dropped: true,
+                ..
+            }
+        );
+        let verdict: &[&str] = if dropped {
+            &["params", "success", "is_success", "failure_cause"]
+        } else {
+            &["params"]
+        };
         r.text("stage", stage.as_str())
             .vector("params", action)
-            .extend_except(&own, &["params"]);
+            .extend_except(&own, verdict);
+        if dropped {
+            r.success(false).text("failure_cause", control::CARRY_DROPPED);
+        }
         if let Self::PickUp {
             carry_dropped,
             carried_bottle_in_gripper,
