@@ -68,6 +68,27 @@ def deposit_frames() -> list[np.ndarray]:
     return [pick_up[len(pick_up) // 2], insertion[0], insertion[-1]]
 
 
+def deposit_control_frames() -> list[np.ndarray]:
+    """The closed-loop deposit driven by the paper's primitive at the sample-efficiency
+    benchmark's reference parameters (seed 1): the bottle lifted, the insertion's first state
+    after the carry, the episode's end."""
+    from bottlegym.policies import PaperPrimitive
+
+    env = gym.make("bottlegym/BottleDepositControl-v0", render_mode="rgb_array", render_options=SIZE)
+    policy = PaperPrimitive(env, [0.0033, -0.0397, 0.0035, -0.0115, 0.5445])
+    obs, _ = env.reset(seed=1)
+    frames, stages = [], []
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        frames.append(env.render())
+        stages.append(info["stage"] if "carry_dropped" not in info else "peg_in_hole")
+        done = terminated or truncated
+    env.close()
+    handover = stages.index("peg_in_hole")
+    return [frames[handover - 1], frames[handover], frames[-1]]
+
+
 def control_frame(env_id: str, camera: str) -> np.ndarray:
     """The first state of a control episode (seed 0) from ``camera``."""
     env = gym.make(env_id, render_mode="rgb_array", render_options={**SIZE, "camera": camera})
@@ -84,6 +105,7 @@ def main() -> None:
     pu = one_step_frames("bottlegym/PickUp-v1", [0.0025, -0.0275, math.radians(-7.5)], 3)
     save(strip(pu), ASSETS / "pick_up.png")
     save(strip(deposit_frames()), ASSETS / "bottle_deposit.png")
+    save(strip(deposit_control_frames()), ASSETS / "bottle_deposit_control.png")
     save(
         strip([control_frame("bottlegym/PegInHoleControl-v0", c) for c in ("side", "wrist")]),
         ASSETS / "peg_in_hole_control.png",
