@@ -3,7 +3,9 @@
 //! episode.
 
 use bottlegym_env::control::{ControlConfig, PaperPrimitive};
-use bottlegym_env::deposit::{BottleDeposit, BottleDepositControl, DepositConfig, DepositControlInfo, Stage};
+use bottlegym_env::deposit::{
+    BottleDeposit, BottleDepositControl, CarryReport, DepositConfig, DepositControlInfo, Stage,
+};
 use bottlegym_env::episode::BodyRole;
 use bottlegym_env::math::{Iso, Vec3};
 use bottlegym_env::record::{Record, ToRecord, Value};
@@ -478,7 +480,7 @@ fn a_bottle_dropped_on_the_carry_ends_the_deposit_as_a_failure() {
     let end = steps.last().unwrap();
     let r = end.info.to_record();
     assert!(
-        end.terminated && end.info.carry.as_ref().is_some_and(|c| c.dropped),
+        end.terminated && matches!(end.info.carry, Some(CarryReport::Dropped)),
         "{r:?}"
     );
     assert_eq!(r.get("success"), Some(&Value::Bool(false)));
@@ -541,7 +543,13 @@ fn a_reset_during_the_insertion_starts_a_fresh_pick_up() {
     let info = &steps[handover].info.control;
     let held = &info.privileged[6..12];
     assert!(held.iter().any(|v| *v != 0.0), "{held:?}");
-    let carried = steps[handover].info.carry.as_ref().unwrap().bottle_in_gripper.unwrap();
+    let Some(CarryReport::Carried {
+        bottle_in_gripper: carried,
+        ..
+    }) = &steps[handover].info.carry
+    else {
+        panic!("{:?}", steps[handover].info.carry)
+    };
     let truth = iso(held).translation.vector;
     assert!(
         (truth - iso(&carried.to_array()).translation.vector).norm() < 1e-3,

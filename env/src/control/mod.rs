@@ -100,6 +100,9 @@ use crate::spaces::BoxSpace;
 use primitive::{delta, follow};
 use wrist::WristSensor;
 
+/// The failure cause of an episode whose physics diverged (truncated, reward 0).
+pub const DIVERGED: &str = "diverged";
+
 /// How far the TCP command may go from its start before the episode ends (`out_of_reach`), in m:
 /// the arm's useful reach around the crate or the bottle, far beyond anything the task needs.
 const REACH_M: f64 = 0.5;
@@ -552,7 +555,7 @@ impl<T: ControlTask> Env for ControlEnv<T> {
         let elapsed = f64::from(r.control_steps) * period;
         let mut success = false;
         let (failure, terminated, truncated) = if diverged {
-            ("diverged", false, true)
+            (DIVERGED, false, true)
         } else if stopped {
             ("stopped", true, false)
         } else if unreachable {

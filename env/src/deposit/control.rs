@@ -72,11 +72,11 @@
 //!
 //! * v0: the first version.
 
-use crate::control::{ControlConfig, ControlEnv, ControlInfo, RewardMode};
+use crate::control::{ControlConfig, ControlEnv, ControlInfo, DIVERGED, RewardMode};
 use crate::env_api::{Env, Step};
 use crate::episode::Snapshot;
 use crate::error::{EnvError, Result};
-use crate::math::{POSE_LOW, PoseRecord, pose_names};
+use crate::math::{PoseRecord, pose_names};
 use crate::param_env::ParamTask;
 use crate::peg_in_hole::{PegInHolePerception, PegInHoleTask};
 use crate::pick_up::PickUpTask;
@@ -96,14 +96,16 @@ pub type DepositControlConfig = ControlConfig<DepositConfig>;
 
 /// What the carry did, reported on the step the Pick-Up succeeded.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CarryReport {
+pub enum CarryReport {
     /// The bottle left the fork on the way.
-    pub dropped: bool,
-    /// The bottle's rest in the gripper's TCP frame after the carry (`None` when dropped).
-    pub bottle_in_gripper: Option<PoseRecord>,
-    /// The insertion's perception, as `PegInHoleControl`'s reset reports it (`None` when
-    /// dropped).
-    pub peg_in_hole: Option<PegInHolePerception>,
+    Dropped,
+    /// The bottle arrived in the fingers.
+    Carried {
+        /// Its rest in the gripper's TCP frame after the carry.
+        bottle_in_gripper: PoseRecord,
+        /// The insertion's perception, as `PegInHoleControl`'s reset reports it.
+        peg_in_hole: Box<PegInHolePerception>,
+    },
 }
 
 /// What a closed-loop deposit's step reports.
@@ -127,13 +129,18 @@ impl DepositControlInfo {
 impl ToRecord for DepositControlInfo {
     fn write_record(&self, r: &mut Record) {
         r.text("stage", self.stage.as_str()).part(&self.control);
-        if let Some(carry) = &self.carry {
-            r.bool("carry_dropped", carry.dropped);
-            if let Some(pose) = &carry.bottle_in_gripper {
-                r.pose("carried_bottle_in_gripper", pose);
+        match &self.carry {
+            None => {}
+            Some(CarryReport::Dropped) => {
+                r.bool("carry_dropped", true);
             }
-            if let Some(perception) = &carry.peg_in_hole {
-                r.part(perception);
+            Some(CarryReport::Carried {
+                bottle_in_gripper,
+                peg_in_hole,
+            }) => {
+                r.bool("carry_dropped", false)
+                    .pose("carried_bottle_in_gripper", bottle_in_gripper)
+                    .part(peg_in_hole.as_ref());
             }
         }
         r.bool("deposit_success", self.deposit_success());
@@ -151,8 +158,8 @@ enum Phase {
     PickUp { seed: u64 },
     /// The insertion runs.
     PegInHole,
-    /// The episode ended: reset first.
-    Done,
+    /// The episode ended in `stage` (what the renderer shows): reset first.
+    Done(Stage),
 }
 
 /// The bottle deposit in closed loop (module docs).
@@ -166,8 +173,6 @@ pub struct BottleDepositControl {
     privileged_names: Vec<&'static str>,
     seeds: EpisodeSeeds,
     phase: Phase,
-    /// The stage that ran last (or waits): what the renderer shows.
-    shown: Stage,
 }
 
 /// The failure cause of a deposit whose bottle left the fork on the carry.
@@ -203,7 +208,8 @@ impl BottleDepositControl {
         };
         let mut privileged_names = pose_names!("true_target", "true_held").to_vec();
         privileged_names.extend(&peg_in_hole.privileged_names()[12..]);
-        debug_assert_eq!(own.low[..6], POSE_LOW);
+        // `layout` puts the Pick-Up's own components after its target where the insertion has them.
+        debug_assert_eq!(pick_up.observation_space().names[6..], own.names[12..]);
         let params_space = super::params_space(pick_up.task(), peg_in_hole.task());
         Ok(Self {
             config,
@@ -214,7 +220,6 @@ impl BottleDepositControl {
             privileged_names,
             seeds: EpisodeSeeds::default(),
             phase: Phase::Idle,
-            shown: Stage::PickUp,
         })
     }
 
@@ -238,7 +243,17 @@ impl BottleDepositControl {
         match self.phase {
             Phase::PickUp { .. } => Some(Stage::PickUp),
             Phase::PegInHole => Some(Stage::PegInHole),
-            Phase::Idle | Phase::Done => None,
+            Phase::Idle | Phase::Done(_) => None,
+        }
+    }
+
+    /// The stage whose world there is to show: the running one, else the one the episode ended
+    /// in (the Pick-Up's idle scene before the first reset).
+    fn shown(&self) -> Stage {
+        match self.phase {
+            Phase::Idle | Phase::PickUp { .. } => Stage::PickUp,
+            Phase::PegInHole => Stage::PegInHole,
+            Phase::Done(stage) => stage,
         }
     }
 
@@ -262,7 +277,7 @@ impl BottleDepositControl {
         match self.phase {
             Phase::PickUp { .. } => self.pick_up.primitive_actions(&params[..at]),
             Phase::PegInHole => self.peg_in_hole.primitive_actions(&params[at..]),
-            Phase::Idle | Phase::Done => Err(EnvError::ResetNeeded),
+            Phase::Idle | Phase::Done(_) => Err(EnvError::ResetNeeded),
         }
     }
 
@@ -317,14 +332,12 @@ impl BottleDepositControl {
                 let (_, perception, draw) = self.peg_in_hole.task().draw_carried(insertion, carried);
                 let (observation, perception, privileged) = self.peg_in_hole.start(insertion, perception, draw);
                 self.phase = Phase::PegInHole;
-                self.shown = Stage::PegInHole;
                 let mut out = Self::relayout(
                     Stage::PickUp,
                     step,
-                    Some(CarryReport {
-                        dropped: false,
-                        bottle_in_gripper: Some(pose),
-                        peg_in_hole: Some(perception),
+                    Some(CarryReport::Carried {
+                        bottle_in_gripper: pose,
+                        peg_in_hole: Box::new(perception),
                     }),
                 );
                 // What the policy and a critic see next: the insertion's first state.
@@ -333,19 +346,15 @@ impl BottleDepositControl {
                 out.terminated = false;
                 return Ok(out);
             }
-            carry = Some(CarryReport {
-                dropped: true,
-                bottle_in_gripper: None,
-                peg_in_hole: None,
-            });
+            carry = Some(CarryReport::Dropped);
             // The Pick-Up succeeded, the deposit did not: the episode ends as a failure.
             step.info.success = false;
             step.info.failure_cause = CARRY_DROPPED;
             step.terminated = true;
         }
-        self.phase = Phase::Done;
+        self.phase = Phase::Done(Stage::PickUp);
         let s = &self.config.control;
-        if s.reward_mode == RewardMode::Dense && step.info.failure_cause != "diverged" {
+        if s.reward_mode == RewardMode::Dense && step.info.failure_cause != DIVERGED {
             // The insertion never runs: its whole time limit at the worst cost (module docs).
             let insertion_steps = (s.time_limit_s * s.control_hz).round();
             step.reward -= s.dense.max_cost() * insertion_steps;
@@ -370,7 +379,6 @@ impl Env for BottleDepositControl {
         let (_, perception, draw) = self.pick_up.task().draw(seed);
         let (observation, perception, _) = self.pick_up.start(seed, perception, draw);
         self.phase = Phase::PickUp { seed };
-        self.shown = Stage::PickUp;
         Ok((
             Self::layout(Stage::PickUp, true, &observation),
             DepositStart { pick_up: perception },
@@ -379,7 +387,7 @@ impl Env for BottleDepositControl {
 
     fn step(&mut self, action: &[f64]) -> Result<Step<DepositControlInfo>> {
         match self.phase {
-            Phase::Idle | Phase::Done => {
+            Phase::Idle | Phase::Done(_) => {
                 // The action is checked first, as in every environment.
                 self.pick_up.action_space().check(action)?;
                 Err(EnvError::ResetNeeded)
@@ -388,7 +396,7 @@ impl Env for BottleDepositControl {
             Phase::PegInHole => {
                 let step = self.peg_in_hole.step(action)?;
                 if step.terminated || step.truncated {
-                    self.phase = Phase::Done;
+                    self.phase = Phase::Done(Stage::PegInHole);
                 }
                 Ok(Self::relayout(Stage::PegInHole, step, None))
             }
@@ -416,7 +424,6 @@ impl crate::stream::Resumable for BottleDepositControl {
         self.pick_up.end_episode();
         self.peg_in_hole.end_episode();
         self.phase = Phase::Idle;
-        self.shown = Stage::PickUp;
         self.seeds = EpisodeSeeds::at((state.base, state.next_index));
         Ok(None)
     }
@@ -424,14 +431,14 @@ impl crate::stream::Resumable for BottleDepositControl {
 
 impl Scene for BottleDepositControl {
     fn frames(&self) -> Vec<Snapshot> {
-        match self.shown {
+        match self.shown() {
             Stage::PickUp => self.pick_up.frames(),
             Stage::PegInHole => self.peg_in_hole.frames(),
         }
     }
 
     fn view_target(&self) -> ViewTarget {
-        match self.shown {
+        match self.shown() {
             Stage::PickUp => self.pick_up.view_target(),
             Stage::PegInHole => self.peg_in_hole.view_target(),
         }
