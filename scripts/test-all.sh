@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of bottlegym, installing what the tests need first: formatting, lints, the Rust
-# test suites (unit, integration, doc tests), the benches' compilation, the Python package (built
-# from bindings/ with maturin), its stub check and the Python tests.
+# test suites (unit, integration, doc tests), the programs the Python tests run, the Python package
+# (built from bindings/ with maturin), its stub check and the Python tests.
 # This is the README's test command; .ci/run runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -51,10 +51,9 @@ cargo clippy --workspace --all-targets --release --quiet -- -D warnings
 step "cargo doc (warnings denied)"
 # The Rust API reference the documentation site links to; it reuses clippy's checked metadata.
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --workspace --quiet
-# One build profile and one feature resolution for the tests, the benches and the tests' own
-# `cargo build --release`: the dependencies (rapier, parry, nalgebra, clarabel, ...) are compiled
-# once, not for the dev profile and again for release (`cargo bench` would add a third build: its
-# profile has another name). Debug assertions stay on in plain `cargo test`.
+# One build profile and one feature resolution for the tests, the tests' programs and the wheel:
+# the dependencies (rapier, parry, nalgebra, clarabel, ...) are compiled once, not for the dev
+# profile and again for release. Debug assertions stay on in plain `cargo test`.
 step "cargo test --release"
 cargo test --release --quiet
 step "maturin build --release: the package's wheel (one abi3 wheel, cp39-abi3), installed"
@@ -71,8 +70,8 @@ ls -l "$wheel"
 pip_install --force-reinstall --no-deps "$wheel"
 
 # mypy.stubtest is one single-threaded process, and the wheel's smoke test in a fresh venv mostly
-# waits on pip: both run beside the benches' compilation, and their reports and verdicts come
-# after it. From temporary folders, so that mypy's cache and the venv stay out of the work tree.
+# waits on pip: both run beside the build of the tests' programs, and their reports and verdicts
+# come after it. From temporary folders, so that mypy's cache and the venv stay out of the work tree.
 stubtest_dir=$(mktemp -d)
 (cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym) >"$stubtest_dir/out" 2>&1 &
 stubtest_pid=$!
@@ -94,8 +93,11 @@ clean_venv=$(mktemp -d)
 ) >"$clean_venv.out" 2>&1 &
 smoke_pid=$!
 
-step "benches compile (mypy.stubtest and the wheel's smoke test beside it)"
-cargo test --release --quiet --benches --no-run
+# The programs and the example the Python tests run (tests/release_build.py names them); the
+# other benchmark programs and the criterion benches are checked by clippy above, and built when
+# they are run (`cargo bench`, `cargo run --release --bin`).
+step "the programs the Python tests run (tests/release_build.py; mypy.stubtest and the wheel's smoke test beside it)"
+python3 tests/release_build.py
 
 # Waits for a background check, prints its report, and stops the script if it failed.
 report() {
@@ -107,10 +109,10 @@ report() {
         exit "$rc"
     fi
 }
-step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py; started with the benches)"
+step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py; started with the programs)"
 report "the wheel's smoke test" "$smoke_pid" "$clean_venv.out"
 rm -rf "$clean_venv" "$clean_venv.out"
-step "mypy.stubtest bottlegym._bottlegym (started with the benches)"
+step "mypy.stubtest bottlegym._bottlegym (started with the programs)"
 report "mypy.stubtest" "$stubtest_pid" "$stubtest_dir/out"
 rm -rf "$stubtest_dir"
 

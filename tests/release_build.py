@@ -1,10 +1,14 @@
-"""The release build of the workspace's programs that the Python tests run (the `bottlegym` CLI,
-`kde_eval`, `fidelity_map`, `pick_up_map`).
+"""The release build of the workspace's programs that the Python tests run: the `bottlegym` CLI,
+the identification's maps (`fidelity_map`, `pick_up_map`), two throughput programs and the
+`kde_eval` example.
 
-One command for all of them, with the same package selection and dev targets as the test
-command's `cargo test --release`: cargo resolves features per invocation, so `-p X --bin Y` would
-build every dependency again with another feature set. After `cargo test --release` this is a
-no-op.
+The test command runs this file as a step of its own, after `cargo test --release`; the tests'
+fixtures call `release_build()` again, which is then a no-op. Only these targets are built: the
+other benchmark programs and the criterion benches are checked, not built, by the test
+command's `cargo clippy --all-targets`. The dependencies are the tests' own: `workspace-hack/`
+gives every build of the workspace one feature set, so naming targets builds nothing else again.
+
+    python3 tests/release_build.py
 """
 
 from __future__ import annotations
@@ -14,9 +18,18 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 RELEASE = REPO / "target" / "release"
+#: The programs (`target/release/<name>`) and examples (`target/release/examples/<name>`).
+PROGRAMS = ("bottlegym", "fidelity_map", "pick_up_map", "pick_up_throughput", "pih_throughput")
+EXAMPLES = ("kde_eval",)
 
 
 def release_build() -> Path:
-    """Builds the default members' binaries and examples (release) and returns `target/release`."""
-    subprocess.run(["cargo", "build", "--release", "--quiet", "--bins", "--examples"], cwd=REPO, check=True)
+    """Builds the programs and examples the tests run (release) and returns `target/release`."""
+    targets = [arg for name in PROGRAMS for arg in ("--bin", name)]
+    targets += [arg for name in EXAMPLES for arg in ("--example", name)]
+    subprocess.run(["cargo", "build", "--release", "--quiet", *targets], cwd=REPO, check=True)
     return RELEASE
+
+
+if __name__ == "__main__":
+    print(release_build())

@@ -121,10 +121,11 @@ PROBLEMS: dict[str, Problem] = {p.name: p for p in (PEG_IN_HOLE, PICK_UP)}
 
 
 def build() -> None:
-    """Builds the identification's binaries (release), with the package selection and dev
-    targets of the test command's `cargo test --release` (`tests/release_build.py`), whose
-    dependencies it then reuses instead of building them again with another feature set."""
-    subprocess.run(["cargo", "build", "--release", "--quiet", "--bins", "--examples"], cwd=REPO, check=True)
+    """Builds the identification's programs (release). Its dependencies are the test command's
+    (`workspace-hack/` gives every build of the workspace one feature set), so after that command
+    only these two are compiled, if anything."""
+    programs = [arg for problem in PROBLEMS.values() for arg in ("--bin", problem.program)]
+    subprocess.run(["cargo", "build", "--release", "--quiet", *programs], cwd=REPO, check=True)
 
 
 def run_map(
