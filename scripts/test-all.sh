@@ -69,9 +69,10 @@ ls -l "$wheel"
 # dependencies came with tests/requirements.txt.
 pip_install --force-reinstall --no-deps "$wheel"
 
-# mypy.stubtest is one single-threaded process, and the wheel's smoke test in a fresh venv mostly
-# waits on pip: both run beside the build of the tests' programs, and their reports and verdicts
-# come after it. From temporary folders, so that mypy's cache and the venv stay out of the work tree.
+# mypy.stubtest is one single-threaded process (about 50 s), and the wheel's smoke test in a fresh
+# venv mostly waits on pip: both start beside the build of the tests' programs. The smoke test's
+# verdict comes after that build; stubtest's after pytest, which starts beside its end. From
+# temporary folders, so that mypy's cache and the venv stay out of the work tree.
 stubtest_dir=$(mktemp -d)
 (cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym) >"$stubtest_dir/out" 2>&1 &
 stubtest_pid=$!
@@ -112,16 +113,11 @@ report() {
 step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py; started with the programs)"
 report "the wheel's smoke test" "$smoke_pid" "$clean_venv.out"
 rm -rf "$clean_venv" "$clean_venv.out"
-step "mypy.stubtest bottlegym._bottlegym (started with the programs)"
-report "mypy.stubtest" "$stubtest_pid" "$stubtest_dir/out"
-rm -rf "$stubtest_dir"
-
-step "pytest"
+step "pytest (mypy.stubtest finishing beside its start)"
 set +e
-# The stubs were checked just above; tests/python/test_stubs.py would run the same check again.
-# Two workers, one per core; the tests that start Ray share one (tests/conftest.py). `-rs` names
-# every skipped test with its reason in the summary (the one expected: test_stubs.py, for the
-# reason above).
+# tests/python/test_stubs.py would run the same check as the stubtest started above. Two workers,
+# one per core; the tests that start Ray share one (tests/conftest.py). `-rs` names every skipped
+# test with its reason in the summary (the one expected: test_stubs.py, for the reason above).
 BOTTLEGYM_STUBTEST_DONE=1 python3 -m pytest tests -q -n 2 --dist loadgroup --durations=25 -rs
 rc=$?
 set -e
@@ -130,5 +126,8 @@ if [ "$rc" -eq 5 ]; then
     echo "pytest collected no tests"
     rc=0
 fi
+step "mypy.stubtest bottlegym._bottlegym (started with the programs)"
+report "mypy.stubtest" "$stubtest_pid" "$stubtest_dir/out"
+rm -rf "$stubtest_dir"
 echo "   ($((SECONDS - step_started)) s; $((SECONDS - started)) s in all)"
 exit "$rc"

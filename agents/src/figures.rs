@@ -12,6 +12,7 @@ pub use colormap::{NAN_COLOUR, viridis};
 
 use std::fmt::Display;
 use std::fs::File;
+use std::io::BufWriter;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -329,7 +330,7 @@ pub(crate) fn draw_panels_geometry(
 }
 
 /// Creates the file, runs `draw` on a bitmap of `size` and saves it as PNG, removing the file
-/// again if drawing fails so no truncated image is left behind.
+/// again if drawing or encoding fails so no truncated image is left behind.
 fn render<T>(
     path: &Path,
     size: (u32, u32),
@@ -341,22 +342,38 @@ fn render<T>(
         return Err(FigureError::NotPng { path: path.to_owned() });
     }
     ensure_font()?;
-    // Created here, not by the encoder, so that a missing folder or a permission problem comes
-    // back as an io::Error naming the path rather than as an opaque encoder message.
-    File::create(path).map_err(|source| FigureError::Io {
+    // Created here, before drawing, so that a missing folder or a permission problem comes back
+    // as an io::Error naming the path rather than as an encoder's message after the work.
+    let file = File::create(path).map_err(|source| FigureError::Io {
         path: path.to_owned(),
         source,
     })?;
+    let mut rgb = vec![0_u8; size.0 as usize * size.1 as usize * 3];
     let drawn = (|| {
-        let root = BitMapBackend::new(path, size).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         let out = draw(&root).map_err(|e| draw_error(path, e))?;
         root.present().map_err(|e| draw_error(path, e))?;
+        drop(root);
+        write_png(file, size, &rgb).map_err(|e| draw_error(path, e))?;
         Ok(out)
     })();
     if drawn.is_err() {
         let _ = std::fs::remove_file(path);
     }
     drawn
+}
+
+/// Encodes 8-bit RGB rows as a PNG (the `png` crate; plotters' own encoder would bring in the
+/// whole `image` crate, JPEG decoder included, for this one call).
+fn write_png(file: File, (width, height): (u32, u32), rgb: &[u8]) -> Result<(), png::EncodingError> {
+    let mut encoder = png::Encoder::new(BufWriter::new(file), width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    // Each row's filter chosen by content, as plotters' `image` encoder did: the same bytes.
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()
 }
 
 fn draw_error(path: &Path, error: impl Display) -> FigureError {

@@ -2,8 +2,6 @@ use super::*;
 
 use std::path::PathBuf;
 
-use image::{Rgb, RgbImage};
-
 /// A fresh folder under the system temp dir; figures never land in the repository.
 struct Scratch(PathBuf);
 
@@ -29,14 +27,54 @@ impl Drop for Scratch {
     }
 }
 
-fn load(path: &Path) -> RgbImage {
-    image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgb8()
+/// One pixel's red, green and blue.
+type Rgb = [u8; 3];
+
+/// A figure read back: 8-bit RGB rows, top row first.
+struct RgbImage {
+    width: u32,
+    height: u32,
+    rgb: Vec<u8>,
 }
 
-fn rgb(c: [u8; 3]) -> Rgb<u8> {
-    Rgb(c)
+impl RgbImage {
+    fn dimensions(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    fn get_pixel(&self, x: u32, y: u32) -> &Rgb {
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) outside {:?}",
+            self.dimensions()
+        );
+        let at = 3 * (y as usize * self.width as usize + x as usize);
+        self.rgb[at..at + 3].try_into().unwrap()
+    }
+
+    /// Every pixel with its column and row.
+    fn enumerate_pixels(&self) -> impl Iterator<Item = (u32, u32, &Rgb)> {
+        (0..self.height).flat_map(move |y| (0..self.width).map(move |x| (x, y, self.get_pixel(x, y))))
+    }
+}
+
+fn load(path: &Path) -> RgbImage {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut rgb = vec![0; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut rgb).unwrap();
+    assert_eq!(
+        (frame.color_type, frame.bit_depth),
+        (png::ColorType::Rgb, png::BitDepth::Eight)
+    );
+    rgb.truncate(frame.buffer_size());
+    RgbImage {
+        width: frame.width,
+        height: frame.height,
+        rgb,
+    }
 }
 
 /// A Pick-Up-like lattice, heights in metres against angles in degrees, and x + y on it,
@@ -69,18 +107,18 @@ fn known_function_puts_colour_map_ends_at_its_extremes() {
     let min_px = *img.get_pixel(lo_x, lo_y);
     let max_px = *img.get_pixel(hi_x, hi_y);
     assert_ne!(min_px, max_px);
-    assert_eq!(min_px, rgb(viridis(0.0)));
-    assert_eq!(max_px, rgb(viridis(1.0)));
+    assert_eq!(min_px, viridis(0.0));
+    assert_eq!(max_px, viridis(1.0));
     // The centre of the lattice sits at the middle of the range.
     let (mid_x, mid_y) = geometry.pixel(xs[6], ys[6]);
     let t = (values[6 * 13 + 6] - 0.0) / 2.0;
-    assert_eq!(*img.get_pixel(mid_x, mid_y), rgb(viridis(t)));
+    assert_eq!(*img.get_pixel(mid_x, mid_y), viridis(t));
 
     // The colour bar runs from the dark end at the bottom to the bright end at the top.
     let bar_x = (geometry.bar_x_px.start + geometry.bar_x_px.end) as u32 / 2;
     let top = *img.get_pixel(bar_x, geometry.bar_y_px.start as u32 + 1);
     let bottom = *img.get_pixel(bar_x, geometry.bar_y_px.end as u32 - 2);
-    let close = |a: Rgb<u8>, b: [u8; 3]| (0..3).all(|c| a[c].abs_diff(b[c]) <= 6);
+    let close = |a: Rgb, b: [u8; 3]| (0..3).all(|c| a[c].abs_diff(b[c]) <= 6);
     assert!(close(top, viridis(1.0)), "bar top {top:?}");
     assert!(close(bottom, viridis(0.0)), "bar bottom {bottom:?}");
 
@@ -112,14 +150,14 @@ fn irregular_lattice_cells_are_centred_on_samples() {
         for (iy, &y) in ys.iter().enumerate() {
             let (px, py) = geometry.pixel(x, y);
             let v = values[ix * ys.len() + iy];
-            assert_eq!(*img.get_pixel(px, py), rgb(viridis(v / 5.0)), "cell {ix},{iy}");
+            assert_eq!(*img.get_pixel(px, py), viridis(v / 5.0), "cell {ix},{iy}");
         }
     }
     // The edge between x = 1 and x = 4 lies at 2.5: just either side, different cells.
     let (left, py) = geometry.pixel(2.3, 0.0);
     let (right, _) = geometry.pixel(2.7, 0.0);
-    assert_eq!(*img.get_pixel(left, py), rgb(viridis(2.0 / 5.0)));
-    assert_eq!(*img.get_pixel(right, py), rgb(viridis(4.0 / 5.0)));
+    assert_eq!(*img.get_pixel(left, py), viridis(2.0 / 5.0));
+    assert_eq!(*img.get_pixel(right, py), viridis(4.0 / 5.0));
 }
 
 #[test]
@@ -136,17 +174,17 @@ fn nan_is_grey_and_fixed_range_is_respected() {
         let (px, py) = geometry.pixel(xs[ix], ys[iy]);
         *img.get_pixel(px, py)
     };
-    assert_eq!(at(1, 0), rgb(NAN_COLOUR));
-    assert_eq!(at(0, 1), rgb(viridis(0.25)));
+    assert_eq!(at(1, 0), NAN_COLOUR);
+    assert_eq!(at(0, 1), viridis(0.25));
     // 0.5 is mid-scale under the fixed range, not the top as an automatic range would make it.
-    assert_eq!(at(1, 1), rgb(viridis(0.5)));
+    assert_eq!(at(1, 1), viridis(0.5));
     // 2.0 is beyond the range and takes the bright end.
-    assert_eq!(at(2, 1), rgb(viridis(1.0)));
+    assert_eq!(at(2, 1), viridis(1.0));
     // The "no data" swatch appears below the colour bar.
     let swatch = img
         .enumerate_pixels()
         .filter(|(x, y, p)| {
-            *x as i32 >= geometry.bar_x_px.start && *y as i32 > geometry.bar_y_px.end && **p == rgb(NAN_COLOUR)
+            *x as i32 >= geometry.bar_x_px.start && *y as i32 > geometry.bar_y_px.end && **p == NAN_COLOUR
         })
         .count();
     assert!(swatch > 100, "no-data swatch has {swatch} pixels");
@@ -179,7 +217,7 @@ fn marks_are_drawn_where_asked() {
     for mark in &marks {
         let (mx, my) = geometry.pixel(mark.x, mark.y);
         // The symbol: white and black strokes (neither occurs in viridis) around the point.
-        let window = |img: &RgbImage, colour: Rgb<u8>, half: i64| {
+        let window = |img: &RgbImage, colour: Rgb, half: i64| {
             let mut n = 0;
             for dy in -half..=half {
                 for dx in -half..=half {
@@ -191,8 +229,8 @@ fn marks_are_drawn_where_asked() {
             }
             n
         };
-        let white = Rgb([255, 255, 255]);
-        let black = Rgb([0, 0, 0]);
+        let white: Rgb = [255, 255, 255];
+        let black: Rgb = [0, 0, 0];
         assert_eq!(window(&a, white, 9), 0, "{}: white before marking", mark.label);
         assert!(window(&b, white, 9) > 20, "{}: no white stroke", mark.label);
         assert!(window(&b, black, 9) > 20, "{}: no black stroke", mark.label);
@@ -202,7 +240,7 @@ fn marks_are_drawn_where_asked() {
     let (mx, my) = geometry.pixel(marks[1].x, marks[1].y);
     let label_white = (geometry.x_px.start as u32..mx - 10)
         .flat_map(|x| (my - 30..my - 5).map(move |y| (x, y)))
-        .filter(|&(x, y)| b.get_pixel(x, y).0.iter().all(|&c| c > 200))
+        .filter(|&(x, y)| b.get_pixel(x, y).iter().all(|&c| c > 200))
         .count();
     assert!(
         label_white > 30,
@@ -333,7 +371,7 @@ fn panels_make_one_png_of_the_announced_size() {
         assert!(g.y_px.start >= top && g.y_px.end <= top + 480);
         let (hx, hy) = g.pixel(xs[11], ys[12]);
         let want = if i % 2 == 0 { 1.0 } else { 0.0 };
-        assert_eq!(*img.get_pixel(hx, hy), rgb(viridis(want)), "panel {i}");
+        assert_eq!(*img.get_pixel(hx, hy), viridis(want), "panel {i}");
     }
 
     // Three panels (Fig. 11) in a row, and in two columns with a gap in the last row.
@@ -356,7 +394,7 @@ fn single_position_axis_and_constant_map_still_render() {
     let path = dir.file("constant.png");
     let geometry = draw_heatmap_geometry(&path, &map).unwrap();
     let (px, py) = geometry.pixel(0.0, -0.06);
-    assert_eq!(*load(&path).get_pixel(px, py), rgb(viridis(0.0)));
+    assert_eq!(*load(&path).get_pixel(px, py), viridis(0.0));
 }
 
 #[test]
