@@ -12,7 +12,7 @@ import pytest
 
 @pytest.mark.skipif(
     os.environ.get("BOTTLEGYM_STUBTEST_DONE") == "1",
-    reason="scripts/test-all.sh ran mypy.stubtest as a step of its own",
+    reason="scripts/test-all.sh runs mypy.stubtest as a step of its own (its verdict follows pytest's)",
 )
 def test_stubtest_finds_no_difference(tmp_path: pathlib.Path) -> None:
     # Run from a temporary folder, so that mypy's cache does not land in the work tree.
