@@ -1,7 +1,7 @@
 //! Sweep grids as a user names them: a scale's lattice (`"paper"`, `"quick"`, `"smoke"`) or a
 //! `(min, max, step)` range per parameter, checked against the task's parameters.
 
-use crate::lattice::{Lattice, LatticeError};
+use crate::lattice::{InputError, Lattice};
 use crate::scale::Scale;
 use crate::task::AnyTask;
 
@@ -59,7 +59,7 @@ pub enum GridError {
         /// The task's parameters, comma-separated.
         parameters: String,
         /// Why not.
-        source: LatticeError,
+        source: InputError,
     },
 }
 

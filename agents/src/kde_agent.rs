@@ -24,6 +24,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::input_error::InputError;
 use crate::kde::{Kde2d, KdeError, ProductGaussianKde, WeightedKde2dOptions, kde2d_weighted, lattice_density};
 use crate::lattice::Lattice;
 use crate::set_summary::SetSummary;
@@ -63,13 +64,7 @@ impl PickUpKde {
     /// A continuous reading for the identification's features, where the argmax jumps by whole
     /// steps. Errors when `lattice` is not the one the KDE was run on.
     pub fn relative_density_at(&self, lattice: &Lattice, point: [f64; 3]) -> Result<f64, KdeError> {
-        if lattice.len() != self.density.len() {
-            return Err(KdeError::LengthMismatch {
-                field: "lattice",
-                expected: self.density.len(),
-                got: lattice.len(),
-            });
-        }
+        InputError::check_length("lattice", lattice.len(), self.density.len())?;
         let kde = ProductGaussianKde::new(&lattice.points(), 3, Some(&self.weights), lattice.step())?;
         Ok(kde.evaluate(&point)? / self.density[self.optimum_index])
     }
@@ -149,12 +144,12 @@ impl KdeDomain {
         step: [f64; 2],
     ) -> Result<([f64; 2], [f64; 2]), KdeError> {
         match self {
-            Self::Data if (0..2).any(|a| hi[a] <= lo[a]) => Err(KdeError::InvalidArgument {
-                field: "kde_domain",
-                value: self.name().to_owned(),
-                expected: "kde2d's default box needs at least two lattice values on each axis; use \"lattice\""
-                    .to_owned(),
-            }),
+            Self::Data if (0..2).any(|a| hi[a] <= lo[a]) => Err(InputError::invalid(
+                "kde_domain",
+                self.name(),
+                "kde2d's default box needs at least two lattice values on each axis; use \"lattice\"",
+            )
+            .into()),
             Self::Data => crate::kde::default_limits(points),
             // An asymmetric margin keeps the lattice off the histogram's bin edges (a point
             // exactly on an edge would fall into one bin or the other with the last bit of
@@ -180,11 +175,7 @@ impl std::str::FromStr for KdeDomain {
         match s {
             "data" => Ok(Self::Data),
             "lattice" => Ok(Self::Lattice),
-            other => Err(KdeError::InvalidArgument {
-                field: "kde_domain",
-                value: other.to_string(),
-                expected: format!("one of {}", Self::NAMES.join(", ")),
-            }),
+            other => Err(InputError::invalid("kde_domain", other, format!("one of {}", Self::NAMES.join(", "))).into()),
         }
     }
 }
@@ -284,7 +275,7 @@ pub fn peg_in_hole_kde(
             Some(b) if product[b] >= product[k] => Some(b),
             _ => Some(k),
         })
-        .ok_or(KdeError::EmptyData {
+        .ok_or(InputError::EmptyData {
             field: "product surface",
         })?;
     let optimum = to_peak(&(best / n, best % n, product[best]));
@@ -413,11 +404,12 @@ fn fixed_bandwidth(
 
 fn check_complete(lattice: &Lattice, summaries: &[SetSummary]) -> Result<(), KdeError> {
     if summaries.len() != lattice.len() || summaries.iter().enumerate().any(|(i, s)| s.index != i) {
-        return Err(KdeError::LengthMismatch {
+        return Err(InputError::LengthMismatch {
             field: "summaries",
             expected: lattice.len(),
             got: summaries.len(),
-        });
+        }
+        .into());
     }
     Ok(())
 }

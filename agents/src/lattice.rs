@@ -1,50 +1,10 @@
 //! Regular parameter lattices: the grids the sweeps run over and the KDEs are computed on.
 
-/// What can be wrong with a lattice or with values given per lattice point; each message names
-/// the field and what it accepts.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum LatticeError {
-    /// A lattice without axes.
-    #[error("empty data: {field} must hold at least one point")]
-    NoAxes {
-        /// The input that is empty (`lattice origin`).
-        field: &'static str,
-    },
-    /// An input's length does not match the number of axes or of points.
-    #[error("length mismatch: {field} has {got} values, expected {expected}")]
-    LengthMismatch {
-        /// The input whose length is wrong, e.g. `lattice step` or `values`.
-        field: &'static str,
-        /// The length it should have.
-        expected: usize,
-        /// The length it has.
-        got: usize,
-    },
-    /// A coordinate is NaN or infinite.
-    #[error("non-finite coordinate: {field}[{index}] = {value}: must be finite")]
-    NonFiniteCoordinate {
-        /// The input holding the coordinate (`lattice origin`).
-        field: &'static str,
-        /// The axis.
-        index: usize,
-        /// The value given.
-        value: f64,
-    },
-    /// An argument is outside its accepted range.
-    #[error("invalid argument: {field} = {value}: {expected}")]
-    InvalidArgument {
-        /// The argument, e.g. `lattice range`.
-        field: &'static str,
-        /// The value given, as text.
-        value: String,
-        /// What is accepted.
-        expected: String,
-    },
-}
+pub use crate::input_error::InputError;
 
-/// `Result` with [`LatticeError`].
-pub type Result<T> = std::result::Result<T, LatticeError>;
+/// `Result` with [`InputError`], what can be wrong with a lattice or with values given per
+/// lattice point.
+pub type Result<T> = std::result::Result<T, InputError>;
 
 /// A regular lattice in `d` dimensions: along axis `j` the coordinates are
 /// `origin[j] + k · step[j]` for `k = 0..shape[j]`, except that the last one is the axis's end
@@ -87,39 +47,33 @@ impl Lattice {
     pub fn new(origin: Vec<f64>, step: Vec<f64>, shape: Vec<usize>) -> Result<Self> {
         let dim = origin.len();
         if dim == 0 {
-            return Err(LatticeError::NoAxes {
+            return Err(InputError::EmptyData {
                 field: "lattice origin",
             });
         }
         for (field, len) in [("lattice step", step.len()), ("lattice shape", shape.len())] {
-            if len != dim {
-                return Err(LatticeError::LengthMismatch {
-                    field,
-                    expected: dim,
-                    got: len,
-                });
-            }
+            InputError::check_length(field, len, dim)?;
         }
         if let Some(index) = origin.iter().position(|o| !o.is_finite()) {
-            return Err(LatticeError::NonFiniteCoordinate {
+            return Err(InputError::NonFiniteCoordinate {
                 field: "lattice origin",
                 index,
                 value: origin[index],
             });
         }
         if let Some(j) = step.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(LatticeError::InvalidArgument {
-                field: "lattice step",
-                value: format!("step[{j}] = {}", step[j]),
-                expected: "every step must be a finite number > 0".to_owned(),
-            });
+            return Err(InputError::invalid(
+                "lattice step",
+                format!("step[{j}] = {}", step[j]),
+                "every step must be a finite number > 0",
+            ));
         }
         if let Some(j) = shape.iter().position(|&s| s == 0) {
-            return Err(LatticeError::InvalidArgument {
-                field: "lattice shape",
-                value: format!("shape[{j}] = 0"),
-                expected: "every axis needs at least 1 point".to_owned(),
-            });
+            return Err(InputError::invalid(
+                "lattice shape",
+                format!("shape[{j}] = 0"),
+                "every axis needs at least 1 point",
+            ));
         }
         let end = (0..dim).map(|j| origin[j] + (shape[j] - 1) as f64 * step[j]).collect();
         Ok(Self {
@@ -145,13 +99,12 @@ impl Lattice {
             let intervals = (hi - lo) / h;
             let whole = intervals.round();
             if !(intervals.is_finite() && whole >= 0.0 && (intervals - whole).abs() <= 1e-9) {
-                return Err(LatticeError::InvalidArgument {
-                    field: "lattice range",
-                    value: format!("({lo}, {hi}, {h})"),
-                    expected: "(min, max, step) needs step > 0, max >= min and (max - min)/step \
-                               a whole number"
-                        .to_owned(),
-                });
+                return Err(InputError::invalid(
+                    "lattice range",
+                    format!("({lo}, {hi}, {h})"),
+                    "(min, max, step) needs step > 0, max >= min and (max - min)/step \
+                               a whole number",
+                ));
             }
             origin.push(lo);
             step.push(h);
@@ -264,13 +217,7 @@ impl Lattice {
     /// fastest), which is what `[~, k] = max(f)` returns on an `ndgrid` lattice; NaNs are ignored
     /// as Matlab's `max` does. Errors when `values` has the wrong length or holds only NaNs.
     pub fn argmax(&self, values: &[f64]) -> Result<usize> {
-        if values.len() != self.len() {
-            return Err(LatticeError::LengthMismatch {
-                field: "values",
-                expected: self.len(),
-                got: values.len(),
-            });
-        }
+        InputError::check_length("values", values.len(), self.len())?;
         let mut best: Option<(usize, f64)> = None;
         // Walk in column-major order so that the first strict maximum met is Matlab's.
         let mut index = vec![0usize; self.dim()];
@@ -288,11 +235,11 @@ impl Lattice {
                 *i = 0;
             }
         }
-        best.map(|(flat, _)| flat).ok_or(LatticeError::InvalidArgument {
-            field: "values",
-            value: "all NaN".to_owned(),
-            expected: "at least one value must be a number".to_owned(),
-        })
+        best.map(|(flat, _)| flat).ok_or(InputError::invalid(
+            "values",
+            "all NaN",
+            "at least one value must be a number",
+        ))
     }
 }
 

@@ -13,6 +13,7 @@ pub mod clips;
 pub mod evaluate;
 pub mod figures;
 pub mod grid;
+pub mod input_error;
 pub mod kde;
 pub mod kde_agent;
 pub mod lattice;

@@ -84,6 +84,7 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64Mcg;
 
+use crate::input_error::InputError;
 use crate::kde::KdeError;
 use crate::lattice::Lattice;
 
@@ -213,11 +214,12 @@ enum TellArg {
 }
 
 fn invalid(field: &'static str, value: impl fmt::Display, expected: &str) -> KdeError {
-    KdeError::InvalidArgument {
+    InputError::InvalidArgument {
         field,
         value: value.to_string(),
         expected: expected.to_owned(),
     }
+    .into()
 }
 
 /// The Wilson score interval of `s` successes in `n` trials (both may be fractional), clamped to
@@ -237,7 +239,7 @@ fn wilson(s: f64, n: f64, z: f64) -> (f64, f64) {
 impl OnlineKde {
     /// A learner over `lattice` with no data: every point alive, bounds `[0, 1]`.
     ///
-    /// Errors ([`KdeError::InvalidArgument`], naming the field) when `bandwidth_steps` or
+    /// Errors ([`InputError::InvalidArgument`], naming the field) when `bandwidth_steps` or
     /// `confidence_z` is not a finite number `> 0`.
     pub fn new(lattice: Lattice, options: OnlineKdeOptions) -> Result<Self, KdeError> {
         let h = options.bandwidth_steps;
@@ -330,7 +332,7 @@ impl OnlineKde {
     /// estimates around it and eliminates.
     ///
     /// Any index may be told, also one not asked for or already eliminated (its data still feeds
-    /// the neighbours). Errors ([`KdeError::InvalidArgument`] naming `index` or `outcome`) when
+    /// the neighbours). Errors ([`InputError::InvalidArgument`] naming `index` or `outcome`) when
     /// `index` is out of range or `outcome` is not in `[0, 1]` (NaN included); the learner is
     /// then unchanged.
     pub fn tell(&mut self, index: usize, outcome: f64) -> Result<(), KdeError> {
@@ -345,29 +347,24 @@ impl OnlineKde {
     }
 
     /// [`OnlineKde::tell`] for each pair of `indices` and `outcomes`, in order. All are checked
-    /// before any is applied, so an error ([`KdeError::LengthMismatch`], or
-    /// [`KdeError::InvalidEntry`] naming `indices[k]` or `outcomes[k]`) leaves the learner
+    /// before any is applied, so an error ([`InputError::LengthMismatch`], or
+    /// [`InputError::InvalidEntry`] naming `indices[k]` or `outcomes[k]`) leaves the learner
     /// unchanged.
     pub fn tell_batch(&mut self, indices: &[usize], outcomes: &[f64]) -> Result<(), KdeError> {
-        if indices.len() != outcomes.len() {
-            return Err(KdeError::LengthMismatch {
-                field: "outcomes",
-                expected: indices.len(),
-                got: outcomes.len(),
-            });
-        }
+        InputError::check_length("outcomes", outcomes.len(), indices.len())?;
         for (k, (&index, &outcome)) in indices.iter().zip(outcomes).enumerate() {
             let (field, value, expected) = match self.tell_problem(index, outcome) {
                 None => continue,
                 Some((TellArg::Index, expected)) => ("indices", index.to_string(), expected),
                 Some((TellArg::Outcome, expected)) => ("outcomes", outcome.to_string(), expected),
             };
-            return Err(KdeError::InvalidEntry {
+            return Err(InputError::InvalidEntry {
                 field,
                 index: k,
                 value,
                 expected,
-            });
+            }
+            .into());
         }
         for (&index, &outcome) in indices.iter().zip(outcomes) {
             self.apply(index, outcome);

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::dct::{dct2d, idct2d};
 use super::error::{KdeError, Result};
 use super::zeroin::zeroin;
+use crate::input_error::InputError;
 use std::f64::consts::PI;
 
 /// The largest grid size `n` accepted: the dense cosine transforms cost `O(n³)` (measured on one
@@ -133,25 +134,19 @@ impl Kde2d {
 /// ```
 pub fn kde2d(data: &[[f64; 2]], n: usize, min_xy: [f64; 2], max_xy: [f64; 2]) -> Result<Kde2d> {
     if data.is_empty() {
-        return Err(KdeError::EmptyData { field: "data" });
+        return Err(InputError::EmptyData { field: "data" }.into());
     }
     let n = grid_size(n)?;
     check_limits(min_xy, max_xy)?;
     let count = data.len() as f64;
-    let mut hist = vec![0.0; n * n];
     let inv = 1.0 / count;
-    let mut inside = false;
-    for p in data {
-        if let Some(b) = bin(*p, n, min_xy, max_xy) {
-            hist[b] += inv;
-            inside = true;
-        }
-    }
-    if !inside {
-        return Err(KdeError::EmptyData {
-            field: "data inside [min_xy, max_xy]",
-        });
-    }
+    let hist = histogram(
+        data.iter().map(|p| (*p, inv)),
+        n,
+        min_xy,
+        max_xy,
+        "data inside [min_xy, max_xy]",
+    )?;
     from_histogram(hist, n, min_xy, max_xy, count)
 }
 
@@ -162,18 +157,19 @@ pub fn kde2d(data: &[[f64; 2]], n: usize, min_xy: [f64; 2], max_xy: [f64; 2]) ->
 /// (the box would be empty).
 pub fn default_limits(data: &[[f64; 2]]) -> Result<([f64; 2], [f64; 2])> {
     if data.is_empty() {
-        return Err(KdeError::EmptyData { field: "data" });
+        return Err(InputError::EmptyData { field: "data" }.into());
     }
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
     for (i, p) in data.iter().enumerate() {
         for j in 0..2 {
             if !p[j].is_finite() {
-                return Err(KdeError::NonFiniteCoordinate {
+                return Err(InputError::NonFiniteCoordinate {
                     field: "data",
                     index: 2 * i + j,
                     value: p[j],
-                });
+                }
+                .into());
             }
             lo[j] = lo[j].min(p[j]);
             hi[j] = hi[j].max(p[j]);
@@ -193,11 +189,12 @@ pub fn default_limits(data: &[[f64; 2]]) -> Result<([f64; 2], [f64; 2])> {
 /// `n` rounded up to a power of two, after checking that it is in `[2, MAX_GRID]`.
 pub(crate) fn grid_size(n: usize) -> Result<usize> {
     if !(2..=MAX_GRID).contains(&n) {
-        return Err(KdeError::InvalidArgument {
-            field: "n",
-            value: n.to_string(),
-            expected: format!("must be in [2, {MAX_GRID}] (it is rounded up to a power of two)"),
-        });
+        return Err(InputError::invalid(
+            "n",
+            n,
+            format!("must be in [2, {MAX_GRID}] (it is rounded up to a power of two)"),
+        )
+        .into());
     }
     Ok(n.next_power_of_two())
 }
@@ -209,21 +206,45 @@ pub(crate) fn check_limits(min_xy: [f64; 2], max_xy: [f64; 2]) -> Result<()> {
         let (lo_name, hi_name) = NAMES[j];
         let range = max_xy[j] - min_xy[j];
         if !min_xy[j].is_finite() {
-            return Err(KdeError::InvalidArgument {
-                field: lo_name,
-                value: min_xy[j].to_string(),
-                expected: "must be finite".to_owned(),
-            });
+            return Err(InputError::invalid(lo_name, min_xy[j], "must be finite").into());
         }
         if !(max_xy[j].is_finite() && range > 0.0 && range.is_finite()) {
-            return Err(KdeError::InvalidArgument {
-                field: hi_name,
-                value: max_xy[j].to_string(),
-                expected: format!("must be finite and > {lo_name} = {}", min_xy[j]),
-            });
+            return Err(InputError::invalid(
+                hi_name,
+                max_xy[j],
+                format!("must be finite and > {lo_name} = {}", min_xy[j]),
+            )
+            .into());
         }
     }
     Ok(())
+}
+
+/// The histogram of points with masses on the `n × n` grid over `[min_xy, max_xy]`: each point's
+/// mass added to its [`bin`], in order; points of zero mass and points outside the box are left
+/// out. Errors ([`InputError::EmptyData`] naming `field`) when no point with mass is inside.
+pub(crate) fn histogram(
+    points: impl IntoIterator<Item = ([f64; 2], f64)>,
+    n: usize,
+    min_xy: [f64; 2],
+    max_xy: [f64; 2],
+    field: &'static str,
+) -> Result<Vec<f64>> {
+    let mut hist = vec![0.0; n * n];
+    let mut inside = false;
+    for (p, m) in points {
+        if m > 0.0
+            && let Some(b) = bin(p, n, min_xy, max_xy)
+        {
+            hist[b] += m;
+            inside = true;
+        }
+    }
+    if inside {
+        Ok(hist)
+    } else {
+        Err(InputError::EmptyData { field }.into())
+    }
 }
 
 /// The flat histogram bin (`ix * n + iy`) of point `p`, as Matlab's `histc(u, 0:1/n:1)` with

@@ -1,6 +1,7 @@
 //! Weighted product-Gaussian KDE with Matlab `mvksdensity` semantics, evaluated exactly.
 
-use super::error::{KdeError, Result, check_bandwidth, check_finite, check_weights};
+use super::error::{Result, check_bandwidth, check_finite, check_weights};
+use crate::input_error::InputError;
 
 /// `1/√(2π)`, the peak of the standard normal pdf.
 pub(crate) const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
@@ -49,21 +50,18 @@ impl ProductGaussianKde {
     /// are zero.
     pub fn new(data: &[f64], dim: usize, weights: Option<&[f64]>, bandwidth: &[f64]) -> Result<Self> {
         if dim == 0 {
-            return Err(KdeError::InvalidArgument {
-                field: "dim",
-                value: "0".to_owned(),
-                expected: "must be at least 1".to_owned(),
-            });
+            return Err(InputError::invalid("dim", "0", "must be at least 1").into());
         }
         if data.is_empty() {
-            return Err(KdeError::EmptyData { field: "data" });
+            return Err(InputError::EmptyData { field: "data" }.into());
         }
         if !data.len().is_multiple_of(dim) {
-            return Err(KdeError::LengthMismatch {
+            return Err(InputError::LengthMismatch {
                 field: "data",
                 expected: data.len().div_ceil(dim) * dim,
                 got: data.len(),
-            });
+            }
+            .into());
         }
         check_finite("data", data)?;
         check_bandwidth(bandwidth, dim)?;
@@ -101,18 +99,12 @@ impl ProductGaussianKde {
     ///
     /// Errors also when the rows do not all have the same length.
     pub fn from_rows<R: AsRef<[f64]>>(rows: &[R], weights: Option<&[f64]>, bandwidth: &[f64]) -> Result<Self> {
-        let first = rows.first().ok_or(KdeError::EmptyData { field: "data" })?;
+        let first = rows.first().ok_or(InputError::EmptyData { field: "data" })?;
         let dim = first.as_ref().len();
         let mut flat = Vec::with_capacity(rows.len() * dim);
         for row in rows {
             let row = row.as_ref();
-            if row.len() != dim {
-                return Err(KdeError::LengthMismatch {
-                    field: "data row",
-                    expected: dim,
-                    got: row.len(),
-                });
-            }
+            InputError::check_length("data row", row.len(), dim)?;
             flat.extend_from_slice(row);
         }
         Self::new(&flat, dim, weights, bandwidth)
@@ -137,13 +129,7 @@ impl ProductGaussianKde {
     ///
     /// Errors when the point has the wrong length or a non-finite coordinate.
     pub fn evaluate(&self, point: &[f64]) -> Result<f64> {
-        if point.len() != self.dim {
-            return Err(KdeError::LengthMismatch {
-                field: "point",
-                expected: self.dim,
-                got: point.len(),
-            });
-        }
+        InputError::check_length("point", point.len(), self.dim)?;
         check_finite("point", point)?;
         Ok(self.evaluate_unchecked(point))
     }
@@ -153,11 +139,12 @@ impl ProductGaussianKde {
     /// Errors when the length is not a multiple of `dim` or a coordinate is not finite.
     pub fn evaluate_many(&self, points: &[f64]) -> Result<Vec<f64>> {
         if !points.len().is_multiple_of(self.dim) {
-            return Err(KdeError::LengthMismatch {
+            return Err(InputError::LengthMismatch {
                 field: "points",
                 expected: points.len().div_ceil(self.dim) * self.dim,
                 got: points.len(),
-            });
+            }
+            .into());
         }
         check_finite("points", points)?;
         Ok(points

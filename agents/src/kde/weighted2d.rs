@@ -27,8 +27,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::botev2d::{Kde2d, bin, check_limits, from_histogram, grid_size};
+use super::botev2d::{Kde2d, check_limits, from_histogram, grid_size, histogram};
 use super::error::{KdeError, Result, check_weights};
+use crate::input_error::InputError;
 
 /// How the weights enter Botev's estimator (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -132,7 +133,7 @@ pub fn kde2d_weighted(
     options: &WeightedKde2dOptions,
 ) -> Result<WeightedKde2d> {
     if data.is_empty() {
-        return Err(KdeError::EmptyData { field: "data" });
+        return Err(InputError::EmptyData { field: "data" }.into());
     }
     let n = grid_size(n)?;
     check_limits(min_xy, max_xy)?;
@@ -140,21 +141,18 @@ pub fn kde2d_weighted(
     if let Some(step) = options.lattice_step
         && let Some(j) = step.iter().position(|s| !(s.is_finite() && *s > 0.0))
     {
-        return Err(KdeError::InvalidArgument {
-            field: "lattice_step",
-            value: format!("lattice_step[{j}] = {}", step[j]),
-            expected: "must be a finite number > 0".to_owned(),
-        });
+        return Err(InputError::invalid(
+            "lattice_step",
+            format!("lattice_step[{j}] = {}", step[j]),
+            "must be a finite number > 0",
+        )
+        .into());
     }
 
     let (mass, sample_size): (Vec<f64>, f64) = match options.weighting {
         Kde2dWeighting::Replicate { trials } => {
             if trials == 0 {
-                return Err(KdeError::InvalidArgument {
-                    field: "trials",
-                    value: "0".to_owned(),
-                    expected: "must be at least 1".to_owned(),
-                });
+                return Err(InputError::invalid("trials", "0", "must be at least 1").into());
             }
             let counts: Vec<f64> = weights.iter().map(|w| (w * f64::from(trials)).round()).collect();
             let total: f64 = counts.iter().sum();
@@ -179,21 +177,8 @@ pub fn kde2d_weighted(
         }
     };
 
-    let mut hist = vec![0.0; n * n];
-    let mut inside = false;
-    for (p, m) in data.iter().zip(&mass) {
-        if *m > 0.0
-            && let Some(b) = bin(*p, n, min_xy, max_xy)
-        {
-            hist[b] += m;
-            inside = true;
-        }
-    }
-    if !inside {
-        return Err(KdeError::EmptyData {
-            field: "weighted data inside [min_xy, max_xy]",
-        });
-    }
+    let points = data.iter().copied().zip(mass.iter().copied());
+    let hist = histogram(points, n, min_xy, max_xy, "weighted data inside [min_xy, max_xy]")?;
     let kde = from_histogram(hist, n, min_xy, max_xy, sample_size)?;
     let bandwidth_in_steps = options
         .lattice_step

@@ -2,6 +2,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
+use crate::input_error::InputError;
 use rand::Rng;
 
 fn grid(shape: &[usize]) -> Lattice {
@@ -527,7 +528,7 @@ fn same_options_and_tells_give_the_same_asks_bit_for_bit() {
 /// `err` is an invalid argument of `field` and its message names it.
 fn assert_names(err: &KdeError, field: &str) {
     assert!(
-        matches!(err, KdeError::InvalidArgument { field: f, .. } if *f == field),
+        matches!(err, KdeError::Input(InputError::InvalidArgument { field: f, .. }) if *f == field),
         "{err:?}"
     );
     assert!(err.to_string().contains(field), "{err}");
@@ -664,11 +665,11 @@ fn a_batch_tell_is_checked_whole_then_applied_in_order() {
     );
     assert!(matches!(
         batched.tell_batch(&[1, 2], &[0.5]),
-        Err(KdeError::LengthMismatch {
+        Err(KdeError::Input(InputError::LengthMismatch {
             field: "outcomes",
             expected: 2,
             got: 1
-        })
+        }))
     ));
     assert_eq!(batched.episodes(), 0, "nothing applied");
     let (indices, outcomes) = ([3, 0, 3, 19, 7], [1.0, 0.0, 0.25, 1.0, 0.5]);

@@ -1,4 +1,5 @@
 use super::{Rng, phi};
+use crate::input_error::InputError;
 use crate::kde::{KdeError, MAX_GRID, default_limits, kde2d};
 
 fn normal_sample(count: usize, seed: u64) -> Vec<[f64; 2]> {
@@ -149,7 +150,7 @@ fn degenerate_data_is_an_error_not_a_panic() {
     // Every point outside the box: an all-zero histogram.
     assert!(matches!(
         kde2d(&[[10.0, 10.0]; 50], 16, [0.0, 0.0], [1.0, 1.0]),
-        Err(KdeError::EmptyData { .. })
+        Err(KdeError::Input(InputError::EmptyData { .. }))
     ));
     // The smallest grids run without panicking, whatever the solver finds.
     let data = normal_sample(100, 9);
@@ -164,10 +165,16 @@ fn degenerate_data_is_an_error_not_a_panic() {
 fn bad_arguments_are_errors() {
     let data = normal_sample(50, 8);
     let ok = ([-4.0, -4.0], [4.0, 4.0]);
-    assert_eq!(kde2d(&[], 64, ok.0, ok.1), Err(KdeError::EmptyData { field: "data" }));
+    assert_eq!(
+        kde2d(&[], 64, ok.0, ok.1),
+        Err(KdeError::Input(InputError::EmptyData { field: "data" }))
+    );
     for n in [0, 1, MAX_GRID + 1] {
         let err = kde2d(&data, n, ok.0, ok.1).unwrap_err();
-        assert!(matches!(err, KdeError::InvalidArgument { field: "n", .. }), "{err}");
+        assert!(
+            matches!(err, KdeError::Input(InputError::InvalidArgument { field: "n", .. })),
+            "{err}"
+        );
     }
     assert!(kde2d(&data, 64, [1.0, -4.0], [1.0, 4.0]).is_err());
     assert!(kde2d(&data, 64, [-4.0, f64::NAN], [4.0, 4.0]).is_err());

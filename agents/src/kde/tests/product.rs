@@ -1,4 +1,5 @@
 use super::{Rng, max_rel_err, phi};
+use crate::input_error::InputError;
 use crate::kde::{KdeError, ProductGaussianKde, lattice_density};
 use crate::lattice::Lattice;
 use std::f64::consts::PI;
@@ -176,7 +177,7 @@ fn argmax_breaks_ties_in_matlab_order() {
     assert_eq!(lattice.argmax(&v).unwrap(), first_col_major);
     assert!(matches!(
         lattice.argmax(&[f64::NAN; 12]),
-        Err(crate::lattice::LatticeError::InvalidArgument { .. })
+        Err(crate::lattice::InputError::InvalidArgument { .. })
     ));
 }
 
@@ -202,19 +203,19 @@ fn bad_inputs_are_errors() {
     let data = [0.0, 0.0, 1.0, 1.0];
     assert_eq!(
         ProductGaussianKde::new(&[], 2, None, &h),
-        Err(KdeError::EmptyData { field: "data" })
+        Err(KdeError::Input(InputError::EmptyData { field: "data" }))
     );
     assert!(matches!(
         ProductGaussianKde::new(&data[..3], 2, None, &h),
-        Err(KdeError::LengthMismatch { field: "data", .. })
+        Err(KdeError::Input(InputError::LengthMismatch { field: "data", .. }))
     ));
     assert_eq!(
         ProductGaussianKde::new(&data, 2, None, &[0.1]),
-        Err(KdeError::LengthMismatch {
+        Err(KdeError::Input(InputError::LengthMismatch {
             field: "bandwidth",
             expected: 2,
             got: 1
-        })
+        }))
     );
     for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
         assert!(matches!(
@@ -234,24 +235,24 @@ fn bad_inputs_are_errors() {
     );
     assert!(matches!(
         ProductGaussianKde::new(&data, 2, Some(&[1.0]), &h),
-        Err(KdeError::LengthMismatch { field: "weights", .. })
+        Err(KdeError::Input(InputError::LengthMismatch { field: "weights", .. }))
     ));
     assert!(matches!(
         ProductGaussianKde::new(&[0.0, f64::NAN], 2, None, &h),
-        Err(KdeError::NonFiniteCoordinate { index: 1, .. })
+        Err(KdeError::Input(InputError::NonFiniteCoordinate { index: 1, .. }))
     ));
     assert!(matches!(
         ProductGaussianKde::new(&data, 0, None, &[]),
-        Err(KdeError::InvalidArgument { field: "dim", .. })
+        Err(KdeError::Input(InputError::InvalidArgument { field: "dim", .. }))
     ));
     assert!(matches!(
         ProductGaussianKde::from_rows(&[vec![0.0, 1.0], vec![2.0]], None, &h),
-        Err(KdeError::LengthMismatch { .. })
+        Err(KdeError::Input(InputError::LengthMismatch { .. }))
     ));
     let kde = ProductGaussianKde::new(&data, 2, None, &h).unwrap();
     assert!(matches!(
         kde.evaluate(&[0.0]),
-        Err(KdeError::LengthMismatch { field: "point", .. })
+        Err(KdeError::Input(InputError::LengthMismatch { field: "point", .. }))
     ));
     assert!(kde.evaluate(&[0.0, f64::INFINITY]).is_err());
     assert!(kde.evaluate_many(&[0.0, 1.0, 2.0]).is_err());

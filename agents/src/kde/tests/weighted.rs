@@ -1,4 +1,5 @@
 use super::Rng;
+use crate::input_error::InputError;
 use crate::kde::{EffectiveN, Kde2dWeighting, KdeError, WeightedKde2dOptions, kde2d, kde2d_weighted};
 use crate::lattice::Lattice;
 
@@ -190,7 +191,7 @@ fn bad_weights_and_options_are_errors() {
     let dflt = WeightedKde2dOptions::default();
     assert!(matches!(
         run(&success[1..], dflt),
-        Err(KdeError::LengthMismatch { field: "weights", .. })
+        Err(KdeError::Input(InputError::LengthMismatch { field: "weights", .. }))
     ));
     let mut neg = success.clone();
     neg[3] = -0.1;
@@ -205,7 +206,7 @@ fn bad_weights_and_options_are_errors() {
     };
     assert!(matches!(
         run(&success, replicate(0)),
-        Err(KdeError::InvalidArgument { field: "trials", .. })
+        Err(KdeError::Input(InputError::InvalidArgument { field: "trials", .. }))
     ));
     // Weights that all round to zero replicates.
     assert!(matches!(
@@ -218,10 +219,10 @@ fn bad_weights_and_options_are_errors() {
     };
     assert!(matches!(
         run(&success, bad_step),
-        Err(KdeError::InvalidArgument {
+        Err(KdeError::Input(InputError::InvalidArgument {
             field: "lattice_step",
             ..
-        })
+        }))
     ));
     assert!(kde2d_weighted(&[], &[], 64, lo, hi, &dflt).is_err());
 }
