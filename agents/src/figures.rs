@@ -196,7 +196,8 @@ pub enum FigureError {
         #[source]
         source: Box<FigureError>,
     },
-    /// The output path does not end in `.png`; the encoder picks the format from the extension.
+    /// The output path does not end in `.png`: figures are always written as PNG, and the name
+    /// should say so.
     #[error("{path}: figures are written as PNG, so the file name must end in .png")]
     NotPng {
         /// The path given.

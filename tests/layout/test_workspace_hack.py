@@ -1,9 +1,12 @@
-"""The tests' build and the wheel's resolve one feature set for every crate they share (issue #31).
+"""The tests' build, the programs' and the wheel's resolve one feature set for every crate they
+share (issue #31).
 
-`cargo test --release` builds the default members with their dev-dependencies; maturin builds
-`bottlegym-py` alone. Cargo resolves features per build, so a crate asked for with other features
-by either is compiled twice, with everything above it. `workspace-hack/Cargo.toml` asks for the
-union; this test reads both resolutions from `cargo tree` and names any crate they disagree on.
+`cargo test --release` builds the default members with their dev-dependencies; `cargo build
+--release --bin X` (`tests/release_build.py`, the identification's `evaluator.build()`) builds
+them without; maturin builds `bottlegym-py` alone. Cargo resolves features per build, so a crate
+asked for with other features by one of them is compiled twice, with everything above it.
+`workspace-hack/Cargo.toml` asks for the union; this test reads the three resolutions from `cargo
+tree` and names any crate they disagree on.
 """
 
 from __future__ import annotations
@@ -31,9 +34,10 @@ def features(*selection: str) -> dict[str, set[str]]:
     return resolved
 
 
-def test_the_tests_and_the_wheel_build_their_shared_crates_alike() -> None:
+def test_the_tests_the_programs_and_the_wheel_build_their_shared_crates_alike() -> None:
     tests = features("-e", "normal,build,dev")
-    wheel = features("-p", "bottlegym-py", "-e", "normal,build")
-    assert "serde v" in " ".join(wheel), "cargo tree printed no packages"
-    differ = {p: (tests[p], wheel[p]) for p in sorted(tests.keys() & wheel.keys()) if tests[p] != wheel[p]}
-    assert not differ, f"add the union to workspace-hack/Cargo.toml (tests' features, wheel's): {differ}"
+    for name, selection in (("programs", ("-e", "normal,build")), ("wheel", ("-p", "bottlegym-py", "-e", "normal,build"))):
+        other = features(*selection)
+        assert "serde v" in " ".join(other), f"cargo tree printed no packages for the {name}"
+        differ = {p: (tests[p], other[p]) for p in sorted(tests.keys() & other.keys()) if tests[p] != other[p]}
+        assert not differ, f"add the union to workspace-hack/Cargo.toml (tests' features, the {name}'s): {differ}"

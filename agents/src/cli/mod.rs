@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use bottlegym_env::options::{Keywords, Spelling};
 use bottlegym_env::peg_in_hole::{PHI_PIH_RANGE_RAD, X_PIH_RANGE_M};
 use bottlegym_env::preset::merge_tables;
+use bottlegym_env::record::ToRecord;
 use bottlegym_env::render::Scene;
 use bottlegym_env::{
     BottleDeposit, DepositConfig, Env, PegInHole, PegInHoleConfig, PickUp, PickUpConfig, Preset, Step,
@@ -33,6 +34,7 @@ use reproduce_args::ReproduceArgs;
 use video_args::VideoArgs;
 
 use crate::cli_table::{demo_table, episode_report};
+use crate::task_kind::TaskKind;
 
 /// Who runs the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -194,19 +196,26 @@ impl EpisodeArgs {
         noise.robot(self.robot.map(Into::into))
     }
 
-    /// Runs one episode of `action` in `env` and prints its report: `json` or `table`.
+    /// Runs one episode of `action` in `env`, a `task` episode, and prints its report: as JSON
+    /// or as `table` writes it.
     fn run<E: Env + Scene>(
         &self,
         mut env: E,
         action: &[f64],
-        json: impl Fn(&Step<E::StepInfo>) -> serde_json::Result<String>,
+        task: TaskKind,
         table: impl Fn(&Step<E::StepInfo>) -> String,
-    ) -> Result<(), String> {
+    ) -> Result<(), String>
+    where
+        E::StepInfo: ToRecord,
+    {
         let video_fps = self.video.prepare(&mut env)?;
         env.reset(Some(self.seed)).map_err(|e| e.to_string())?;
         let step = env.step(action).map_err(|e| e.to_string())?;
         if self.json {
-            println!("{}", json(&step).map_err(|e| e.to_string())?);
+            println!(
+                "{}",
+                episode_report::episode_json(task, &step).map_err(|e| e.to_string())?
+            );
         } else {
             print!("{}", table(&step));
         }
@@ -379,7 +388,7 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
             episode.run(
                 env,
                 &[x, phi_deg.to_radians()],
-                episode_report::peg_in_hole_json,
+                TaskKind::PegInHole,
                 episode_report::peg_in_hole_table,
             )
         }
@@ -404,7 +413,7 @@ fn run(cli: Cli, host: Host) -> Result<(), String> {
             episode.run(
                 env,
                 &[h, x, phi_deg.to_radians()],
-                episode_report::pick_up_json,
+                TaskKind::PickUp,
                 episode_report::pick_up_table,
             )
         }

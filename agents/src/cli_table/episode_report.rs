@@ -11,7 +11,7 @@ use crate::task_kind::TaskKind;
 
 /// One JSON object of an episode: the task's name, the step's info record (the same fields, names
 /// and units as the Python `info`: `bottlegym_env::record`), then the reward and the episode's end.
-fn episode_json<I: ToRecord>(task: TaskKind, step: &Step<I>) -> serde_json::Result<String> {
+pub fn episode_json<I: ToRecord>(task: TaskKind, step: &Step<I>) -> serde_json::Result<String> {
     let mut record = Record::default();
     record.text("task", task.name());
     step.info.write_record(&mut record);
@@ -20,11 +20,6 @@ fn episode_json<I: ToRecord>(task: TaskKind, step: &Step<I>) -> serde_json::Resu
         .bool("terminated", step.terminated)
         .bool("truncated", step.truncated);
     serde_json::to_string(&record)
-}
-
-/// One JSON object with the outcome, the action and the perception of a Peg-in-Hole episode.
-pub fn peg_in_hole_json(step: &Step<PegInHoleInfo>) -> serde_json::Result<String> {
-    episode_json(TaskKind::PegInHole, step)
 }
 
 /// A Peg-in-Hole episode as a small aligned table for people.
@@ -110,11 +105,6 @@ fn arm_rows(arm: Option<&ArmOutcome>) -> String {
     ])
 }
 
-/// One JSON object with the outcome, the action and the perception of a Pick-Up episode.
-pub fn pick_up_json(step: &Step<PickUpInfo>) -> serde_json::Result<String> {
-    episode_json(TaskKind::PickUp, step)
-}
-
 /// A Pick-Up episode as a small aligned table for people.
 pub fn pick_up_table(step: &Step<PickUpInfo>) -> String {
     let i = &step.info;
@@ -150,7 +140,7 @@ pub fn pick_up_table(step: &Step<PickUpInfo>) -> String {
     render(&rows) + &arm_rows(o.arm.as_ref())
 }
 
-/// One JSON object of a deposit: each step's record (as `episode_json` writes one step), the
+/// One JSON object of a deposit: each step's record (as [`episode_json`] writes one step), the
 /// deposit's verdict and its return.
 pub fn deposit_json(steps: &[Step<DepositInfo>]) -> serde_json::Result<String> {
     let records: Vec<Record> = steps
