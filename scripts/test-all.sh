@@ -74,12 +74,23 @@ pip_install --force-reinstall --no-deps "$wheel"
 # verdict comes after that build; stubtest's after pytest, which starts beside its end. From
 # temporary folders, so that mypy's cache and the venv stay out of the work tree.
 stubtest_dir=$(mktemp -d)
+clean_venv=$(mktemp -d)
+stubtest_pid="" smoke_pid=""
+# Whichever way the script ends, no background check outlives it (its commands first, then its
+# subshell) and no temporary folder stays. A check's pid is cleared once it has been waited for.
+cleanup() {
+    for pid in $stubtest_pid $smoke_pid; do
+        pkill -P "$pid" 2>/dev/null || true
+        kill "$pid" 2>/dev/null || true
+    done
+    rm -rf "$stubtest_dir" "$clean_venv" "$clean_venv.out"
+}
+trap cleanup EXIT
 (cd "$stubtest_dir" && python3 -m mypy.stubtest bottlegym._bottlegym) >"$stubtest_dir/out" 2>&1 &
 stubtest_pid=$!
 # The wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py); its
 # dependencies come from PyPI, nothing is built (--only-binary).
 smoke=$PWD/tests/wheel/smoke.py
-clean_venv=$(mktemp -d)
 (
     set -e
     cd "$clean_venv"
@@ -112,7 +123,7 @@ report() {
 }
 step "the wheel in a fresh venv without cargo or rustc on PATH (tests/wheel/smoke.py; started with the programs)"
 report "the wheel's smoke test" "$smoke_pid" "$clean_venv.out"
-rm -rf "$clean_venv" "$clean_venv.out"
+smoke_pid=""
 step "pytest (mypy.stubtest finishing beside its start)"
 set +e
 # tests/python/test_stubs.py would run the same check as the stubtest started above. Two workers,
@@ -128,6 +139,6 @@ if [ "$rc" -eq 5 ]; then
 fi
 step "mypy.stubtest bottlegym._bottlegym (started with the programs)"
 report "mypy.stubtest" "$stubtest_pid" "$stubtest_dir/out"
-rm -rf "$stubtest_dir"
+stubtest_pid=""
 echo "   ($((SECONDS - step_started)) s; $((SECONDS - started)) s in all)"
 exit "$rc"
