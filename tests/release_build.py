@@ -6,7 +6,8 @@ The test command runs this file as a step of its own, after `cargo test --releas
 fixtures call `release_build()` again, which is then a no-op. Only these targets are built: the
 other benchmark programs and the criterion benches are checked, not built, by the test
 command's `cargo clippy --all-targets`. The dependencies are the tests' own: `workspace-hack/`
-gives every build of the workspace one feature set, so naming targets builds nothing else again.
+gives this build the tests' feature set (`tests/layout/test_workspace_hack.py` checks it), so
+naming targets builds nothing else again.
 
     python3 tests/release_build.py
 """

@@ -1,7 +1,8 @@
 //! Sweep grids as a user names them: a scale's lattice (`"paper"`, `"quick"`, `"smoke"`) or a
 //! `(min, max, step)` range per parameter, checked against the task's parameters.
 
-use crate::lattice::{InputError, Lattice};
+use crate::input_error::InputError;
+use crate::lattice::Lattice;
 use crate::scale::Scale;
 use crate::task::AnyTask;
 

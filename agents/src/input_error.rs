@@ -67,6 +67,19 @@ impl InputError {
         }
     }
 
+    /// `Ok` when every one of `values` is finite, else [`InputError::NonFiniteCoordinate`] for
+    /// the first that is not (its position in `values`).
+    pub fn check_finite(field: &'static str, values: &[f64]) -> Result<(), Self> {
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(Self::NonFiniteCoordinate {
+                field,
+                index,
+                value: values[index],
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// `Ok` when `field` has the `expected` length, else [`InputError::LengthMismatch`].
     pub fn check_length(field: &'static str, got: usize, expected: usize) -> Result<(), Self> {
         if got == expected {

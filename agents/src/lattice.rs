@@ -1,6 +1,6 @@
 //! Regular parameter lattices: the grids the sweeps run over and the KDEs are computed on.
 
-pub use crate::input_error::InputError;
+use crate::input_error::InputError;
 
 /// `Result` with [`InputError`], what can be wrong with a lattice or with values given per
 /// lattice point.
@@ -54,13 +54,7 @@ impl Lattice {
         for (field, len) in [("lattice step", step.len()), ("lattice shape", shape.len())] {
             InputError::check_length(field, len, dim)?;
         }
-        if let Some(index) = origin.iter().position(|o| !o.is_finite()) {
-            return Err(InputError::NonFiniteCoordinate {
-                field: "lattice origin",
-                index,
-                value: origin[index],
-            });
-        }
+        InputError::check_finite("lattice origin", &origin)?;
         if let Some(j) = step.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
             return Err(InputError::invalid(
                 "lattice step",
@@ -249,6 +243,15 @@ mod tests {
     use crate::paper::grids;
     use crate::scale::Scale;
     use std::f64::consts::FRAC_PI_4;
+
+    #[test]
+    fn a_non_finite_origin_is_named_by_its_axis() {
+        let err = Lattice::new(vec![0.0, f64::INFINITY, f64::NAN], vec![1.0; 3], vec![2; 3]).unwrap_err();
+        assert!(
+            matches!(err, InputError::NonFiniteCoordinate { field: "lattice origin", index: 1, value } if value == f64::INFINITY),
+            "{err}"
+        );
+    }
 
     #[test]
     fn the_last_point_is_the_range_end_and_no_point_leaves_the_range() {

@@ -213,15 +213,6 @@ enum TellArg {
     Outcome,
 }
 
-fn invalid(field: &'static str, value: impl fmt::Display, expected: &str) -> KdeError {
-    InputError::InvalidArgument {
-        field,
-        value: value.to_string(),
-        expected: expected.to_owned(),
-    }
-    .into()
-}
-
 /// The Wilson score interval of `s` successes in `n` trials (both may be fractional), clamped to
 /// `[0, 1]`; `[0, 1]` when `n` is 0.
 fn wilson(s: f64, n: f64, z: f64) -> (f64, f64) {
@@ -244,11 +235,11 @@ impl OnlineKde {
     pub fn new(lattice: Lattice, options: OnlineKdeOptions) -> Result<Self, KdeError> {
         let h = options.bandwidth_steps;
         if !(h.is_finite() && h > 0.0) {
-            return Err(invalid("bandwidth_steps", h, "must be a finite number > 0"));
+            return Err(InputError::invalid("bandwidth_steps", h, "must be a finite number > 0").into());
         }
         let z = options.confidence_z;
         if !(z.is_finite() && z > 0.0) {
-            return Err(invalid("confidence_z", z, "must be a finite number > 0"));
+            return Err(InputError::invalid("confidence_z", z, "must be a finite number > 0").into());
         }
         let shape = lattice.shape().to_vec();
         let len = lattice.len();
@@ -337,8 +328,8 @@ impl OnlineKde {
     /// then unchanged.
     pub fn tell(&mut self, index: usize, outcome: f64) -> Result<(), KdeError> {
         match self.tell_problem(index, outcome) {
-            Some((TellArg::Index, expected)) => Err(invalid("index", index, &expected)),
-            Some((TellArg::Outcome, expected)) => Err(invalid("outcome", outcome, &expected)),
+            Some((TellArg::Index, expected)) => Err(InputError::invalid("index", index, expected).into()),
+            Some((TellArg::Outcome, expected)) => Err(InputError::invalid("outcome", outcome, expected).into()),
             None => {
                 self.apply(index, outcome);
                 Ok(())

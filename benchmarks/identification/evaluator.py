@@ -122,8 +122,8 @@ PROBLEMS: dict[str, Problem] = {p.name: p for p in (PEG_IN_HOLE, PICK_UP)}
 
 def build() -> None:
     """Builds the identification's programs (release). Its dependencies are the test command's
-    (`workspace-hack/` gives every build of the workspace one feature set), so after that command
-    only these two are compiled, if anything."""
+    (`workspace-hack/` gives this build the tests' feature set; `tests/layout/test_workspace_hack.py`
+    checks it), so after that command only these two are compiled, if anything."""
     programs = [arg for problem in PROBLEMS.values() for arg in ("--bin", problem.program)]
     subprocess.run(["cargo", "build", "--release", "--quiet", *programs], cwd=REPO, check=True)
 

@@ -159,18 +159,11 @@ pub fn default_limits(data: &[[f64; 2]]) -> Result<([f64; 2], [f64; 2])> {
     if data.is_empty() {
         return Err(InputError::EmptyData { field: "data" }.into());
     }
+    InputError::check_finite("data", data.as_flattened())?;
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
-    for (i, p) in data.iter().enumerate() {
+    for p in data {
         for j in 0..2 {
-            if !p[j].is_finite() {
-                return Err(InputError::NonFiniteCoordinate {
-                    field: "data",
-                    index: 2 * i + j,
-                    value: p[j],
-                }
-                .into());
-            }
             lo[j] = lo[j].min(p[j]);
             hi[j] = hi[j].max(p[j]);
         }

@@ -1,6 +1,6 @@
 //! The errors of the KDE estimators.
 
-pub use crate::input_error::InputError;
+use crate::input_error::InputError;
 
 /// Everything that can go wrong when building or evaluating a kernel density estimate.
 ///
@@ -85,18 +85,5 @@ pub(crate) fn check_weights(weights: &[f64], count: usize) -> Result<f64> {
         Ok(total)
     } else {
         Err(KdeError::ZeroTotalWeight { count })
-    }
-}
-
-/// Checks that every value is finite.
-pub(crate) fn check_finite(field: &'static str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(InputError::NonFiniteCoordinate {
-            field,
-            index,
-            value: values[index],
-        }
-        .into()),
-        None => Ok(()),
     }
 }

@@ -1,6 +1,6 @@
 //! Weighted product-Gaussian KDE with Matlab `mvksdensity` semantics, evaluated exactly.
 
-use super::error::{Result, check_bandwidth, check_finite, check_weights};
+use super::error::{Result, check_bandwidth, check_weights};
 use crate::input_error::InputError;
 
 /// `1/√(2π)`, the peak of the standard normal pdf.
@@ -63,7 +63,7 @@ impl ProductGaussianKde {
             }
             .into());
         }
-        check_finite("data", data)?;
+        InputError::check_finite("data", data)?;
         check_bandwidth(bandwidth, dim)?;
         let count = data.len() / dim;
         let uniform;
@@ -130,7 +130,7 @@ impl ProductGaussianKde {
     /// Errors when the point has the wrong length or a non-finite coordinate.
     pub fn evaluate(&self, point: &[f64]) -> Result<f64> {
         InputError::check_length("point", point.len(), self.dim)?;
-        check_finite("point", point)?;
+        InputError::check_finite("point", point)?;
         Ok(self.evaluate_unchecked(point))
     }
 
@@ -146,7 +146,7 @@ impl ProductGaussianKde {
             }
             .into());
         }
-        check_finite("points", points)?;
+        InputError::check_finite("points", points)?;
         Ok(points
             .chunks_exact(self.dim)
             .map(|p| self.evaluate_unchecked(p))

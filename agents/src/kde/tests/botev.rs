@@ -136,6 +136,15 @@ fn default_limits_widen_the_range_by_a_quarter() {
     assert_eq!((lo, hi), ([-1.0, -1.5], [5.0, 1.5]));
     assert!(default_limits(&[[0.0, 1.0], [0.0, 2.0]]).is_err());
     assert!(default_limits(&[[0.0, f64::NAN]]).is_err());
+    // The first non-finite coordinate is named by its place in the flattened points.
+    assert!(matches!(
+        default_limits(&[[0.0, 1.0], [2.0, f64::NAN], [f64::INFINITY, 0.0]]),
+        Err(KdeError::Input(InputError::NonFiniteCoordinate {
+            field: "data",
+            index: 3,
+            ..
+        }))
+    ));
     assert!(default_limits(&[]).is_err());
 }
 

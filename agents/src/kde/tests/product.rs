@@ -177,7 +177,7 @@ fn argmax_breaks_ties_in_matlab_order() {
     assert_eq!(lattice.argmax(&v).unwrap(), first_col_major);
     assert!(matches!(
         lattice.argmax(&[f64::NAN; 12]),
-        Err(crate::lattice::InputError::InvalidArgument { .. })
+        Err(InputError::InvalidArgument { .. })
     ));
 }
 
